@@ -1,0 +1,33 @@
+"""ament_python package definition for octogripper_ros."""
+
+from glob import glob
+
+from setuptools import find_packages, setup
+
+PACKAGE = "octogripper_ros"
+
+setup(
+    name=PACKAGE,
+    version="0.1.0",
+    packages=find_packages(exclude=["test", "test.*", "bench", "bench.*"]),
+    package_data={PACKAGE: ["model/data/*.npz"]},
+    data_files=[
+        ("share/ament_index/resource_index/packages", [f"resource/{PACKAGE}"]),
+        (f"share/{PACKAGE}", ["package.xml"]),
+        (f"share/{PACKAGE}/launch", glob("launch/*.launch.py")),
+        (f"share/{PACKAGE}/config", glob("config/*.yaml")),
+        (f"share/{PACKAGE}/config/scenes", glob("config/scenes/*.yaml")),
+    ],
+    install_requires=["setuptools"],
+    zip_safe=True,
+    maintainer="octogripper_ros maintainers",
+    maintainer_email="octogripper@example.com",
+    description="ROS 2 driver and controller stack for tapered soft grippers with suckers",
+    license="Apache-2.0",
+    entry_points={
+        "console_scripts": [
+            f"driver_node = {PACKAGE}.nodes.driver_node:main",
+            f"sim_board_node = {PACKAGE}.nodes.sim_board_node:main",
+        ],
+    },
+)
