@@ -1,0 +1,9 @@
+# The seed's reference task: a thin plastic sheet lying flat. The suckers reach it 2 s after
+# the vacuum is switched on (PAPER_FACTS: vacuum at t = 2 s, seal at t = 4 s).
+name: sheet
+description: thin smooth plastic sheet, flat, light
+object:
+  surface: smooth
+  weight_n: 0.05
+  contact_delay_s: 2.0
+  seal_duration_s: 0.02

@@ -1,0 +1,112 @@
+"""The pressure envelope: one definition used by the driver (host side) and the board (sim).
+
+Pressures are gauge kPa on the wire and here; the ROS interface converts to pascals.
+"""
+
+from __future__ import annotations
+
+import math
+from dataclasses import dataclass
+
+HARD_CAP_INFLATION_KPA = 300.0  # the regulator's and the actuator's absolute ceiling
+HARD_FLOOR_VACUUM_KPA = -90.0  # deeper than the vacuum generator can reach
+
+
+class EnvelopeError(ValueError):
+    """A setpoint or limit outside the safety envelope. Nothing was changed."""
+
+
+@dataclass(frozen=True)
+class SafetyEnvelope:
+    max_inflation_kpa: float = 250.0
+    min_vacuum_kpa: float = -80.0  # deepest vacuum that may be commanded
+    ramp_kpa_per_s: float = 1000.0  # fastest allowed change of the inflation setpoint
+    max_dwell_s: float = 120.0  # longest the arm may stay inflated before it is vented
+    dwell_threshold_kpa: float = 20.0  # inflation above this counts as dwelling
+
+    def __post_init__(self) -> None:
+        checks = {
+            "max_inflation_kpa": 0.0 < self.max_inflation_kpa <= HARD_CAP_INFLATION_KPA,
+            "min_vacuum_kpa": HARD_FLOOR_VACUUM_KPA <= self.min_vacuum_kpa < 0.0,
+            "ramp_kpa_per_s": 0.0 < self.ramp_kpa_per_s <= 1e5,
+            "max_dwell_s": 0.0 < self.max_dwell_s <= 3600.0,
+            "dwell_threshold_kpa": 0.0 <= self.dwell_threshold_kpa < self.max_inflation_kpa,
+        }
+        for name, ok in checks.items():
+            value = getattr(self, name)
+            if not ok or not math.isfinite(value):
+                raise EnvelopeError(f"{name}={value!r} is outside its allowed range")
+
+    def check_inflation(self, kpa: float) -> float:
+        """Return the setpoint if it is inside the envelope, else raise EnvelopeError."""
+        if not math.isfinite(kpa):
+            raise EnvelopeError(f"inflation setpoint {kpa!r} is not a finite number")
+        if kpa < 0.0:
+            raise EnvelopeError(f"inflation setpoint {kpa:.1f} kPa is below 0 (gauge)")
+        if kpa > HARD_CAP_INFLATION_KPA:
+            raise EnvelopeError(
+                f"inflation setpoint {kpa:.1f} kPa exceeds the hard cap "
+                f"{HARD_CAP_INFLATION_KPA:.0f} kPa"
+            )
+        if kpa > self.max_inflation_kpa:
+            raise EnvelopeError(
+                f"inflation setpoint {kpa:.1f} kPa exceeds max_inflation "
+                f"{self.max_inflation_kpa:.1f} kPa"
+            )
+        return kpa
+
+    def check_vacuum(self, kpa: float) -> float:
+        if not math.isfinite(kpa):
+            raise EnvelopeError(f"vacuum setpoint {kpa!r} is not a finite number")
+        if kpa > 0.0:
+            raise EnvelopeError(f"vacuum setpoint {kpa:.1f} kPa is above 0 (gauge)")
+        if kpa < self.min_vacuum_kpa:
+            raise EnvelopeError(
+                f"vacuum setpoint {kpa:.1f} kPa is deeper than min_vacuum "
+                f"{self.min_vacuum_kpa:.1f} kPa"
+            )
+        return kpa
+
+
+class RampLimiter:
+    """Slews a setpoint toward its target no faster than the envelope's ramp rate.
+
+    Going down (venting) is never slowed: less pressure is always the safe direction.
+    """
+
+    def __init__(self, ramp_kpa_per_s: float, value: float = 0.0) -> None:
+        self.ramp_kpa_per_s = ramp_kpa_per_s
+        self.value = value
+        self._last_t: float | None = None
+
+    def reset(self, value: float = 0.0) -> None:
+        self.value = value
+        self._last_t = None
+
+    def step(self, target: float, now: float) -> float:
+        dt = 0.0 if self._last_t is None else max(0.0, now - self._last_t)
+        self._last_t = now
+        if target <= self.value:
+            self.value = target
+        else:
+            self.value = min(target, self.value + self.ramp_kpa_per_s * dt)
+        return self.value
+
+
+class DwellMonitor:
+    """Tells when inflation has stayed above the dwell threshold for longer than allowed."""
+
+    def __init__(self, envelope: SafetyEnvelope) -> None:
+        self.envelope = envelope
+        self._since: float | None = None
+
+    def reset(self) -> None:
+        self._since = None
+
+    def exceeded(self, inflation_kpa: float, now: float) -> bool:
+        if inflation_kpa <= self.envelope.dwell_threshold_kpa:
+            self._since = None
+            return False
+        if self._since is None:
+            self._since = now
+        return now - self._since > self.envelope.max_dwell_s

@@ -1,0 +1,1 @@
+"""Simulated controller board: pneumatics, suckers, scene, and the pty it speaks through."""

@@ -1,0 +1,276 @@
+"""The simulated controller board's firmware: protocol, its own safety, telemetry.
+
+Pure logic over bytes and a time argument; `pty_runner` puts it behind a pseudo-terminal. It
+behaves as the firmware described in docs/PROTOCOL.md: it answers every valid request with OK or
+ERR (same seq), ignores frames that fail their checksum, streams TEL frames, clamps nothing
+silently (out-of-range is refused), ramps its regulator target, and vents both lines by itself
+when the host's heartbeat stops.
+"""
+
+from __future__ import annotations
+
+from dataclasses import dataclass, field, replace
+
+from .. import protocol as p
+from ..safety import (
+    HARD_CAP_INFLATION_KPA,
+    DwellMonitor,
+    EnvelopeError,
+    RampLimiter,
+    SafetyEnvelope,
+)
+from .world import SimWorld
+
+FIRMWARE_VERSION = "1.0.0"
+MAX_TELEMETRY_HZ = 2000.0
+OVERPRESSURE_MARGIN_KPA = 10.0
+
+
+@dataclass(frozen=True)
+class BoardConfig:
+    model: str = "octoboard-sim"
+    lines: frozenset[str] = frozenset({"INF", "VAC"})
+    envelope: SafetyEnvelope = field(
+        default_factory=lambda: SafetyEnvelope(max_inflation_kpa=HARD_CAP_INFLATION_KPA)
+    )
+    watchdog_timeout_s: float = 0.5
+    telemetry_hz: float = 100.0
+
+
+@dataclass
+class FaultInjection:
+    """Misbehaviour a test can switch on at any time."""
+
+    frozen: bool = False  # the board stops reading, answering and streaming
+    response_delay_s: float = 0.0  # every answer goes out this late
+    corrupt_every: int = 0  # flip one byte in every n-th outgoing frame (0 = never)
+    identity_model: str | None = None  # answer ID as some other device would
+
+
+class SimBoard:
+    def __init__(self, world: SimWorld, config: BoardConfig | None = None) -> None:
+        self.world = world
+        self.config = config or BoardConfig()
+        self.faults_injected = FaultInjection()
+        self.envelope = self.config.envelope
+        self.decoder = p.FrameDecoder()
+        self.ramp = RampLimiter(self.envelope.ramp_kpa_per_s)
+        self.dwell = DwellMonitor(self.envelope)
+        self.inflation_setpoint_kpa = 0.0
+        self.vacuum_setpoint_kpa = 0.0
+        self.telemetry_hz = self.config.telemetry_hz
+        self.watchdog_timeout_s = self.config.watchdog_timeout_s
+        self.faults = p.Fault(0)
+        self.watchdog_armed = False
+        self.last_host_frame: float | None = None
+        self.max_inflation_seen_kpa = 0.0
+        self.requests_handled = 0
+        self._tel_seq = 0
+        self._next_telemetry = 0.0
+        self._outbox: list[tuple[float, bytes]] = []  # (release time, bytes)
+        self._frames_out = 0
+
+    # --- inputs -----------------------------------------------------------------------------
+
+    def receive(self, data: bytes, now: float) -> None:
+        if self.faults_injected.frozen:
+            return
+        self.world.advance_to(now)
+        for frame in self.decoder.feed(data):
+            self.last_host_frame = now
+            self.watchdog_armed = True
+            self.requests_handled += 1
+            self._queue(self._answer(frame, now), now)
+
+    def _answer(self, frame: p.Frame, now: float) -> p.Frame:
+        try:
+            fields = self._dispatch(frame, now)
+        except _Refusal as refusal:
+            return p.Frame(frame.seq, p.Kind.ERROR, (refusal.code, refusal.text))
+        return p.Frame(frame.seq, p.Kind.OK, fields)
+
+    def _dispatch(self, frame: p.Frame, now: float) -> tuple[str, ...]:
+        kind, args = frame.kind, frame.fields
+        arity = {"ID": 0, "HB": 0, "INF": 1, "VAC": 1, "VENT": 0, "RATE": 1, "LIM": 4, "CLR": 0}
+        if kind not in arity:
+            raise _Refusal(p.ErrorCode.UNKNOWN, f"unknown request {kind}")
+        if len(args) != arity[kind]:
+            raise _Refusal(p.ErrorCode.ARGS, f"{kind} takes {arity[kind]} field(s)")
+        values = tuple(self._number(a) for a in args)
+        match kind:
+            case p.Kind.IDENTIFY:
+                identity = p.Identity(
+                    self.faults_injected.identity_model or self.config.model,
+                    FIRMWARE_VERSION,
+                    p.PROTOCOL_VERSION,
+                    self.config.lines,
+                )
+                return identity.to_fields()
+            case p.Kind.HEARTBEAT:
+                return (kind,)
+            case p.Kind.SET_INFLATION:
+                self._need_line("INF")
+                self._need_no_fault(kind)
+                try:
+                    self.inflation_setpoint_kpa = self.envelope.check_inflation(values[0])
+                except EnvelopeError as exc:
+                    raise _Refusal(p.ErrorCode.RANGE, str(exc)) from exc
+                return (kind, p.format_kpa(self.inflation_setpoint_kpa))
+            case p.Kind.SET_VACUUM:
+                self._need_line("VAC")
+                self._need_no_fault(kind)
+                try:
+                    self.vacuum_setpoint_kpa = self.envelope.check_vacuum(values[0])
+                except EnvelopeError as exc:
+                    raise _Refusal(p.ErrorCode.RANGE, str(exc)) from exc
+                self.world.vacuum.level_kpa = self.vacuum_setpoint_kpa
+                return (kind, p.format_kpa(self.vacuum_setpoint_kpa))
+            case p.Kind.VENT:
+                self._vent()
+                return (kind,)
+            case p.Kind.SET_RATE:
+                if not 0.0 <= values[0] <= MAX_TELEMETRY_HZ:
+                    raise _Refusal(p.ErrorCode.RANGE, f"rate must be 0..{MAX_TELEMETRY_HZ:.0f} Hz")
+                self.telemetry_hz = values[0]
+                self._next_telemetry = now
+                return (kind, f"{self.telemetry_hz:g}")
+            case p.Kind.SET_LIMITS:
+                return self._set_limits(values)
+            case p.Kind.CLEAR_FAULTS:
+                cleared, self.faults = self.faults, p.Fault(0)
+                return (kind, f"{int(cleared):02X}")
+        raise _Refusal(p.ErrorCode.UNKNOWN, f"unknown request {kind}")  # pragma: no cover
+
+    def _set_limits(self, values: tuple[float, ...]) -> tuple[str, ...]:
+        max_kpa, ramp, dwell, watchdog_ms = values
+        # The host may tighten the board's limits, never loosen them past the firmware's own.
+        try:
+            envelope = replace(
+                self.config.envelope,
+                max_inflation_kpa=max_kpa,
+                ramp_kpa_per_s=ramp,
+                max_dwell_s=dwell,
+            )
+        except EnvelopeError as exc:
+            raise _Refusal(p.ErrorCode.RANGE, str(exc)) from exc
+        base = self.config.envelope
+        if ramp > base.ramp_kpa_per_s or dwell > base.max_dwell_s:
+            raise _Refusal(p.ErrorCode.RANGE, "limits may only be tightened")
+        if not 50.0 <= watchdog_ms <= 10_000.0:
+            raise _Refusal(p.ErrorCode.RANGE, "watchdog timeout must be 50..10000 ms")
+        self.envelope = envelope
+        self.ramp.ramp_kpa_per_s = ramp
+        self.dwell = DwellMonitor(envelope)
+        self.watchdog_timeout_s = watchdog_ms / 1000.0
+        if self.inflation_setpoint_kpa > max_kpa:
+            self.inflation_setpoint_kpa = 0.0  # an old setpoint above the new limit is dropped
+        return (p.Kind.SET_LIMITS, *(f"{v:g}" for v in values))
+
+    @staticmethod
+    def _number(text: str) -> float:
+        try:
+            return p.parse_number(text, "value")
+        except p.ProtocolError as exc:
+            raise _Refusal(p.ErrorCode.ARGS, str(exc)) from exc
+
+    def _need_line(self, line: str) -> None:
+        if line not in self.config.lines:
+            raise _Refusal(p.ErrorCode.NO_LINE, f"this board has no {line} line")
+
+    def _need_no_fault(self, kind: str) -> None:
+        if self.faults:
+            raise _Refusal(p.ErrorCode.FAULT, f"{kind} refused: faults {self.faults!r} latched")
+
+    def _vent(self) -> None:
+        self.inflation_setpoint_kpa = 0.0
+        self.vacuum_setpoint_kpa = 0.0
+        self.world.vacuum.level_kpa = 0.0
+
+    # --- time -------------------------------------------------------------------------------
+
+    def tick(self, now: float) -> bytes:
+        """Run the firmware's periodic work up to now; return the bytes due on the wire."""
+        if not self.faults_injected.frozen:
+            self._control(now)
+            if self.telemetry_hz > 0 and now >= self._next_telemetry:
+                self._queue(self._telemetry(now), now)
+                period = 1.0 / self.telemetry_hz
+                self._next_telemetry = max(self._next_telemetry + period, now - period)
+        return self._release(now)
+
+    def next_deadline(self, now: float) -> float:
+        """Latest time the runner may sleep until before calling tick again."""
+        deadline = now + 0.005
+        if self.telemetry_hz > 0:
+            deadline = min(deadline, self._next_telemetry)
+        if self._outbox:
+            deadline = min(deadline, self._outbox[0][0])
+        return deadline
+
+    def _control(self, now: float) -> None:
+        world = self.world
+        world.advance_to(now)
+        quiet = self.last_host_frame is None or now - self.last_host_frame > self.watchdog_timeout_s
+        if self.watchdog_armed and quiet:
+            self._vent()
+            self.faults |= p.Fault.WATCHDOG
+            self.watchdog_armed = False
+        measured = world.inflation.pressure_kpa
+        self.max_inflation_seen_kpa = max(self.max_inflation_seen_kpa, measured)
+        if measured > HARD_CAP_INFLATION_KPA + OVERPRESSURE_MARGIN_KPA:
+            self._vent()
+            self.faults |= p.Fault.OVERPRESSURE
+        if self.dwell.exceeded(measured, now):
+            self.inflation_setpoint_kpa = 0.0
+            self.faults |= p.Fault.DWELL
+        world.inflation.target_kpa = self.ramp.step(self.inflation_setpoint_kpa, now)
+
+    def _telemetry(self, now: float) -> p.Frame:
+        world = self.world
+        status = p.Status(0)
+        if self.inflation_setpoint_kpa > 0:
+            status |= p.Status.INFLATING
+        if self.vacuum_setpoint_kpa < 0:
+            status |= p.Status.VACUUM_ON
+        if self.inflation_setpoint_kpa == 0 and self.vacuum_setpoint_kpa == 0:
+            status |= p.Status.VENTED
+        if self.watchdog_armed:
+            status |= p.Status.WATCHDOG_ARMED
+        lines = self.config.lines
+        tel = p.Telemetry(
+            seq=self._tel_seq,
+            board_time_ms=int(now * 1000),
+            inflation_kpa=world.read_inflation_kpa() if "INF" in lines else None,
+            vacuum_kpa=world.read_vacuum_kpa() if "VAC" in lines else None,
+            status=status,
+            faults=self.faults,
+        )
+        self._tel_seq = p.next_seq(self._tel_seq)
+        return tel.to_frame()
+
+    # --- output -----------------------------------------------------------------------------
+
+    def _queue(self, frame: p.Frame, now: float) -> None:
+        data = p.encode(frame)
+        self._frames_out += 1
+        n = self.faults_injected.corrupt_every
+        if n and self._frames_out % n == 0:
+            flipped = bytearray(data)
+            flipped[len(flipped) // 2] ^= 0x04
+            data = bytes(flipped)
+        release = now + (self.faults_injected.response_delay_s if frame.kind != "TEL" else 0.0)
+        self._outbox.append((release, data))
+        self._outbox.sort(key=lambda item: item[0])
+
+    def _release(self, now: float) -> bytes:
+        due = [data for t, data in self._outbox if t <= now]
+        self._outbox = [(t, data) for t, data in self._outbox if t > now]
+        return b"".join(due)
+
+
+class _Refusal(Exception):
+    def __init__(self, code: str, text: str) -> None:
+        super().__init__(text)
+        self.code = code
+        # ERR text travels as a field: keep it inside the protocol's character set.
+        self.text = "".join(c for c in text if c.isascii() and c not in "$*,\r\n")[:60]

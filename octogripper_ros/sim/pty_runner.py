@@ -1,0 +1,133 @@
+"""Runs a SimBoard behind a real pseudo-terminal, in a thread, at a stable path.
+
+The driver opens `link_path` (a symlink to the pty's slave device) with pyserial exactly as it
+would open /dev/ttyUSB0. Cutting the link closes the pty and removes the symlink, as when a USB
+cable is pulled; restoring it creates a fresh pty at the same path.
+"""
+
+from __future__ import annotations
+
+import contextlib
+import errno
+import os
+import select
+import tempfile
+import threading
+import time
+import tty
+from pathlib import Path
+
+from .board import SimBoard
+
+READ_CHUNK = 4096
+
+
+class PtyBoardRunner:
+    def __init__(self, board: SimBoard, link_path: str | os.PathLike[str] | None = None) -> None:
+        self.board = board
+        if link_path is None:
+            self._tmpdir = tempfile.mkdtemp(prefix="octogripper_sim_")
+            link_path = Path(self._tmpdir) / "board"
+        self.link_path = Path(link_path)
+        self._lock = threading.Lock()
+        self._master: int | None = None
+        self._slave: int | None = None
+        self._stop = threading.Event()
+        self._thread: threading.Thread | None = None
+        self.bytes_dropped = 0  # written while nobody read the port: lost, as on a UART
+
+    @property
+    def slave_name(self) -> str | None:
+        return None if self._slave is None else os.ttyname(self._slave)
+
+    def start(self) -> PtyBoardRunner:
+        self._open_pty()
+        self._thread = threading.Thread(target=self._loop, name="sim-board", daemon=True)
+        self._thread.start()
+        return self
+
+    def stop(self) -> None:
+        self._stop.set()
+        if self._thread is not None:
+            self._thread.join(timeout=2.0)
+        self._close_pty()
+
+    def __enter__(self) -> PtyBoardRunner:
+        return self.start()
+
+    def __exit__(self, *_exc: object) -> None:
+        self.stop()
+
+    # --- fault injection: the link ----------------------------------------------------------
+
+    def cut_link(self) -> None:
+        """The cable is pulled: the port disappears and the host's reads fail."""
+        self._close_pty()
+
+    def restore_link(self) -> None:
+        """The cable is plugged back in: a new device appears at the same path."""
+        if self._master is None:
+            self._open_pty()
+
+    # --- internals --------------------------------------------------------------------------
+
+    def _open_pty(self) -> None:
+        master, slave = os.openpty()
+        tty.setraw(slave)  # no echo, no line discipline: bytes pass as they are
+        os.set_blocking(master, False)
+        self.link_path.parent.mkdir(parents=True, exist_ok=True)
+        tmp = self.link_path.with_name(self.link_path.name + ".new")
+        with contextlib.suppress(FileNotFoundError):
+            tmp.unlink()
+        os.symlink(os.ttyname(slave), tmp)
+        os.replace(tmp, self.link_path)  # atomic: a reader never sees a half-made link
+        with self._lock:
+            self._master, self._slave = master, slave
+
+    def _close_pty(self) -> None:
+        with self._lock:
+            master, slave = self._master, self._slave
+            self._master = self._slave = None
+        with contextlib.suppress(FileNotFoundError):
+            self.link_path.unlink()
+        for fd in (master, slave):
+            if fd is not None:
+                with contextlib.suppress(OSError):
+                    os.close(fd)
+
+    def _loop(self) -> None:
+        board = self.board
+        while not self._stop.is_set():
+            master = self._master
+            now = time.monotonic()
+            timeout = max(0.0, board.next_deadline(now) - now)
+            if master is None:
+                board.tick(now)  # the board still runs (and trips its watchdog) unplugged
+                self._stop.wait(timeout)
+                continue
+            try:
+                ready, _, _ = select.select([master], [], [], timeout)
+            except (OSError, ValueError):
+                continue  # the pty was closed under us by cut_link
+            now = time.monotonic()
+            if ready:
+                try:
+                    data = os.read(master, READ_CHUNK)
+                except BlockingIOError:
+                    data = b""
+                except OSError:
+                    continue
+                if data:
+                    board.receive(data, now)
+            out = board.tick(now)
+            if out:
+                self._write(master, out)
+
+    def _write(self, master: int, data: bytes) -> None:
+        try:
+            self.bytes_dropped += len(data) - os.write(master, data)
+        except BlockingIOError:
+            self.bytes_dropped += len(data)
+        except OSError as exc:
+            if exc.errno not in (errno.EBADF, errno.EIO):
+                raise
