@@ -9,6 +9,7 @@ when the host's heartbeat stops.
 
 from __future__ import annotations
 
+from collections import deque
 from dataclasses import dataclass, field, replace
 
 from .. import protocol as p
@@ -65,6 +66,7 @@ class SimBoard:
         self.last_host_frame: float | None = None
         self.max_inflation_seen_kpa = 0.0
         self.requests_handled = 0
+        self.request_log: deque[str] = deque(maxlen=200)  # kinds received, newest last
         self._tel_seq = 0
         self._next_telemetry = 0.0
         self._outbox: list[tuple[float, bytes]] = []  # (release time, bytes)
@@ -80,6 +82,7 @@ class SimBoard:
             self.last_host_frame = now
             self.watchdog_armed = True
             self.requests_handled += 1
+            self.request_log.append(frame.kind)
             self._queue(self._answer(frame, now), now)
 
     def _answer(self, frame: p.Frame, now: float) -> p.Frame:
