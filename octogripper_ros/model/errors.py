@@ -1,0 +1,28 @@
+"""Errors of the actuator model: each one names the input that broke it.
+
+The model never returns NaN or a silently wrong shape; at an edge it raises one of these.
+"""
+
+from __future__ import annotations
+
+
+class ModelError(ValueError):
+    """An input outside what the model can represent (bad design or material parameter)."""
+
+    def __init__(self, parameter: str, value: object, reason: str) -> None:
+        self.parameter = parameter
+        self.value = value
+        self.reason = reason
+        super().__init__(f"{parameter}={value!r}: {reason}")
+
+
+class ConvergenceError(ModelError):
+    """A solver failed at a given input (limit point, locking, unstable step, ...)."""
+
+
+def require_finite(name: str, value: float) -> float:
+    """Return value as float, or raise ModelError if it is NaN/inf."""
+    v = float(value)
+    if v != v or v in (float("inf"), float("-inf")):
+        raise ModelError(name, value, "must be a finite number")
+    return v
