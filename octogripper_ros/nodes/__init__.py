@@ -1,0 +1,1 @@
+"""Thin rclpy wiring of the core: driver, simulated board and task nodes."""

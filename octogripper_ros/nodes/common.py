@@ -1,0 +1,104 @@
+"""What every node of the package shares: environment, parameter declaration, start-up."""
+
+from __future__ import annotations
+
+import os
+import sys
+from collections.abc import Callable, Sequence
+from dataclasses import dataclass
+from typing import Any
+
+from rcl_interfaces.msg import FloatingPointRange, IntegerRange, ParameterDescriptor
+from rclpy.exceptions import (
+    InvalidParameterTypeException,
+    InvalidParameterValueException,
+    ParameterException,
+)
+from rclpy.node import Node
+
+
+def confine_dds_to_localhost() -> None:
+    """Keep discovery on this machine unless the caller chose otherwise (before rclpy.init)."""
+    os.environ.setdefault("ROS_AUTOMATIC_DISCOVERY_RANGE", "LOCALHOST")
+
+
+class ParameterError(ValueError):
+    """A parameter value the node cannot start with; the message names the parameter."""
+
+
+@dataclass(frozen=True)
+class Param:
+    name: str
+    default: Any
+    description: str
+    low: float | None = None
+    high: float | None = None
+    choices: Sequence[str] = ()
+
+    def descriptor(self) -> ParameterDescriptor:
+        text = self.description
+        if self.choices:
+            text += f" (one of: {', '.join(self.choices)})"
+        d = ParameterDescriptor(description=text, read_only=True)
+        if self.low is not None and self.high is not None:
+            if isinstance(self.default, float):
+                d.floating_point_range = [
+                    FloatingPointRange(from_value=float(self.low), to_value=float(self.high))
+                ]
+            elif isinstance(self.default, int) and not isinstance(self.default, bool):
+                d.integer_range = [IntegerRange(from_value=int(self.low), to_value=int(self.high))]
+        return d
+
+
+def declare_all(node: Node, params: Sequence[Param]) -> dict[str, Any]:
+    """Declare each parameter with its descriptor; return the values, or raise ParameterError."""
+    values: dict[str, Any] = {}
+    for spec in params:
+        try:
+            value = node.declare_parameter(spec.name, spec.default, spec.descriptor()).value
+        except InvalidParameterValueException as exc:
+            raise ParameterError(
+                f"parameter '{spec.name}' is out of range [{spec.low}, {spec.high}]"
+            ) from exc
+        except (InvalidParameterTypeException, ParameterException) as exc:
+            raise ParameterError(
+                f"parameter '{spec.name}' must be of type {type(spec.default).__name__}"
+            ) from exc
+        if spec.choices and value not in spec.choices:
+            raise ParameterError(
+                f"parameter '{spec.name}' is {value!r}; expected one of {list(spec.choices)}"
+            )
+        values[spec.name] = value
+    return values
+
+
+def run_node(make: Callable[[], Node], threads: int = 4) -> int:
+    """Start rclpy, build the node, spin it; a bad parameter ends it with one clear line."""
+    import rclpy
+    from rclpy.executors import ExternalShutdownException, MultiThreadedExecutor
+
+    confine_dds_to_localhost()
+    rclpy.init(args=sys.argv)
+    node: Node | None = None
+    try:
+        node = make()
+        executor = MultiThreadedExecutor(num_threads=threads)
+        executor.add_node(node)
+        executor.spin()
+    except ParameterError as exc:
+        print(
+            f"[{make.__name__ if hasattr(make, '__name__') else 'node'}] error: {exc}",
+            file=sys.stderr,
+        )
+        return 2
+    except (KeyboardInterrupt, ExternalShutdownException):
+        pass
+    finally:
+        if node is not None:
+            close = getattr(node, "close", None)
+            if close is not None:
+                close()
+            node.destroy_node()
+        if rclpy.ok():
+            rclpy.shutdown()
+    return 0

@@ -1,0 +1,56 @@
+"""Real rclpy for integration tests: one context per test, nodes spun on a background thread."""
+
+from __future__ import annotations
+
+import threading
+from collections.abc import Iterator
+from contextlib import contextmanager
+from typing import Any
+
+import rclpy
+from rclpy.context import Context
+from rclpy.executors import MultiThreadedExecutor
+from rclpy.node import Node
+from rclpy.parameter import Parameter
+
+
+def overrides(**values: Any) -> list[Parameter]:
+    return [Parameter(name, value=value) for name, value in values.items()]
+
+
+@contextmanager
+def ros_context() -> Iterator[Context]:
+    context = Context()
+    rclpy.init(context=context)
+    try:
+        yield context
+    finally:
+        context.try_shutdown()
+
+
+@contextmanager
+def spinning(context: Context, *nodes: Node) -> Iterator[MultiThreadedExecutor]:
+    executor = MultiThreadedExecutor(num_threads=4, context=context)
+    for node in nodes:
+        executor.add_node(node)
+    thread = threading.Thread(target=executor.spin, daemon=True)
+    thread.start()
+    try:
+        yield executor
+    finally:
+        executor.shutdown(timeout_sec=2.0)
+        thread.join(timeout=2.0)
+
+
+def call(node: Node, srv_type: Any, name: str, request: Any, timeout: float = 5.0) -> Any:
+    """Call a service from a node that is being spun elsewhere; return the response."""
+    client = node.create_client(srv_type, name)
+    if not client.wait_for_service(timeout_sec=timeout):
+        raise AssertionError(f"service {name} did not appear within {timeout} s")
+    future = client.call_async(request)
+    done = threading.Event()
+    future.add_done_callback(lambda _f: done.set())
+    if not done.wait(timeout):
+        raise AssertionError(f"service {name} did not answer within {timeout} s")
+    node.destroy_client(client)
+    return future.result()

@@ -1,0 +1,188 @@
+"""driver_node with real rclpy on the simulated board over a pty."""
+
+from __future__ import annotations
+
+import threading
+from collections.abc import Iterator
+
+import pytest
+from diagnostic_msgs.msg import DiagnosticArray, DiagnosticStatus
+from helpers import wait_until
+from rclpy.node import Node
+from rclpy.qos import qos_profile_sensor_data
+from ros_helpers import call, overrides, ros_context, spinning
+from sensor_msgs.msg import FluidPressure
+from std_msgs.msg import Float64
+from std_srvs.srv import SetBool, Trigger
+
+from octogripper_ros.nodes.common import ParameterError
+from octogripper_ros.nodes.driver_node import DriverNode
+
+AMBIENT = 101325.0
+pytestmark = pytest.mark.ros
+
+
+class Probe:
+    """A user's node: subscribes to what the driver publishes, keeps the latest."""
+
+    def __init__(self, node: Node) -> None:
+        self.node = node
+        self.lock = threading.Lock()
+        self.inflation: list[FluidPressure] = []
+        self.vacuum: list[FluidPressure] = []
+        self.diagnostics: list[DiagnosticArray] = []
+        node.create_subscription(
+            FluidPressure,
+            "inflation_pressure",
+            lambda m: self._add(self.inflation, m),
+            qos_profile_sensor_data,
+        )
+        node.create_subscription(
+            FluidPressure,
+            "vacuum_pressure",
+            lambda m: self._add(self.vacuum, m),
+            qos_profile_sensor_data,
+        )
+        node.create_subscription(
+            DiagnosticArray, "/diagnostics", lambda m: self._add(self.diagnostics, m), 10
+        )
+        self.setpoint = node.create_publisher(Float64, "inflation_setpoint", 10)
+
+    def _add(self, store: list, msg: object) -> None:
+        with self.lock:
+            store.append(msg)
+
+    def latest_status(self, part: str) -> DiagnosticStatus | None:
+        with self.lock:
+            for array in reversed(self.diagnostics):
+                for status in array.status:
+                    if status.name.endswith(f": {part}"):
+                        return status
+        return None
+
+
+@pytest.fixture
+def driver_and_probe() -> Iterator[tuple[DriverNode, Probe]]:
+    with ros_context() as context:
+        driver = DriverNode(
+            context=context,
+            parameter_overrides=overrides(
+                publish_rate_hz=200.0, sim_noise_kpa=0.3, reconnect_period_s=0.1
+            ),
+        )
+        probe = Probe(Node("probe", context=context))
+        with spinning(context, driver, probe.node):
+            assert driver.hardware is not None and driver.hardware.wait_connected(5.0)
+            yield driver, probe
+        driver.close()
+        driver.destroy_node()
+        probe.node.destroy_node()
+
+
+def test_pressures_arrive_at_the_configured_rate_in_pascals(driver_and_probe) -> None:
+    _driver, probe = driver_and_probe
+    wait_until(lambda: len(probe.inflation) > 150 and len(probe.vacuum) > 150, 5.0, "pressures")
+    with probe.lock:
+        msgs = probe.vacuum[-100:]
+    span = (msgs[-1].header.stamp.sec + msgs[-1].header.stamp.nanosec * 1e-9) - (
+        msgs[0].header.stamp.sec + msgs[0].header.stamp.nanosec * 1e-9
+    )
+    assert 99 / span == pytest.approx(200.0, rel=0.25)
+    assert all(abs(m.fluid_pressure - AMBIENT) < 3000 for m in msgs)  # absolute Pa, vented
+    assert msgs[-1].variance > 0 and msgs[-1].header.frame_id
+
+
+def test_set_vacuum_true_pulls_the_reading_below_ambient(driver_and_probe) -> None:
+    _driver, probe = driver_and_probe
+    response = call(probe.node, SetBool, "set_vacuum", SetBool.Request(data=True))
+    assert response.success, response.message
+    wait_until(
+        lambda: probe.vacuum and probe.vacuum[-1].fluid_pressure < AMBIENT - 40000,
+        3.0,
+        "vacuum below ambient",
+    )
+
+
+def test_out_of_envelope_setpoint_is_refused_and_never_reaches_the_board(driver_and_probe) -> None:
+    driver, probe = driver_and_probe
+    board = driver.hardware.runners[0].board
+    probe.setpoint.publish(Float64(data=270_000.0))  # 270 kPa > max_inflation 250 kPa
+    wait_until(lambda: driver.hardware.refused_setpoints == 1, 3.0, "refusal")
+    assert "max_inflation" in driver.hardware.last_refusal
+    probe.setpoint.publish(Float64(data=100_000.0))
+    wait_until(lambda: board.inflation_setpoint_kpa == pytest.approx(100.0), 3.0, "100 kPa")
+    assert board.max_inflation_seen_kpa < 110.0
+    wait_until(
+        lambda: (
+            (s := probe.latest_status("pressures")) is not None and s.level == DiagnosticStatus.WARN
+        ),
+        3.0,
+        "refusal on /diagnostics",
+    )
+
+
+def test_ramp_limits_the_setpoint_the_board_receives(driver_and_probe) -> None:
+    driver, probe = driver_and_probe
+    board = driver.hardware.runners[0].board
+    probe.setpoint.publish(Float64(data=250_000.0))
+    wait_until(lambda: board.inflation_setpoint_kpa > 0.0, 3.0, "first ramp step")
+    assert board.inflation_setpoint_kpa < 200.0  # 1000 kPa/s at 50 Hz: steps, not a jump
+    wait_until(lambda: board.inflation_setpoint_kpa == pytest.approx(250.0), 3.0, "ramp top")
+
+
+def test_vent_brings_both_lines_to_ambient(driver_and_probe) -> None:
+    _driver, probe = driver_and_probe
+    assert call(probe.node, SetBool, "set_vacuum", SetBool.Request(data=True)).success
+    probe.setpoint.publish(Float64(data=150_000.0))
+    wait_until(
+        lambda: probe.inflation and probe.inflation[-1].fluid_pressure > AMBIENT + 100_000,
+        3.0,
+        "inflated",
+    )
+    assert call(probe.node, Trigger, "vent", Trigger.Request()).success
+    wait_until(
+        lambda: (
+            abs(probe.inflation[-1].fluid_pressure - AMBIENT) < 2000
+            and abs(probe.vacuum[-1].fluid_pressure - AMBIENT) < 2000
+        ),
+        3.0,
+        "ambient",
+    )
+
+
+def test_cut_link_shows_on_diagnostics_and_recovers(driver_and_probe) -> None:
+    driver, probe = driver_and_probe
+    runner = driver.hardware.runners[0]
+    probe.setpoint.publish(Float64(data=80_000.0))
+    wait_until(lambda: runner.board.inflation_setpoint_kpa > 70.0, 3.0, "setpoint applied")
+    runner.cut_link()
+    wait_until(
+        lambda: (
+            (s := probe.latest_status("link")) is not None and s.level == DiagnosticStatus.ERROR
+        ),
+        4.0,
+        "link error on /diagnostics",
+    )
+    assert "does not exist" in probe.latest_status("link").message or "lost" in (
+        probe.latest_status("link").message
+    )
+    runner.restore_link()
+    wait_until(lambda: probe.latest_status("link").level == DiagnosticStatus.OK, 5.0, "recovery")
+    values = {kv.key: kv.value for kv in probe.latest_status("link").values}
+    assert int(values["reconnects"]) >= 1
+    assert runner.board.inflation_setpoint_kpa == 0.0  # the old setpoint was not replayed
+
+
+@pytest.mark.parametrize(
+    "bad, name",
+    [
+        ({"max_inflation_kpa": 400.0}, "max_inflation_kpa"),
+        ({"publish_rate_hz": "fast"}, "publish_rate_hz"),
+        ({"sim_scene": "no_such_scene"}, "sim_scene"),
+        ({"sim_gripper": "alpha_42"}, "sim_gripper"),
+        ({"heartbeat_period_s": 0.5}, "heartbeat"),
+    ],
+)
+def test_bad_parameter_stops_the_node_naming_it(bad: dict, name: str) -> None:
+    with ros_context() as context, pytest.raises(ParameterError, match=name):
+        DriverNode(context=context, parameter_overrides=overrides(**bad))
