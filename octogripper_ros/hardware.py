@@ -17,10 +17,10 @@ from enum import StrEnum
 from . import protocol as p
 from .device import DeviceClient, DeviceError, LinkSettings, LinkState
 from .safety import DwellMonitor, EnvelopeError, RampLimiter, SafetyEnvelope
-from .sim.board import BoardConfig, SimBoard
+from .sim.factory import board_runner, make_world
 from .sim.pty_runner import PtyBoardRunner
 from .sim.scene import Scene
-from .sim.world import GripperParams, SensorParams, SimWorld
+from .sim.world import GripperParams, SimWorld
 
 SIM_PORT = "sim"
 SETPOINT_RESEND_KPA = 0.1  # the wire resolution: smaller changes are not worth a frame
@@ -141,24 +141,15 @@ class GripperHardware:
         sim = self.settings.sim
         if sim is None:
             raise ValueError("port 'sim' needs simulation settings (scene, gripper)")
-        seed = sim.seed
-        return SimWorld(
-            sim.gripper,
-            sim.scene,
-            inflation_sensor=SensorParams(noise_kpa=sim.noise_kpa, seed=seed),
-            vacuum_sensor=SensorParams(
-                noise_kpa=sim.noise_kpa, seed=None if seed is None else seed + 7
-            ),
-        )
+        return make_world(sim.gripper, sim.scene, sim.noise_kpa, sim.seed)
 
     def _start_sim_board(self, world: SimWorld, lines: frozenset[str], line: Line | None) -> str:
         sim = self.settings.sim
         assert sim is not None
         path = sim.link_path or None
         if path and line is not None:
-            path = f"{path}_{line.value}"
-        board = SimBoard(world, BoardConfig(lines=lines))
-        runner = PtyBoardRunner(board, path).start()
+            path = f"{path}_{line.value}"  # two boards: one pty each
+        runner = board_runner(world, lines, path).start()
         self.runners.append(runner)
         return str(runner.link_path)
 

@@ -1,0 +1,58 @@
+"""Run a simulated board on a pty without ROS:  python -m octogripper_ros.sim --link PATH.
+
+Useful for driving the real driver against a board in another process (which can then be
+frozen with SIGSTOP, killed, or restarted like real firmware).
+"""
+
+from __future__ import annotations
+
+import argparse
+import signal
+import threading
+
+from .factory import LINE_CHOICES, board_runner, make_world
+from .grippers import FILL_TIME_S, gripper_params
+from .pty_runner import PtyBoardRunner
+from .scene import SceneError, load_scene
+
+
+def build_runner(
+    link: str, scene: str, gripper: str, noise_kpa: float, lines: str, seed: int | None = None
+) -> PtyBoardRunner:
+    world = make_world(gripper_params(gripper), load_scene(scene), noise_kpa, seed)
+    return board_runner(world, LINE_CHOICES[lines], link)
+
+
+def main(argv: list[str] | None = None) -> int:
+    parser = argparse.ArgumentParser(prog="python -m octogripper_ros.sim", description=__doc__)
+    parser.add_argument(
+        "--link",
+        default="/tmp/octogripper_sim/board",
+        help="path of the symlink to the pty (default %(default)s)",
+    )
+    parser.add_argument("--scene", default="sheet", help="scene name or YAML path")
+    parser.add_argument("--gripper", default="alpha_4_5", choices=sorted(FILL_TIME_S))
+    parser.add_argument("--noise-kpa", type=float, default=0.3)
+    parser.add_argument("--lines", default="INF+VAC", choices=sorted(LINE_CHOICES))
+    parser.add_argument("--seed", type=int, default=None)
+    args = parser.parse_args(argv)
+    try:
+        runner = build_runner(
+            args.link, args.scene, args.gripper, args.noise_kpa, args.lines, args.seed
+        )
+    except SceneError as exc:
+        parser.exit(2, f"error: {exc}\n")
+    done = threading.Event()
+    signal.signal(signal.SIGTERM, lambda *_: done.set())
+    signal.signal(signal.SIGINT, lambda *_: done.set())
+    with runner:
+        print(
+            f"simulated board ({args.gripper}, scene {args.scene}) at {runner.link_path}",
+            flush=True,
+        )
+        done.wait()
+    return 0
+
+
+if __name__ == "__main__":
+    raise SystemExit(main())
