@@ -133,6 +133,7 @@ class DeviceClient:
         self._seq = 0
         self._last_sent = 0.0
         self._last_tel_seq: int | None = None
+        self._last_board_ms: int | None = None
         self._stop = threading.Event()
         self._thread: threading.Thread | None = None
         self._connected = threading.Event()
@@ -238,6 +239,7 @@ class DeviceClient:
             return False
         self.decoder.reset()
         self._last_tel_seq = None
+        self._last_board_ms = None
         self._generation += 1
         try:
             self._handshake()
@@ -277,6 +279,11 @@ class DeviceClient:
                 f"{'+'.join(sorted(identity.lines)) or 'none'}; expected "
                 f"'{s.expected_model_prefix}*' with {'+'.join(sorted(s.required_lines))}: "
                 "check the 'port' parameter"
+            )
+        if identity.protocol != p.PROTOCOL_VERSION:
+            raise WrongDevice(
+                f"board on {s.port} speaks protocol {identity.protocol}; this driver speaks "
+                f"{p.PROTOCOL_VERSION}: update the firmware or the driver"
             )
         self.identity = identity
         # Safe state first, then the board's own limits, then clear what it latched meanwhile.
@@ -392,6 +399,11 @@ class DeviceClient:
         except p.ProtocolError:
             self.decoder.stats.rejected_malformed += 1
             return
+        if self._last_board_ms is not None and tel.board_time_ms + 1000 < self._last_board_ms:
+            # The board's clock went back: it rebooted, and forgot our limits and rate.
+            self._close(f"board on {self.settings.port} restarted: re-identifying")
+            return
+        self._last_board_ms = tel.board_time_ms
         last = self._last_tel_seq
         if last is not None:
             gap = p.seq_distance(tel.seq, last)

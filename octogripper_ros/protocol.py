@@ -69,17 +69,17 @@ class Status(IntFlag):
     INFLATING = 0x01  # inflation setpoint above zero
     VACUUM_ON = 0x02
     VENTED = 0x04  # both lines commanded to zero
-    WATCHDOG_ARMED = 0x08  # host heartbeat has been seen since start or last trip
+    WATCHDOG_ARMED = 0x08  # a valid host frame has been seen since start or the last trip
 
 
 class Fault(IntFlag):
     """Latched fault bits of a telemetry frame (hex field); cleared by CLR."""
 
-    OVERPRESSURE = 0x01  # measured inflation above the board's hard cap
+    OVERPRESSURE = 0x01  # measured inflation over the hard cap + 10 kPa: both lines vented
     WATCHDOG = 0x02  # host went quiet: the board vented both lines itself
-    SENSOR = 0x04  # a pressure sensor reads out of its physical range
-    LEAK = 0x08  # inflation cannot hold its setpoint
-    DWELL = 0x10  # inflation held longer than the maximum dwell: vented
+    SENSOR = 0x04  # reserved: a pressure sensor reads out of its physical range
+    LEAK = 0x08  # reserved: inflation cannot hold its setpoint
+    DWELL = 0x10  # inflation held longer than the maximum dwell: inflation set to 0
 
 
 def flag_names(flags: IntFlag) -> str:
@@ -222,7 +222,7 @@ class FrameDecoder:
 def format_kpa(value: float) -> str:
     if not math.isfinite(value):
         raise ProtocolError(f"pressure {value!r} is not a finite number")
-    return f"{value:.1f}"
+    return f"{value + 0.0:.1f}"  # + 0.0 turns -0.0 into 0.0
 
 
 def parse_number(text: str, what: str) -> float:

@@ -113,7 +113,8 @@ class SimBoard:
                 return (kind,)
             case p.Kind.SET_INFLATION:
                 self._need_line("INF")
-                self._need_no_fault(kind)
+                if values[0] != 0.0:  # zero is always allowed: it is the safe direction
+                    self._need_no_fault(kind)
                 try:
                     self.inflation_setpoint_kpa = self.envelope.check_inflation(values[0])
                 except EnvelopeError as exc:
@@ -121,7 +122,8 @@ class SimBoard:
                 return (kind, p.format_kpa(self.inflation_setpoint_kpa))
             case p.Kind.SET_VACUUM:
                 self._need_line("VAC")
-                self._need_no_fault(kind)
+                if values[0] != 0.0:
+                    self._need_no_fault(kind)
                 try:
                     self.vacuum_setpoint_kpa = self.envelope.check_vacuum(values[0])
                 except EnvelopeError as exc:
@@ -146,27 +148,32 @@ class SimBoard:
 
     def _set_limits(self, values: tuple[float, ...]) -> tuple[str, ...]:
         max_kpa, ramp, dwell, watchdog_ms = values
-        # The host may tighten the board's limits, never loosen them past the firmware's own.
-        try:
-            envelope = replace(
-                self.config.envelope,
-                max_inflation_kpa=max_kpa,
-                ramp_kpa_per_s=ramp,
-                max_dwell_s=dwell,
-            )
-        except EnvelopeError as exc:
-            raise _Refusal(p.ErrorCode.RANGE, str(exc)) from exc
         base = self.config.envelope
-        if ramp > base.ramp_kpa_per_s or dwell > base.max_dwell_s:
+        # The host may tighten the board's limits, never loosen them past the firmware's own.
+        if (
+            max_kpa > base.max_inflation_kpa
+            or ramp > base.ramp_kpa_per_s
+            or (dwell > base.max_dwell_s)
+        ):
             raise _Refusal(p.ErrorCode.RANGE, "limits may only be tightened")
         if not 50.0 <= watchdog_ms <= 10_000.0:
             raise _Refusal(p.ErrorCode.RANGE, "watchdog timeout must be 50..10000 ms")
+        if self.inflation_setpoint_kpa > max_kpa:
+            raise _Refusal(p.ErrorCode.RANGE, "inflation setpoint is above the new maximum")
+        try:
+            envelope = replace(
+                base,
+                max_inflation_kpa=max_kpa,
+                ramp_kpa_per_s=ramp,
+                max_dwell_s=dwell,
+                dwell_threshold_kpa=min(base.dwell_threshold_kpa, max_kpa / 2),
+            )
+        except EnvelopeError as exc:
+            raise _Refusal(p.ErrorCode.RANGE, str(exc)) from exc
         self.envelope = envelope
         self.ramp.ramp_kpa_per_s = ramp
-        self.dwell = DwellMonitor(envelope)
+        self.dwell.envelope = envelope  # keeps its timer: repeating LIM cannot reset the dwell
         self.watchdog_timeout_s = watchdog_ms / 1000.0
-        if self.inflation_setpoint_kpa > max_kpa:
-            self.inflation_setpoint_kpa = 0.0  # an old setpoint above the new limit is dropped
         return (p.Kind.SET_LIMITS, *(f"{v:g}" for v in values))
 
     @staticmethod
@@ -182,7 +189,9 @@ class SimBoard:
 
     def _need_no_fault(self, kind: str) -> None:
         if self.faults:
-            raise _Refusal(p.ErrorCode.FAULT, f"{kind} refused: faults {self.faults!r} latched")
+            raise _Refusal(
+                p.ErrorCode.FAULT, f"{kind} refused: faults {p.flag_names(self.faults)} latched"
+            )
 
     def _vent(self) -> None:
         self.inflation_setpoint_kpa = 0.0

@@ -1,0 +1,91 @@
+"""colcon builds the package into the layout `ros2 run` and `ros2 launch` rely on."""
+
+from __future__ import annotations
+
+import os
+import py_compile
+import shutil
+import subprocess
+import sys
+import xml.etree.ElementTree as ET
+from pathlib import Path
+
+import pytest
+
+ROOT = Path(__file__).resolve().parents[1]
+PKG = "octogripper_ros"
+EXECUTABLES = ("driver_node", "sim_board_node")
+
+
+@pytest.fixture(scope="module")
+def install(tmp_path_factory: pytest.TempPathFactory) -> Path:
+    colcon = Path(sys.executable).with_name("colcon")
+    if not colcon.exists():
+        colcon = Path(shutil.which("colcon") or "colcon")
+    work = tmp_path_factory.mktemp("colcon")
+    result = subprocess.run(
+        [
+            str(colcon),
+            "--log-base",
+            str(work / "log"),
+            "build",
+            "--base-paths",
+            str(ROOT),
+            "--build-base",
+            str(work / "build"),
+            "--install-base",
+            str(work / "install"),
+        ],
+        cwd=work,
+        capture_output=True,
+        text=True,
+        timeout=300,
+    )
+    assert result.returncode == 0, result.stdout + result.stderr
+    return work / "install" / PKG
+
+
+def test_executables_are_where_ros2_run_looks(install: Path) -> None:
+    for exe in EXECUTABLES:
+        path = install / "lib" / PKG / exe
+        assert path.is_file() and os.access(path, os.X_OK), path
+
+
+def test_ament_index_and_share_files(install: Path) -> None:
+    share = install / "share"
+    assert (share / "ament_index" / "resource_index" / "packages" / PKG).is_file()
+    assert (share / PKG / "package.xml").is_file()
+    for name in ("config/driver.yaml", "config/scenes/sheet.yaml", "launch/driver.launch.py"):
+        assert (share / PKG / name).is_file(), name
+
+
+def test_installed_executable_runs_and_rejects_a_bad_parameter(install: Path) -> None:
+    site = next((install / "lib").glob("python3.*/site-packages"))
+    env = dict(
+        os.environ,
+        PYTHONPATH=f"{site}{os.pathsep}{os.environ.get('PYTHONPATH', '')}",
+        AMENT_PREFIX_PATH=str(install),
+    )
+    result = subprocess.run(
+        [str(install / "lib" / PKG / "driver_node"), "--ros-args", "-p", "retries:=99"],
+        env=env,
+        capture_output=True,
+        text=True,
+        timeout=60,
+    )
+    assert result.returncode == 2
+    assert "retries" in result.stderr
+
+
+def test_package_xml_is_format_3_ament_python() -> None:
+    root = ET.parse(ROOT / "package.xml").getroot()
+    assert root.get("format") == "3"
+    assert root.findtext("name") == PKG
+    assert root.find("export/build_type").text == "ament_python"
+    deps = {e.text for e in root.iter("exec_depend")}
+    assert {"rclpy", "python3-serial", "sensor_msgs", "std_srvs", "diagnostic_msgs"} <= deps
+
+
+def test_launch_files_compile() -> None:
+    for path in (ROOT / "launch").glob("*.launch.py"):
+        py_compile.compile(str(path), doraise=True)
