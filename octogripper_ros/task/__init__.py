@@ -1,0 +1,73 @@
+"""ROS-free task core: the contact detector and the grip-task state machine.
+
+Nothing here imports rclpy; the task node wires it to topics and services.
+"""
+
+from octogripper_ros.task.config import TaskConfig
+from octogripper_ros.task.contact import (
+    ContactConfig,
+    ContactDetector,
+    ContactEvent,
+    ContactEventKind,
+    ContactState,
+    DetectorStats,
+)
+from octogripper_ros.task.events import (
+    Action,
+    ArmResult,
+    CallArm,
+    Decision,
+    DriverFault,
+    Finished,
+    Flow,
+    LinkLost,
+    LinkRestored,
+    Log,
+    Outcome,
+    Phase,
+    PhaseChanged,
+    Pressures,
+    Reason,
+    Request,
+    SetInflation,
+    SetVacuum,
+    Vent,
+)
+from octogripper_ros.task.machine import Status, TaskMachine
+from octogripper_ros.task.params import ConfigError
+from octogripper_ros.task.profiles import ProfileError, load_profile, profile_from_dict
+
+__all__ = [
+    "Action",
+    "ArmResult",
+    "CallArm",
+    "ConfigError",
+    "ContactConfig",
+    "ContactDetector",
+    "ContactEvent",
+    "ContactEventKind",
+    "ContactState",
+    "Decision",
+    "DetectorStats",
+    "DriverFault",
+    "Finished",
+    "Flow",
+    "LinkLost",
+    "LinkRestored",
+    "Log",
+    "Outcome",
+    "Phase",
+    "PhaseChanged",
+    "Pressures",
+    "ProfileError",
+    "Reason",
+    "Request",
+    "SetInflation",
+    "SetVacuum",
+    "Status",
+    "TaskConfig",
+    "TaskMachine",
+    "Vent",
+    "load_profile",
+    "profile_from_dict",
+]

@@ -1,0 +1,429 @@
+"""Contact detector: vacuum-line pressure in, `sealed` / `lost` events out. No ROS.
+
+How it decides (all numbers in `ContactConfig`):
+
+1. learning: after `start(t)` (vacuum switched on) the line pulls down. The signal is cut into
+   windows of `settle_window_s`; when the mean changes across the last three windows at less
+   than `settle_slope_kpa_s` (the slope term), the open-sucker level is taken as the last
+   window's mean and the noise as the residual scatter about straight-line fits; a `ready`
+   event says so.
+   If the settled level is already below `direct_seal_kpa`, the suckers sealed during pull-down
+   and a `sealed` event follows at once.
+2. open: baseline tracks slow leak drift (first-order, `baseline_tau_s`). Seal when the level is
+   at least `seal_drop_kpa` (or `noise_k` noise sigmas, if larger) below the baseline for at
+   least `seal_debounce_samples` samples AND `seal_debounce_s` seconds.
+3. sealed: lost when, for `lost_debounce_*`, the level is back within `lost_drop_kpa` of the open
+   level, or has risen `lost_rise_kpa` (or `noise_k` sigmas) above the tracked sealed level.
+   Seal and lost thresholds differ, so a level sitting at one threshold cannot chatter.
+
+Bad samples (NaN/inf, out of range, timestamps not increasing) are ignored and counted.
+"""
+
+from __future__ import annotations
+
+import math
+from collections import deque
+from collections.abc import Mapping
+from dataclasses import dataclass
+from enum import StrEnum
+from typing import Any
+
+from octogripper_ros.task.params import check, check_finite, from_mapping
+
+
+@dataclass(frozen=True)
+class ContactConfig:
+    """Detector parameters; defaults are tuned for sigma = 0.3 kPa noise at 100 Hz..1 kHz."""
+
+    # learning the open-sucker level
+    settle_window_s: float = 0.1  # window length; the slope is taken across three windows
+    settle_slope_kpa_s: float = 5.0  # |slope| below this counts as settled
+    min_learn_s: float = 0.3  # never settle earlier than this after vacuum-on
+    learn_timeout_s: float = 3.0  # accept the last window anyway after this long
+    open_max_kpa: float = -20.0  # a level above this means vacuum has not developed yet
+    direct_seal_kpa: float | None = -70.0  # settled below this: already sealed (None: off)
+    baseline_tau_s: float = 1.0  # drift tracking of the open level while open
+    # seal
+    seal_drop_kpa: float = 4.0  # minimum drop below the open level
+    noise_k: float = 4.0  # thresholds are at least this many learned noise sigmas
+    seal_debounce_samples: int = 2
+    seal_debounce_s: float = 0.002
+    # lost
+    lost_drop_kpa: float = 2.0  # back within this of the open level
+    lost_rise_kpa: float = 6.0  # or risen this much above the sealed level
+    sealed_tau_s: float = 0.1  # tracking of the sealed level
+    lost_debounce_samples: int = 3
+    lost_debounce_s: float = 0.005
+    # input hygiene
+    min_valid_kpa: float = -105.0  # gauge vacuum cannot go below about -101 kPa
+    max_valid_kpa: float = 100.0
+    max_gap_s: float = 0.25  # a longer gap between samples restarts the debounce
+
+    def __post_init__(self) -> None:
+        c = "ContactConfig"
+        check_finite(
+            self, "settle_window_s", "settle_slope_kpa_s", "min_learn_s", "learn_timeout_s",
+            "open_max_kpa", "direct_seal_kpa", "baseline_tau_s", "seal_drop_kpa", "noise_k",
+            "seal_debounce_s", "lost_drop_kpa", "lost_rise_kpa", "sealed_tau_s",
+            "lost_debounce_s", "min_valid_kpa", "max_valid_kpa", "max_gap_s",
+        )  # fmt: skip
+        for name in ("settle_window_s", "settle_slope_kpa_s", "learn_timeout_s",
+                     "baseline_tau_s", "seal_drop_kpa", "lost_drop_kpa", "lost_rise_kpa",
+                     "sealed_tau_s", "max_gap_s"):  # fmt: skip
+            check(
+                getattr(self, name) > 0, f"{c}.{name}", f"must be > 0 (got {getattr(self, name)})"
+            )
+        for name in ("min_learn_s", "noise_k", "seal_debounce_s", "lost_debounce_s"):
+            check(
+                getattr(self, name) >= 0, f"{c}.{name}", f"must be >= 0 (got {getattr(self, name)})"
+            )
+        for name in ("seal_debounce_samples", "lost_debounce_samples"):
+            check(
+                getattr(self, name) >= 1, f"{c}.{name}", f"must be >= 1 (got {getattr(self, name)})"
+            )
+        check(
+            self.learn_timeout_s >= self.min_learn_s + self.settle_window_s,
+            f"{c}.learn_timeout_s",
+            "must leave room for at least one settle window after min_learn_s",
+        )
+        check(
+            self.lost_drop_kpa < self.seal_drop_kpa,
+            f"{c}.lost_drop_kpa",
+            f"must be below seal_drop_kpa ({self.seal_drop_kpa}) so the thresholds have hysteresis",
+        )
+        check(self.open_max_kpa < 0, f"{c}.open_max_kpa", "must be negative (gauge suction)")
+        if self.direct_seal_kpa is not None:
+            check(
+                self.direct_seal_kpa < self.open_max_kpa,
+                f"{c}.direct_seal_kpa",
+                f"must be below open_max_kpa ({self.open_max_kpa})",
+            )
+        check(
+            self.min_valid_kpa < self.max_valid_kpa,
+            f"{c}.max_valid_kpa",
+            "must be above min_valid_kpa",
+        )
+
+    @classmethod
+    def from_dict(cls, data: Mapping[str, Any] | None, where: str = "") -> ContactConfig:
+        """Build from a plain mapping (ROS parameters, YAML); unknown keys are errors."""
+        return from_mapping(cls, data, where)
+
+
+class ContactState(StrEnum):
+    OFF = "off"  # vacuum off, nothing to detect
+    LEARNING = "learning"  # waiting for the pull-down to settle
+    OPEN = "open"  # suckers open, baseline known
+    SEALED = "sealed"  # attached
+
+
+class ContactEventKind(StrEnum):
+    READY = "ready"  # open-sucker level learned
+    SEALED = "sealed"
+    LOST = "lost"
+
+
+@dataclass(frozen=True)
+class ContactEvent:
+    """A decision of the detector and the evidence behind it."""
+
+    kind: ContactEventKind
+    t: float  # time of the decision (timestamp of the sample that completed the evidence)
+    onset_t: float  # estimated time the change began
+    baseline_kpa: float | None  # open-sucker level (None: sealed before it could be learned)
+    level_kpa: float  # mean level over the evidence samples
+    delta_kpa: float  # level - reference (open level, or sealed level for a rise)
+    samples: int  # samples in the evidence
+    evidence: str  # for humans and logs
+
+    @property
+    def latency_s(self) -> float:
+        return self.t - self.onset_t
+
+
+@dataclass
+class DetectorStats:
+    accepted: int = 0
+    rejected_nonfinite: int = 0  # NaN/inf value or timestamp
+    rejected_range: int = 0  # outside [min_valid_kpa, max_valid_kpa]
+    rejected_time: int = 0  # timestamp not after the previous accepted one
+    ignored_off: int = 0  # samples while the detector is off
+
+    @property
+    def rejected(self) -> int:
+        return self.rejected_nonfinite + self.rejected_range + self.rejected_time
+
+
+class _Window:
+    """Running sums for a straight-line fit of level against time; O(1) per sample."""
+
+    __slots__ = ("n", "st", "stt", "stv", "sv", "svv", "t0", "t_last")
+
+    def __init__(self, t0: float) -> None:
+        self.t0 = t0  # times are kept relative to t0 for numerical sanity
+        self.n = 0
+        self.st = self.stt = self.sv = self.svv = self.stv = 0.0
+        self.t_last = t0
+
+    def add(self, t: float, v: float) -> None:
+        x = t - self.t0
+        self.n += 1
+        self.st += x
+        self.stt += x * x
+        self.sv += v
+        self.svv += v * v
+        self.stv += x * v
+        self.t_last = t
+
+    @property
+    def mean(self) -> float:
+        return self.sv / self.n
+
+    @property
+    def t_mid(self) -> float:
+        return self.t0 + self.st / self.n
+
+    def residual_sigma(self) -> float:
+        """Scatter about the fitted line (so a residual pull-down slope is not taken as noise)."""
+        n = self.n
+        if n < 3:
+            return 0.0
+        ctt = self.stt - self.st * self.st / n
+        cvv = self.svv - self.sv * self.sv / n
+        ctv = self.stv - self.st * self.sv / n
+        ssr = cvv - (ctv * ctv / ctt if ctt > 0 else 0.0)
+        return math.sqrt(max(ssr, 0.0) / (n - 2))
+
+
+class ContactDetector:
+    """Feed `update(t, kpa)` with every vacuum sample between `start(t)` and `stop()`."""
+
+    _HISTORY = 256  # recent samples kept for the onset estimate
+
+    def __init__(self, config: ContactConfig | None = None) -> None:
+        self.config = config or ContactConfig()
+        self.stats = DetectorStats()
+        self._reset()
+
+    # -- public -------------------------------------------------------------------------
+    @property
+    def state(self) -> ContactState:
+        return self._state
+
+    @property
+    def baseline_kpa(self) -> float | None:
+        """Learned (and drift-tracked) open-sucker level; None before it is known."""
+        return self._baseline
+
+    @property
+    def noise_kpa(self) -> float | None:
+        """Noise sigma estimated while learning."""
+        return self._noise
+
+    @property
+    def sealed_level_kpa(self) -> float | None:
+        return self._sealed_level if self._state is ContactState.SEALED else None
+
+    @property
+    def seal_threshold_kpa(self) -> float:
+        """Effective seal drop (config floor, raised on noisy lines)."""
+        return max(self.config.seal_drop_kpa, self.config.noise_k * (self._noise or 0.0))
+
+    @property
+    def lost_rise_threshold_kpa(self) -> float:
+        return max(self.config.lost_rise_kpa, self.config.noise_k * (self._noise or 0.0))
+
+    def start(self, t: float) -> None:
+        """Vacuum switched on at `t`: forget everything and learn the open level afresh."""
+        self._reset()
+        self._state = ContactState.LEARNING
+        self._t_start = t
+        self._last_t = t
+
+    def stop(self) -> None:
+        """Vacuum switched off."""
+        self._reset()
+
+    def update(self, t: float, vacuum_kpa: float) -> ContactEvent | None:
+        """Process one sample; returns an event when a decision is made. Never raises."""
+        cfg = self.config
+        try:
+            t = float(t)
+            v = float(vacuum_kpa)
+        except (TypeError, ValueError):
+            self.stats.rejected_nonfinite += 1
+            return None
+        if not (math.isfinite(t) and math.isfinite(v)):
+            self.stats.rejected_nonfinite += 1
+            return None
+        if self._state is ContactState.OFF:
+            self.stats.ignored_off += 1
+            return None
+        if not cfg.min_valid_kpa <= v <= cfg.max_valid_kpa:
+            self.stats.rejected_range += 1
+            return None
+        if self._last_t is not None and t <= self._last_t:
+            self.stats.rejected_time += 1
+            return None
+        if self._last_t is not None and t - self._last_t > cfg.max_gap_s:
+            self._run.clear()  # evidence across a hole in the data is no evidence
+        self._last_t = t
+        self.stats.accepted += 1
+        self._history.append((t, v))
+        if self._state is ContactState.LEARNING:
+            return self._learn(t, v)
+        if self._state is ContactState.OPEN:
+            return self._open(t, v)
+        return self._sealed(t, v)
+
+    # -- internals ----------------------------------------------------------------------
+    def _reset(self) -> None:
+        self._state = ContactState.OFF
+        self._t_start: float | None = None
+        self._last_t: float | None = None
+        self._baseline: float | None = None
+        self._noise: float | None = None
+        self._sealed_level = 0.0
+        self._armed = True
+        self._window: _Window | None = None
+        self._closed: deque[_Window] = deque(maxlen=3)  # last closed learning windows
+        self._run: list[tuple[float, float]] = []  # samples currently meeting the condition
+        self._history: deque[tuple[float, float]] = deque(maxlen=self._HISTORY)
+
+    def _learn(self, t: float, v: float) -> ContactEvent | None:
+        cfg = self.config
+        assert self._t_start is not None
+        if self._window is None:
+            self._window = _Window(t)
+        w = self._window
+        w.add(t, v)
+        if w.t_last - w.t0 < cfg.settle_window_s or w.n < 3:
+            return None
+        self._window = None
+        self._closed.append(w)
+        elapsed = t - self._t_start
+        if len(self._closed) < 3 or w.mean > cfg.open_max_kpa:
+            return None
+        first = self._closed[0]
+        # Slope across two window lengths: half the noise of adjacent windows, same cadence.
+        slope = (w.mean - first.mean) / max(w.t_mid - first.t_mid, 1e-9)
+        settled = abs(slope) <= cfg.settle_slope_kpa_s and elapsed >= cfg.min_learn_s
+        timed_out = elapsed >= cfg.learn_timeout_s
+        if not (settled or timed_out):
+            return None
+        noise = math.sqrt(sum(x.residual_sigma() ** 2 for x in self._closed) / 3)
+        self._noise = noise
+        how = (
+            f"settled (window-to-window slope {slope:+.2f} kPa/s <= {cfg.settle_slope_kpa_s})"
+            if settled
+            else f"NOT settled after {elapsed:.2f} s (slope {slope:+.2f} kPa/s); used last window"
+        )
+        if cfg.direct_seal_kpa is not None and w.mean <= cfg.direct_seal_kpa:
+            # Sealed during pull-down: no open level was ever seen.
+            self._enter_sealed(w.mean)
+            return ContactEvent(
+                ContactEventKind.SEALED, t, w.t0, None, w.mean, w.mean - cfg.direct_seal_kpa,
+                w.n,
+                f"sealed at vacuum-on: line {how} at {w.mean:.2f} kPa, below the direct-seal "
+                f"level {cfg.direct_seal_kpa:.1f} kPa; noise {noise:.2f} kPa; onset unknown "
+                f"(reported as the start of the last window, {t - w.t0:.3f} s before)",
+            )  # fmt: skip
+        self._baseline = w.mean
+        self._state = ContactState.OPEN
+        return ContactEvent(
+            ContactEventKind.READY, t, w.t0, w.mean, w.mean, 0.0, w.n,
+            f"open-sucker level {w.mean:.2f} kPa learned {elapsed:.2f} s after vacuum-on: {how}; "
+            f"noise {noise:.2f} kPa; seal threshold {self.seal_threshold_kpa:.2f} kPa below it",
+        )  # fmt: skip
+
+    def _debounced(self, t: float, v: float, condition: bool, samples: int, span: float) -> bool:
+        """Collect the current run of samples meeting `condition`; True once it is long enough."""
+        if not condition:
+            self._run.clear()
+            return False
+        self._run.append((t, v))
+        return len(self._run) >= samples and t - self._run[0][0] >= span
+
+    def _open(self, t: float, v: float) -> ContactEvent | None:
+        cfg = self.config
+        assert self._baseline is not None
+        delta = v - self._baseline
+        drop = self.seal_threshold_kpa
+        below = delta <= -drop
+        if not self._armed:
+            # After a lost decided on the rise criterion, wait until the line is back near the
+            # open level before a new seal can count (no re-seal on the way up), and keep the
+            # baseline out of it.
+            self._armed = delta >= -cfg.lost_drop_kpa
+            self._run.clear()
+            return None
+        if not below:
+            dt = t - self._history[-2][0] if len(self._history) > 1 else 0.0
+            self._baseline += (v - self._baseline) * (1.0 - math.exp(-dt / cfg.baseline_tau_s))
+        if not self._debounced(t, v, below, cfg.seal_debounce_samples, cfg.seal_debounce_s):
+            return None
+        level = sum(s[1] for s in self._run) / len(self._run)
+        n, span = len(self._run), t - self._run[0][0]
+        onset = self._onset(lambda x: x - self._baseline <= -self._onset_kpa(drop))
+        self._run.clear()
+        base = self._baseline
+        self._enter_sealed(level)
+        return ContactEvent(
+            ContactEventKind.SEALED, t, onset, base, level, level - base, n,
+            f"vacuum {level:.2f} kPa is {base - level:.2f} kPa below the open level "
+            f"{base:.2f} kPa (threshold {drop:.2f}) for {n} samples / {span * 1e3:.1f} ms; "
+            f"onset ~{(t - onset) * 1e3:.1f} ms before the decision",
+        )  # fmt: skip
+
+    def _sealed(self, t: float, v: float) -> ContactEvent | None:
+        cfg = self.config
+        rise_thr = self.lost_rise_threshold_kpa
+        rise = v - self._sealed_level
+        back_open = self._baseline is not None and v - self._baseline >= -cfg.lost_drop_kpa
+        lost = back_open or rise >= rise_thr
+        if rise < rise_thr / 2:
+            # Track a seal that deepens or drifts, but not the rise we may be about to call.
+            dt = t - self._history[-2][0] if len(self._history) > 1 else 0.0
+            self._sealed_level += (v - self._sealed_level) * (
+                1.0 - math.exp(-dt / cfg.sealed_tau_s)
+            )
+        if not self._debounced(t, v, lost, cfg.lost_debounce_samples, cfg.lost_debounce_s):
+            return None
+        level = sum(s[1] for s in self._run) / len(self._run)
+        n, span = len(self._run), t - self._run[0][0]
+        ref = self._sealed_level
+        onset = self._onset(lambda x: x - ref >= self._onset_kpa(rise_thr))
+        self._run.clear()
+        base = self._baseline
+        if base is not None and level - base >= -cfg.lost_drop_kpa:
+            why = f"back within {cfg.lost_drop_kpa:.2f} kPa of the open level {base:.2f} kPa"
+        else:
+            why = f"risen {level - ref:.2f} kPa above the sealed level (threshold {rise_thr:.2f})"
+        self._state = ContactState.OPEN if base is not None else ContactState.LEARNING
+        if base is None:
+            self._window = None  # learn the open level now
+            self._closed.clear()
+        self._armed = base is not None and level - base >= -cfg.lost_drop_kpa
+        return ContactEvent(
+            ContactEventKind.LOST, t, onset, base, level, level - ref, n,
+            f"vacuum {level:.2f} kPa, sealed level was {ref:.2f} kPa: {why}, for {n} samples / "
+            f"{span * 1e3:.1f} ms; onset ~{(t - onset) * 1e3:.1f} ms before the decision",
+        )  # fmt: skip
+
+    def _enter_sealed(self, level: float) -> None:
+        self._state = ContactState.SEALED
+        self._sealed_level = level
+        self._run.clear()
+
+    def _onset_kpa(self, threshold: float) -> float:
+        # A quarter of the decision threshold, but above the noise, marks where the change began.
+        return max(0.25 * threshold, 3.0 * (self._noise or 0.0))
+
+    def _onset(self, departed: Any) -> float:
+        """Walk back through recent samples while they are departed; the first one is the onset."""
+        onset = self._history[-1][0]
+        for t, v in reversed(self._history):
+            if not departed(v):
+                break
+            onset = t
+        return onset

@@ -1,0 +1,94 @@
+"""Gripper profiles: one YAML file holds a TaskConfig and a ContactConfig.
+
+    description: free text
+    task:    {TaskConfig fields}
+    contact: {ContactConfig fields}
+
+Missing fields keep their defaults; unknown ones are errors. The node may also pass an already
+parsed mapping (e.g. from ROS parameters) to `profile_from_dict`; flat dotted keys such as
+"task.wrap_kpa" are accepted there too.
+"""
+
+from __future__ import annotations
+
+from collections.abc import Mapping
+from pathlib import Path
+from typing import Any
+
+import yaml
+
+from octogripper_ros.task.config import TaskConfig
+from octogripper_ros.task.contact import ContactConfig
+from octogripper_ros.task.params import ConfigError
+
+_SECTIONS = ("task", "contact")
+
+
+class ProfileError(ConfigError):
+    """A bad profile: `source` is the file (or other origin), `field` the dotted field name."""
+
+    def __init__(self, source: str, field: str, message: str) -> None:
+        self.source = source
+        super().__init__(field, message)
+        self.args = (f"{source}: {field}: {message}" if field else f"{source}: {message}",)
+
+    def __str__(self) -> str:
+        return str(self.args[0])
+
+
+def _nest(data: Mapping[str, Any], source: str) -> dict[str, Any]:
+    """Accept {"task": {...}} and {"task.wrap_kpa": ...}; reject anything else."""
+    out: dict[str, Any] = {}
+    for key, value in data.items():
+        if not isinstance(key, str):
+            raise ProfileError(source, str(key), "keys must be strings")
+        section, dot, name = key.partition(".")
+        if section == "description" and not dot:
+            out[section] = value
+            continue
+        if section not in _SECTIONS:
+            raise ProfileError(
+                source, key, f"unknown key (expected description, {', '.join(_SECTIONS)})"
+            )
+        if dot:
+            out.setdefault(section, {})[name] = value
+        elif value is None:
+            out.setdefault(section, {})
+        elif isinstance(value, Mapping):
+            out.setdefault(section, {}).update(value)
+        else:
+            raise ProfileError(source, key, f"expected a mapping, got {type(value).__name__}")
+    return out
+
+
+def profile_from_dict(
+    data: Mapping[str, Any] | None, source: str = "<profile>"
+) -> tuple[TaskConfig, ContactConfig]:
+    """Build (TaskConfig, ContactConfig) from a parsed profile; errors name source and field."""
+    if data is None:
+        data = {}
+    if not isinstance(data, Mapping):
+        raise ProfileError(source, "", f"expected a mapping at the top, got {type(data).__name__}")
+    nested = _nest(data, source)
+    if "description" in nested and not isinstance(nested["description"], str):
+        raise ProfileError(source, "description", "expected a string")
+    try:
+        task = TaskConfig.from_dict(nested.get("task"), "task")
+        contact = ContactConfig.from_dict(nested.get("contact"), "contact")
+    except ConfigError as exc:
+        raise ProfileError(source, exc.field, exc.message) from None
+    return task, contact
+
+
+def load_profile(path: str | Path) -> tuple[TaskConfig, ContactConfig]:
+    """Read a profile YAML file; raises ProfileError naming the file (and field) on a bad one."""
+    path = Path(path)
+    try:
+        text = path.read_text(encoding="utf-8")
+    except OSError as exc:
+        raise ProfileError(str(path), "", f"cannot read: {exc.strerror or exc}") from None
+    try:
+        data = yaml.safe_load(text)
+    except yaml.YAMLError as exc:
+        raise ProfileError(str(path), "", f"not valid YAML: {exc}") from None
+    return profile_from_dict(data, str(path))
