@@ -238,7 +238,6 @@ class ContactDetector:
         self._reset()
         self._state = ContactState.LEARNING
         self._t_start = t
-        self._last_t = t
 
     def stop(self) -> None:
         """Vacuum switched off."""
@@ -262,8 +261,8 @@ class ContactDetector:
         if not cfg.min_valid_kpa <= v <= cfg.max_valid_kpa:
             self.stats.rejected_range += 1
             return None
-        if self._last_t is not None and t <= self._last_t:
-            self.stats.rejected_time += 1
+        if (self._last_t is not None and t <= self._last_t) or t < self._t_start:
+            self.stats.rejected_time += 1  # stale, repeated or out-of-order timestamp
             return None
         if self._last_t is not None and t - self._last_t > cfg.max_gap_s:
             self._run.clear()  # evidence across a hole in the data is no evidence
@@ -401,8 +400,9 @@ class ContactDetector:
             why = f"risen {level - ref:.2f} kPa above the sealed level (threshold {rise_thr:.2f})"
         self._state = ContactState.OPEN if base is not None else ContactState.LEARNING
         if base is None:
-            self._window = None  # learn the open level now
+            self._window = None  # learn the open level now, timed from here
             self._closed.clear()
+            self._t_start = t
         self._armed = base is not None and level - base >= -cfg.lost_drop_kpa
         return ContactEvent(
             ContactEventKind.LOST, t, onset, base, level, level - ref, n,

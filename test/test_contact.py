@@ -1,0 +1,310 @@
+"""Contact detector on synthetic vacuum signals (seeded, deterministic, no sleeps)."""
+
+from __future__ import annotations
+
+import math
+
+import numpy as np
+import pytest
+
+from octogripper_ros.task.contact import (
+    ContactConfig,
+    ContactDetector,
+    ContactEvent,
+    ContactEventKind,
+    ContactState,
+)
+from octogripper_ros.task.params import ConfigError
+from octogripper_ros.task.synthetic import noise_trace, vacuum_trace
+
+SEALED, LOST, READY = ContactEventKind.SEALED, ContactEventKind.LOST, ContactEventKind.READY
+
+
+def feed(det: ContactDetector, t, kpa) -> list[ContactEvent]:
+    events = []
+    for ti, vi in zip(np.asarray(t).tolist(), np.asarray(kpa).tolist(), strict=True):
+        ev = det.update(ti, vi)
+        if ev is not None:
+            events.append(ev)
+    return events
+
+
+def run(trace, config: ContactConfig | None = None) -> tuple[ContactDetector, list[ContactEvent]]:
+    det = ContactDetector(config)
+    det.start(trace.vacuum_on_t)
+    keep = trace.t >= trace.vacuum_on_t
+    return det, feed(det, trace.t[keep], trace.kpa[keep])
+
+
+def random_scene(rng: np.random.Generator) -> dict:
+    """A draw from the hardware's stated ranges."""
+    return {
+        "open_kpa": rng.uniform(-65.0, -50.0),
+        "sealed_kpa": rng.uniform(-85.0, -72.0),
+        "tau_pull_s": rng.uniform(0.2, 0.4),
+        "tau_seal_s": rng.uniform(0.003, 0.015),  # transitions complete in ~10..50 ms
+        "offset_kpa": rng.uniform(-1.0, 1.0),
+    }
+
+
+def seal_latencies(rate_hz: float, n: int, noise_kpa: float = 0.3) -> list[float]:
+    rng = np.random.default_rng(1234)
+    out = []
+    for seed in range(n):
+        tr = vacuum_trace(rate_hz, end_t=5.0, noise_kpa=noise_kpa, seed=seed, **random_scene(rng))
+        _, events = run(tr)
+        kinds = [e.kind for e in events]
+        assert kinds == [READY, SEALED], (seed, [e.evidence for e in events])
+        out.append(events[1].t - tr.seal_t)
+    return out
+
+
+# ---- detection latency ----------------------------------------------------------------------
+def test_seal_latency_1khz():
+    lat = np.array(seal_latencies(1000.0, 40))
+    assert np.median(lat) <= 0.010, np.median(lat)
+    assert lat.max() <= 0.020, lat.max()
+    assert lat.min() > 0  # never before the seal
+
+
+def test_seal_latency_100hz():
+    lat = np.array(seal_latencies(100.0, 40))
+    # Two samples of debounce at 10 ms plus up to one sample to cross: at most 3 periods.
+    assert lat.max() <= 0.030 + 1e-9, lat.max()
+    assert lat.min() > 0
+
+
+def test_seal_found_on_noisy_line():
+    # sigma = 2 kPa (bench upper end): threshold rises with the learned noise, seal still found.
+    lat = np.array(seal_latencies(1000.0, 10, noise_kpa=2.0))
+    assert lat.max() <= 0.040
+
+
+def test_onset_estimate_close_to_truth():
+    tr = vacuum_trace(1000.0, end_t=5.0, tau_seal_s=0.005, seed=3)
+    _, events = run(tr)
+    seal = events[-1]
+    assert seal.kind is SEALED
+    assert abs(seal.onset_t - tr.seal_t) <= 0.003
+    assert seal.latency_s == pytest.approx(seal.t - seal.onset_t)
+    assert seal.delta_kpa < -4.0
+    assert seal.samples >= 2
+    assert seal.baseline_kpa == pytest.approx(-60.0, abs=1.0)
+    assert "below the open level" in seal.evidence
+
+
+# ---- false alarms ---------------------------------------------------------------------------
+@pytest.mark.parametrize("rate_hz", [100.0, 1000.0])
+@pytest.mark.parametrize("seed", [0, 1, 2])
+def test_no_false_seal_on_noise(rate_hz, seed):
+    n = 100_000
+    tr = vacuum_trace(rate_hz, end_t=n / rate_hz, vacuum_on_t=0.0, seal_t=None, seed=seed)
+    det, events = run(tr)
+    assert [e.kind for e in events] == [READY]
+    assert det.state is ContactState.OPEN
+
+
+def test_no_false_seal_with_leak_drift_and_offset():
+    # Open level creeps 0.2 kPa/s deeper for 60 s (12 kPa in all): the baseline must follow.
+    tr = vacuum_trace(
+        1000.0, end_t=60.0, vacuum_on_t=0.0, seal_t=None, drift_kpa_s=-0.2, offset_kpa=1.0, seed=5
+    )
+    det, events = run(tr)
+    assert [e.kind for e in events] == [READY]
+    assert det.baseline_kpa == pytest.approx(-60.0 - 12.0 + 1.0, abs=1.0)
+
+
+def test_no_false_seal_noisy_line():
+    tr = vacuum_trace(1000.0, end_t=100.0, vacuum_on_t=0.0, seal_t=None, noise_kpa=2.0, seed=11)
+    det, events = run(tr)
+    assert [e.kind for e in events] == [READY]
+    assert det.noise_kpa == pytest.approx(2.0, rel=0.25)
+    assert det.seal_threshold_kpa == pytest.approx(8.0, rel=0.25)
+
+
+# ---- lost -----------------------------------------------------------------------------------
+@pytest.mark.parametrize("rate_hz,bound_s", [(100.0, 0.05), (1000.0, 0.02)])
+def test_lost_after_slip(rate_hz, bound_s):
+    tr = vacuum_trace(rate_hz, end_t=6.0, seal_t=4.0, lost_t=5.0, seed=7)
+    det, events = run(tr)
+    assert [e.kind for e in events] == [READY, SEALED, LOST]
+    lost = events[-1]
+    assert 0 < lost.t - tr.lost_t <= bound_s
+    assert lost.delta_kpa > 0  # rose above the sealed level
+    assert det.state is ContactState.OPEN
+
+
+def test_reseal_after_lost():
+    t1 = vacuum_trace(1000.0, end_t=6.0, seal_t=4.0, lost_t=5.0, seed=8)
+    det, events = run(t1)
+    # Same line, re-attached 1 s later.
+    t2 = vacuum_trace(
+        1000.0, t0=6.0, end_t=8.0, vacuum_on_t=5.9, tau_pull_s=1e-3, seal_t=7.0, seed=9,
+        open_kpa=-60.0,
+    )  # fmt: skip
+    events += feed(det, t2.t, t2.kpa)
+    assert [e.kind for e in events] == [READY, SEALED, LOST, SEALED]
+
+
+def test_hysteresis_no_chatter_at_seal_threshold():
+    # Learn -60, then sit exactly on the seal threshold (4 kPa below) for 20 s with noise.
+    rng = np.random.default_rng(21)
+    det = ContactDetector()
+    det.start(0.0)
+    t, v = noise_trace(1000.0, 2000, level_kpa=-60.0, seed=20)
+    events = feed(det, t, v)
+    assert [e.kind for e in events] == [READY]
+    thr = det.baseline_kpa - det.seal_threshold_kpa
+    t2 = 2.0 + np.arange(20_000) / 1000.0
+    events = feed(det, t2, thr + rng.normal(0.0, 0.3, t2.size))
+    assert [e.kind for e in events] == [SEALED]  # once, then it stays sealed
+
+
+def test_hysteresis_no_chatter_at_lost_threshold():
+    tr = vacuum_trace(1000.0, end_t=5.0, seal_t=4.0, seed=22)
+    det, events = run(tr)
+    assert [e.kind for e in events] == [READY, SEALED]
+    # Rise to just below "back at the open level" and sit there, noisy, for 20 s.
+    rng = np.random.default_rng(23)
+    level = det.baseline_kpa - 2.5
+    t2 = 5.0 + np.arange(20_000) / 1000.0
+    events = feed(det, t2, level + rng.normal(0.0, 0.3, t2.size))
+    assert [e.kind for e in events] == [LOST]  # once; no re-seal on the way or after
+
+
+def test_partial_rise_below_threshold_is_not_lost():
+    tr = vacuum_trace(1000.0, end_t=5.0, seal_t=4.0, seed=24)
+    det, _ = run(tr)
+    level = det.sealed_level_kpa
+    t2 = 5.0 + np.arange(5000) / 1000.0
+    events = feed(det, t2, level + 3.0 + np.random.default_rng(25).normal(0, 0.3, t2.size))
+    assert events == []
+    assert det.state is ContactState.SEALED
+
+
+# ---- learning edge cases --------------------------------------------------------------------
+def test_sealed_at_vacuum_on_is_reported():
+    # Suckers already pressed on the surface: the line goes straight to the sealed level.
+    tr = vacuum_trace(1000.0, end_t=4.0, vacuum_on_t=2.0, seal_t=2.05, lost_t=3.5, seed=30)
+    det, events = run(tr)
+    assert [e.kind for e in events] == [SEALED, LOST, READY]
+    assert events[0].baseline_kpa is None
+    assert "sealed at vacuum-on" in events[0].evidence
+    # After the lost it learns the open level it never saw.
+    assert events[2].t > 3.5 and det.baseline_kpa == pytest.approx(-60.0, abs=0.5)
+    assert det.state is ContactState.OPEN
+
+
+def test_no_vacuum_stays_learning():
+    det = ContactDetector()
+    det.start(0.0)
+    t, v = noise_trace(100.0, 1000, level_kpa=-1.0, seed=31)
+    assert feed(det, t, v) == []
+    assert det.state is ContactState.LEARNING
+    assert det.baseline_kpa is None
+
+
+def test_unsettled_line_is_accepted_after_learn_timeout():
+    det = ContactDetector()
+    det.start(0.0)
+    t = np.arange(0, 320) / 100.0
+    v = -40.0 - 8.0 * t  # keeps falling at 8 kPa/s
+    events = feed(det, t, v)
+    assert [e.kind for e in events] == [READY]
+    assert "NOT settled" in events[0].evidence
+    assert events[0].t >= 3.0
+
+
+# ---- input hygiene --------------------------------------------------------------------------
+def test_bad_samples_ignored_and_counted():
+    tr = vacuum_trace(1000.0, end_t=5.0, seal_t=4.0, seed=40)
+    det = ContactDetector()
+    det.start(tr.vacuum_on_t)
+    events = []
+    bad = 0
+    for i, (ti, vi) in enumerate(zip(tr.t.tolist(), tr.kpa.tolist(), strict=True)):
+        if ti < tr.vacuum_on_t:
+            continue
+        if i % 97 == 0:
+            for args in ((ti, math.nan), (ti, math.inf), (math.nan, vi), (ti, -500.0), (ti, None)):
+                assert det.update(*args) is None
+                bad += 1
+        ev = det.update(ti, vi)
+        if i % 89 == 0:
+            assert det.update(ti, vi) is None  # duplicate timestamp
+            assert det.update(ti - 0.5, vi) is None  # backwards
+            bad += 2
+        if ev:
+            events.append(ev)
+    assert [e.kind for e in events] == [READY, SEALED]
+    assert det.stats.rejected == bad
+    assert det.stats.rejected_time > 0 and det.stats.rejected_range > 0
+
+
+def test_off_ignores_samples():
+    det = ContactDetector()
+    assert det.state is ContactState.OFF
+    assert det.update(0.0, -80.0) is None
+    det.start(1.0)
+    det.stop()
+    assert det.update(2.0, -80.0) is None
+    assert det.stats.ignored_off == 2
+    assert det.state is ContactState.OFF and det.baseline_kpa is None
+
+
+def test_start_resets_after_clock_jump_back():
+    det = ContactDetector()
+    tr = vacuum_trace(100.0, end_t=5.0, seal_t=4.0, seed=41)
+    det.start(tr.vacuum_on_t)
+    feed(det, tr.t[tr.t >= 2.0], tr.kpa[tr.t >= 2.0])
+    det.stop()
+    # Sim time restarted from 0: start() accepts the new clock.
+    _, events = run(tr)
+    assert [e.kind for e in events] == [READY, SEALED]
+
+
+# ---- configuration --------------------------------------------------------------------------
+def test_defaults_valid_and_from_dict_roundtrip():
+    cfg = ContactConfig.from_dict({"seal_drop_kpa": 5, "direct_seal_kpa": None})
+    assert cfg.seal_drop_kpa == 5.0 and isinstance(cfg.seal_drop_kpa, float)
+    assert cfg.direct_seal_kpa is None
+    assert ContactConfig.from_dict(None) == ContactConfig()
+
+
+@pytest.mark.parametrize(
+    "field,value",
+    [
+        ("seal_drop_kpa", 0.0),
+        ("seal_drop_kpa", math.nan),
+        ("lost_drop_kpa", 4.0),  # not below seal_drop_kpa: no hysteresis
+        ("seal_debounce_samples", 0),
+        ("seal_debounce_s", -0.001),
+        ("settle_window_s", 0.0),
+        ("open_max_kpa", 5.0),
+        ("direct_seal_kpa", -10.0),
+        ("learn_timeout_s", 0.2),
+        ("max_valid_kpa", -200.0),
+        ("baseline_tau_s", math.inf),
+    ],
+)
+def test_config_validation_names_field(field, value):
+    with pytest.raises(ValueError, match=field) as info:
+        ContactConfig(**{field: value})
+    assert info.value.field == f"ContactConfig.{field}"
+
+
+@pytest.mark.parametrize(
+    "data,field",
+    [
+        ({"seal_drp_kpa": 4.0}, "seal_drp_kpa"),
+        ({"seal_drop_kpa": "4"}, "seal_drop_kpa"),
+        ({"seal_debounce_samples": 2.5}, "seal_debounce_samples"),
+        ({"seal_debounce_samples": True}, "seal_debounce_samples"),
+        ({"lost_drop_kpa": 9.0}, "lost_drop_kpa"),
+    ],
+)
+def test_from_dict_errors_name_field(data, field):
+    with pytest.raises(ConfigError) as info:
+        ContactConfig.from_dict(data, "contact")
+    assert info.value.field == f"contact.{field}"
+    assert f"contact.{field}" in str(info.value)
