@@ -351,7 +351,7 @@ def test_arm_failure_can_switch_vacuum_off():
 
 def test_wrap_timeout():
     p = drive_to(Phase.WRAP, inflation_max=200.0)  # regulator tops out below 95 % of 250
-    p.run(4.9)
+    p.run(2.9)
     assert p.m.phase is Phase.WRAP
     p.run(0.2)
     change = fault_of(p, [a for _, a in p.record])

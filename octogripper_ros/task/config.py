@@ -38,7 +38,7 @@ class TaskConfig:
     wrap_s: float = 1.5  # minimum time in wrap (seed: 6.5 s -> 8 s)
     wrap_require_pressure: bool = True  # also wait for the inflation reading to reach target
     wrap_reached_fraction: float = 0.95  # "reached" = reading >= fraction * wrap_kpa
-    wrap_timeout_s: float = 5.0  # not reached by then: wrap_timeout
+    wrap_timeout_s: float = 3.0  # not reached by then: wrap_timeout (10x the 0.3 s bend)
     grip_wraps: bool = True  # a `grip` request wraps before it holds
     # release (vacuum off + vent)
     ambient_tol_kpa: float = 5.0  # both lines within this of 0: vented
