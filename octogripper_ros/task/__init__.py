@@ -12,6 +12,7 @@ from octogripper_ros.task.contact import (
     ContactState,
     DetectorStats,
 )
+from octogripper_ros.task.core import TaskCore
 from octogripper_ros.task.events import (
     Action,
     ArmResult,
@@ -66,6 +67,7 @@ __all__ = [
     "SetVacuum",
     "Status",
     "TaskConfig",
+    "TaskCore",
     "TaskMachine",
     "Vent",
     "load_profile",
