@@ -17,6 +17,7 @@ setup(
         (f"share/{PACKAGE}/launch", glob("launch/*.launch.py")),
         (f"share/{PACKAGE}/config", glob("config/*.yaml")),
         (f"share/{PACKAGE}/config/scenes", glob("config/scenes/*.yaml")),
+        (f"share/{PACKAGE}/config/profiles", glob("config/profiles/*.yaml")),
     ],
     install_requires=["setuptools"],
     zip_safe=True,
@@ -28,6 +29,7 @@ setup(
         "console_scripts": [
             f"driver_node = {PACKAGE}.nodes.driver_node:main",
             f"sim_board_node = {PACKAGE}.nodes.sim_board_node:main",
+            f"task_node = {PACKAGE}.nodes.task_node:main",
         ],
     },
 )

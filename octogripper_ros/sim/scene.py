@@ -17,6 +17,8 @@ from typing import Any
 
 import yaml
 
+from ..resources import config_file
+
 # Pull-off force at -80 kPa on a flat surface, by gripper and surface (PAPER_FACTS, Attachment).
 # The alpha=9 deg rough-surface values are not published: scaled by the alpha=4.5 deg ratios.
 PULL_OFF_N = {
@@ -105,24 +107,9 @@ def scene_from_dict(data: Any, source: str = "scene") -> Scene:
     )
 
 
-def scenes_dir() -> Path:
-    """config/scenes of the source tree, or of the installed share directory."""
-    here = Path(__file__).resolve()
-    for candidate in (here.parents[2] / "config" / "scenes",):
-        if candidate.is_dir():
-            return candidate
-    try:
-        from ament_index_python.packages import get_package_share_directory
-    except ImportError as exc:  # pragma: no cover - only without a source tree or ROS install
-        raise SceneError("cannot locate config/scenes") from exc
-    return Path(get_package_share_directory("octogripper_ros")) / "config" / "scenes"
-
-
 def load_scene(name_or_path: str) -> Scene:
     """Load a scene by file path, or by name from the package's config/scenes."""
-    path = Path(name_or_path)
-    if path.suffix not in (".yaml", ".yml"):
-        path = scenes_dir() / f"{name_or_path}.yaml"
+    path = config_file("scenes", name_or_path)
     if not path.is_file():
         raise SceneError(f"scene file {path} does not exist")
     try:

@@ -1,0 +1,12 @@
+# Parameters of task_node. Timings, pressures and detector settings live in the gripper
+# profile (config/profiles/<profile>.yaml).
+/**:
+  ros__parameters:
+    profile: alpha_4_5
+    grip_timeout_s: 30.0
+    tick_rate_hz: 50.0
+    link_timeout_s: 0.5
+    ambient_pressure_pa: 101325.0
+    driver_node: octogripper_driver
+    joy_bend_button: 0
+    joy_suction_button: 1

@@ -1,0 +1,352 @@
+"""task_node: attach -> lift -> wrap -> transport -> deliver, on the driver's interface.
+
+Wiring only: TaskCore (octogripper_ros.task) decides; this node feeds it the driver's pressures,
+link health and arm answers, and carries out its actions through the driver's topics/services.
+
+  services   grip, release, start_task, abort   std_srvs/Trigger
+  publishes  task_phase (std_msgs/String, transient-local), inflation_setpoint (to the driver),
+             /diagnostics (task health)
+  subscribes inflation_pressure, vacuum_pressure (from the driver), /diagnostics (driver
+             faults), joy (sensor_msgs/Joy: two-button teleop like the seed's bulb handle)
+"""
+
+from __future__ import annotations
+
+import threading
+
+from diagnostic_msgs.msg import DiagnosticArray, DiagnosticStatus, KeyValue
+from rclpy.callback_groups import MutuallyExclusiveCallbackGroup, ReentrantCallbackGroup
+from rclpy.node import Node
+from rclpy.qos import DurabilityPolicy, QoSProfile, qos_profile_sensor_data
+from sensor_msgs.msg import FluidPressure, Joy
+from std_msgs.msg import Float64, String
+from std_srvs.srv import SetBool, Trigger
+
+from ..resources import config_file
+from ..task import (
+    Action,
+    ArmResult,
+    CallArm,
+    DriverFault,
+    Finished,
+    LinkLost,
+    LinkRestored,
+    Log,
+    Phase,
+    PhaseChanged,
+    ProfileError,
+    Request,
+    SetInflation,
+    SetVacuum,
+    TaskCore,
+    Vent,
+    load_profile,
+)
+from .common import Param, ParameterError, declare_all, run_node
+
+PARAMS = [
+    Param("profile", "alpha_4_5", "gripper profile: name in config/profiles or a YAML path"),
+    Param("grip_timeout_s", 30.0, "longest a grip call waits for held/failed", 1.0, 600.0),
+    Param("tick_rate_hz", 50.0, "rate of the machine's timeouts and timed phases", 5.0, 1000.0),
+    Param("link_timeout_s", 0.5, "no pressure for this long = link lost", 0.05, 10.0),
+    Param(
+        "ambient_pressure_pa", 101325.0, "subtracted from readings to get gauge", 50000.0, 120000.0
+    ),
+    Param("driver_node", "octogripper_driver", "driver's node name, to find its diagnostics"),
+    Param("joy_bend_button", 0, "Joy button index that bends (held)", 0, 63),
+    Param("joy_suction_button", 1, "Joy button index that sucks (held)", 0, 63),
+]
+
+ARM_MOTIONS = ("lift", "transport", "deliver")
+
+
+class TaskNode(Node):
+    def __init__(self, name: str = "octogripper_task", **kwargs: object) -> None:
+        super().__init__(name, **kwargs)
+        self.values = v = declare_all(self, PARAMS)
+        try:
+            self.task_config, self.contact_config = load_profile(
+                config_file("profiles", v["profile"])
+            )
+        except (ProfileError, OSError) as exc:
+            raise ParameterError(f"parameter 'profile': {exc}") from exc
+        self.core = TaskCore(self.task_config, self.contact_config, self._now())
+        self._lock = threading.RLock()  # the core is single-threaded: one caller at a time
+        self._waiters: dict[int, tuple[threading.Event, list[Finished]]] = {}
+        self._last_sample: float | None = None
+        self._link_lost = False
+        self._joy_buttons: tuple[bool, bool] = (False, False)
+        self._diag_fault = ""
+
+        services = ReentrantCallbackGroup()  # a waiting grip must not block abort or telemetry
+        driver_calls = ReentrantCallbackGroup()
+        self._ticks = MutuallyExclusiveCallbackGroup()
+        latched = QoSProfile(depth=1, durability=DurabilityPolicy.TRANSIENT_LOCAL)
+        self.phase_pub = self.create_publisher(String, "task_phase", latched)
+        self.setpoint_pub = self.create_publisher(Float64, "inflation_setpoint", 10)
+        self.diag_pub = self.create_publisher(DiagnosticArray, "/diagnostics", 10)
+        self.vacuum_client = self.create_client(SetBool, "set_vacuum", callback_group=driver_calls)
+        self.vent_client = self.create_client(Trigger, "vent", callback_group=driver_calls)
+        self.arm_clients = {
+            motion: self.create_client(Trigger, service, callback_group=driver_calls)
+            for motion in ARM_MOTIONS
+            if (service := self.task_config.arm(motion)[1])
+        }
+        self.create_subscription(
+            FluidPressure,
+            "inflation_pressure",
+            lambda m: self._on_pressure(m, inflation=True),
+            qos_profile_sensor_data,
+        )
+        self.create_subscription(
+            FluidPressure,
+            "vacuum_pressure",
+            lambda m: self._on_pressure(m, inflation=False),
+            qos_profile_sensor_data,
+        )
+        self.create_subscription(DiagnosticArray, "/diagnostics", self._on_diagnostics, 10)
+        self.create_subscription(Joy, "joy", self._on_joy, 10)
+        for request in Request:
+            self.create_service(
+                Trigger,
+                request.value,
+                lambda req, res, r=request: self._on_request(r, res),
+                callback_group=services,
+            )
+        self.create_timer(1.0 / v["tick_rate_hz"], self._tick, callback_group=self._ticks)
+        self.create_timer(1.0, self._publish_diagnostics)
+        self._publish_phase(Phase.IDLE)
+
+    # --- time ---------------------------------------------------------------------------
+
+    def _now(self) -> float:
+        return self.get_clock().now().nanoseconds * 1e-9
+
+    # --- inputs -------------------------------------------------------------------------
+
+    def _on_pressure(self, msg: FluidPressure, inflation: bool) -> None:
+        kpa = (msg.fluid_pressure - self.values["ambient_pressure_pa"]) / 1000.0
+        stamp = msg.header.stamp.sec + msg.header.stamp.nanosec * 1e-9
+        t = stamp if stamp > 0 else self._now()
+        with self._lock:
+            self._last_sample = self._now()
+            actions = []
+            if self._link_lost:
+                self._link_lost = False
+                actions += self.core.on_event(LinkRestored(), self._now())
+            actions += self.core.on_pressures(
+                t, kpa if inflation else None, None if inflation else kpa
+            )
+            self._execute(actions)
+
+    def _on_diagnostics(self, msg: DiagnosticArray) -> None:
+        prefix = self._driver_status_prefix()
+        for status in msg.status:
+            if not status.name.startswith(prefix) or status.level != DiagnosticStatus.ERROR:
+                continue
+            with self._lock:
+                if status.name.endswith(": link"):
+                    event = LinkLost(f"driver reports the link down: {status.message}")
+                    self._link_lost = True
+                else:
+                    event = DriverFault(f"driver reports: {status.message}")
+                self._diag_fault = status.message
+                self._execute(self.core.on_event(event, self._now()))
+
+    def _driver_status_prefix(self) -> str:
+        ns = self.get_namespace().rstrip("/")
+        return f"{ns}/{self.values['driver_node']}: "
+
+    def _tick(self) -> None:
+        now = self._now()
+        with self._lock:
+            actions = []
+            last = self._last_sample
+            if (
+                not self._link_lost
+                and last is not None
+                and (now - last > self.values["link_timeout_s"])
+            ):
+                self._link_lost = True
+                actions += self.core.on_event(
+                    LinkLost(f"no pressure from the driver for {now - last:.2f} s"), now
+                )
+            actions += self.core.tick(now)
+            self._execute(actions)
+
+    def _on_request(self, request: Request, response: Trigger.Response) -> Trigger.Response:
+        with self._lock:
+            if self._last_sample is None and request in (Request.GRIP, Request.START_TASK):
+                response.success = False
+                response.message = "refused: no pressure readings from the driver yet"
+                return response
+            decision = self.core.request(request, self._now())
+            waiter = None
+            if decision.accepted and request is Request.GRIP and decision.attempt_id is not None:
+                waiter = (threading.Event(), [])
+                self._waiters[decision.attempt_id] = waiter
+            self._execute(decision.actions)
+        if not decision.accepted:
+            response.success, response.message = (
+                False,
+                f"refused ({decision.reason}): {decision.text}",
+            )
+            return response
+        if waiter is None:  # start_task, release, abort answer at once; task_phase shows progress
+            response.success, response.message = True, decision.text
+            return response
+        done, result = waiter
+        if not done.wait(self.values["grip_timeout_s"]):
+            with self._lock:
+                self._waiters.pop(decision.attempt_id, None)
+                self._execute(self.core.request(Request.ABORT, self._now()).actions)
+            response.success = False
+            response.message = f"no outcome within {self.values['grip_timeout_s']:.0f} s: aborted"
+            return response
+        finished = result[0]
+        response.success = finished.success
+        response.message = f"{finished.outcome} ({finished.reason}): {finished.text}"
+        return response
+
+    def _on_joy(self, msg: Joy) -> None:
+        """Hold-to-act buttons, as on the seed's bulb handle; only while no task runs."""
+
+        def pressed(index: int) -> bool:
+            return index < len(msg.buttons) and bool(msg.buttons[index])
+
+        buttons = (
+            pressed(self.values["joy_bend_button"]),
+            pressed(self.values["joy_suction_button"]),
+        )
+        if buttons == self._joy_buttons:
+            return
+        with self._lock:
+            phase = self.core.machine.phase
+        if phase not in (Phase.IDLE, Phase.FAULT):
+            self.get_logger().warning(f"joy ignored: task is in phase {phase}")
+            return
+        bend, suction = buttons
+        if bend != self._joy_buttons[0]:
+            kpa = self.task_config.wrap_kpa if bend else 0.0
+            self.setpoint_pub.publish(Float64(data=kpa * 1000.0))
+        if suction != self._joy_buttons[1]:
+            self._call_driver(self.vacuum_client, SetBool.Request(data=suction), "set_vacuum")
+        self._joy_buttons = buttons
+
+    # --- actions ------------------------------------------------------------------------
+
+    def _execute(self, actions: list[Action]) -> None:
+        for action in actions:
+            match action:
+                case SetVacuum(on=on):
+                    self._call_driver(self.vacuum_client, SetBool.Request(data=on), "set_vacuum")
+                case SetInflation(kpa=kpa):
+                    self.setpoint_pub.publish(Float64(data=kpa * 1000.0))
+                case Vent():
+                    self._call_driver(self.vent_client, Trigger.Request(), "vent")
+                case CallArm():
+                    self._call_arm(action)
+                case PhaseChanged():
+                    self._publish_phase(action.phase)
+                    self.get_logger().info(
+                        f"phase {action.previous} -> {action.phase} ({action.reason}): "
+                        f"{action.text}"
+                    )
+                case Finished():
+                    self.get_logger().info(
+                        f"{action.flow} attempt {action.attempt_id}: {action.outcome} "
+                        f"({action.reason}) {action.text}"
+                    )
+                    waiter = self._waiters.pop(action.attempt_id, None)
+                    if waiter is not None:
+                        waiter[1].append(action)
+                        waiter[0].set()
+                case Log(level=level, text=text):
+                    if level == "warn":
+                        self.get_logger().warning(text)
+                    else:
+                        self.get_logger().info(text)
+
+    def _call_driver(self, client, request, name: str) -> None:
+        if not client.service_is_ready():
+            self._report_driver_failure(f"driver service {name} is not available")
+            return
+        future = client.call_async(request)
+
+        def done(f) -> None:
+            result = f.result()
+            if result is None or not result.success:
+                why = "no answer" if result is None else result.message
+                self._report_driver_failure(f"driver {name} failed: {why}")
+
+        future.add_done_callback(done)
+
+    def _report_driver_failure(self, text: str) -> None:
+        self.get_logger().error(text)
+        with self._lock:
+            self._execute(self.core.on_event(DriverFault(text), self._now()))
+
+    def _call_arm(self, action: CallArm) -> None:
+        client = self.arm_clients.get(action.motion)
+        if client is None or not client.service_is_ready():
+            self._feed_arm(
+                ArmResult(action.call_id, False, f"arm service {action.service} is not available")
+            )
+            return
+        future = client.call_async(Trigger.Request())
+        future.add_done_callback(
+            lambda f: self._feed_arm(
+                ArmResult(
+                    action.call_id,
+                    bool(f.result() and f.result().success),
+                    f.result().message if f.result() else "no answer",
+                )
+            )
+        )
+
+    def _feed_arm(self, result: ArmResult) -> None:
+        with self._lock:
+            self._execute(self.core.on_event(result, self._now()))
+
+    def _publish_phase(self, phase: Phase) -> None:
+        self.phase_pub.publish(String(data=phase.value))
+
+    # --- diagnostics --------------------------------------------------------------------
+
+    def _publish_diagnostics(self) -> None:
+        with self._lock:
+            status = self.core.machine.status()
+            detector = self.core.detector
+            last = self.core.machine.last_finished
+            values = {
+                "phase": status.phase.value,
+                "reason": status.reason.value,
+                "text": status.text,
+                "attempt": str(status.attempt_id),
+                "last_outcome": last.outcome.value if last else "",
+                "contact_state": detector.state.value,
+                "vacuum_baseline_kpa": ""
+                if detector.baseline_kpa is None
+                else f"{detector.baseline_kpa:.1f}",
+                "link_ok": str(not self._link_lost),
+                "profile": self.values["profile"],
+            }
+        diag = DiagnosticStatus()
+        diag.name = f"{self.get_fully_qualified_name()}: task"
+        diag.hardware_id = self.values["profile"]
+        if status.phase is Phase.FAULT:
+            diag.level, diag.message = DiagnosticStatus.WARN, f"fault: {status.text}"
+        else:
+            diag.level, diag.message = DiagnosticStatus.OK, f"{status.phase.value}: {status.text}"
+        diag.values = [KeyValue(key=k, value=val) for k, val in values.items()]
+        array = DiagnosticArray(status=[diag])
+        array.header.stamp = self.get_clock().now().to_msg()
+        self.diag_pub.publish(array)
+
+
+def main() -> int:
+    return run_node(TaskNode)
+
+
+if __name__ == "__main__":
+    raise SystemExit(main())

@@ -1,0 +1,25 @@
+"""Where the package's config files are: the source tree, or the installed share directory."""
+
+from __future__ import annotations
+
+from pathlib import Path
+
+PACKAGE = "octogripper_ros"
+
+
+def config_dir(*parts: str) -> Path:
+    """config/<parts> of the source checkout if there is one, else of the ament install."""
+    source = Path(__file__).resolve().parents[1] / "config"
+    if source.is_dir():
+        return source.joinpath(*parts)
+    from ament_index_python.packages import get_package_share_directory
+
+    return Path(get_package_share_directory(PACKAGE), "config", *parts)
+
+
+def config_file(kind: str, name_or_path: str) -> Path:
+    """A YAML path as given, or `name` looked up in config/<kind>/<name>.yaml."""
+    path = Path(name_or_path)
+    if path.suffix in (".yaml", ".yml"):
+        return path
+    return config_dir(kind) / f"{name_or_path}.yaml"
