@@ -72,12 +72,14 @@ def driver_and_probe() -> Iterator[tuple[DriverNode, Probe]]:
             ),
         )
         probe = Probe(Node("probe", context=context))
-        with spinning(context, driver, probe.node):
-            assert driver.hardware is not None and driver.hardware.wait_connected(5.0)
-            yield driver, probe
-        driver.close()
-        driver.destroy_node()
-        probe.node.destroy_node()
+        try:
+            with spinning(context, driver, probe.node):
+                assert driver.hardware is not None and driver.hardware.wait_connected(5.0)
+                yield driver, probe
+        finally:
+            driver.close()  # stop the I/O threads before their publishers go away
+            driver.destroy_node()
+            probe.node.destroy_node()
 
 
 def test_pressures_arrive_at_the_configured_rate_in_pascals(driver_and_probe) -> None:

@@ -91,14 +91,16 @@ def graph(scene: str, profile: str, **driver_params: object) -> Iterator[Graph]:
         task = TaskNode(context=context, parameter_overrides=overrides(profile=profile))
         user = Node("user", context=context)
         g = Graph(driver, task, user)
-        with spinning(context, driver, task, user):
-            assert driver.hardware.wait_connected(5.0)
-            wait_until(lambda: task._last_sample is not None, 5.0, "task sees pressures")
-            wait_until(lambda: g.phase() == "idle", 5.0, "the latched phase")
-            yield g
-        driver.close()
-        for node in (driver, task, user):
-            node.destroy_node()
+        try:
+            with spinning(context, driver, task, user):
+                assert driver.hardware.wait_connected(5.0)
+                wait_until(lambda: task._last_sample is not None, 5.0, "task sees pressures")
+                wait_until(lambda: g.phase() == "idle", 5.0, "the latched phase")
+                yield g
+        finally:
+            driver.close()  # stop the I/O threads before their publishers go away
+            for node in (driver, task, user):
+                node.destroy_node()
 
 
 def assert_safe(g: Graph) -> None:
