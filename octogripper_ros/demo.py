@@ -1,99 +1,153 @@
-"""make demo: the simulated gripper driven through the driver's own ROS interface.
+"""make demo: the seed's sheet task on the simulated gripper, end to end, through ROS.
 
-Brings up driver_node on the simulated board (in this process, real rclpy and DDS on
-localhost), switches the vacuum on, inflates to 250 kPa, vents, and prints what the pressures
-did, as a user with `ros2 service call` and `ros2 topic echo` would see it.
+Brings up driver_node on the simulated board (sheet scene, alpha 4.5 deg gripper) and task_node
+in this process (real rclpy, DDS on localhost only), calls `start_task` at t = 2 s as the seed's
+operator did, prints the phase timeline, and draws both pressures against time with the phases
+shaded (the picture of the seed's Fig. S20) to out/sheet_task.png.
 """
 
 from __future__ import annotations
 
+import argparse
 import threading
 import time
+from pathlib import Path
 
 import rclpy
 from rclpy.executors import MultiThreadedExecutor
 from rclpy.node import Node
-from rclpy.qos import qos_profile_sensor_data
+from rclpy.parameter import Parameter
+from rclpy.qos import DurabilityPolicy, QoSProfile, qos_profile_sensor_data
 from sensor_msgs.msg import FluidPressure
-from std_msgs.msg import Float64
-from std_srvs.srv import SetBool, Trigger
+from std_msgs.msg import String
+from std_srvs.srv import Trigger
 
 from .nodes.common import confine_dds_to_localhost
 from .nodes.driver_node import DriverNode
+from .nodes.task_node import TaskNode
+from .timeline import PhaseSpan, plot_timeline
 
 AMBIENT_PA = 101325.0
 
 
-class User(Node):
-    def __init__(self) -> None:
-        super().__init__("demo_user")
-        self.kpa = {"inflation": 0.0, "vacuum": 0.0}
-        for line in self.kpa:
+class Recorder(Node):
+    """What `ros2 topic echo` would show: both pressures and the phase, with arrival times."""
+
+    def __init__(self, t0: float) -> None:
+        super().__init__("demo_recorder")
+        self.t0 = t0
+        self.ros_t0 = self.get_clock().now().nanoseconds * 1e-9 - (time.monotonic() - t0)
+        self.lock = threading.Lock()
+        self.samples: dict[str, list[tuple[float, float]]] = {"inflation": [], "vacuum": []}
+        self.phases: list[tuple[float, str]] = []
+        for line in self.samples:
             self.create_subscription(
                 FluidPressure,
                 f"{line}_pressure",
-                lambda m, line=line: self.kpa.__setitem__(
-                    line, (m.fluid_pressure - AMBIENT_PA) / 1000.0
-                ),
+                lambda m, line=line: self._on_pressure(line, m),
                 qos_profile_sensor_data,
             )
-        self.setpoint = self.create_publisher(Float64, "inflation_setpoint", 10)
-        self.vacuum = self.create_client(SetBool, "set_vacuum")
-        self.vent = self.create_client(Trigger, "vent")
+        latched = QoSProfile(depth=1, durability=DurabilityPolicy.TRANSIENT_LOCAL)
+        self.create_subscription(String, "task_phase", self._on_phase, latched)
+        self.start_task = self.create_client(Trigger, "start_task")
 
-    def call(self, client, request) -> str:
-        client.wait_for_service(timeout_sec=5.0)
-        done = threading.Event()
-        future = client.call_async(request)
-        future.add_done_callback(lambda _f: done.set())
-        done.wait(5.0)
-        result = future.result()
-        return f"success={result.success} '{result.message}'"
+    def elapsed(self) -> float:
+        return time.monotonic() - self.t0
+
+    def _on_pressure(self, line: str, msg: FluidPressure) -> None:
+        # Plot at the driver's stamp (when the board's sample was published), not at arrival.
+        stamp = msg.header.stamp.sec + msg.header.stamp.nanosec * 1e-9
+        t = stamp - self.ros_t0
+        with self.lock:
+            self.samples[line].append((t, (msg.fluid_pressure - AMBIENT_PA) / 1e3))
+
+    def _on_phase(self, msg: String) -> None:
+        with self.lock:
+            if not self.phases or self.phases[-1][1] != msg.data:
+                self.phases.append((self.elapsed(), msg.data))
+
+    def phase(self) -> str:
+        with self.lock:
+            return self.phases[-1][1] if self.phases else ""
 
 
-def main() -> int:
+def main(argv: list[str] | None = None) -> int:
+    parser = argparse.ArgumentParser(description=__doc__)
+    parser.add_argument("--scene", default="sheet")
+    parser.add_argument("--gripper", default="alpha_4_5", choices=["alpha_4_5", "alpha_9"])
+    parser.add_argument("--out", default="out/sheet_task.png")
+    args = parser.parse_args(argv)
+
     confine_dds_to_localhost()
     rclpy.init()
-    driver, user = DriverNode(), User()
+    t0 = time.monotonic()
+    driver = DriverNode(
+        parameter_overrides=[
+            Parameter("sim_scene", value=args.scene),
+            Parameter("sim_gripper", value=args.gripper),
+        ]
+    )
+    task = TaskNode(parameter_overrides=[Parameter("profile", value=args.gripper)])
+    recorder = Recorder(t0)
     executor = MultiThreadedExecutor(num_threads=4)
-    executor.add_node(driver)
-    executor.add_node(user)
+    for node in (driver, task, recorder):
+        executor.add_node(node)
     threading.Thread(target=executor.spin, daemon=True).start()
     try:
-        if driver.hardware is None or not driver.hardware.wait_connected(5.0):
-            print("driver did not connect to the simulated board")
-            return 1
-        t0 = time.monotonic()
-
-        def show(label: str, seconds: float) -> None:
-            end = time.monotonic() + seconds
-            while time.monotonic() < end:
-                time.sleep(0.25)
-                print(
-                    f"  t={time.monotonic() - t0:5.2f} s  inflation {user.kpa['inflation']:7.1f}"
-                    f" kPa  vacuum {user.kpa['vacuum']:7.1f} kPa   ({label})"
-                )
-
-        print("driver up on the simulated board; pressures in kPa gauge")
-        show("idle", 0.5)
-        print("set_vacuum true ->", user.call(user.vacuum, SetBool.Request(data=True)))
-        show("vacuum on: open suckers, then the sheet seals", 2.5)
-        print("inflation_setpoint 250000 Pa")
-        user.setpoint.publish(Float64(data=250_000.0))
-        show("inflating", 1.0)
-        print("inflation_setpoint 400000 Pa (outside the envelope)")
-        user.setpoint.publish(Float64(data=400_000.0))
-        show("refused, unchanged", 0.5)
-        print(f"  driver: {driver.hardware.last_refusal}")
-        print("vent ->", user.call(user.vent, Trigger.Request()))
-        show("vented", 0.75)
-        return 0
+        return run(recorder, driver, args)
     finally:
         executor.shutdown(timeout_sec=2.0)
         driver.close()
-        driver.destroy_node()
-        user.destroy_node()
+        for node in (driver, task, recorder):
+            node.destroy_node()
         rclpy.try_shutdown()
+
+
+def run(recorder: Recorder, driver: DriverNode, args: argparse.Namespace) -> int:
+    if driver.hardware is None or not driver.hardware.wait_connected(5.0):
+        print("the driver did not connect to the simulated board")
+        return 1
+    print(f"simulated {args.gripper} gripper, scene '{args.scene}'; start_task at t = 2 s")
+    while recorder.elapsed() < 2.0:
+        time.sleep(0.01)
+    if not recorder.start_task.wait_for_service(timeout_sec=5.0):
+        print("start_task service did not appear")
+        return 1
+    answer = recorder.start_task.call_async(Trigger.Request())
+    deadline = recorder.elapsed() + 40.0
+    while recorder.elapsed() < deadline and not (
+        answer.done() and recorder.phase() in ("idle", "fault") and len(recorder.phases) > 2
+    ):
+        time.sleep(0.05)
+    end = recorder.elapsed() + 0.5
+    while recorder.elapsed() < end:  # record the lines settling at ambient
+        time.sleep(0.05)
+    result = answer.result()
+    print(f"start_task -> success={result.success} '{result.message}'")
+    with recorder.lock:
+        phases = list(recorder.phases)
+        samples = {k: list(v) for k, v in recorder.samples.items()}
+    print("\nphase timeline (s):")
+    for (t, phase), nxt in zip(phases, [*phases[1:], (recorder.elapsed(), "")], strict=True):
+        print(f"  {t:6.2f} - {nxt[0]:6.2f}  {phase}")
+    print("  seed (PAPER_FACTS): vacuum 2 s, seal 4 s, lift 4-6.5 s, wrap 6.5 s, transport 8 s, "
+          "deliver 12 s")
+    outcome = task_outcome(driver)
+    print(f"outcome: {outcome}")
+    spans = [
+        PhaseSpan(p, t, nxt[0])
+        for (t, p), nxt in zip(phases, [*phases[1:], (recorder.elapsed(), "")], strict=True)
+    ]
+    out = Path(args.out)
+    plot_timeline(samples, spans, out, title=f"{args.gripper}, scene '{args.scene}'")
+    print(f"chart: {out.resolve()}")
+    return 0 if phases and phases[-1][1] == "idle" and "transport" in [p for _, p in phases] else 1
+
+
+def task_outcome(driver: DriverNode) -> str:
+    hw = driver.hardware
+    peak = hw.runners[0].board.max_inflation_seen_kpa if hw and hw.runners else float("nan")
+    return f"peak inflation {peak:.1f} kPa (cap {hw.envelope.max_inflation_kpa:.0f} kPa)"
 
 
 if __name__ == "__main__":

@@ -112,10 +112,8 @@ class VacuumLine:
         p = self.params
         if not self.on:
             tau = p.release_tau_s
-        elif target < self.pressure_kpa and self.pressure_kpa < p.open_level_kpa * 0.9:
-            tau = p.seal_tau_s  # already near the open level: only the inflow changed
-        elif target > self.pressure_kpa:
-            tau = p.seal_tau_s  # air rushes in when a sucker lets go
+        elif self.sealed_fraction == 0.0 and target <= self.pressure_kpa:
+            tau = p.pull_down_tau_s  # the generator evacuating the line against open suckers
         else:
-            tau = p.pull_down_tau_s
+            tau = p.seal_tau_s  # a seal cuts the inflow, or air rushes in as a sucker lets go
         self.pressure_kpa += (target - self.pressure_kpa) * (1.0 - math.exp(-dt / tau))
