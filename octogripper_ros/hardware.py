@@ -105,7 +105,7 @@ class GripperHardware:
         by_port: dict[str, DeviceClient] = {}
         for line, port in ports.items():
             lines = frozenset({WIRE_LINE[line]}) if split else frozenset(WIRE_LINE.values())
-            if port in by_port:
+            if not split and port in by_port:  # one board carries both lines
                 self.clients[line] = by_port[port]
                 continue
             if port == SIM_PORT:

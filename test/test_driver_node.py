@@ -199,3 +199,75 @@ def test_cut_link_shows_on_diagnostics_and_recovers(driver_and_probe) -> None:
 def test_bad_parameter_stops_the_node_naming_it(bad: dict, name: str) -> None:
     with ros_context() as context, pytest.raises(ParameterError, match=name):
         DriverNode(context=context, parameter_overrides=overrides(**bad))
+
+
+def test_regulator_and_vacuum_generator_on_separate_ports() -> None:
+    with ros_context() as context:
+        driver = DriverNode(context=context, parameter_overrides=overrides(vacuum_port="sim"))
+        probe = Probe(Node("probe", context=context))
+        try:
+            with spinning(context, driver, probe.node):
+                hw = driver.hardware
+                assert hw.wait_connected(5.0)
+                assert len(hw.unique_clients) == 2 and len(hw.runners) == 2
+                inf_board, vac_board = (r.board for r in hw.runners)
+                assert inf_board.config.lines == {"INF"} and vac_board.config.lines == {"VAC"}
+                assert call(probe.node, SetBool, "set_vacuum", SetBool.Request(data=True)).success
+                assert vac_board.vacuum_setpoint_kpa == -80.0
+                assert "VAC" not in inf_board.request_log
+                wait_until(
+                    lambda: probe.vacuum and probe.vacuum[-1].fluid_pressure < AMBIENT - 40000,
+                    3.0,
+                    "vacuum from its own board",
+                )
+                wait_until(lambda: len(probe.inflation) > 10, 3.0, "inflation from the other")
+        finally:
+            driver.close()
+            driver.destroy_node()
+            probe.node.destroy_node()
+
+
+def test_two_namespaced_grippers_do_not_see_each_other() -> None:
+    with ros_context() as context:
+        left = DriverNode(context=context, namespace="left")
+        right = DriverNode(context=context, namespace="right")
+        user = Node("user", context=context)
+        left_probe = Probe(Node("probe", namespace="left", context=context))
+        try:
+            with spinning(context, left, right, user, left_probe.node):
+                assert left.hardware.wait_connected(5.0) and right.hardware.wait_connected(5.0)
+                ok = call(user, SetBool, "/left/set_vacuum", SetBool.Request(data=True))
+                assert ok.success
+                wait_until(
+                    lambda: (
+                        left_probe.vacuum and left_probe.vacuum[-1].fluid_pressure < AMBIENT - 40000
+                    ),
+                    3.0,
+                    "left vacuum",
+                )
+                assert right.hardware.runners[0].board.vacuum_setpoint_kpa == 0.0
+                right.hardware.runners[0].cut_link()
+                wait_until(
+                    lambda: left_probe.latest_status("link") is not None,
+                    3.0,
+                    "left diagnostics",
+                )
+                wait_until(
+                    lambda: any(
+                        s.name.startswith("/right/") and s.level == DiagnosticStatus.ERROR
+                        for a in left_probe.diagnostics
+                        for s in a.status
+                    ),
+                    4.0,
+                    "right's link error",
+                )
+                # The fault on the right gripper leaves the left one connected and publishing.
+                assert left.hardware.connected
+                n = len(left_probe.vacuum)
+                wait_until(lambda: len(left_probe.vacuum) > n + 20, 3.0, "left still streams")
+        finally:
+            for node in (left, right):
+                node.close()
+                node.destroy_node()
+            user.destroy_node()
+            left_probe.node.destroy_node()
