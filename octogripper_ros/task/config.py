@@ -11,7 +11,7 @@ from collections.abc import Mapping
 from dataclasses import dataclass
 from typing import Any
 
-from octogripper_ros.task.params import check, check_finite, from_mapping
+from octogripper_ros.task.params import check, check_at_least, check_finite, from_mapping
 
 # Failure reason codes after which the vacuum may stay on (see TaskConfig.hold_vacuum_on).
 # Kept as strings here so the config does not import the machine's enums.
@@ -55,13 +55,13 @@ class TaskConfig:
             "arm_timeout_s", "wrap_kpa", "wrap_s", "wrap_reached_fraction", "wrap_timeout_s",
             "ambient_tol_kpa", "release_s", "max_inflation_kpa",
         )  # fmt: skip
-        for name in ("attach_timeout_s", "arm_timeout_s", "wrap_kpa", "wrap_timeout_s",
-                     "ambient_tol_kpa", "max_inflation_kpa"):  # fmt: skip
-            value = getattr(self, name)
-            check(value > 0, f"{c}.{name}", f"must be > 0 (got {value})")
-        for name in ("seal_settle_s", "lift_s", "transport_s", "deliver_s", "wrap_s", "release_s"):
-            value = getattr(self, name)
-            check(value >= 0, f"{c}.{name}", f"must be >= 0 (got {value})")
+        check_at_least(
+            self, 0, "attach_timeout_s", "arm_timeout_s", "wrap_kpa", "wrap_timeout_s",
+            "ambient_tol_kpa", "max_inflation_kpa", strict=True,
+        )  # fmt: skip
+        check_at_least(
+            self, 0, "seal_settle_s", "lift_s", "transport_s", "deliver_s", "wrap_s", "release_s"
+        )
         check(
             self.wrap_kpa <= self.max_inflation_kpa,
             f"{c}.wrap_kpa",

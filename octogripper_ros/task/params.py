@@ -41,6 +41,15 @@ def check_finite(obj: object, *names: str) -> None:
             check(math.isfinite(value), f"{cls}.{name}", f"must be finite (got {value!r})")
 
 
+def check_at_least(obj: object, low: float, *names: str, strict: bool = False) -> None:
+    """Every named field of `obj` must be >= low (> low when `strict`)."""
+    cls = type(obj).__name__
+    for name in names:
+        value = getattr(obj, name)
+        ok = value > low if strict else value >= low
+        check(ok, f"{cls}.{name}", f"must be {'>' if strict else '>='} {low} (got {value})")
+
+
 def _coerce(value: Any, hint: Any, field: str) -> Any:
     """Check `value` against a simple type hint; ints are accepted where floats are expected."""
     origin = typing.get_origin(hint)
