@@ -42,6 +42,7 @@ class Reason(StrEnum):
     """Machine-readable codes carried by phase changes, decisions and results."""
 
     # progress
+    STARTED = "started"  # the machine was just created (idle)
     GRIP_REQUESTED = "grip_requested"
     TASK_STARTED = "task_started"
     SEALED = "sealed"

@@ -109,8 +109,8 @@ class TaskMachine:
         self._now = now if math.isfinite(now) else 0.0
         self._phase = Phase.IDLE
         self._flow: Flow | None = None
-        self._reason = Reason.VENTED
-        self._text = "started"
+        self._reason = Reason.STARTED
+        self._text = "ready"
         self._entered = self._now
         self._attempt = 0
         self._attempt_open = False  # Finished not emitted yet for the current attempt
