@@ -427,6 +427,7 @@ def test_refused_requests_change_nothing(phase, req):
 def test_start_refused_while_link_down_and_accepted_after_restore():
     p = Plant()
     p.event(LinkLost())
+    assert not p.m.can(Request.GRIP)
     d = p.request(Request.GRIP)
     assert not d.accepted and d.reason is Reason.LINK_DOWN and d.actions == []
     p.event(LinkRestored())
@@ -457,3 +458,20 @@ def test_clock_jumping_back_does_not_rewind_timers():
 def test_unknown_event_is_a_programming_error():
     with pytest.raises(TypeError):
         TaskMachine().handle("sealed", 0.0)  # type: ignore[arg-type]
+
+
+def test_release_needs_a_reading_after_the_vent():
+    m = TaskMachine(TaskConfig(deliver_s=0.0, release_s=1.0))
+    m.request(Request.START_TASK, 0.0)
+    m.handle(contact(ContactEventKind.SEALED, 0.1), 0.1)
+    m.tick(0.6)  # lift
+    m.tick(2.6)  # wrap
+    m.handle(Pressures(250.0, -80.0), 3.0)
+    m.tick(4.25)  # transport, ends at 8.25
+    assert m.phase is Phase.TRANSPORT
+    # A reading at the very instant transport ends (vacuum still -80, but say it read 0) must
+    # not count as "vented": it was taken before the vent command.
+    m.handle(Pressures(0.0, 0.0), 8.25)
+    assert m.phase is Phase.RELEASE
+    m.handle(Pressures(1.0, -1.0), 8.3)
+    assert m.phase is Phase.IDLE and m.status().reason is Reason.VENTED

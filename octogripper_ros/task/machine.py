@@ -143,7 +143,9 @@ class TaskMachine:
         )  # fmt: skip
 
     def can(self, request: Request) -> bool:
-        return self._phase in _ACCEPTS[request]
+        """Would `request` be accepted now?"""
+        needs_link = request in (Request.GRIP, Request.START_TASK)
+        return self._phase in _ACCEPTS[request] and (self._link_ok or not needs_link)
 
     # -- inputs ---------------------------------------------------------------------------
     def request(self, request: Request, now: float) -> Decision:
@@ -314,7 +316,8 @@ class TaskMachine:
 
     def _ambient(self) -> bool:
         tol = self.config.ambient_tol_kpa
-        fresh = [r for r in (self._inflation, self._vacuum) if r and r[0] >= self._entered]
+        # Only readings taken after the vent was commanded count.
+        fresh = [r for r in (self._inflation, self._vacuum) if r and r[0] > self._entered]
         return len(fresh) == 2 and all(abs(r[1]) <= tol for r in fresh)
 
     def _advance(self, reason: Reason, text: str, now: float) -> list[Action]:
