@@ -32,13 +32,14 @@ contact:
   open_max_kpa: -20.0
   direct_seal_kpa: -70.0
   baseline_tau_s: 1.0
+  noise_tau_s: 5.0
   seal_drop_kpa: 4.0
   noise_k: 4.0
   seal_debounce_samples: 2
   seal_debounce_s: 0.002
   lost_drop_kpa: 2.0
   lost_rise_kpa: 6.0
-  sealed_tau_s: 0.1
+  sealed_tau_s: 0.3
   lost_debounce_samples: 3
   lost_debounce_s: 0.010    # tapered arm peels sucker by sucker: demand a longer rise
   min_valid_kpa: -105.0

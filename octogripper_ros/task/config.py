@@ -50,11 +50,7 @@ class TaskConfig:
 
     def __post_init__(self) -> None:
         c = "TaskConfig"
-        check_finite(
-            self, "attach_timeout_s", "seal_settle_s", "lift_s", "transport_s", "deliver_s",
-            "arm_timeout_s", "wrap_kpa", "wrap_s", "wrap_reached_fraction", "wrap_timeout_s",
-            "ambient_tol_kpa", "release_s", "max_inflation_kpa",
-        )  # fmt: skip
+        check_finite(self)
         check_at_least(
             self, 0, "attach_timeout_s", "arm_timeout_s", "wrap_kpa", "wrap_timeout_s",
             "ambient_tol_kpa", "max_inflation_kpa", strict=True,

@@ -9,7 +9,8 @@ How it decides (all numbers in `ContactConfig`):
    event says so.
    If the settled level is already below `direct_seal_kpa`, the suckers sealed during pull-down
    and a `sealed` event follows at once.
-2. open: baseline tracks slow leak drift (first-order, `baseline_tau_s`). Seal when the level is
+2. open: baseline tracks slow leak drift (first-order, `baseline_tau_s`), the noise estimate is
+   refined (`noise_tau_s`). Seal when the level is
    at least `seal_drop_kpa` (or `noise_k` noise sigmas, if larger) below the baseline for at
    least `seal_debounce_samples` samples AND `seal_debounce_s` seconds.
 3. sealed: lost when, for `lost_debounce_*`, the level is back within `lost_drop_kpa` of the open
@@ -287,8 +288,13 @@ class ContactDetector:
             self._run.clear()
             return None
         if not below:
+            # Follow leak drift, and refine the noise estimate (a few windows at 100 Hz give a
+            # rough one; the thresholds scale with it).
             dt = t - self._history[-2][0] if len(self._history) > 1 else 0.0
             self._baseline += (v - self._baseline) * (1.0 - math.exp(-dt / cfg.baseline_tau_s))
+            var = (self._noise or 0.0) ** 2
+            var += (delta * delta - var) * (1.0 - math.exp(-dt / cfg.noise_tau_s))
+            self._noise = math.sqrt(var)
         if not self._debounced(t, v, below, cfg.seal_debounce_samples, cfg.seal_debounce_s):
             return None
         level = sum(s[1] for s in self._run) / len(self._run)

@@ -21,6 +21,7 @@ class ContactConfig:
     open_max_kpa: float = -20.0  # a level above this means vacuum has not developed yet
     direct_seal_kpa: float | None = -70.0  # settled below this: already sealed (None: off)
     baseline_tau_s: float = 1.0  # drift tracking of the open level while open
+    noise_tau_s: float = 5.0  # noise estimate refined while open
     # seal
     seal_drop_kpa: float = 4.0  # minimum drop below the open level
     noise_k: float = 4.0  # thresholds are at least this many learned noise sigmas
@@ -29,7 +30,7 @@ class ContactConfig:
     # lost
     lost_drop_kpa: float = 2.0  # back within this of the open level
     lost_rise_kpa: float = 6.0  # or risen this much above the sealed level
-    sealed_tau_s: float = 0.1  # tracking of the sealed level
+    sealed_tau_s: float = 0.3  # tracking of the sealed level (slow: its noise adds to a rise)
     lost_debounce_samples: int = 3
     lost_debounce_s: float = 0.005
     # input hygiene
@@ -39,16 +40,11 @@ class ContactConfig:
 
     def __post_init__(self) -> None:
         c = "ContactConfig"
-        check_finite(
-            self, "settle_window_s", "settle_slope_kpa_s", "min_learn_s", "learn_timeout_s",
-            "open_max_kpa", "direct_seal_kpa", "baseline_tau_s", "seal_drop_kpa", "noise_k",
-            "seal_debounce_s", "lost_drop_kpa", "lost_rise_kpa", "sealed_tau_s",
-            "lost_debounce_s", "min_valid_kpa", "max_valid_kpa", "max_gap_s",
-        )  # fmt: skip
+        check_finite(self)
         check_at_least(
             self, 0, "settle_window_s", "settle_slope_kpa_s", "learn_timeout_s", "baseline_tau_s",
-            "seal_drop_kpa", "lost_drop_kpa", "lost_rise_kpa", "sealed_tau_s", "max_gap_s",
-            strict=True,
+            "noise_tau_s", "seal_drop_kpa", "lost_drop_kpa", "lost_rise_kpa", "sealed_tau_s",
+            "max_gap_s", strict=True,
         )  # fmt: skip
         check_at_least(self, 0, "min_learn_s", "noise_k", "seal_debounce_s", "lost_debounce_s")
         check_at_least(self, 1, "seal_debounce_samples", "lost_debounce_samples")

@@ -32,13 +32,13 @@ def check(ok: bool, field: str, message: str) -> None:
         raise ConfigError(field, message)
 
 
-def check_finite(obj: object, *names: str) -> None:
-    """Every named float field of `obj` must be finite (NaN/inf never make sense in a config)."""
+def check_finite(obj: object) -> None:
+    """Every float field of dataclass `obj` must be finite (NaN/inf never make sense here)."""
     cls = type(obj).__name__
-    for name in names:
-        value = getattr(obj, name)
-        if value is not None:
-            check(math.isfinite(value), f"{cls}.{name}", f"must be finite (got {value!r})")
+    for f in fields(obj):  # type: ignore[arg-type]
+        value = getattr(obj, f.name)
+        if isinstance(value, float):
+            check(math.isfinite(value), f"{cls}.{f.name}", f"must be finite (got {value!r})")
 
 
 def check_at_least(obj: object, low: float, *names: str, strict: bool = False) -> None:
