@@ -195,6 +195,21 @@ def test_sealed_at_vacuum_on_is_reported():
     assert det.state is ContactState.OPEN
 
 
+@pytest.mark.parametrize(
+    "level,offset,sealed",
+    [(-72.0, 1.0, True), (-85.0, -1.0, True), (-65.0, -1.0, False), (-50.0, 1.0, False)],
+)
+def test_direct_seal_splits_the_stated_ranges(level, offset, sealed):
+    # Vacuum switched on with the suckers already on the surface (or not): extremes of the ranges.
+    tr = vacuum_trace(
+        1000.0, end_t=4.0, vacuum_on_t=1.0, seal_t=None, open_kpa=level, offset_kpa=offset,
+        seed=32,
+    )  # fmt: skip
+    det, events = run(tr)
+    assert [e.kind for e in events] == [SEALED if sealed else READY]
+    assert det.state is (ContactState.SEALED if sealed else ContactState.OPEN)
+
+
 def test_no_vacuum_stays_learning():
     det = ContactDetector()
     det.start(0.0)

@@ -29,7 +29,7 @@ contact:
   min_learn_s: 0.3
   learn_timeout_s: 3.0
   open_max_kpa: -20.0
-  direct_seal_kpa: -70.0
+  direct_seal_kpa: -68.5
   baseline_tau_s: 1.0
   noise_tau_s: 5.0
   seal_drop_kpa: 4.0

@@ -19,7 +19,8 @@ class ContactConfig:
     min_learn_s: float = 0.3  # never settle earlier than this after vacuum-on
     learn_timeout_s: float = 3.0  # accept the last window anyway after this long
     open_max_kpa: float = -20.0  # a level above this means vacuum has not developed yet
-    direct_seal_kpa: float | None = -70.0  # settled below this: already sealed (None: off)
+    direct_seal_kpa: float | None = -68.5  # settled below: already sealed (None: off); midway
+    # between the deepest open (-65 - 1 offset) and the shallowest sealed (-72 + 1) level
     baseline_tau_s: float = 1.0  # drift tracking of the open level while open
     noise_tau_s: float = 5.0  # noise estimate refined while open
     # seal
