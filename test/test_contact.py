@@ -210,6 +210,12 @@ def test_direct_seal_splits_the_stated_ranges(level, offset, sealed):
     assert det.state is (ContactState.SEALED if sealed else ContactState.OPEN)
 
 
+def test_direct_seal_can_be_switched_off():
+    tr = vacuum_trace(1000.0, end_t=3.0, vacuum_on_t=1.0, seal_t=None, open_kpa=-80.0, seed=33)
+    det, events = run(tr, ContactConfig(direct_seal=False))
+    assert [e.kind for e in events] == [READY] and det.baseline_kpa == pytest.approx(-80, abs=1.0)
+
+
 def test_no_vacuum_stays_learning():
     det = ContactDetector()
     det.start(0.0)
@@ -280,9 +286,9 @@ def test_start_resets_after_clock_jump_back():
 
 # ---- configuration --------------------------------------------------------------------------
 def test_defaults_valid_and_from_dict_roundtrip():
-    cfg = ContactConfig.from_dict({"seal_drop_kpa": 5, "direct_seal_kpa": None})
+    cfg = ContactConfig.from_dict({"seal_drop_kpa": 5, "direct_seal": False})
     assert cfg.seal_drop_kpa == 5.0 and isinstance(cfg.seal_drop_kpa, float)
-    assert cfg.direct_seal_kpa is None
+    assert cfg.direct_seal is False
     assert ContactConfig.from_dict(None) == ContactConfig()
 
 

@@ -31,6 +31,7 @@ contact:
   learn_timeout_s: 3.0
   open_max_kpa: -20.0
   direct_seal_kpa: -68.5
+  direct_seal: true
   baseline_tau_s: 1.0
   noise_tau_s: 5.0
   seal_drop_kpa: 4.0

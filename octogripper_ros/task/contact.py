@@ -248,7 +248,7 @@ class ContactDetector:
             if settled
             else f"NOT settled after {elapsed:.2f} s (slope {slope:+.2f} kPa/s); used last window"
         )
-        if cfg.direct_seal_kpa is not None and w.mean <= cfg.direct_seal_kpa:
+        if cfg.direct_seal and w.mean <= cfg.direct_seal_kpa:
             # Sealed during pull-down: no open level was ever seen.
             self._enter_sealed(w.mean)
             return ContactEvent(

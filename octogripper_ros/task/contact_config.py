@@ -19,8 +19,10 @@ class ContactConfig:
     min_learn_s: float = 0.3  # never settle earlier than this after vacuum-on
     learn_timeout_s: float = 3.0  # accept the last window anyway after this long
     open_max_kpa: float = -20.0  # a level above this means vacuum has not developed yet
-    direct_seal_kpa: float | None = -68.5  # settled below: already sealed (None: off); midway
-    # between the deepest open (-65 - 1 offset) and the shallowest sealed (-72 + 1) level
+    # Settled below this: the suckers were already sealed at vacuum-on. Midway between the
+    # deepest open (-65 - 1 offset) and the shallowest sealed (-72 + 1) level.
+    direct_seal_kpa: float = -68.5
+    direct_seal: bool = True  # a plain flag rather than None, so it maps onto a ROS parameter
     baseline_tau_s: float = 1.0  # drift tracking of the open level while open
     noise_tau_s: float = 5.0  # noise estimate refined while open
     # seal
@@ -60,7 +62,7 @@ class ContactConfig:
             f"must be below seal_drop_kpa ({self.seal_drop_kpa}) so the thresholds have hysteresis",
         )
         check(self.open_max_kpa < 0, f"{c}.open_max_kpa", "must be negative (gauge suction)")
-        if self.direct_seal_kpa is not None:
+        if self.direct_seal:
             check(
                 self.direct_seal_kpa < self.open_max_kpa,
                 f"{c}.direct_seal_kpa",
