@@ -9,7 +9,12 @@ import pytest
 from octogripper_ros.task.config import TaskConfig
 from octogripper_ros.task.contact import ContactConfig
 from octogripper_ros.task.params import ConfigError
-from octogripper_ros.task.profiles import ProfileError, load_profile, profile_from_dict
+from octogripper_ros.task.profiles import (
+    ProfileError,
+    flat_parameters,
+    load_profile,
+    profile_from_dict,
+)
 
 PROFILES = Path(__file__).resolve().parent.parent / "config" / "profiles"
 
@@ -106,3 +111,12 @@ def test_task_config_validation_names_field():
         with pytest.raises(ValueError, match=field) as info:
             TaskConfig(**kwargs)
         assert info.value.field == f"TaskConfig.{field}"
+
+
+def test_flat_parameters_roundtrip():
+    task, contact = load_profile(PROFILES / "alpha_9.yaml")
+    flat = flat_parameters(task, contact)
+    assert flat["task.wrap_kpa"] == 170.0
+    assert flat["task.hold_vacuum_on"] == ["arm_failed", "arm_timeout", "wrap_timeout"]
+    assert all(v is not None for v in flat.values())  # every value is a valid ROS parameter
+    assert profile_from_dict(flat, "params") == (task, contact)

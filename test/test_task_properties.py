@@ -10,6 +10,7 @@ from hypothesis import strategies as st
 from octogripper_ros.task.config import TaskConfig
 from octogripper_ros.task.contact import ContactEvent, ContactEventKind
 from octogripper_ros.task.events import (
+    FAILURES,
     ArmResult,
     CallArm,
     DriverFault,
@@ -82,6 +83,7 @@ class Checker:
                 self.finished.add(a.attempt_id)
             elif isinstance(a, PhaseChanged) and a.phase is Phase.FAULT:
                 assert Vent() in actions and SetInflation(0.0) in actions
+                assert a.reason in FAILURES and a.text
         st_ = self.m.status()
         assert isinstance(self.m.phase, Phase) and self.m.phase in set(Phase)
         assert st_.inflation_setpoint_kpa == self.inflation

@@ -36,7 +36,12 @@ from octogripper_ros.task.events import (
 )
 from octogripper_ros.task.machine import Status, TaskMachine
 from octogripper_ros.task.params import ConfigError
-from octogripper_ros.task.profiles import ProfileError, load_profile, profile_from_dict
+from octogripper_ros.task.profiles import (
+    ProfileError,
+    flat_parameters,
+    load_profile,
+    profile_from_dict,
+)
 
 __all__ = [
     "Action",
@@ -70,6 +75,7 @@ __all__ = [
     "TaskCore",
     "TaskMachine",
     "Vent",
+    "flat_parameters",
     "load_profile",
     "profile_from_dict",
 ]

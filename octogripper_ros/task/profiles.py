@@ -12,6 +12,7 @@ parsed mapping (e.g. from ROS parameters) to `profile_from_dict`; flat dotted ke
 from __future__ import annotations
 
 from collections.abc import Mapping
+from dataclasses import fields
 from pathlib import Path
 from typing import Any
 
@@ -78,6 +79,17 @@ def profile_from_dict(
     except ConfigError as exc:
         raise ProfileError(source, exc.field, exc.message) from None
     return task, contact
+
+
+def flat_parameters(task: TaskConfig, contact: ContactConfig) -> dict[str, Any]:
+    """{"task.wrap_kpa": 250.0, ..., "contact.seal_drop_kpa": 4.0, ...}: ROS parameter names
+    and values (tuples as lists) to declare; `profile_from_dict` reads the same shape back."""
+    out: dict[str, Any] = {}
+    for section, cfg in (("task", task), ("contact", contact)):
+        for f in fields(cfg):
+            value = getattr(cfg, f.name)
+            out[f"{section}.{f.name}"] = list(value) if isinstance(value, tuple) else value
+    return out
 
 
 def load_profile(path: str | Path) -> tuple[TaskConfig, ContactConfig]:
