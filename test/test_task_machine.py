@@ -467,11 +467,11 @@ def test_release_needs_a_reading_after_the_vent():
     m.tick(0.6)  # lift
     m.tick(2.6)  # wrap
     m.handle(Pressures(250.0, -80.0), 3.0)
-    m.tick(4.25)  # transport, ends at 8.25
+    m.tick(4.1)  # transport (4.1 - 2.6 is a hair under 1.5 in floating point), ends at 8.1
     assert m.phase is Phase.TRANSPORT
     # A reading at the very instant transport ends (vacuum still -80, but say it read 0) must
     # not count as "vented": it was taken before the vent command.
-    m.handle(Pressures(0.0, 0.0), 8.25)
+    m.handle(Pressures(0.0, 0.0), 8.1)
     assert m.phase is Phase.RELEASE
-    m.handle(Pressures(1.0, -1.0), 8.3)
+    m.handle(Pressures(1.0, -1.0), 8.2)
     assert m.phase is Phase.IDLE and m.status().reason is Reason.VENTED

@@ -244,7 +244,7 @@ class ContactDetector:
         noise = math.sqrt(sum(x.residual_sigma() ** 2 for x in self._closed) / 3)
         self._noise = noise
         how = (
-            f"settled (window-to-window slope {slope:+.2f} kPa/s <= {cfg.settle_slope_kpa_s})"
+            f"settled (slope over three windows {slope:+.2f} kPa/s, limit {cfg.settle_slope_kpa_s})"
             if settled
             else f"NOT settled after {elapsed:.2f} s (slope {slope:+.2f} kPa/s); used last window"
         )

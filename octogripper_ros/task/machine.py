@@ -83,6 +83,7 @@ _ACCEPTS: dict[Request, frozenset[Phase]] = {
     Request.ABORT: frozenset(Phase),
 }
 _ARM_MOTION = {Phase.LIFT: "lift", Phase.TRANSPORT: "transport", Phase.DELIVER: "deliver"}
+_EPS = 1e-9  # s
 
 
 @dataclass(frozen=True)
@@ -266,10 +267,11 @@ class TaskMachine:
 
     def _due(self, now: float) -> list[Action]:
         cfg, phase = self.config, self._phase
-        elapsed = now - self._entered
+        # A hair of slack so that 4.1 - 2.6 counts as 1.5 s: durations hit exactly on a tick.
+        elapsed = now - self._entered + _EPS
         if phase is Phase.ATTACH:
             if self._sealed_at is not None:
-                if now - self._sealed_at >= cfg.seal_settle_s:
+                if now - self._sealed_at + _EPS >= cfg.seal_settle_s:
                     return self._advance(Reason.SEALED, "suckers sealed", now)
             elif elapsed >= cfg.attach_timeout_s:
                 why = (
