@@ -83,6 +83,7 @@ _ACCEPTS: dict[Request, frozenset[Phase]] = {
     Request.ABORT: frozenset(Phase),
 }
 _ARM_MOTION = {Phase.LIFT: "lift", Phase.TRANSPORT: "transport", Phase.DELIVER: "deliver"}
+_EPS = 1e-9  # s
 
 
 @dataclass(frozen=True)
@@ -109,8 +110,8 @@ class TaskMachine:
         self._now = now if math.isfinite(now) else 0.0
         self._phase = Phase.IDLE
         self._flow: Flow | None = None
-        self._reason = Reason.VENTED
-        self._text = "started"
+        self._reason = Reason.STARTED
+        self._text = "ready"
         self._entered = self._now
         self._attempt = 0
         self._attempt_open = False  # Finished not emitted yet for the current attempt
@@ -143,7 +144,9 @@ class TaskMachine:
         )  # fmt: skip
 
     def can(self, request: Request) -> bool:
-        return self._phase in _ACCEPTS[request]
+        """Would `request` be accepted now?"""
+        needs_link = request in (Request.GRIP, Request.START_TASK)
+        return self._phase in _ACCEPTS[request] and (self._link_ok or not needs_link)
 
     # -- inputs ---------------------------------------------------------------------------
     def request(self, request: Request, now: float) -> Decision:
@@ -264,10 +267,11 @@ class TaskMachine:
 
     def _due(self, now: float) -> list[Action]:
         cfg, phase = self.config, self._phase
-        elapsed = now - self._entered
+        # A hair of slack so that 4.1 - 2.6 counts as 1.5 s: durations hit exactly on a tick.
+        elapsed = now - self._entered + _EPS
         if phase is Phase.ATTACH:
             if self._sealed_at is not None:
-                if now - self._sealed_at >= cfg.seal_settle_s:
+                if now - self._sealed_at + _EPS >= cfg.seal_settle_s:
                     return self._advance(Reason.SEALED, "suckers sealed", now)
             elif elapsed >= cfg.attach_timeout_s:
                 why = (
@@ -314,7 +318,8 @@ class TaskMachine:
 
     def _ambient(self) -> bool:
         tol = self.config.ambient_tol_kpa
-        fresh = [r for r in (self._inflation, self._vacuum) if r and r[0] >= self._entered]
+        # Only readings taken after the vent was commanded count.
+        fresh = [r for r in (self._inflation, self._vacuum) if r and r[0] > self._entered]
         return len(fresh) == 2 and all(abs(r[1]) <= tol for r in fresh)
 
     def _advance(self, reason: Reason, text: str, now: float) -> list[Action]:

@@ -32,13 +32,22 @@ def check(ok: bool, field: str, message: str) -> None:
         raise ConfigError(field, message)
 
 
-def check_finite(obj: object, *names: str) -> None:
-    """Every named float field of `obj` must be finite (NaN/inf never make sense in a config)."""
+def check_finite(obj: object) -> None:
+    """Every float field of dataclass `obj` must be finite (NaN/inf never make sense here)."""
+    cls = type(obj).__name__
+    for f in fields(obj):  # type: ignore[arg-type]
+        value = getattr(obj, f.name)
+        if isinstance(value, float):
+            check(math.isfinite(value), f"{cls}.{f.name}", f"must be finite (got {value!r})")
+
+
+def check_at_least(obj: object, low: float, *names: str, strict: bool = False) -> None:
+    """Every named field of `obj` must be >= low (> low when `strict`)."""
     cls = type(obj).__name__
     for name in names:
         value = getattr(obj, name)
-        if value is not None:
-            check(math.isfinite(value), f"{cls}.{name}", f"must be finite (got {value!r})")
+        ok = value > low if strict else value >= low
+        check(ok, f"{cls}.{name}", f"must be {'>' if strict else '>='} {low} (got {value})")
 
 
 def _coerce(value: Any, hint: Any, field: str) -> Any:
