@@ -24,3 +24,5 @@
     sim_gripper: alpha_4_5
     sim_noise_kpa: 0.3
     sim_link_path: ""
+    sim_seed: -1
+    sim_leak_per_s: 0.0

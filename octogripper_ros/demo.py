@@ -130,8 +130,10 @@ def run(recorder: Recorder, driver: DriverNode, args: argparse.Namespace) -> int
     print("\nphase timeline (s):")
     for (t, phase), nxt in zip(phases, [*phases[1:], (recorder.elapsed(), "")], strict=True):
         print(f"  {t:6.2f} - {nxt[0]:6.2f}  {phase}")
-    print("  seed (PAPER_FACTS): vacuum 2 s, seal 4 s, lift 4-6.5 s, wrap 6.5 s, transport 8 s, "
-          "deliver 12 s")
+    print(
+        "  seed (PAPER_FACTS): vacuum 2 s, seal 4 s, lift 4-6.5 s, wrap 6.5 s, transport 8 s, "
+        "deliver 12 s"
+    )
     outcome = task_outcome(driver)
     print(f"outcome: {outcome}")
     spans = [

@@ -413,7 +413,8 @@ class DeviceClient:
             self.stats.telemetry_dropped += gap - 1
         self._last_tel_seq = tel.seq
         self.stats.telemetry_frames += 1
-        if self.on_telemetry is not None:
+        # Readings before the handshake is done would let users act on a link not ready yet.
+        if self.on_telemetry is not None and self.state is LinkState.CONNECTED:
             self.on_telemetry(tel, now)
 
     def _close(self, reason: str) -> None:

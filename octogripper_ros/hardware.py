@@ -51,6 +51,7 @@ class SimSettings:
     noise_kpa: float = 0.3
     link_path: str = ""  # where to expose the pty ('' = a temporary path)
     seed: int | None = None
+    leak_per_s: float = 0.0
 
 
 @dataclass(frozen=True)
@@ -141,7 +142,7 @@ class GripperHardware:
         sim = self.settings.sim
         if sim is None:
             raise ValueError("port 'sim' needs simulation settings (scene, gripper)")
-        return make_world(sim.gripper, sim.scene, sim.noise_kpa, sim.seed)
+        return make_world(sim.gripper, sim.scene, sim.noise_kpa, sim.seed, sim.leak_per_s)
 
     def _start_sim_board(self, world: SimWorld, lines: frozenset[str], line: Line | None) -> str:
         sim = self.settings.sim

@@ -176,3 +176,21 @@ def test_corrupted_bytes_are_rejected_and_the_link_survives(runner: PtyBoardRunn
         assert client.state is LinkState.CONNECTED
     finally:
         client.stop()
+
+
+def test_no_telemetry_reaches_the_user_before_the_handshake_is_done(
+    runner: PtyBoardRunner,
+) -> None:
+    runner.board.faults_injected.response_delay_s = 0.05  # a slow handshake; TEL keeps flowing
+    states: list[LinkState] = []
+    client = DeviceClient(LinkSettings(port=str(runner.link_path)))
+    client.on_telemetry = lambda _tel, _t: states.append(client.state)
+    client.start()
+    try:
+        assert client.wait_connected(5.0)
+        wait_until(lambda: len(states) > 5, 2.0, "telemetry after connect")
+        assert client.stats.telemetry_frames > len(states)  # some arrived during the handshake
+        assert set(states) == {LinkState.CONNECTED}
+    finally:
+        runner.board.faults_injected.response_delay_s = 0.0
+        client.stop()

@@ -70,6 +70,10 @@ PARAMS = [
     ),
     Param("sim_noise_kpa", 0.3, "simulated sensor noise (standard deviation)", 0.0, 10.0),
     Param("sim_link_path", "", "where the simulated board's pty appears ('' = temporary path)"),
+    Param("sim_seed", -1, "seed of the simulated sensor noise (-1 = random)", -1, 2**31 - 1),
+    Param(
+        "sim_leak_per_s", 0.0, "simulated inflation leak, share of pressure lost per s", 0.0, 10.0
+    ),
 ]
 
 

@@ -176,9 +176,8 @@ class TaskNode(Node):
 
     def _on_request(self, request: Request, response: Trigger.Response) -> Trigger.Response:
         with self._lock:
-            if self._last_sample is None and request in (Request.GRIP, Request.START_TASK):
-                response.success = False
-                response.message = "refused: no pressure readings from the driver yet"
+            if request in (Request.GRIP, Request.START_TASK) and (why := self._not_ready()):
+                response.success, response.message = False, f"refused: {why}"
                 return response
             decision = self.core.request(request, self._now())
             waiter = None
@@ -207,6 +206,15 @@ class TaskNode(Node):
         response.success = finished.success
         response.message = f"{finished.outcome} ({finished.reason}): {finished.text}"
         return response
+
+    def _not_ready(self) -> str:
+        """Why an attempt cannot start now ('' if it can): it needs the driver's interface."""
+        if self._last_sample is None:
+            return "no pressure readings from the driver yet"
+        missing = [
+            c.srv_name for c in (self.vacuum_client, self.vent_client) if not c.service_is_ready()
+        ]
+        return f"driver services not available: {', '.join(missing)}" if missing else ""
 
     def _on_joy(self, msg: Joy) -> None:
         """Hold-to-act buttons, as on the seed's bulb handle; only while no task runs."""

@@ -15,7 +15,11 @@ LINE_CHOICES = {
 
 
 def make_world(
-    gripper: GripperParams, scene: Scene, noise_kpa: float, seed: int | None = None
+    gripper: GripperParams,
+    scene: Scene,
+    noise_kpa: float,
+    seed: int | None = None,
+    leak_per_s: float = 0.0,
 ) -> SimWorld:
     # Distinct seeds for the two sensors, so their noise is independent yet reproducible.
     return SimWorld(
@@ -23,6 +27,7 @@ def make_world(
         scene,
         inflation_sensor=SensorParams(noise_kpa=noise_kpa, seed=seed),
         vacuum_sensor=SensorParams(noise_kpa=noise_kpa, seed=None if seed is None else seed + 7),
+        leak_per_s=leak_per_s,
     )
 
 

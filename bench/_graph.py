@@ -1,0 +1,98 @@
+"""A driver + task node graph on the simulated board, for benchmark scripts (real rclpy)."""
+
+from __future__ import annotations
+
+import os
+import random
+import threading
+from collections.abc import Iterator
+from contextlib import contextmanager
+from dataclasses import dataclass, field
+from pathlib import Path
+
+os.environ.setdefault("ROS_AUTOMATIC_DISCOVERY_RANGE", "LOCALHOST")
+os.environ.setdefault("ROS_DOMAIN_ID", str(random.SystemRandom().randint(1, 101)))
+
+import rclpy
+import yaml
+from rclpy.context import Context
+from rclpy.executors import MultiThreadedExecutor
+from rclpy.node import Node
+from rclpy.parameter import Parameter
+from rclpy.qos import DurabilityPolicy, QoSProfile
+from std_msgs.msg import String
+from std_srvs.srv import Trigger
+
+from octogripper_ros.nodes.driver_node import DriverNode
+from octogripper_ros.nodes.task_node import TaskNode
+from octogripper_ros.resources import config_dir
+
+
+def write_yaml(path: Path, data: dict) -> str:
+    path.write_text(yaml.safe_dump(data))
+    return str(path)
+
+
+def profile_with(tmp: Path, name: str, **task: object) -> str:
+    data = yaml.safe_load((config_dir("profiles") / "alpha_4_5.yaml").read_text())
+    data["task"].update(task)
+    return write_yaml(tmp / f"{name}.yaml", data)
+
+
+@dataclass
+class Graph:
+    driver: DriverNode
+    task: TaskNode
+    user: Node
+    phases: list[str] = field(default_factory=list)
+    lock: threading.Lock = field(default_factory=threading.Lock)
+
+    def watch_phase(self) -> None:
+        latched = QoSProfile(depth=1, durability=DurabilityPolicy.TRANSIENT_LOCAL)
+        self.user.create_subscription(String, "task_phase", self._on_phase, latched)
+        self.start_client = self.user.create_client(Trigger, "start_task")
+
+    def _on_phase(self, msg: String) -> None:
+        with self.lock:
+            if not self.phases or self.phases[-1] != msg.data:
+                self.phases.append(msg.data)
+
+    def phase(self) -> str:
+        with self.lock:
+            return self.phases[-1] if self.phases else ""
+
+    @property
+    def board(self):
+        return self.driver.hardware.runners[0].board
+
+
+@contextmanager
+def graph(scene: str, profile: str, noise_kpa: float, seed: int) -> Iterator[Graph]:
+    context = Context()
+    rclpy.init(context=context)
+    driver = DriverNode(
+        context=context,
+        parameter_overrides=[
+            Parameter("sim_scene", value=scene),
+            Parameter("sim_noise_kpa", value=noise_kpa),
+            Parameter("reconnect_period_s", value=0.1),
+        ],
+    )
+    task = TaskNode(context=context, parameter_overrides=[Parameter("profile", value=profile)])
+    user = Node("bench_user", context=context)
+    g = Graph(driver, task, user)
+    g.watch_phase()
+    executor = MultiThreadedExecutor(num_threads=4, context=context)
+    for node in (driver, task, user):
+        executor.add_node(node)
+    thread = threading.Thread(target=executor.spin, daemon=True)
+    thread.start()
+    try:
+        yield g
+    finally:
+        executor.shutdown(timeout_sec=2.0)
+        thread.join(timeout=2.0)
+        driver.close()
+        for node in (driver, task, user):
+            node.destroy_node()
+        context.try_shutdown()
