@@ -271,3 +271,15 @@ def test_two_namespaced_grippers_do_not_see_each_other() -> None:
                 node.destroy_node()
             user.destroy_node()
             left_probe.node.destroy_node()
+
+
+def test_an_integer_is_accepted_where_a_float_is_declared() -> None:
+    with ros_context() as context:
+        node = DriverNode(
+            context=context, parameter_overrides=overrides(publish_rate_hz=200, autostart=False)
+        )
+        try:
+            assert node.values["publish_rate_hz"] == 200.0
+            assert isinstance(node.values["publish_rate_hz"], float)
+        finally:
+            node.destroy_node()

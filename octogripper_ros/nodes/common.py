@@ -50,25 +50,42 @@ class Param:
         return d
 
 
+def _coerce(spec: Param, value: Any) -> Any:
+    """Check a parameter's value against its spec; ints are fine where floats are expected
+    (`-p publish_rate_hz:=100` is what people type)."""
+    kind = type(spec.default)
+    if kind is float and isinstance(value, int) and not isinstance(value, bool):
+        value = float(value)
+    if type(value) is not kind:
+        raise ParameterError(
+            f"parameter '{spec.name}' must be of type {kind.__name__}, got {value!r}"
+        )
+    if spec.low is not None and spec.high is not None and not spec.low <= value <= spec.high:
+        raise ParameterError(
+            f"parameter '{spec.name}' = {value!r} is out of range [{spec.low}, {spec.high}]"
+        )
+    if spec.choices and value not in spec.choices:
+        raise ParameterError(
+            f"parameter '{spec.name}' is {value!r}; expected one of {list(spec.choices)}"
+        )
+    return value
+
+
 def declare_all(node: Node, params: Sequence[Param]) -> dict[str, Any]:
     """Declare each parameter with its descriptor; return the values, or raise ParameterError."""
     values: dict[str, Any] = {}
     for spec in params:
+        descriptor = spec.descriptor()
+        descriptor.dynamic_typing = True  # so a wrong type reaches _coerce and its message
         try:
-            value = node.declare_parameter(spec.name, spec.default, spec.descriptor()).value
-        except InvalidParameterValueException as exc:
-            raise ParameterError(
-                f"parameter '{spec.name}' is out of range [{spec.low}, {spec.high}]"
-            ) from exc
-        except (InvalidParameterTypeException, ParameterException) as exc:
-            raise ParameterError(
-                f"parameter '{spec.name}' must be of type {type(spec.default).__name__}"
-            ) from exc
-        if spec.choices and value not in spec.choices:
-            raise ParameterError(
-                f"parameter '{spec.name}' is {value!r}; expected one of {list(spec.choices)}"
-            )
-        values[spec.name] = value
+            value = node.declare_parameter(spec.name, spec.default, descriptor).value
+        except (
+            InvalidParameterValueException,
+            InvalidParameterTypeException,
+            ParameterException,
+        ) as exc:
+            raise ParameterError(f"parameter '{spec.name}': {exc}") from exc
+        values[spec.name] = _coerce(spec, value)
     return values
 
 

@@ -265,8 +265,8 @@ class DriverNode(LifecycleNode):
     # --- from the I/O threads ---------------------------------------------------------------
 
     def _on_sample(self, sample: Sample) -> None:
-        if not self._active:
-            return
+        if not self._active or not self.context.ok():
+            return  # inactive, or rclpy is shutting down under the I/O thread
         msg = FluidPressure()
         msg.header.stamp = self.get_clock().now().to_msg()
         msg.header.frame_id = self.values["frame_id"]

@@ -67,6 +67,7 @@ class SimBoard:
         self.max_inflation_seen_kpa = 0.0
         self.requests_handled = 0
         self.request_log: deque[str] = deque(maxlen=200)  # kinds received, newest last
+        self.telemetry_times: list[float] | None = None  # set to a list to record TEL times
         self._tel_seq = 0
         self._next_telemetry = 0.0
         self._outbox: list[tuple[float, bytes]] = []  # (release time, bytes)
@@ -258,6 +259,8 @@ class SimBoard:
             faults=self.faults,
         )
         self._tel_seq = p.next_seq(self._tel_seq)
+        if self.telemetry_times is not None:
+            self.telemetry_times.append(now)
         return tel.to_frame()
 
     # --- output -----------------------------------------------------------------------------
