@@ -1,0 +1,117 @@
+"""From a section law to the bent arm: kappa(z), the inner-side line, the seed's 40-segment
+circle-fit average, the tip position.
+
+Frame (mm): origin at the base on the arm's axis, x along the unbent axis toward the tip, y
+toward the sucker (inner) side, which is the side the arm curls toward (positive curvature).
+The inner line starts at (0, R_o(L)) heading at -alpha/2 (the taper) and is traced from base to
+tip with its own stretch; kappa is per deformed length of that line.
+"""
+
+from __future__ import annotations
+
+import math
+from dataclasses import dataclass
+
+import numpy as np
+
+from octogripper_ros.model.errors import ModelError
+from octogripper_ros.model.geometry import Design
+
+N_SEGMENTS = 40  # the seed split the inner line into 40 equal segments
+SUB = 4  # sample points per segment (5 per fitted circle)
+
+
+@dataclass(frozen=True)
+class SectionResult:
+    """Answers of a section law at each pressure (lengths in R_o, stiffness in mu R_o^4)."""
+
+    pressure_kpa: np.ndarray
+    g: np.ndarray  # kappa * R_o of the inner (sucker-side) line, per its deformed length
+    lambda_inner: np.ndarray  # axial stretch of the inner line
+    rotation_rate: np.ndarray  # b: section rotation per reference length, times R_o
+    y_inner: np.ndarray  # deformed height of the inner line relative to the section centre
+    cavity_volume_ratio: np.ndarray  # deformed / undeformed chamber volume per reference length
+    bending_stiffness: np.ndarray  # dM/db at fixed P, full section (EI_eff / (mu R_o^4))
+    locking_fraction: np.ndarray  # max over the section of (Ibar1 - 3) / Jm (1 = locked)
+    newton_iterations: int = 0
+    h: float = float("nan")
+    ndof: int = 0
+
+
+@dataclass(frozen=True)
+class BendResult:
+    """The bent arm at one pressure."""
+
+    level: int
+    pressure_kpa: float
+    z_mm: np.ndarray  # N_SEGMENTS + 1 stations, from the tip (0) to the base (L)
+    kappa_per_mm: np.ndarray  # curvature of the inner line at z_mm
+    segment_kappa_per_mm: np.ndarray  # the 40 fitted circles, base to tip
+    kappa_min: float
+    kappa_avg: float
+    kappa_max: float
+    tip_xy_mm: tuple[float, float]  # tip of the inner line, frame above
+    inner_line_xy_mm: np.ndarray  # (N, 2) base to tip
+    lambda_inner: float
+    cavity_volume_ratio: float  # deformed / undeformed chamber gas volume
+
+
+def fit_circle_curvatures(pts: np.ndarray) -> np.ndarray:
+    """Signed curvature of the least-squares circle through each point set (S, n, 2).
+
+    Algebraic fit A(x^2+y^2) + Bx - y + D = 0 in each segment's chord frame, which stays well
+    posed as the curvature goes to zero (a straight segment gives A = 0, not a huge radius);
+    kappa = 2A / sqrt(B^2 + 1 - 4AD), positive when the segment turns left (toward +y).
+    """
+    c = pts.mean(axis=1, keepdims=True)
+    chord = pts[:, -1] - pts[:, 0]
+    ang = np.arctan2(chord[:, 1], chord[:, 0])
+    ca, sa = np.cos(ang)[:, None], np.sin(ang)[:, None]
+    d = pts - c
+    x = d[..., 0] * ca + d[..., 1] * sa
+    y = -d[..., 0] * sa + d[..., 1] * ca
+    M = np.stack([x * x + y * y, x, np.ones_like(x)], axis=-1)  # y = A r^2 + B x + D
+    MtM = np.einsum("snk,snl->skl", M, M)
+    Mty = np.einsum("snk,sn->sk", M, y)
+    A, B, D = np.linalg.solve(MtM, Mty[..., None])[..., 0].T
+    return 2.0 * A / np.sqrt(B * B + 1.0 - 4.0 * A * D)
+
+
+def trace_inner_line(design: Design, g: float, lambda_inner: float,
+                     gain: float = 1.0) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
+    """Stations z (tip to base), kappa(z) and the inner-line points (base to tip)."""
+    if not (math.isfinite(g) and math.isfinite(lambda_inner)) or lambda_inner <= 0:
+        raise ModelError("section_law", (g, lambda_inner), "non-finite or non-positive answer")
+    L, n = design.length_mm, N_SEGMENTS * SUB
+    z = np.linspace(L, 0.0, n + 1)  # base to tip
+    kappa = gain * g / design.r_o(z)
+    ds = lambda_inner * L / n
+    k_mid = 0.5 * (kappa[1:] + kappa[:-1])
+    dth = k_mid * ds
+    th0 = -math.radians(design.alpha_deg) / 2.0 if design.tapered else 0.0
+    theta = th0 + np.concatenate([[0.0], np.cumsum(dth)])
+    # exact arc per sub-interval of constant curvature: chord 2 sin(dth/2)/k at mid-angle
+    small = np.abs(dth) < 1e-9
+    chord = np.where(small, ds, 2.0 * np.sin(0.5 * dth) / np.where(small, 1.0, k_mid))
+    mid = theta[:-1] + 0.5 * dth
+    xy = np.zeros((n + 1, 2))
+    xy[0] = (0.0, design.base_radius_mm)
+    xy[1:, 0] = np.cumsum(chord * np.cos(mid))
+    xy[1:, 1] = design.base_radius_mm + np.cumsum(chord * np.sin(mid))
+    return z, kappa, xy
+
+
+def bend_from_section(design: Design, pressure_kpa: float, g: float, lambda_inner: float,
+                      cavity_volume_ratio: float, level: int, gain: float = 1.0) -> BendResult:
+    """BendResult for a design from one pressure's section answers."""
+    z, kappa, xy = trace_inner_line(design, g, lambda_inner, gain)
+    segs = np.stack([xy[i * SUB: i * SUB + SUB + 1] for i in range(N_SEGMENTS)])
+    seg_k = fit_circle_curvatures(segs)
+    if not np.all(np.isfinite(seg_k)):
+        raise ModelError("pressure_kpa", pressure_kpa, "circle fit of the inner line failed")
+    return BendResult(level=level, pressure_kpa=float(pressure_kpa), z_mm=z[::-SUB].copy(),
+                      kappa_per_mm=kappa[::-SUB].copy(), segment_kappa_per_mm=seg_k,
+                      kappa_min=float(seg_k.min()), kappa_avg=float(seg_k.mean()),
+                      kappa_max=float(seg_k.max()), tip_xy_mm=(float(xy[-1, 0]), float(xy[-1, 1])),
+                      inner_line_xy_mm=xy, lambda_inner=float(lambda_inner),
+                      cavity_volume_ratio=float(cavity_volume_ratio))

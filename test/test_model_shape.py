@@ -1,0 +1,48 @@
+"""Shape utilities: circle fits, the inner line, the 40-segment average."""
+
+import math
+
+import numpy as np
+import pytest
+
+from octogripper_ros.model import beam
+from octogripper_ros.model.geometry import Design
+from octogripper_ros.model.shape import bend_from_section, fit_circle_curvatures
+
+
+def test_circle_fit_recovers_radius_and_sign_and_is_stable_when_straight() -> None:
+    t = np.linspace(0.2, 0.5, 7)
+    arc = np.stack([np.column_stack([20 * np.cos(t), 20 * np.sin(t)]),  # ccw: +1/20
+                    np.column_stack([20 * np.cos(-t), 20 * np.sin(-t)]),  # cw: -1/20
+                    np.column_stack([t * 10, 3 + 0 * t])])  # straight
+    k = fit_circle_curvatures(arc)
+    np.testing.assert_allclose(k, [0.05, -0.05, 0.0], atol=1e-10)
+
+
+def test_uniform_curvature_gives_a_circle_and_the_right_average() -> None:
+    d = Design(alpha_deg=0.0)  # R_o constant = 4.2, so kappa is uniform
+    b = bend_from_section(d, 100.0, 0.21, 1.0, 5.0, level=2)
+    assert b.kappa_min == pytest.approx(0.05, rel=1e-9)
+    assert b.kappa_max == pytest.approx(0.05, rel=1e-9)
+    # 200 mm at radius 20 mm: the tip has turned 10 rad; tip on the circle about (0, 4.2+20)
+    tip = np.array(b.tip_xy_mm)
+    assert np.linalg.norm(tip - [0.0, 24.2]) == pytest.approx(20.0, rel=1e-9)
+
+
+def test_tapered_arm_curls_tighter_at_the_tip() -> None:
+    b = bend_from_section(Design(9.0), 200.0, 0.2, 0.95, 14.0, level=2)
+    assert b.kappa_min < b.kappa_avg < b.kappa_max
+    assert b.kappa_per_mm[0] == pytest.approx(b.kappa_max, rel=0.1)  # z = 0 is the tip
+    assert np.all(np.diff(b.kappa_per_mm) < 0)
+    d = Design(9.0)
+    assert b.kappa_avg == pytest.approx(0.2 * d.mean_inverse_radius_per_mm(), rel=2e-3)
+    assert len(b.z_mm) == 41 and len(b.segment_kappa_per_mm) == 40
+
+
+def test_unpressurised_arm_is_straight_along_its_taper() -> None:
+    d = Design(9.0)
+    b = beam.bend(d, 0.0)
+    assert abs(b.kappa_max) < 1e-12
+    half = math.radians(4.5)
+    assert b.tip_xy_mm[0] == pytest.approx(200.0 * math.cos(half), rel=1e-9)
+    assert b.tip_xy_mm[1] == pytest.approx(d.base_radius_mm - 200.0 * math.sin(half), rel=1e-9)
