@@ -28,6 +28,7 @@ setup(
         "console_scripts": [
             f"driver_node = {PACKAGE}.nodes.driver_node:main",
             f"sim_board_node = {PACKAGE}.nodes.sim_board_node:main",
+            "octogripper-model = octogripper_ros.model.cli:main",
         ],
     },
 )

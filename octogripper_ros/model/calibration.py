@@ -15,7 +15,7 @@ import math
 
 PUBLISHED_200KPA_K2 = {3.0: 0.0282, 13.5: 0.0134}  # alpha_deg -> average curvature (1/mm)
 TABLE_H = 0.05  # level-2 mesh size (in R_o) the tables and the fit use
-CURVATURE_GAIN = 0.8489  # placeholder until the table build refits it
+CURVATURE_GAIN = 0.8488  # fitted by scripts/build_model_tables.py (h = 0.05)
 
 
 def fit_gain(predicted: dict[float, float]) -> float:

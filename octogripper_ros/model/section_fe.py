@@ -49,6 +49,12 @@ def _newton(model: SectionModel, u: np.ndarray, p: float, max_iter: int = 40,
             raise _StepFailed("tangent not positive definite (limit point passed)")
         if -slope < 1e-20 or np.max(np.abs(gf)) < tol:
             return u, it, Hff
+        if -slope < 1e-10 * max(1.0, abs(e0)):
+            # quadratic region: the energy change is at round-off level, so an energy line
+            # search would only reject good steps; take the full Newton step
+            u = u.copy()
+            u[free] += d
+            continue
         t = 1.0
         while True:
             trial = u.copy()
@@ -99,13 +105,15 @@ def solve_section(pressures_kpa: np.ndarray | list[float], K: float = 2.0,
                   material: Material | None = None, h: float = DEFAULT_H,
                   chamber_fraction: float = 0.05, beta_deg: float = 120.0,
                   dp_max: float = 0.06, dp_min: float = 2e-3,
-                  direct: bool = False) -> SectionResult:
+                  direct: bool = False, truncate: bool = False) -> SectionResult:
     """Level 2 at each requested pressure, by continuation in pressure from 0.
 
     Steps are adapted (halved on failure, grown after easy steps); when the step falls below
     dp_min * mu the model raises ConvergenceError naming the pressure it could not reach, and
     says whether a limit point (neo-Hookean) or locking (Gent) is the cause. ``direct=True``
     tries each pressure cold from the unloaded state (what continuation exists to avoid).
+    ``truncate=True`` returns the pressures reached before the failure instead of raising
+    (table building: the curve up to the limit).
     """
     mat = material if material is not None else Material()
     targets = np.asarray(pressures_kpa, dtype=float)
@@ -119,13 +127,28 @@ def solve_section(pressures_kpa: np.ndarray | list[float], K: float = 2.0,
     mu = mat.mu_kpa
     u = model.initial_state()
     rows: list[dict] = []
-    total_it = 0
     _, _, H0 = model.assemble(u, 0.0)
     H0ff = H0[model.free][:, model.free].tocsc()
+    try:
+        total_it = _march(model, mat, targets / mu, u, H0ff, rows, direct, dp_max, dp_min)
+    except ConvergenceError:
+        if not truncate or not rows:
+            raise
+        total_it = -1
+    keys = rows[0].keys()
+    arr = {k: np.array([r[k] for r in rows]) for k in keys}
+    return SectionResult(**arr, newton_iterations=total_it, h=h, ndof=len(model.free))
+
+
+def _march(model: SectionModel, mat: Material, targets: np.ndarray, u: np.ndarray,
+           H0ff: sp.csc_matrix, rows: list[dict], direct: bool, dp_max: float,
+           dp_min: float) -> int:
+    """Continuation through the targets (in P/mu), appending read-outs to rows."""
+    mu, total_it = mat.mu_kpa, 0
     p, dp = 0.0, dp_max / 2
     u_prev, p_prev = None, None
     g_prev = -np.inf
-    for target in targets / mu:
+    for target in targets:
         if target == 0.0:
             rows.append(_read_out(model, u, H0ff, 0.0))
             continue
@@ -161,9 +184,7 @@ def solve_section(pressures_kpa: np.ndarray | list[float], K: float = 2.0,
             g_prev = rd["g"]
             dp = min(dp_max, dp * (1.5 if it <= 6 else 1.0))
         rows.append(rd)
-    keys = rows[0].keys()
-    arr = {k: np.array([r[k] for r in rows]) for k in keys}
-    return SectionResult(**arr, newton_iterations=total_it, h=h, ndof=len(model.free))
+    return total_it
 
 
 def _fail(mat: Material, p_kpa: float, p_last_kpa: float, why: str,

@@ -19,6 +19,7 @@ from octogripper_ros.model.geometry import Design
 
 N_SEGMENTS = 40  # the seed split the inner line into 40 equal segments
 SUB = 4  # sample points per segment (5 per fitted circle)
+_SEG_IDX = np.arange(N_SEGMENTS)[:, None] * SUB + np.arange(SUB + 1)[None, :]
 
 
 @dataclass(frozen=True)
@@ -105,7 +106,7 @@ def bend_from_section(design: Design, pressure_kpa: float, g: float, lambda_inne
                       cavity_volume_ratio: float, level: int, gain: float = 1.0) -> BendResult:
     """BendResult for a design from one pressure's section answers."""
     z, kappa, xy = trace_inner_line(design, g, lambda_inner, gain)
-    segs = np.stack([xy[i * SUB: i * SUB + SUB + 1] for i in range(N_SEGMENTS)])
+    segs = xy[_SEG_IDX]
     seg_k = fit_circle_curvatures(segs)
     if not np.all(np.isfinite(seg_k)):
         raise ModelError("pressure_kpa", pressure_kpa, "circle fit of the inner line failed")

@@ -1,0 +1,224 @@
+#!/usr/bin/env python3
+"""Speed against accuracy of every model level, with PyElastica beside (bench only).
+
+Times each level at several resolutions on the same designs (K = 2, alpha 3..13.5 deg,
+100..250 kPa), takes the finest level-2 run as reference, prints the table and writes
+bench/out/model_speed_accuracy.png: seconds per evaluation vs error (log-log) and the
+average curvature at 200 kPa against the two published points. PyElastica (a Cosserat-rod
+simulator, requirements-bench.txt) is given our level-2 curvature and stiffness as its rest
+curvature and bending stiffness and run to steady state: the peer our real-time levels must
+beat. Without it installed that row is skipped with a note. Takes several minutes.
+
+    python bench/model_speed_accuracy.py [--quick]
+"""
+
+from __future__ import annotations
+
+import argparse
+import math
+import sys
+import time
+from pathlib import Path
+
+import numpy as np
+
+ROOT = Path(__file__).resolve().parents[1]
+sys.path.insert(0, str(ROOT))
+
+from octogripper_ros.model import beam, rod, tables  # noqa: E402
+from octogripper_ros.model.calibration import CURVATURE_GAIN, PUBLISHED_200KPA_K2  # noqa: E402
+from octogripper_ros.model.geometry import Design  # noqa: E402
+from octogripper_ros.model.section_fe import solve_section  # noqa: E402
+from octogripper_ros.model.shape import bend_from_section, fit_circle_curvatures  # noqa: E402
+
+ALPHAS = (3.0, 6.0, 9.0, 13.5)
+PRESSURES = (100.0, 150.0, 200.0, 250.0)
+OUT = ROOT / "bench" / "out"
+
+
+def _timeit(fn, min_time: float = 0.2) -> float:
+    n, t0 = 0, time.perf_counter()
+    while True:
+        fn()
+        n += 1
+        dt = time.perf_counter() - t0
+        if dt > min_time or n >= 10000:
+            return dt / n
+
+
+def _kappa_l2(res, design: Design, i: int) -> float:
+    return bend_from_section(design, res.pressure_kpa[i], res.g[i], res.lambda_inner[i],
+                             res.cavity_volume_ratio[i], 2, CURVATURE_GAIN).kappa_avg
+
+
+def level2_rows(hs: list[float]) -> tuple[dict, list[dict]]:
+    rows, curves = [], {}
+    for h in hs:
+        t0 = time.perf_counter()
+        curves[h] = solve_section(PRESSURES, h=h)
+        t_path = time.perf_counter() - t0
+        t0 = time.perf_counter()
+        solve_section([200.0], h=h)
+        rows.append({"level": "L2 section FE", "res": f"h={h:g} R_o ({curves[h].ndof} dof)",
+                     "seconds": time.perf_counter() - t0, "path_s": t_path, "h": h})
+    return curves, rows
+
+
+def kappa_table(fn) -> np.ndarray:
+    return np.array([[fn(Design(a), p) for p in PRESSURES] for a in ALPHAS])
+
+
+def elastica_kappa(design: Design, p: float, n_elem: int, dt_factor: float = 0.5):
+    """Steady-state average curvature of a PyElastica rod given our level-2 law (s, kappa)."""
+    import elastica as ea  # lazy: bench-only dependency
+
+    s = tables.section_at(design, p)
+    L = design.length_mm * 1e-3
+    z_el = design.length_mm * (1 - (np.arange(n_elem) + 0.5) / n_elem)  # base -> tip
+    r_el = design.r_o(z_el) * 1e-3
+    mu = design.material.mu_kpa * 1e3
+    e_eff = mu * s["bending_stiffness"] / (math.pi / 4)  # so that E I = mu s R^4
+
+    class Sim(ea.BaseSystemCollection, ea.Constraints, ea.Damping):
+        pass
+
+    sim = Sim()
+    arm = ea.CosseratRod.straight_rod(n_elem, np.zeros(3), np.array([1.0, 0, 0]),
+                                      np.array([0, 0, 1.0]), L, r_el, 1100.0,
+                                      youngs_modulus=e_eff, shear_modulus=e_eff / 3)
+    z_v = design.length_mm * (1 - np.arange(1, n_elem) / n_elem)
+    arm.rest_kappa[1, :] = -CURVATURE_GAIN * s["g"] * s["lambda_inner"] / (design.r_o(z_v) * 1e-3)
+    sim.append(arm)
+    sim.constrain(arm).using(ea.OneEndFixedBC, constrained_position_idx=(0,),
+                             constrained_director_idx=(0,))
+    dx = L / n_elem
+    dt = dt_factor * dx * math.sqrt(1100.0 / (e_eff * 4))  # below the explicit stability limit
+    sim.dampen(arm).using(ea.AnalyticalLinearDamper, uniform_damping_constant=20.0,
+                          time_step=dt)
+    sim.finalize()
+    t_final = 1.0
+    n_steps = int(t_final / dt)
+    stepper = ea.PositionVerlet()
+    t0 = time.perf_counter()
+    ea.integrate(stepper, sim, t_final, n_steps, progress_bar=False)
+    sec = time.perf_counter() - t0
+    xy = arm.position_collection[[0, 2]].T * 1e3
+    if not np.all(np.isfinite(xy)):
+        return math.nan, sec
+    # measure like the seed: 40 equal arc-length segments, a circle to each
+    seg = np.hypot(*np.diff(xy, axis=0).T)
+    sn = np.concatenate([[0.0], np.cumsum(seg)])
+    st = np.linspace(0, sn[-1], 161)
+    pts = np.column_stack([np.interp(st, sn, xy[:, 0]), np.interp(st, sn, xy[:, 1])])
+    idx = np.arange(40)[:, None] * 4 + np.arange(5)[None, :]
+    # PyElastica's line is an unstretched axis turning at the rest rate b per length; the inner
+    # line turns at the same rate per reference length but is stretched by lambda_in
+    k_axis = float(np.abs(fit_circle_curvatures(pts[idx])).mean())
+    return k_axis / s["lambda_inner"], sec
+
+
+def main(argv: list[str] | None = None) -> int:
+    ap = argparse.ArgumentParser(description=__doc__.splitlines()[0])
+    ap.add_argument("--quick", action="store_true", help="coarser reference, fewer runs")
+    a = ap.parse_args(argv)
+    OUT.mkdir(parents=True, exist_ok=True)
+    hs = [0.3, 0.2, 0.1] if a.quick else [0.3, 0.2, 0.1, 0.05]
+    h_ref = 0.05 if a.quick else 0.03
+    print(f"reference: level 2 at h = {h_ref} R_o ...", flush=True)
+    curves, rows = level2_rows([*hs, h_ref])
+    ref_curve = curves[h_ref]
+    ref = np.array([[_kappa_l2(ref_curve, Design(al), i) for i in range(len(PRESSURES))]
+                    for al in ALPHAS])
+    results: list[tuple[dict, np.ndarray]] = []
+    for r in rows:
+        c = curves[r["h"]]
+        k = np.array([[_kappa_l2(c, Design(al), i) for i in range(len(PRESSURES))]
+                      for al in ALPHAS])
+        results.append((r, k))
+    d9 = Design(9.0)
+    results.append(({"level": "L1 beam", "res": "closed form",
+                     "seconds": _timeit(lambda: beam.bend(d9, 200.0))},
+                    kappa_table(lambda d, p: beam.bend(d, p).kappa_avg)))
+    results.append(({"level": "L3 tables", "res": f"dP=5 kPa, dK=0.125 (h={tables.load_table().h})",
+                     "seconds": _timeit(lambda: tables.bend(d9, 200.0))},
+                    kappa_table(lambda d, p: tables.bend(d, p).kappa_avg)))
+    for n in (20, 60, 160):
+        results.append(({"level": "L4 rod (free)", "res": f"{n} segments",
+                         "seconds": _timeit(lambda n=n: rod.free_shape(d9, 200.0, n))},
+                        kappa_table(lambda d, p, n=n: rod.bend(d, p).kappa_avg if n == 160 else
+                                    _rod_kappa(d, p, n))))
+    try:
+        import elastica  # noqa: F401
+        have_elastica = True
+    except ImportError:
+        have_elastica = False
+        print("note: PyElastica not installed (pip install -r requirements-bench.txt): "
+              "skipping its row")
+    if have_elastica:
+        for n in (25, 50, 100):
+            ks, secs = [], []
+            for al in ALPHAS:
+                row = []
+                for p in PRESSURES:
+                    k, sec = elastica_kappa(Design(al), p, n)
+                    row.append(k)
+                    secs.append(sec)
+                ks.append(row)
+            results.append(({"level": "PyElastica", "res": f"{n} elements",
+                             "seconds": float(np.median(secs))}, np.array(ks)))
+    _report(results, ref, h_ref)
+    return 0
+
+
+def _rod_kappa(d: Design, p: float, n: int) -> float:
+    xy = rod.free_shape(d, p, n)
+    seg = np.hypot(*np.diff(xy, axis=0).T)
+    sn = np.concatenate([[0.0], np.cumsum(seg)])
+    st = np.linspace(0, sn[-1], 161)
+    pts = np.column_stack([np.interp(st, sn, xy[:, 0]), np.interp(st, sn, xy[:, 1])])
+    idx = np.arange(40)[:, None] * 4 + np.arange(5)[None, :]
+    return float(fit_circle_curvatures(pts[idx]).mean())
+
+
+def _report(results: list[tuple[dict, np.ndarray]], ref: np.ndarray, h_ref: float) -> None:
+    import matplotlib
+    matplotlib.use("Agg")
+    import matplotlib.pyplot as plt
+
+    i200 = PRESSURES.index(200.0)
+    print(f"\n{'level':16s} {'resolution':34s} {'s/eval':>10s} {'max err':>9s} "
+          f"{'a=3 (0.0282)':>13s} {'a=13.5 (0.0134)':>16s}")
+    fig, (ax, ax2) = plt.subplots(1, 2, figsize=(13, 5))
+    markers = {"L1 beam": "s", "L2 section FE": "o", "L3 tables": "D", "L4 rod (free)": "^",
+               "PyElastica": "x"}
+    for r, k in results:
+        err = float(np.nanmax(np.abs(k / ref - 1)))
+        err_plot = max(err, 1e-6)
+        k3, k13 = k[ALPHAS.index(3.0), i200], k[ALPHAS.index(13.5), i200]
+        print(f"{r['level']:16s} {r['res']:34s} {r['seconds']:10.2e} {100 * err:8.2f}% "
+              f"{k3:13.4f} {k13:16.4f}")
+        ax.loglog(r["seconds"], err_plot, markers[r["level"]], ms=8,
+                  label=f"{r['level']} {r['res']}")
+        ax2.plot(ALPHAS, k[:, i200], markers[r["level"]] + "-", ms=5, lw=0.8,
+                 label=f"{r['level']} {r['res']}")
+    ax2.plot(list(PUBLISHED_200KPA_K2), list(PUBLISHED_200KPA_K2.values()), "r*", ms=18,
+             label="published (seed FE/experiment)")
+    ax.set_xlabel("seconds per evaluation")
+    ax.set_ylabel(f"max relative error of kappa_avg vs level 2 at h={h_ref}")
+    ax.set_title("speed against accuracy (K = 2, alpha 3-13.5, 100-250 kPa)")
+    ax.axvline(1e-3, color="grey", ls=":", lw=1)
+    ax.text(1.1e-3, ax.get_ylim()[0] * 2, "1 ms (sim control step)", rotation=90, fontsize=8)
+    ax.legend(fontsize=6)
+    ax2.set_xlabel("taper angle alpha (deg)")
+    ax2.set_ylabel("average curvature at 200 kPa (1/mm)")
+    ax2.set_yscale("log")
+    ax2.set_title("the two published points")
+    ax2.legend(fontsize=6)
+    fig.tight_layout()
+    out = OUT / "model_speed_accuracy.png"
+    fig.savefig(out, dpi=110)
+    print(f"\nwrote {out}")
+
+
+if __name__ == "__main__":
+    raise SystemExit(main())

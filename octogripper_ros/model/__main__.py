@@ -1,0 +1,5 @@
+"""``python -m octogripper_ros.model`` runs the octogripper-model command."""
+
+from octogripper_ros.model.cli import main
+
+raise SystemExit(main())

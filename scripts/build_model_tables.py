@@ -1,0 +1,86 @@
+#!/usr/bin/env python3
+"""Regenerate the level-3 tables (octogripper_ros/model/data/section_tables.npz) from level 2.
+
+Runs the finite-strain section FE (level 2) on the table mesh for a grid of chamber placements K
+and pressures (Mold Star 30 Gent, chamber fraction 0.05, beta 120 deg), each up to the pressure
+where Gent locking ends the model's range, and refits the one calibration constant
+(calibration.CURVATURE_GAIN) to the two published 200 kPa curvatures. Exits 1 if the literal in
+calibration.py is stale. Takes several minutes on two cores.
+
+    python scripts/build_model_tables.py [--h 0.05] [--jobs 2]
+"""
+
+from __future__ import annotations
+
+import argparse
+import sys
+import time
+from multiprocessing import Pool
+from pathlib import Path
+
+import numpy as np
+
+sys.path.insert(0, str(Path(__file__).resolve().parents[1]))
+
+from octogripper_ros.model import calibration
+from octogripper_ros.model.geometry import Design
+from octogripper_ros.model.section_fe import solve_section
+from octogripper_ros.model.shape import bend_from_section
+
+K_GRID = np.round(np.arange(1.75, 3.0001, 0.125), 4)
+P_GRID = np.arange(0.0, 300.0001, 5.0)
+FIELDS = ("g", "lambda_inner", "cavity_volume_ratio", "bending_stiffness", "y_inner",
+          "rotation_rate")
+OUT = Path(__file__).resolve().parents[1] / "octogripper_ros" / "model" / "data"
+
+
+def _one(args: tuple[float, float]) -> tuple[float, dict, float]:
+    K, h = args
+    t0 = time.perf_counter()
+    r = solve_section(P_GRID, K=K, h=h, truncate=True)
+    return K, {f: getattr(r, f) for f in FIELDS}, time.perf_counter() - t0
+
+
+def main(argv: list[str] | None = None) -> int:
+    ap = argparse.ArgumentParser(description=__doc__.splitlines()[0])
+    ap.add_argument("--h", type=float, default=calibration.TABLE_H)
+    ap.add_argument("--jobs", type=int, default=2)
+    ap.add_argument("--out", type=Path, default=OUT / "section_tables.npz")
+    a = ap.parse_args(argv)
+    with Pool(a.jobs) as pool:
+        results = pool.map(_one, [(float(k), a.h) for k in K_GRID])
+    nk, npr = len(K_GRID), len(P_GRID)
+    table = {f: np.zeros((nk, npr)) for f in FIELDS}
+    p_max = np.zeros(nk)
+    for i, (K, rows, sec) in enumerate(sorted(results)):
+        n = len(rows["g"])
+        p_max[i] = P_GRID[n - 1]
+        for f in FIELDS:
+            table[f][i, :n] = rows[f]
+            table[f][i, n:] = rows[f][-1]  # never read: bend() refuses P > p_max
+        g200_k = np.interp(200, P_GRID, table['g'][i])
+        print(f"K={K:5.3f}: valid to {p_max[i]:5.0f} kPa, g(200)={g200_k:.4f}"
+              f"  ({sec:.0f} s)")
+    i2 = int(np.argmin(np.abs(K_GRID - 2.0)))
+    g200 = float(np.interp(200.0, P_GRID, table["g"][i2]))
+    lam200 = float(np.interp(200.0, P_GRID, table["lambda_inner"][i2]))
+    predicted = {a_: bend_from_section(Design(a_), 200.0, g200, lam200, 1.0, 2).kappa_avg
+                 for a_ in calibration.PUBLISHED_200KPA_K2}
+    gain = calibration.fit_gain(predicted)
+    for a_, k in predicted.items():
+        pub = calibration.PUBLISHED_200KPA_K2[a_]
+        print(f"alpha={a_:4.1f}: uncalibrated {k:.4f} /mm, calibrated {gain * k:.4f}, "
+              f"published {pub:.4f} ({100 * (gain * k / pub - 1):+.1f} %)")
+    print(f"CURVATURE_GAIN = {gain:.4f}")
+    a.out.parent.mkdir(parents=True, exist_ok=True)
+    np.savez_compressed(a.out, K=K_GRID, P=P_GRID, p_max=p_max, h=a.h, mu_kpa=195.0, jm=12.0,
+                        gain=gain, **{f: table[f].astype(np.float32) for f in FIELDS})
+    print(f"wrote {a.out} ({a.out.stat().st_size / 1024:.1f} KiB)")
+    if abs(gain - calibration.CURVATURE_GAIN) > 5e-5:
+        print(f"calibration.CURVATURE_GAIN is stale: set it to {gain:.4f}")
+        return 1
+    return 0
+
+
+if __name__ == "__main__":
+    raise SystemExit(main())
