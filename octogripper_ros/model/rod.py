@@ -135,8 +135,12 @@ class _Rod:
 
 def wall_force(design: Design, pressure_kpa: float | list[float], distance_mm: float = 30.0,
                friction: float = FRICTION, n_seg: int = N_SEG,
-               steps_per_100kpa: int = 10) -> list[RodResult]:
-    """Blocked force on the wall at each pressure (one loading path from 0, ascending)."""
+               steps_per_100kpa: int = 100) -> list[RodResult]:
+    """Blocked force on the wall at each pressure (one loading path from 0, ascending).
+
+    steps_per_100kpa sets the load step once the arm touches the wall (friction makes the
+    answer path-dependent; at 100 the force is within ~5 % of the step -> 0 limit).
+    """
     d_w = require_finite("distance_mm", distance_mm)
     if d_w <= design.base_radius_mm:
         raise ModelError("distance_mm", distance_mm,
@@ -155,12 +159,16 @@ def wall_force(design: Design, pressure_kpa: float | list[float], distance_mm: f
     anchors: dict[int, float] = {}
     out, p = [], 0.0
     for target in targets:
-        n_steps = max(1, math.ceil((target - p) * steps_per_100kpa / 100.0))
-        for p_step in np.linspace(p, target, n_steps + 1)[1:]:
-            rod.p_now = float(p_step)
-            rod.law(float(p_step))
+        while p < target - 1e-9:
+            # no contact, no path dependence: coarse steps until the arm first touches; then
+            # the stick/slip history needs fine ones (answers converge as steps shrink)
+            fine = bool(anchors) or friction == 0.0
+            dp = 100.0 / (steps_per_100kpa if fine and friction > 0 else 10)
+            p = min(p + dp, float(target))
+            rod.p_now = p
+            rod.law(p)
             th = _friction_solve(rod, th, d_w, anchors, friction)
-        p = target
+        p = float(target)
         out.append(_result(rod, th, d_w, anchors, target))
     return out
 
@@ -179,8 +187,9 @@ def _friction_solve(rod: _Rod, th: np.ndarray, wall: float, anchors: dict[int, f
                 changed = True
         for k in np.flatnonzero(pen > 0):
             if k not in anchors:
-                anchors[int(k)] = float(xy[k, 0])  # new contact sticks where it lands
-                changed = mu_f > 0 or changed
+                # a new contact sticks where it lands: the stick spring is unstretched there,
+                # so the equilibrium is unchanged and needs no re-solve
+                anchors[int(k)] = float(xy[k, 0])
                 continue
             ft = K_N * (xy[k, 0] - anchors[k])
             limit = mu_f * K_N * pen[k]
