@@ -18,7 +18,7 @@ import numpy as np
 
 from octogripper_ros.model.calibration import CURVATURE_GAIN
 from octogripper_ros.model.errors import ModelError, require_finite
-from octogripper_ros.model.geometry import Design
+from octogripper_ros.model.geometry import Design, chamber_volume_mm3
 from octogripper_ros.model.material import GENT_MOLD_STAR_30
 from octogripper_ros.model.shape import BendResult, bend_from_section
 
@@ -128,3 +128,10 @@ def wrap_pressure_kpa(design: Design, object_radius_mm: float) -> float:
     if not math.isfinite(p):
         raise ModelError("object_radius_mm", object_radius_mm, "no finite wrap pressure")
     return p
+
+
+def chamber_gas_volume_mm3(design: Design, pressure_kpa: float) -> float:
+    """The chamber's gas volume at this pressure: undeformed volume x the section's ratio
+    (the same at every z, since the section shape only scales)."""
+    ratio = section_at(design, pressure_kpa)["cavity_volume_ratio"]
+    return chamber_volume_mm3(design) * ratio
