@@ -30,6 +30,7 @@ setup(
             f"driver_node = {PACKAGE}.nodes.driver_node:main",
             f"sim_board_node = {PACKAGE}.nodes.sim_board_node:main",
             f"task_node = {PACKAGE}.nodes.task_node:main",
+            "octogripper-model = octogripper_ros.model.cli:main",
         ],
     },
 )
