@@ -1,0 +1,99 @@
+"""Every bad configuration stops a node before it touches hardware, naming the culprit."""
+
+from __future__ import annotations
+
+import os
+import subprocess
+import sys
+from pathlib import Path
+
+import pytest
+from ros_helpers import overrides, ros_context
+
+from octogripper_ros.nodes import driver_node, sim_board_node, task_node
+from octogripper_ros.nodes.common import Param, ParameterError
+
+ROOT = Path(__file__).resolve().parents[1]
+NODES = {
+    "driver": (driver_node.DriverNode, driver_node.PARAMS),
+    "task": (task_node.TaskNode, task_node.PARAMS),
+    "sim_board": (sim_board_node.SimBoardNode, sim_board_node.PARAMS),
+}
+
+
+def bad_values(spec: Param) -> list[object]:
+    """Values of the wrong type, and just outside the declared range."""
+    wrong_type = 1.5 if isinstance(spec.default, str | bool) else "not-a-number"
+    out: list[object] = [wrong_type]
+    if spec.low is not None and spec.high is not None:
+        step = 1 if isinstance(spec.default, int) and not isinstance(spec.default, bool) else 0.5
+        out += [type(spec.default)(spec.low - step), type(spec.default)(spec.high + step)]
+    if spec.choices:
+        out.append("no-such-choice")
+    return out
+
+
+CASES = [
+    pytest.param(node, spec.name, value, id=f"{node}.{spec.name}={value!r}")
+    for node, (_cls, params) in NODES.items()
+    for spec in params
+    for value in bad_values(spec)
+]
+
+
+@pytest.mark.parametrize("node, name, value", CASES)
+def test_every_parameter_out_of_range_or_of_the_wrong_type_is_refused(
+    node: str, name: str, value: object
+) -> None:
+    cls = NODES[node][0]
+    with ros_context() as context, pytest.raises(ParameterError, match=f"'{name}'"):
+        cls(context=context, parameter_overrides=overrides(**{name: value}))
+
+
+def run_driver(*args: str) -> subprocess.CompletedProcess[str]:
+    env = dict(os.environ, PYTHONPATH=f"{ROOT}{os.pathsep}{os.environ.get('PYTHONPATH', '')}")
+    return subprocess.run(
+        [sys.executable, "-m", "octogripper_ros.nodes.driver_node", "--ros-args", *args],
+        env=env,
+        capture_output=True,
+        text=True,
+        timeout=60,
+    )
+
+
+def test_bad_value_in_a_parameter_file_names_the_parameter_in_one_line(tmp_path: Path) -> None:
+    params = tmp_path / "driver.yaml"
+    params.write_text("/**:\n  ros__parameters:\n    max_inflation_kpa: 900.0\n")
+    result = run_driver("--params-file", str(params))
+    assert result.returncode == 2
+    errors = [line for line in result.stderr.splitlines() if "error" in line.lower()]
+    assert len(errors) == 1 and "max_inflation_kpa" in errors[0]
+
+
+def test_malformed_yaml_parameter_file_is_refused_naming_the_file(tmp_path: Path) -> None:
+    params = tmp_path / "broken.yaml"
+    params.write_text("/**:\n  ros__parameters:\n    port: [unclosed\n")
+    result = run_driver("--params-file", str(params))
+    assert result.returncode != 0
+    assert "broken.yaml" in result.stderr
+
+
+def test_malformed_scene_file_is_refused_naming_the_file(tmp_path: Path) -> None:
+    scene = tmp_path / "bad_scene.yaml"
+    scene.write_text("object: {surface: [smooth\n")
+    with ros_context() as context, pytest.raises(ParameterError, match=r"bad_scene\.yaml"):
+        driver_node.DriverNode(context=context, parameter_overrides=overrides(sim_scene=str(scene)))
+
+
+def test_missing_scene_file_is_refused_naming_the_file() -> None:
+    with ros_context() as context, pytest.raises(ParameterError, match=r"nowhere\.yaml"):
+        driver_node.DriverNode(
+            context=context, parameter_overrides=overrides(sim_scene="/nowhere.yaml")
+        )
+
+
+def test_malformed_profile_is_refused_naming_the_file(tmp_path: Path) -> None:
+    profile = tmp_path / "bad_profile.yaml"
+    profile.write_text("task: {lift_s: [1\n")
+    with ros_context() as context, pytest.raises(ParameterError, match=r"bad_profile\.yaml"):
+        task_node.TaskNode(context=context, parameter_overrides=overrides(profile=str(profile)))
