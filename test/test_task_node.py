@@ -2,110 +2,18 @@
 
 from __future__ import annotations
 
-import threading
-from collections.abc import Iterator
-from contextlib import contextmanager
 from pathlib import Path
 
 import pytest
-import yaml
 from helpers import wait_until
-from rclpy.node import Node
-from rclpy.qos import DurabilityPolicy, QoSProfile
-from ros_helpers import call, overrides, ros_context, spinning
-from std_msgs.msg import String
-from std_srvs.srv import Trigger
+from ros_helpers import overrides, ros_context
+from task_graph import assert_safe, fast_profile, graph, scene_file
 
 from octogripper_ros.nodes.common import ParameterError
-from octogripper_ros.nodes.driver_node import DriverNode
 from octogripper_ros.nodes.task_node import TaskNode
-from octogripper_ros.resources import config_dir
 
 pytestmark = pytest.mark.ros
 TASK_ORDER = ["attach", "lift", "wrap", "transport", "deliver", "release", "idle"]
-
-
-def fast_profile(tmp_path: Path, **task: object) -> str:
-    """The shipped alpha 4.5 profile with the arm motions shortened for tests."""
-    data = yaml.safe_load((config_dir("profiles") / "alpha_4_5.yaml").read_text())
-    data["task"].update(
-        {
-            "lift_s": 0.3,
-            "transport_s": 1.5,
-            "wrap_s": 0.4,
-            "seal_settle_s": 0.2,
-            "attach_timeout_s": 4.0,
-            "release_s": 0.5,
-            **task,
-        }
-    )
-    path = tmp_path / "fast.yaml"
-    path.write_text(yaml.safe_dump(data))
-    return str(path)
-
-
-def scene_file(tmp_path: Path, name: str, **obj: object) -> str:
-    data = yaml.safe_load((config_dir("scenes") / f"{name}.yaml").read_text())
-    if obj:
-        data["object"].update(obj)
-    path = tmp_path / f"{name}_test.yaml"
-    path.write_text(yaml.safe_dump(data))
-    return str(path)
-
-
-class Graph:
-    def __init__(self, driver: DriverNode, task: TaskNode, user: Node) -> None:
-        self.driver, self.task, self.user = driver, task, user
-        self.phases: list[str] = []
-        self.lock = threading.Lock()
-        latched = QoSProfile(depth=1, durability=DurabilityPolicy.TRANSIENT_LOCAL)
-        user.create_subscription(String, "task_phase", self._on_phase, latched)
-
-    def _on_phase(self, msg: String) -> None:
-        with self.lock:
-            if not self.phases or self.phases[-1] != msg.data:
-                self.phases.append(msg.data)
-
-    def trigger(self, name: str, timeout: float = 30.0) -> Trigger.Response:
-        return call(self.user, Trigger, name, Trigger.Request(), timeout)
-
-    @property
-    def board(self):
-        return self.driver.hardware.runners[0].board
-
-    def phase(self) -> str:
-        with self.lock:
-            return self.phases[-1] if self.phases else ""
-
-    def wait_phase(self, phase: str, timeout: float = 15.0) -> None:
-        wait_until(lambda: self.phase() == phase, timeout, f"phase {phase}")
-
-
-@contextmanager
-def graph(scene: str, profile: str, **driver_params: object) -> Iterator[Graph]:
-    with ros_context() as context:
-        driver = DriverNode(
-            context=context,
-            parameter_overrides=overrides(sim_scene=scene, reconnect_period_s=0.1, **driver_params),
-        )
-        task = TaskNode(context=context, parameter_overrides=overrides(profile=profile))
-        user = Node("user", context=context)
-        g = Graph(driver, task, user)
-        try:
-            with spinning(context, driver, task, user):
-                assert driver.hardware.wait_connected(5.0)
-                wait_until(lambda: task._last_sample is not None, 5.0, "task sees pressures")
-                wait_until(lambda: g.phase() == "idle", 5.0, "the latched phase")
-                yield g
-        finally:
-            driver.close()  # stop the I/O threads before their publishers go away
-            for node in (driver, task, user):
-                node.destroy_node()
-
-
-def assert_safe(g: Graph) -> None:
-    wait_until(lambda: g.board.world.inflation.pressure_kpa < 5.0, 3.0, "inflation vented")
-    assert g.board.inflation_setpoint_kpa == 0.0
 
 
 def test_whole_sequence_on_the_sheet_in_order(tmp_path: Path) -> None:
