@@ -127,9 +127,11 @@ def test_no_false_seal_noisy_line():
 def test_lost_after_slip(rate_hz, bound_s):
     tr = vacuum_trace(rate_hz, end_t=6.0, seal_t=4.0, lost_t=5.0, seed=7)
     det, events = run(tr)
-    assert [e.kind for e in events] == [READY, SEALED, LOST]
-    lost = events[-1]
+    # The rise criterion fires before the line is back: it then relearns the open level.
+    assert [e.kind for e in events] == [READY, SEALED, LOST, READY]
+    lost = events[2]
     assert 0 < lost.t - tr.lost_t <= bound_s
+    assert events[3].baseline_kpa == pytest.approx(-60.0, abs=0.5)
     assert lost.delta_kpa > 0  # rose above the sealed level
     assert det.state is ContactState.OPEN
 
@@ -143,7 +145,7 @@ def test_reseal_after_lost():
         open_kpa=-60.0,
     )  # fmt: skip
     events += feed(det, t2.t, t2.kpa)
-    assert [e.kind for e in events] == [READY, SEALED, LOST, SEALED]
+    assert [e.kind for e in events] == [READY, SEALED, LOST, READY, SEALED]
 
 
 def test_hysteresis_no_chatter_at_seal_threshold():
@@ -164,12 +166,28 @@ def test_hysteresis_no_chatter_at_lost_threshold():
     tr = vacuum_trace(1000.0, end_t=5.0, seal_t=4.0, seed=22)
     det, events = run(tr)
     assert [e.kind for e in events] == [READY, SEALED]
-    # Rise to just below "back at the open level" and sit there, noisy, for 20 s.
+    # Rise to just short of "back at the open level" and sit there, noisy, for 20 s: lost once
+    # (rise criterion), the new level is learned, no re-seal.
     rng = np.random.default_rng(23)
-    level = det.baseline_kpa - 2.5
+    level = det.baseline_kpa - 1.0
     t2 = 5.0 + np.arange(20_000) / 1000.0
     events = feed(det, t2, level + rng.normal(0.0, 0.3, t2.size))
-    assert [e.kind for e in events] == [LOST]  # once; no re-seal on the way or after
+    assert [e.kind for e in events] == [LOST, READY]
+    assert det.baseline_kpa == pytest.approx(level, abs=0.2)
+
+
+def test_hysteresis_no_chatter_between_thresholds():
+    # Sealed shallowly, then hovering in the 2 kPa band between the seal and back-open levels.
+    det = ContactDetector()
+    det.start(0.0)
+    t, v = noise_trace(1000.0, 2000, level_kpa=-60.0, seed=26)
+    feed(det, t, v)
+    base = det.baseline_kpa
+    rng = np.random.default_rng(27)
+    t2 = 2.0 + np.arange(30_000) / 1000.0
+    v2 = np.where(t2 < 3.0, base - 3.0, base - 1.5) + rng.normal(0.0, 0.3, t2.size)
+    events = feed(det, t2, v2)
+    assert [e.kind for e in events] == [SEALED]
 
 
 def test_partial_rise_below_threshold_is_not_lost():
@@ -189,25 +207,35 @@ def test_sealed_at_vacuum_on_is_reported():
     det, events = run(tr)
     assert [e.kind for e in events] == [SEALED, LOST, READY]
     assert events[0].baseline_kpa is None
-    assert "sealed at vacuum-on" in events[0].evidence
+    assert "sealed during pull-down" in events[0].evidence
+    assert events[0].t - tr.seal_t < 0.2  # no waiting for the pull-down to settle
     # After the lost it learns the open level it never saw.
     assert events[2].t > 3.5 and det.baseline_kpa == pytest.approx(-60.0, abs=0.5)
     assert det.state is ContactState.OPEN
 
 
 @pytest.mark.parametrize(
-    "level,offset,sealed",
-    [(-72.0, 1.0, True), (-85.0, -1.0, True), (-65.0, -1.0, False), (-50.0, 1.0, False)],
+    "level,offset,noise,expect",
+    [
+        (-72.0, 1.0, 0.3, "sealed during pull-down"),
+        (-85.0, -1.0, 0.3, "sealed during pull-down"),
+        # Noisy line: not clearly below while falling, decided once the level settles.
+        (-74.0, 0.0, 2.0, "sealed at vacuum-on"),
+        (-65.0, -1.0, 0.3, None),
+        (-50.0, 1.0, 0.3, None),
+    ],
 )
-def test_direct_seal_splits_the_stated_ranges(level, offset, sealed):
+def test_direct_seal_splits_the_stated_ranges(level, offset, noise, expect):
     # Vacuum switched on with the suckers already on the surface (or not): extremes of the ranges.
     tr = vacuum_trace(
         1000.0, end_t=4.0, vacuum_on_t=1.0, seal_t=None, open_kpa=level, offset_kpa=offset,
-        seed=32,
+        noise_kpa=noise, seed=32,
     )  # fmt: skip
     det, events = run(tr)
-    assert [e.kind for e in events] == [SEALED if sealed else READY]
-    assert det.state is (ContactState.SEALED if sealed else ContactState.OPEN)
+    assert [e.kind for e in events] == [SEALED if expect else READY]
+    assert det.state is (ContactState.SEALED if expect else ContactState.OPEN)
+    if expect:
+        assert expect in events[0].evidence
 
 
 def test_direct_seal_can_be_switched_off():

@@ -33,11 +33,11 @@ contact:
   direct_seal: true
   baseline_tau_s: 1.0
   noise_tau_s: 5.0
-  seal_drop_kpa: 4.0
+  seal_drop_kpa: 2.5
   noise_k: 4.0
   seal_debounce_samples: 2
-  seal_debounce_s: 0.002
-  lost_drop_kpa: 2.0
+  seal_debounce_s: 0.001
+  lost_drop_kpa: 0.5
   lost_rise_kpa: 6.0
   sealed_tau_s: 0.3
   lost_debounce_samples: 3

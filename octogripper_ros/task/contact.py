@@ -7,15 +7,16 @@ How it decides (all numbers in `ContactConfig`):
    than `settle_slope_kpa_s` (the slope term), the open-sucker level is taken as the last
    window's mean and the noise as the residual scatter about straight-line fits; a `ready`
    event says so.
-   If the settled level is already below `direct_seal_kpa`, the suckers sealed during pull-down
-   and a `sealed` event follows at once.
+   If the level falls clearly below `direct_seal_kpa` while learning, or settles below it, the
+   suckers sealed during pull-down (or were on the surface at vacuum-on): `sealed` at once.
 2. open: baseline tracks slow leak drift (first-order, `baseline_tau_s`), the noise estimate is
    refined (`noise_tau_s`). Seal when the level is
    at least `seal_drop_kpa` (or `noise_k` noise sigmas, if larger) below the baseline for at
    least `seal_debounce_samples` samples AND `seal_debounce_s` seconds.
 3. sealed: lost when, for `lost_debounce_*`, the level is back within `lost_drop_kpa` of the open
-   level, or has risen `lost_rise_kpa` (or `noise_k` sigmas) above the tracked sealed level.
-   Seal and lost thresholds differ, so a level sitting at one threshold cannot chatter.
+   level (-> open), or has risen `lost_rise_kpa` (or `noise_k` sigmas) above the tracked sealed
+   level (-> learning again: the line has not reached the known open level, so relearn it).
+   Seal and lost thresholds are 2 kPa apart, so a level sitting at one of them cannot chatter.
 
 Bad samples (NaN/inf, out of range, timestamps not increasing) are ignored and counted.
 `ContactConfig` lives in `contact_config.py` and is re-exported here.
@@ -214,7 +215,6 @@ class ContactDetector:
         self._baseline: float | None = None
         self._noise: float | None = None
         self._sealed_level = 0.0
-        self._armed = True
         self._window: _Window | None = None
         self._closed: deque[_Window] = deque(maxlen=3)  # last closed learning windows
         self._run: list[tuple[float, float]] = []  # samples currently meeting the condition
@@ -223,6 +223,9 @@ class ContactDetector:
     def _learn(self, t: float, v: float) -> ContactEvent | None:
         cfg = self.config
         assert self._t_start is not None
+        early = self._early_direct_seal(t, v)
+        if early is not None:
+            return early
         if self._window is None:
             self._window = _Window(t)
         w = self._window
@@ -266,6 +269,31 @@ class ContactDetector:
             f"noise {noise:.2f} kPa; seal threshold {self.seal_threshold_kpa:.2f} kPa below it",
         )  # fmt: skip
 
+    def _early_direct_seal(self, t: float, v: float) -> ContactEvent | None:
+        """While still learning, a level clearly below any open-sucker level is a seal already.
+
+        Saves waiting for the pull-down to settle when the suckers reach the surface early
+        (or were on it at vacuum-on). Needs one closed window for a noise estimate.
+        """
+        cfg = self.config
+        if not (cfg.direct_seal and self._closed):
+            return None
+        noise = min(x.residual_sigma() for x in self._closed)  # least disturbed window
+        thr = cfg.direct_seal_kpa - cfg.noise_k * noise
+        if not self._debounced(t, v, v <= thr, cfg.seal_debounce_samples, cfg.seal_debounce_s):
+            return None
+        level = sum(s[1] for s in self._run) / len(self._run)
+        n, onset = len(self._run), self._run[0][0]
+        self._noise = noise
+        self._enter_sealed(level)
+        return ContactEvent(
+            ContactEventKind.SEALED, t, onset, None, level, level - cfg.direct_seal_kpa, n,
+            f"sealed during pull-down: vacuum {level:.2f} kPa is below the direct-seal level "
+            f"{cfg.direct_seal_kpa:.1f} kPa less {cfg.noise_k:g} x noise {noise:.2f} kPa for "
+            f"{n} samples / {(t - onset) * 1e3:.1f} ms; open level not learned (onset reported "
+            f"as the first sample below)",
+        )  # fmt: skip
+
     def _debounced(self, t: float, v: float, condition: bool, samples: int, span: float) -> bool:
         """Collect the current run of samples meeting `condition`; True once it is long enough."""
         if not condition:
@@ -280,13 +308,6 @@ class ContactDetector:
         delta = v - self._baseline
         drop = self.seal_threshold_kpa
         below = delta <= -drop
-        if not self._armed:
-            # After a lost decided on the rise criterion, wait until the line is back near the
-            # open level before a new seal can count (no re-seal on the way up), and keep the
-            # baseline out of it.
-            self._armed = delta >= -cfg.lost_drop_kpa
-            self._run.clear()
-            return None
         if not below:
             # Follow leak drift, and refine the noise estimate (a few windows at 100 Hz give a
             # rough one; the thresholds scale with it).
@@ -332,14 +353,16 @@ class ContactDetector:
         base = self._baseline
         if base is not None and level - base >= -cfg.lost_drop_kpa:
             why = f"back within {cfg.lost_drop_kpa:.2f} kPa of the open level {base:.2f} kPa"
+            self._state = ContactState.OPEN
         else:
             why = f"risen {level - ref:.2f} kPa above the sealed level (threshold {rise_thr:.2f})"
-        self._state = ContactState.OPEN if base is not None else ContactState.LEARNING
-        if base is None:
-            self._window = None  # learn the open level now, timed from here
+            # Not (yet) at the known open level: learn where the line settles now. Staying open
+            # on the old baseline could call a seal on the way up, or never re-arm if the open
+            # level has moved.
+            self._state = ContactState.LEARNING
+            self._window = None
             self._closed.clear()
             self._t_start = t
-        self._armed = base is not None and level - base >= -cfg.lost_drop_kpa
         return ContactEvent(
             ContactEventKind.LOST, t, onset, base, level, level - ref, n,
             f"vacuum {level:.2f} kPa, sealed level was {ref:.2f} kPa: {why}, for {n} samples / "

@@ -26,12 +26,12 @@ class ContactConfig:
     baseline_tau_s: float = 1.0  # drift tracking of the open level while open
     noise_tau_s: float = 5.0  # noise estimate refined while open
     # seal
-    seal_drop_kpa: float = 4.0  # minimum drop below the open level
+    seal_drop_kpa: float = 2.5  # minimum drop below the open level (8 sigma at 0.3 kPa)
     noise_k: float = 4.0  # thresholds are at least this many learned noise sigmas
     seal_debounce_samples: int = 2
-    seal_debounce_s: float = 0.002
+    seal_debounce_s: float = 0.001
     # lost
-    lost_drop_kpa: float = 2.0  # back within this of the open level
+    lost_drop_kpa: float = 0.5  # back within this of the open level (2 kPa of hysteresis)
     lost_rise_kpa: float = 6.0  # or risen this much above the sealed level
     sealed_tau_s: float = 0.3  # tracking of the sealed level (slow: its noise adds to a rise)
     lost_debounce_samples: int = 3
