@@ -6,6 +6,8 @@ import math
 
 import numpy as np
 import pytest
+from hypothesis import given, settings
+from hypothesis import strategies as st
 
 from octogripper_ros.task.contact import (
     ContactConfig,
@@ -357,3 +359,54 @@ def test_from_dict_errors_name_field(data, field):
         ContactConfig.from_dict(data, "contact")
     assert info.value.field == f"contact.{field}"
     assert f"contact.{field}" in str(info.value)
+
+
+# ---- property: arbitrary input never breaks the detector --------------------------------------
+segments = st.lists(
+    st.tuples(
+        st.one_of(st.sampled_from([0.0, -60.0, -80.0, -70.0, -64.0]), st.floats(-110.0, 110.0)),
+        st.integers(1, 400),  # samples in the segment
+        st.sampled_from([0.001, 0.01]),  # sampling period
+        st.sampled_from(["clean", "nan", "inf", "backwards", "restart"]),  # what goes wrong
+    ),
+    max_size=12,
+)
+
+
+@settings(max_examples=150, deadline=None)
+@given(segments=segments, seed=st.integers(0, 2**16), noise=st.sampled_from([0.0, 0.3, 2.0]))
+def test_any_input_keeps_events_consistent(segments, seed, noise):
+    rng = np.random.default_rng(seed)
+    det = ContactDetector()
+    det.start(0.0)
+    t, kinds = 0.0, []
+    for level, n, period, trouble in segments:
+        if trouble == "restart":
+            det.start(t)
+            kinds.append(None)  # a restart begins a new alternation
+        for i in range(n):
+            t += period
+            bad = i % 17 == 5
+            if bad and trouble == "nan":
+                assert det.update(t, math.nan) is None
+            elif bad and trouble == "inf":
+                assert det.update(math.inf, level) is None
+            elif bad and trouble == "backwards":
+                assert det.update(t - 0.05, level) is None
+            ev = det.update(t, level + noise * rng.standard_normal())
+            assert det.state in set(ContactState)
+            if ev is not None:
+                assert ev.kind in set(ContactEventKind) and ev.evidence
+                assert math.isfinite(ev.t) and ev.onset_t <= ev.t
+                kinds.append(ev.kind)
+    # Sealed and lost alternate: never two seals without a lost between (within one start).
+    state = None
+    for k in kinds:
+        if k is None:
+            state = None
+        elif k is SEALED:
+            assert state is not SEALED
+            state = SEALED
+        elif k is LOST:
+            assert state is SEALED
+            state = LOST
