@@ -59,7 +59,8 @@ class Draw:
         if self.knock_after_seal_s is not None:
             ok |= {"object_lost"}
         if self.cut_after_s is not None:
-            ok |= {"link_lost"}
+            # A cut while releasing shows first as the driver refusing the vent: driver_fault.
+            ok |= {"link_lost", "driver_fault"}
         return ok
 
 

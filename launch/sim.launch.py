@@ -1,8 +1,8 @@
 """Simulated gripper: simulated board + driver + task node.
 
-  ros2 launch octogripper_ros sim.launch.py [scene:=sheet|empty|slip|<path.yaml>]
-      [gripper:=alpha_4_5|alpha_9] [namespace:=left]
-  ros2 service call /grip std_srvs/srv/Trigger      # the default scene is the seed's sheet
+ros2 launch octogripper_ros sim.launch.py [scene:=sheet|empty|slip|<path.yaml>]
+    [gripper:=alpha_4_5|alpha_9] [namespace:=left]
+ros2 service call /grip std_srvs/srv/Trigger      # the default scene is the seed's sheet
 """
 
 from pathlib import Path
@@ -19,25 +19,40 @@ def generate_launch_description() -> LaunchDescription:
     namespace = LaunchConfiguration("namespace")
     gripper = LaunchConfiguration("gripper")
     link = PythonExpression(["'/tmp/octogripper_sim/' + ('", namespace, "'.strip('/') or 'board')"])
-    return LaunchDescription([
-        DeclareLaunchArgument("scene", default_value="sheet", description="scene name or path"),
-        DeclareLaunchArgument("gripper", default_value="alpha_4_5",
-                              description="alpha_4_5 or alpha_9 (board and task profile)"),
-        DeclareLaunchArgument("namespace", default_value="", description="gripper namespace"),
-        Node(
-            package="octogripper_ros", executable="sim_board_node", name="octogripper_sim_board",
-            namespace=namespace, output="screen",
-            parameters=[{"scene": LaunchConfiguration("scene"), "gripper": gripper,
-                         "link_path": link}],
-        ),
-        Node(
-            package="octogripper_ros", executable="driver_node", name="octogripper_driver",
-            namespace=namespace, output="screen",
-            parameters=[str(share / "config" / "driver.yaml"), {"port": link}],
-        ),
-        Node(
-            package="octogripper_ros", executable="task_node", name="octogripper_task",
-            namespace=namespace, output="screen",
-            parameters=[str(share / "config" / "task.yaml"), {"profile": gripper}],
-        ),
-    ])
+    return LaunchDescription(
+        [
+            DeclareLaunchArgument("scene", default_value="sheet", description="scene name or path"),
+            DeclareLaunchArgument(
+                "gripper",
+                default_value="alpha_4_5",
+                description="alpha_4_5 or alpha_9 (board and task profile)",
+            ),
+            DeclareLaunchArgument("namespace", default_value="", description="gripper namespace"),
+            Node(
+                package="octogripper_ros",
+                executable="sim_board_node",
+                name="octogripper_sim_board",
+                namespace=namespace,
+                output="screen",
+                parameters=[
+                    {"scene": LaunchConfiguration("scene"), "gripper": gripper, "link_path": link}
+                ],
+            ),
+            Node(
+                package="octogripper_ros",
+                executable="driver_node",
+                name="octogripper_driver",
+                namespace=namespace,
+                output="screen",
+                parameters=[str(share / "config" / "driver.yaml"), {"port": link}],
+            ),
+            Node(
+                package="octogripper_ros",
+                executable="task_node",
+                name="octogripper_task",
+                namespace=namespace,
+                output="screen",
+                parameters=[str(share / "config" / "task.yaml"), {"profile": gripper}],
+            ),
+        ]
+    )

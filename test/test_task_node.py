@@ -86,7 +86,9 @@ def test_link_cut_mid_task_aborts_safe_with_the_reason(tmp_path: Path) -> None:
 
 
 def test_calls_in_the_wrong_phase_are_refused_and_change_nothing(tmp_path: Path) -> None:
-    with graph(scene_file(tmp_path, "sheet", contact_delay_s=0.5), fast_profile(tmp_path)) as g:
+    # A lift long enough that the refused calls below all land inside it.
+    profile = fast_profile(tmp_path, lift_s=5.0)
+    with graph(scene_file(tmp_path, "sheet", contact_delay_s=0.5), profile) as g:
         refused = g.trigger("release")
         assert not refused.success and "refused" in refused.message
         assert g.phase() == "idle"
