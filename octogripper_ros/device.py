@@ -263,6 +263,11 @@ class DeviceClient:
         try:
             answer = self._transact(p.Kind.IDENTIFY, ())
         except NoAnswer as exc:
+            if self.stats.connects:  # it answered before: not a wiring problem
+                raise NoAnswer(
+                    f"board on {s.port} stopped answering (it answered before): frozen, "
+                    "overloaded or restarting"
+                ) from exc
             raise NoAnswer(
                 f"no answer from {s.port} at {s.baud} baud: wrong baud rate, wrong device, "
                 "or the board is not powered"
