@@ -139,7 +139,7 @@ def test_ramp_limits_the_setpoint_the_board_receives(driver_and_probe) -> None:
     board = driver.hardware.runners[0].board
     probe.setpoint.publish(Float64(data=250_000.0))
     wait_until(lambda: board.inflation_setpoint_kpa > 0.0, 3.0, "first ramp step")
-    assert board.inflation_setpoint_kpa < 200.0  # 1000 kPa/s at 50 Hz: steps, not a jump
+    assert board.inflation_setpoint_kpa < 200.0  # 2000 kPa/s at 50 Hz: steps, not a jump
     wait_until(lambda: board.inflation_setpoint_kpa == pytest.approx(250.0), 3.0, "ramp top")
 
 

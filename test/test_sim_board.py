@@ -4,6 +4,7 @@ import pytest
 
 from octogripper_ros import protocol as p
 from octogripper_ros.sim.board import BoardConfig, SimBoard
+from octogripper_ros.sim.grippers import gripper_params
 from octogripper_ros.sim.scene import SceneError, load_scene, scene_from_dict
 from octogripper_ros.sim.world import GripperParams, SensorParams, SimWorld
 
@@ -107,7 +108,7 @@ def test_host_may_tighten_limits_but_not_loosen() -> None:
     host = Host(make_board())
     assert host.send("LIM", "200", "500", "60", "500").kind == "OK"
     assert host.send("INF", "210.0").kind == "ERR"
-    assert host.send("LIM", "200", "5000", "60", "500").kind == "ERR"
+    assert host.send("LIM", "200", "6000", "60", "500").kind == "ERR"
 
 
 def test_watchdog_vents_both_lines_and_latches_until_cleared() -> None:
@@ -166,3 +167,22 @@ def test_bad_scene_names_the_field(data: object, match: str) -> None:
 def test_missing_scene_file_is_named() -> None:
     with pytest.raises(SceneError, match="does not exist"):
         load_scene("no_such_scene")
+
+
+@pytest.mark.parametrize("name, fill", [("alpha_4_5", 0.3), ("alpha_9", 1.2)])
+def test_ballooning_chamber_fills_in_the_published_time_fast_first_slow_last(
+    name: str, fill: float
+) -> None:
+    gripper = gripper_params(name)
+    assert gripper.volume_ratio(250.0) > 5 * gripper.volume_ratio(0.0)  # the wall balloons
+    world = SimWorld(gripper, load_scene("empty"), inflation_sensor=SensorParams(noise_kpa=0.0))
+    host = Host(SimBoard(world))
+    host.send("INF", "250.0")
+    host.run(fill / 2)
+    half = host.telemetry[-1].inflation_kpa
+    host.run(fill * 0.45)
+    assert host.telemetry[-1].inflation_kpa < 245.0
+    host.run(fill * 0.2)
+    assert host.telemetry[-1].inflation_kpa == pytest.approx(250.0, abs=3.0)
+    # The gas needed per kPa grows as the chamber balloons: well past half way at half time.
+    assert half > 160.0

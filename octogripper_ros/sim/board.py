@@ -25,6 +25,7 @@ from .world import SimWorld
 FIRMWARE_VERSION = "1.0.0"
 MAX_TELEMETRY_HZ = 2000.0
 OVERPRESSURE_MARGIN_KPA = 10.0
+FIRMWARE_RAMP_KPA_PER_S = 5000.0  # fast enough for the seed's 0.3 s full bend
 
 
 @dataclass(frozen=True)
@@ -32,7 +33,10 @@ class BoardConfig:
     model: str = "octoboard-sim"
     lines: frozenset[str] = frozenset({"INF", "VAC"})
     envelope: SafetyEnvelope = field(
-        default_factory=lambda: SafetyEnvelope(max_inflation_kpa=HARD_CAP_INFLATION_KPA)
+        # The firmware's own ceilings; the host tightens them with LIM.
+        default_factory=lambda: SafetyEnvelope(
+            max_inflation_kpa=HARD_CAP_INFLATION_KPA, ramp_kpa_per_s=FIRMWARE_RAMP_KPA_PER_S
+        )
     )
     watchdog_timeout_s: float = 0.5
     telemetry_hz: float = 100.0

@@ -12,7 +12,14 @@ from dataclasses import dataclass, field
 
 import numpy as np
 
-from .pneumatics import InflationLine, InflationParams, VacuumLine, VacuumParams, VolumeRatio
+from .pneumatics import (
+    InflationLine,
+    InflationParams,
+    VacuumLine,
+    VacuumParams,
+    VolumeRatio,
+    rigid_chamber,
+)
 from .scene import Scene, SceneContact
 
 MAX_SUBSTEP_S = 0.0005
@@ -32,6 +39,7 @@ class GripperParams:
     alpha_deg: float = 4.5
     chamber_volume_mm3: float = 2236.0
     fill_time_s: float = 0.3  # 0 -> 250 kPa, PAPER_FACTS: 0.3 s at 4.5 deg, 1.2 s at 9 deg
+    volume_ratio: VolumeRatio = rigid_chamber  # chamber gas volume / undeformed, by pressure
 
 
 @dataclass
@@ -41,7 +49,6 @@ class SimWorld:
     inflation_sensor: SensorParams = field(default_factory=SensorParams)
     vacuum_sensor: SensorParams = field(default_factory=SensorParams)
     vacuum_params: VacuumParams = field(default_factory=VacuumParams)
-    volume_ratio: VolumeRatio | None = None
     leak_per_s: float = 0.0
 
     def __post_init__(self) -> None:
@@ -50,11 +57,7 @@ class SimWorld:
             fill_time_s=self.gripper.fill_time_s,
             leak_per_s=self.leak_per_s,
         )
-        self.inflation = (
-            InflationLine(params)
-            if self.volume_ratio is None
-            else InflationLine(params, self.volume_ratio)
-        )
+        self.inflation = InflationLine(params, self.gripper.volume_ratio)
         self.vacuum = VacuumLine(self.vacuum_params)
         self.contact = SceneContact(self.scene, self.gripper.alpha_deg)
         self.time = 0.0
