@@ -20,6 +20,8 @@
     pressure_variance_pa2: 90000.0
     frame_id: octogripper
     autostart: true
+    arm_taper_deg: 4.5        # for the arm_shape marker (RViz), computed from the model
+    shape_rate_hz: 10.0
     sim_scene: sheet
     sim_gripper: alpha_4_5
     sim_noise_kpa: 0.3

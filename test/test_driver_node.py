@@ -15,6 +15,7 @@ from ros_helpers import call, overrides, ros_context, spinning
 from sensor_msgs.msg import FluidPressure
 from std_msgs.msg import Float64
 from std_srvs.srv import SetBool, Trigger
+from visualization_msgs.msg import Marker
 
 from octogripper_ros.nodes.common import ParameterError
 from octogripper_ros.nodes.driver_node import DriverNode
@@ -283,3 +284,28 @@ def test_an_integer_is_accepted_where_a_float_is_declared() -> None:
             assert isinstance(node.values["publish_rate_hz"], float)
         finally:
             node.destroy_node()
+
+
+def test_arm_shape_marker_bends_as_the_arm_is_inflated(driver_and_probe) -> None:
+    _driver, probe = driver_and_probe
+    shapes: list[Marker] = []
+    probe.node.create_subscription(Marker, "arm_shape", shapes.append, 10)
+    wait_until(lambda: len(shapes) > 0, 3.0, "a straight arm")
+    straight = shapes[-1]
+    probe.setpoint.publish(Float64(data=200_000.0))
+    wait_until(
+        lambda: probe.inflation and probe.inflation[-1].fluid_pressure > AMBIENT + 190_000,
+        3.0,
+        "inflated",
+    )
+    n = len(shapes)
+    wait_until(lambda: len(shapes) > n + 1, 3.0, "a bent arm")
+    bent = shapes[-1]
+    assert bent.type == Marker.LINE_STRIP and len(bent.points) > 10
+
+    def chord(m: Marker) -> float:
+        a, b = m.points[0], m.points[-1]
+        return ((a.x - b.x) ** 2 + (a.y - b.y) ** 2) ** 0.5
+
+    assert chord(straight) == pytest.approx(0.2, rel=0.05)  # 200 mm arm, straight
+    assert chord(bent) < 0.8 * chord(straight)  # curled: base and tip come closer

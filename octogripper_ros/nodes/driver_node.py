@@ -16,15 +16,20 @@ from __future__ import annotations
 import threading
 
 from diagnostic_msgs.msg import DiagnosticArray, DiagnosticStatus, KeyValue
+from geometry_msgs.msg import Point
 from rclpy.lifecycle import LifecycleNode, LifecycleState, TransitionCallbackReturn
 from rclpy.qos import qos_profile_sensor_data
 from sensor_msgs.msg import FluidPressure
 from std_msgs.msg import Float64
 from std_srvs.srv import SetBool, Trigger
+from visualization_msgs.msg import Marker
 
 from .. import protocol as p
 from ..device import DeviceError, LinkSettings
 from ..hardware import GripperHardware, HardwareSettings, Line, Sample, SimSettings
+from ..model.errors import ModelError
+from ..model.geometry import Design
+from ..model.tables import bend, max_pressure_kpa
 from ..safety import HARD_CAP_INFLATION_KPA, EnvelopeError, SafetyEnvelope
 from ..sim.grippers import FILL_TIME_S, gripper_params
 from ..sim.scene import SceneError, load_scene
@@ -70,6 +75,8 @@ PARAMS = [
     ),
     Param("sim_noise_kpa", 0.3, "simulated sensor noise (standard deviation)", 0.0, 10.0),
     Param("sim_link_path", "", "where the simulated board's pty appears ('' = temporary path)"),
+    Param("arm_taper_deg", 4.5, "taper angle of the arm, for the bend shape marker", 0.5, 20.0),
+    Param("shape_rate_hz", 10.0, "rate of the arm_shape marker (0 = off)", 0.0, 50.0),
     Param("sim_seed", -1, "seed of the simulated sensor noise (-1 = random)", -1, 2**31 - 1),
     Param(
         "sim_leak_per_s", 0.0, "simulated inflation leak, share of pressure lost per s", 0.0, 10.0
@@ -149,6 +156,10 @@ class DriverNode(LifecycleNode):
         self.create_service(Trigger, "vent", self._on_vent)
         self.create_service(Trigger, "clear_faults", self._on_clear_faults)
         self.create_timer(1.0, self._publish_diagnostics)
+        self._design = Design(alpha_deg=self.values["arm_taper_deg"])
+        self._shape_pub = self.create_publisher(Marker, "arm_shape", 1)
+        if self.values["shape_rate_hz"] > 0:
+            self.create_timer(1.0 / self.values["shape_rate_hz"], self._publish_shape)
         if self.values["autostart"]:
             self.trigger_configure()
             self.trigger_activate()
@@ -285,6 +296,31 @@ class DriverNode(LifecycleNode):
             log.warning(message)
         else:
             log.error(message)
+
+    def _publish_shape(self) -> None:
+        """The arm's bent inner line for RViz, from the measured inflation (model level 3)."""
+        hw = self.hardware
+        sample = hw.last.get(Line.INFLATION) if hw is not None and self._active else None
+        if sample is None:
+            return
+        kpa = min(max(sample.kpa, 0.0), max_pressure_kpa(self._design))
+        try:
+            shape = bend(self._design, kpa)
+        except ModelError as exc:
+            self.get_logger().warning(f"no bend shape at {kpa:.1f} kPa: {exc}")
+            return
+        marker = Marker()
+        marker.header.stamp = self.get_clock().now().to_msg()
+        marker.header.frame_id = self.values["frame_id"]
+        marker.ns, marker.id = "arm", 0
+        marker.type, marker.action = Marker.LINE_STRIP, Marker.ADD
+        marker.scale.x = 0.004
+        marker.color.r, marker.color.g, marker.color.b, marker.color.a = 0.9, 0.4, 0.3, 1.0
+        marker.pose.orientation.w = 1.0
+        marker.points = [
+            Point(x=x / 1000.0, y=y / 1000.0, z=0.0) for x, y in shape.inner_line_xy_mm.tolist()
+        ]
+        self._shape_pub.publish(marker)
 
     # --- diagnostics ------------------------------------------------------------------------
 
