@@ -95,6 +95,9 @@ def run_node(make: Callable[[], Node], threads: int = 4) -> int:
     from rclpy.executors import ExternalShutdownException, MultiThreadedExecutor
 
     confine_dds_to_localhost()
+    # A thread woken by serial data waits for the GIL up to the switch interval (5 ms by
+    # default), which alone would blow the telemetry latency budget; 0.5 ms keeps it small.
+    sys.setswitchinterval(float(os.environ.get("OCTOGRIPPER_SWITCH_INTERVAL_S", "0.0005")))
     rclpy.init(args=sys.argv)
     node: Node | None = None
     try:

@@ -209,10 +209,14 @@ class SimBoard:
         """Run the firmware's periodic work up to now; return the bytes due on the wire."""
         if not self.faults_injected.frozen:
             self._control(now)
-            if self.telemetry_hz > 0 and now >= self._next_telemetry:
-                self._queue(self._telemetry(now), now)
+            if self.telemetry_hz > 0:
+                # Firmware samples on a timer: a loop that woke late still owes each period
+                # its frame (a short backlog at most; a long stall is lost, as on a real MCU).
                 period = 1.0 / self.telemetry_hz
-                self._next_telemetry = max(self._next_telemetry + period, now - period)
+                self._next_telemetry = max(self._next_telemetry, now - 4 * period)
+                while now >= self._next_telemetry:
+                    self._queue(self._telemetry(now), now)
+                    self._next_telemetry += period
         return self._release(now)
 
     def next_deadline(self, now: float) -> float:
