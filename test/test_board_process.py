@@ -11,7 +11,7 @@ from pathlib import Path
 
 import pytest
 from diagnostic_msgs.msg import DiagnosticStatus
-from helpers import wait_until
+from helpers import sim_runner, wait_until
 from rclpy.node import Node
 from ros_helpers import overrides, ros_context, spinning
 from std_msgs.msg import Float64
@@ -95,3 +95,36 @@ def test_killed_board_is_reported_and_a_restarted_one_is_picked_up(setup) -> Non
     boards.append(start_board(link))
     wait_until(lambda: link_level(probe) == DiagnosticStatus.OK, 8.0, "new board picked up")
     assert driver.hardware.unique_clients[0].stats.connects == 2
+
+
+@pytest.mark.parametrize("case", ["missing", "wrong_device"])
+def test_unusable_port_at_start_is_reported_on_diagnostics(tmp_path: Path, case: str) -> None:
+    link = tmp_path / "board"
+    runner = None
+    if case == "wrong_device":
+        runner = sim_runner(link_path=str(link)).start()
+        runner.board.faults_injected.identity_model = "gps-receiver"
+    expected = "does not exist" if case == "missing" else "gps-receiver"
+    with ros_context() as context:
+        driver = DriverNode(
+            context=context, parameter_overrides=overrides(port=str(link), reconnect_period_s=0.1)
+        )
+        probe = Probe(Node("probe", context=context))
+        try:
+            with spinning(context, driver, probe.node):
+                wait_until(
+                    lambda: (
+                        (s := probe.latest_status("link")) is not None
+                        and s.level == DiagnosticStatus.ERROR
+                        and expected in s.message
+                    ),
+                    5.0,
+                    f"'{expected}' on /diagnostics",
+                )
+                assert str(link) in probe.latest_status("link").message
+        finally:
+            driver.close()
+            driver.destroy_node()
+            probe.node.destroy_node()
+            if runner is not None:
+                runner.stop()
