@@ -5,7 +5,7 @@
     profile: alpha_4_5
     grip_timeout_s: 30.0
     tick_rate_hz: 50.0
-    link_timeout_s: 0.5
+    link_timeout_s: 1.0       # the driver reports a lost serial link at once; this catches a silent driver
     ambient_pressure_pa: 101325.0
     driver_node: octogripper_driver
     joy_bend_button: 0

@@ -296,6 +296,8 @@ class DriverNode(LifecycleNode):
             log.warning(message)
         else:
             log.error(message)
+        if severity == "error" and self.context.ok():
+            self._publish_diagnostics()  # a lost link is news now, not at the next 1 Hz tick
 
     def _publish_shape(self) -> None:
         """The arm's bent inner line for RViz, from the measured inflation (model level 3)."""

@@ -48,7 +48,7 @@ PARAMS = [
     Param("profile", "alpha_4_5", "gripper profile: name in config/profiles or a YAML path"),
     Param("grip_timeout_s", 30.0, "longest a grip call waits for held/failed", 1.0, 600.0),
     Param("tick_rate_hz", 50.0, "rate of the machine's timeouts and timed phases", 5.0, 1000.0),
-    Param("link_timeout_s", 0.5, "no pressure for this long = link lost", 0.05, 10.0),
+    Param("link_timeout_s", 1.0, "no pressure for this long = link lost", 0.05, 10.0),
     Param(
         "ambient_pressure_pa", 101325.0, "subtracted from readings to get gauge", 50000.0, 120000.0
     ),
