@@ -211,6 +211,17 @@ class GripperHardware:
         if errors:
             raise DeviceError("; ".join(errors))
 
+    def clear_faults(self) -> str:
+        """Clear every board's latched faults; say which were set."""
+        names = []
+        for client in self.unique_clients:
+            answer = client.request(p.Kind.CLEAR_FAULTS)
+            try:
+                names.append(p.flag_names(p.Fault(int(answer.fields[1], 16))))
+            except (IndexError, ValueError) as exc:
+                raise DeviceError(f"{client.settings.port}: malformed CLR answer") from exc
+        return ", ".join(names)
+
     def forget_setpoints(self) -> None:
         with self._lock:
             self.inflation_target_kpa = 0.0

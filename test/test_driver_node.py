@@ -19,6 +19,7 @@ from visualization_msgs.msg import Marker
 
 from octogripper_ros.nodes.common import ParameterError
 from octogripper_ros.nodes.driver_node import DriverNode
+from octogripper_ros.protocol import Fault
 
 AMBIENT = 101325.0
 pytestmark = pytest.mark.ros
@@ -309,3 +310,21 @@ def test_arm_shape_marker_bends_as_the_arm_is_inflated(driver_and_probe) -> None
 
     assert chord(straight) == pytest.approx(0.2, rel=0.05)  # 200 mm arm, straight
     assert chord(bent) < 0.8 * chord(straight)  # curled: base and tip come closer
+
+
+def test_clear_faults_says_what_the_board_had_latched(driver_and_probe) -> None:
+    driver, probe = driver_and_probe
+    board = driver.hardware.runners[0].board
+    board.faults |= Fault.DWELL
+    wait_until(
+        lambda: (
+            (s := probe.latest_status("pressures")) is not None
+            and s.level == DiagnosticStatus.ERROR
+            and "DWELL" in s.message
+        ),
+        3.0,
+        "the latched fault on /diagnostics",
+    )
+    response = call(probe.node, Trigger, "clear_faults", Trigger.Request())
+    assert response.success and "DWELL" in response.message
+    assert board.faults == Fault(0)

@@ -14,6 +14,7 @@ vents. With autostart (default) the node configures and activates itself.
 from __future__ import annotations
 
 import threading
+from collections.abc import Callable
 
 from diagnostic_msgs.msg import DiagnosticArray, DiagnosticStatus, KeyValue
 from geometry_msgs.msg import Point
@@ -227,44 +228,32 @@ class DriverNode(LifecycleNode):
             hw.refuse(str(exc))
 
     def _on_set_vacuum(self, request: SetBool.Request, response: SetBool.Response):
-        hw = self._require_active(response)
-        if hw is not None:
-            try:
-                hw.set_vacuum(request.data)
-                response.success, response.message = (
-                    True,
-                    f"vacuum {'on' if request.data else 'off'}",
-                )
-            except DeviceError as exc:
-                response.success, response.message = False, str(exc)
-        return response
+        def switch(hw: GripperHardware) -> str:
+            hw.set_vacuum(request.data)
+            return f"vacuum {'on' if request.data else 'off'}"
+
+        return self._serve(response, switch)
 
     def _on_vent(self, _request: Trigger.Request, response: Trigger.Response):
-        hw = self._require_active(response)
-        if hw is not None:
-            try:
-                hw.vent()
-                response.success, response.message = True, "both lines vented"
-            except DeviceError as exc:
-                response.success, response.message = False, str(exc)
-        return response
+        def vent(hw: GripperHardware) -> str:
+            hw.vent()
+            return "both lines vented"
+
+        return self._serve(response, vent)
 
     def _on_clear_faults(self, _request: Trigger.Request, response: Trigger.Response):
-        hw = self._require_active(response)
-        if hw is not None:
-            try:
-                cleared = [c.request(p.Kind.CLEAR_FAULTS) for c in hw.unique_clients]
-                bits = [p.flag_names(p.Fault(int(a.fields[1], 16))) for a in cleared]
-                response.success, response.message = True, f"cleared: {', '.join(bits)}"
-            except (DeviceError, IndexError, ValueError) as exc:
-                response.success, response.message = False, str(exc)
-        return response
+        return self._serve(response, lambda hw: f"cleared: {hw.clear_faults()}")
 
-    def _require_active(self, response) -> GripperHardware | None:
+    def _serve(self, response, action: Callable[[GripperHardware], str]):
+        """Answer a service: refused while inactive, else the action's text or its error."""
         if self.hardware is None or not self._active:
             response.success, response.message = False, "driver is not active"
-            return None
-        return self.hardware
+            return response
+        try:
+            response.success, response.message = True, action(self.hardware)
+        except DeviceError as exc:
+            response.success, response.message = False, str(exc)
+        return response
 
     def _vent_quietly(self, why: str) -> None:
         if self.hardware is not None:
