@@ -15,6 +15,8 @@ beat. Without it installed that row is skipped with a note. Takes several minute
 from __future__ import annotations
 
 import argparse
+import contextlib
+import io
 import math
 import sys
 import time
@@ -29,7 +31,7 @@ from octogripper_ros.model import beam, rod, tables  # noqa: E402
 from octogripper_ros.model.calibration import CURVATURE_GAIN, PUBLISHED_200KPA_K2  # noqa: E402
 from octogripper_ros.model.geometry import Design  # noqa: E402
 from octogripper_ros.model.section_fe import solve_section  # noqa: E402
-from octogripper_ros.model.shape import bend_from_section, fit_circle_curvatures  # noqa: E402
+from octogripper_ros.model.shape import bend_from_section  # noqa: E402
 
 ALPHAS = (3.0, 6.0, 9.0, 13.5)
 PRESSURES = (100.0, 150.0, 200.0, 250.0)
@@ -68,7 +70,7 @@ def kappa_table(fn) -> np.ndarray:
     return np.array([[fn(Design(a), p) for p in PRESSURES] for a in ALPHAS])
 
 
-def elastica_kappa(design: Design, p: float, n_elem: int, dt_factor: float = 0.5):
+def elastica_kappa(design: Design, p: float, n_elem: int, dt_factor: float = 1.0):
     """Steady-state average curvature of a PyElastica rod given our level-2 law (s, kappa)."""
     import elastica as ea  # lazy: bench-only dependency
 
@@ -87,34 +89,41 @@ def elastica_kappa(design: Design, p: float, n_elem: int, dt_factor: float = 0.5
                                       np.array([0, 0, 1.0]), L, r_el, 1100.0,
                                       youngs_modulus=e_eff, shear_modulus=e_eff / 3)
     z_v = design.length_mm * (1 - np.arange(1, n_elem) / n_elem)
-    arm.rest_kappa[1, :] = -CURVATURE_GAIN * s["g"] * s["lambda_inner"] / (design.r_o(z_v) * 1e-3)
+    k_rest = -CURVATURE_GAIN * s["g"] * s["lambda_inner"] / (design.r_o(z_v) * 1e-3)
     sim.append(arm)
     sim.constrain(arm).using(ea.OneEndFixedBC, constrained_position_idx=(0,),
                              constrained_director_idx=(0,))
     dx = L / n_elem
-    dt = dt_factor * dx * math.sqrt(1100.0 / (e_eff * 4))  # below the explicit stability limit
+    # explicit stability: axial waves limit the step at coarse resolution (dt ~ dx), bending
+    # waves at fine resolution (dt ~ dx^2 / r); dt_factor = 1 sits just inside both
+    dt = dt_factor * 0.5 * min(dx, dx * dx / float(r_el.min())) * math.sqrt(1100.0 / e_eff)
     sim.dampen(arm).using(ea.AnalyticalLinearDamper, uniform_damping_constant=20.0,
                           time_step=dt)
     sim.finalize()
-    t_final = 1.0
-    n_steps = int(t_final / dt)
-    stepper = ea.PositionVerlet()
+    # quasi-static loading: the rest curvature is raised in stages (released all at once, a
+    # fine rod whips into kinks and settles in a wrong state), heavily damped, 1 s in all
+    stages = (0.15, 0.15, 0.15, 0.55)  # seconds per stage; the last one settles
+    stepper, t_now = ea.PositionVerlet(), 0.0
     t0 = time.perf_counter()
-    ea.integrate(stepper, sim, t_final, n_steps, progress_bar=False)
+    with contextlib.redirect_stdout(io.StringIO()):
+        for i, t_stage in enumerate(stages, start=1):
+            arm.rest_kappa[1, :] = k_rest * i / len(stages)
+            t_now = ea.integrate(stepper, sim, t_stage, int(t_stage / dt), restart_time=t_now,
+                                 progress_bar=False)
     sec = time.perf_counter() - t0
-    xy = arm.position_collection[[0, 2]].T * 1e3
-    if not np.all(np.isfinite(xy)):
+    k = arm.kappa[1] * 1e-3  # converged discrete curvature at the Voronoi nodes, 1/mm
+    if not np.all(np.isfinite(arm.position_collection)) or not np.all(np.isfinite(k)):
         return math.nan, sec
-    # measure like the seed: 40 equal arc-length segments, a circle to each
-    seg = np.hypot(*np.diff(xy, axis=0).T)
-    sn = np.concatenate([[0.0], np.cumsum(seg)])
-    st = np.linspace(0, sn[-1], 161)
-    pts = np.column_stack([np.interp(st, sn, xy[:, 0]), np.interp(st, sn, xy[:, 1])])
-    idx = np.arange(40)[:, None] * 4 + np.arange(5)[None, :]
-    # PyElastica's line is an unstretched axis turning at the rest rate b per length; the inner
-    # line turns at the same rate per reference length but is stretched by lambda_in
-    k_axis = float(np.abs(fit_circle_curvatures(pts[idx])).mean())
-    return k_axis / s["lambda_inner"], sec
+    # the inner line turns at the same rate per reference length, stretched by lambda_in
+    return avg_from_discrete(design, z_v, np.abs(k) / s["lambda_inner"]), sec
+
+
+def avg_from_discrete(design: Design, z_nodes: np.ndarray, k_nodes: np.ndarray) -> float:
+    """The seed's 40-segment average from a discrete curvature field (interpolated at the
+    segment mid-points): a polyline of a few elements cannot be circle-fitted fairly."""
+    z_mid = (np.arange(40) + 0.5) * design.length_mm / 40
+    order = np.argsort(z_nodes)
+    return float(np.mean(np.interp(z_mid, z_nodes[order], k_nodes[order])))
 
 
 def main(argv: list[str] | None = None) -> int:
@@ -145,8 +154,7 @@ def main(argv: list[str] | None = None) -> int:
     for n in (20, 60, 160):
         results.append(({"level": "L4 rod (free)", "res": f"{n} segments",
                          "seconds": _timeit(lambda n=n: rod.free_shape(d9, 200.0, n))},
-                        kappa_table(lambda d, p, n=n: rod.bend(d, p).kappa_avg if n == 160 else
-                                    _rod_kappa(d, p, n))))
+                        kappa_table(lambda d, p, n=n: _rod_kappa(d, p, n))))
     try:
         import elastica  # noqa: F401
         have_elastica = True
@@ -166,18 +174,25 @@ def main(argv: list[str] | None = None) -> int:
                 ks.append(row)
             results.append(({"level": "PyElastica", "res": f"{n} elements",
                              "seconds": float(np.median(secs))}, np.array(ks)))
+        # an explicit integrator past its stable step: same arm, 25 elements, 3x the step
+        k_ok = tables.bend(Design(4.5), 250.0).kappa_avg
+        for fac in (1.5, 3.0):
+            k_bad, _ = elastica_kappa(Design(4.5), 250.0, 25, dt_factor=fac)
+            verdict = ("blew up (non-finite)" if not math.isfinite(k_bad) else
+                       f"no NaN but silently wrong by {100 * (k_bad / k_ok - 1):+.0f} %")
+            print(f"note: PyElastica, alpha 4.5 at 250 kPa, 25 elements, {fac}x the stable "
+                  f"step: kappa_avg {k_bad:.4f} vs {k_ok:.4f}: {verdict}")
     _report(results, ref, h_ref)
     return 0
 
 
 def _rod_kappa(d: Design, p: float, n: int) -> float:
     xy = rod.free_shape(d, p, n)
-    seg = np.hypot(*np.diff(xy, axis=0).T)
-    sn = np.concatenate([[0.0], np.cumsum(seg)])
-    st = np.linspace(0, sn[-1], 161)
-    pts = np.column_stack([np.interp(st, sn, xy[:, 0]), np.interp(st, sn, xy[:, 1])])
-    idx = np.arange(40)[:, None] * 4 + np.arange(5)[None, :]
-    return float(fit_circle_curvatures(pts[idx]).mean())
+    th = np.unwrap(np.arctan2(*np.diff(xy, axis=0).T[::-1]))
+    ell = np.hypot(*np.diff(xy, axis=0).T)
+    k = np.diff(th) / (0.5 * (ell[1:] + ell[:-1]))  # turning per deformed length at joints
+    z_j = d.length_mm * (1 - np.arange(1, n) / n)
+    return avg_from_discrete(d, z_j, k)
 
 
 def _report(results: list[tuple[dict, np.ndarray]], ref: np.ndarray, h_ref: float) -> None:
@@ -192,8 +207,8 @@ def _report(results: list[tuple[dict, np.ndarray]], ref: np.ndarray, h_ref: floa
     markers = {"L1 beam": "s", "L2 section FE": "o", "L3 tables": "D", "L4 rod (free)": "^",
                "PyElastica": "x"}
     for r, k in results:
-        err = float(np.nanmax(np.abs(k / ref - 1)))
-        err_plot = max(err, 1e-6)
+        err = float(np.max(np.abs(k / ref - 1)))  # NaN (a run blew up) stays visible
+        err_plot = max(err, 1e-6) if math.isfinite(err) else 1.0
         k3, k13 = k[ALPHAS.index(3.0), i200], k[ALPHAS.index(13.5), i200]
         print(f"{r['level']:16s} {r['res']:34s} {r['seconds']:10.2e} {100 * err:8.2f}% "
               f"{k3:13.4f} {k13:16.4f}")
