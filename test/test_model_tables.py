@@ -85,3 +85,12 @@ def test_wrap_pressure_matches_object_curvature() -> None:
     with pytest.raises(ModelError) as err:
         tables.wrap_pressure_kpa(d, 1.0)
     assert err.value.parameter == "object_radius_mm"
+
+
+def test_clamp_keeps_a_noisy_control_loop_alive() -> None:
+    d = Design(9.0)
+    assert tables.bend(d, -0.3, clamp=True).kappa_max == pytest.approx(0.0, abs=1e-12)
+    top = tables.bend(d, tables.max_pressure_kpa(d))
+    assert tables.bend(d, 1e4, clamp=True).kappa_avg == pytest.approx(top.kappa_avg)
+    with pytest.raises(ModelError):
+        tables.bend(d, float("nan"), clamp=True)

@@ -96,8 +96,15 @@ def section_at(design: Design, pressure_kpa: float) -> dict[str, float]:
     return out
 
 
-def bend(design: Design, pressure_kpa: float) -> BendResult:
-    """Level 3: the bent arm from the tables (kappa(z), min/avg/max, tip, gas volume ratio)."""
+def bend(design: Design, pressure_kpa: float, clamp: bool = False) -> BendResult:
+    """Level 3: the bent arm from the tables (kappa(z), min/avg/max, tip, gas volume ratio).
+
+    ``clamp=True`` clips the pressure into [0, max_pressure_kpa] first (for a control loop fed
+    by noisy sensors); otherwise a pressure outside raises ModelError naming it.
+    """
+    if clamp:
+        p = require_finite("pressure_kpa", pressure_kpa)
+        pressure_kpa = min(max(p, 0.0), max_pressure_kpa(design))
     s = section_at(design, pressure_kpa)
     return bend_from_section(design, pressure_kpa, s["g"], s["lambda_inner"],
                              s["cavity_volume_ratio"], level=3, gain=CURVATURE_GAIN)
