@@ -212,8 +212,13 @@ def _report(results: list[tuple[dict, np.ndarray]], ref: np.ndarray, h_ref: floa
         k3, k13 = k[ALPHAS.index(3.0), i200], k[ALPHAS.index(13.5), i200]
         print(f"{r['level']:16s} {r['res']:34s} {r['seconds']:10.2e} {100 * err:8.2f}% "
               f"{k3:13.4f} {k13:16.4f}")
-        ax.loglog(r["seconds"], err_plot, markers[r["level"]], ms=8,
-                  label=f"{r['level']} {r['res']}")
+        if err < 1e-12:  # the reference itself: its cost as a line, not a point at zero error
+            ax.axvline(r["seconds"], color="k", ls="--", lw=1)
+            ax.text(r["seconds"] * 0.8, 0.05, f"reference {r['res']}", rotation=90,
+                    fontsize=7, ha="right", transform=ax.get_xaxis_transform())
+        else:
+            ax.loglog(r["seconds"], err_plot, markers[r["level"]], ms=8,
+                      label=f"{r['level']} {r['res']}")
         ax2.plot(ALPHAS, k[:, i200], markers[r["level"]] + "-", ms=5, lw=0.8,
                  label=f"{r['level']} {r['res']}")
     ax2.plot(list(PUBLISHED_200KPA_K2), list(PUBLISHED_200KPA_K2.values()), "r*", ms=18,
@@ -221,8 +226,11 @@ def _report(results: list[tuple[dict, np.ndarray]], ref: np.ndarray, h_ref: floa
     ax.set_xlabel("seconds per evaluation")
     ax.set_ylabel(f"max relative error of kappa_avg vs level 2 at h={h_ref}")
     ax.set_title("speed against accuracy (K = 2, alpha 3-13.5, 100-250 kPa)")
+    ax.set_xscale("log")
+    ax.set_yscale("log")
     ax.axvline(1e-3, color="grey", ls=":", lw=1)
-    ax.text(1.1e-3, ax.get_ylim()[0] * 2, "1 ms (sim control step)", rotation=90, fontsize=8)
+    ax.text(1.1e-3, 0.05, "1 ms (sim control step)", rotation=90, fontsize=8,
+            transform=ax.get_xaxis_transform())
     ax.legend(fontsize=6)
     ax2.set_xlabel("taper angle alpha (deg)")
     ax2.set_ylabel("average curvature at 200 kPa (1/mm)")

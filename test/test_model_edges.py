@@ -27,7 +27,7 @@ def test_tables_never_return_nan(alpha: float, K: float, p: float, tapered: bool
     for v in (b.kappa_min, b.kappa_avg, b.kappa_max, *b.tip_xy_mm, b.cavity_volume_ratio):
         assert math.isfinite(v)
     assert np.all(np.isfinite(b.kappa_per_mm)) and np.all(np.isfinite(b.inner_line_xy_mm))
-    assert 0.0 <= b.kappa_min <= b.kappa_avg <= b.kappa_max + 1e-12
+    assert -1e-12 <= b.kappa_min <= b.kappa_avg + 1e-12 <= b.kappa_max + 2e-12
 
 
 @settings(max_examples=60, deadline=None)

@@ -8,8 +8,9 @@ segment stretches by lambda_in. Free of contact it reproduces level 3 exactly.
 
 Wall scene (the seed's blocked-force setup): base clamped, a rigid wall parallel to the unbent
 axis at distance d from it, on the sucker side, Coulomb friction 0.5. Contact is a stiff
-penalty at every node of the body, friction a stick spring with return mapping; pressure is
-applied in steps because friction makes the answer path-dependent.
+penalty at every node of the body; friction is a smoothed Coulomb law on each load step's slip
+with the normal force lagged and iterated (incremental-potential style); pressure is applied in
+steps because friction makes the answer path-dependent.
 """
 
 from __future__ import annotations
@@ -35,13 +36,15 @@ from octogripper_ros.model.tables import section_at
 N_SEG = 60
 K_N = 2.0e3  # contact penalty (N/mm per node): wall penetration ~1e-3 mm at 1 N
 FRICTION = 0.5
+EPS_SLIP = 1e-3  # mm: slip below this is treated as sticking (smoothed Coulomb law)
+_Fric = tuple[np.ndarray, np.ndarray]  # (node x at the step's start, mu * lagged normal force)
 
 
 @dataclass(frozen=True)
 class RodResult:
     pressure_kpa: float
     force_n: float  # total normal force on the wall
-    friction_n: float  # total tangential force on the wall
+    friction_n: float  # total tangential force on the wall (indicative, see wall_force)
     xy_mm: np.ndarray  # (N_SEG + 1, 2) inner line, base to tip (frame of shape.py)
     contact: np.ndarray  # bool per node: touching the wall
     tip_xy_mm: tuple[float, float]
@@ -72,7 +75,7 @@ class _Rod:
     def rest_angles(self) -> np.ndarray:
         return self.th_clamp + np.cumsum(self.k0 * self.dz)
 
-    def energy(self, th: np.ndarray, wall: float | None, anchors: dict[int, float]):
+    def energy(self, th: np.ndarray, wall: float | None, fric: _Fric | None):
         prev = np.concatenate([[self.th_clamp], th[:-1]])
         e = th - prev - self.k0 * self.dz
         c = self.B / self.dz
@@ -91,22 +94,23 @@ class _Rod:
         E += 0.5 * K_N * float(np.sum(pen**2))
         g += K_N * Jy.T @ pen
         H += K_N * (Jy[act].T @ Jy[act]) + np.diag(K_N * (self.A.T @ pen) * (-self.ell * sn))
-        if anchors:
-            idx = np.fromiter(anchors, int)
-            dx = xy[idx, 0] - np.fromiter(anchors.values(), float)
-            E += 0.5 * K_N * float(np.sum(dx**2))
-            g += K_N * Jx[idx].T @ dx
-            w = np.zeros(self.n)
-            np.add.at(w, idx, dx)
-            H += K_N * (Jx[idx].T @ Jx[idx]) + np.diag(K_N * (self.A.T @ w) * (-self.ell * cs))
+        if fric is not None:  # lagged-normal smooth Coulomb friction on this step's slip
+            x_prev, mun = fric
+            d = xy[:, 0] - x_prev
+            root = np.sqrt(d * d + EPS_SLIP**2)
+            E += float(np.sum(mun * (root - EPS_SLIP)))
+            w1 = mun * d / root
+            w2 = mun * EPS_SLIP**2 / root**3
+            g += Jx.T @ w1
+            H += (Jx.T * w2) @ Jx + np.diag((self.A.T @ w1) * (-self.ell * cs))
         return E, g, H
 
-    def solve(self, th: np.ndarray, wall: float | None, anchors: dict[int, float]) -> np.ndarray:
+    def solve(self, th: np.ndarray, wall: float | None, fric: _Fric | None) -> np.ndarray:
         """Damped Newton on the rod energy: exact Hessian, shifted until positive definite
         (the contact's geometric term can make it indefinite), Armijo backtracking."""
         scale = float(np.max(self.B / self.dz)) * (1.0 + float(np.max(np.abs(self.k0))) * self.dz)
         for _ in range(200):
-            E, g, H = self.energy(th, wall, anchors)
+            E, g, H = self.energy(th, wall, fric)
             if np.max(np.abs(g)) < 1e-9 * scale:
                 return th
             shift = 0.0
@@ -121,7 +125,7 @@ class _Rod:
             slope = float(g @ d)
             t = 1.0
             while True:
-                e1 = self.energy(th + t * d, wall, anchors)[0]
+                e1 = self.energy(th + t * d, wall, fric)[0]
                 if e1 <= E + 1e-4 * t * slope or abs(E - e1) < 1e-13 * max(1.0, abs(E)):
                     break
                 t *= 0.5
@@ -135,11 +139,12 @@ class _Rod:
 
 def wall_force(design: Design, pressure_kpa: float | list[float], distance_mm: float = 30.0,
                friction: float = FRICTION, n_seg: int = N_SEG,
-               steps_per_100kpa: int = 100) -> list[RodResult]:
+               steps_per_100kpa: int = 50) -> list[RodResult]:
     """Blocked force on the wall at each pressure (one loading path from 0, ascending).
 
     steps_per_100kpa sets the load step once the arm touches the wall (friction makes the
-    answer path-dependent; at 100 the force is within ~5 % of the step -> 0 limit).
+    answer path-dependent): the normal force changes by ~1 % between 20 and 200 steps; the
+    tangential (friction) force is indicative only, it depends on the slip of the last step.
     """
     d_w = require_finite("distance_mm", distance_mm)
     if d_w <= design.base_radius_mm:
@@ -156,60 +161,47 @@ def wall_force(design: Design, pressure_kpa: float | list[float], distance_mm: f
     rod.p_now = 0.0
     rod.law(0.0)
     th = rod.rest_angles()
-    anchors: dict[int, float] = {}
     out, p = [], 0.0
+    mun = np.zeros(n_seg)
     for target in targets:
         while p < target - 1e-9:
             # no contact, no path dependence: coarse steps until the arm first touches; then
-            # the stick/slip history needs fine ones (answers converge as steps shrink)
-            fine = bool(anchors) or friction == 0.0
-            dp = 100.0 / (steps_per_100kpa if fine and friction > 0 else 10)
-            p = min(p + dp, float(target))
+            # friction needs fine ones (the answer converges as the steps shrink)
+            fine = bool(np.any(mun > 0)) and friction > 0
+            p = min(p + 100.0 / (steps_per_100kpa if fine else 10), float(target))
             rod.p_now = p
             rod.law(p)
-            th = _friction_solve(rod, th, d_w, anchors, friction)
+            th, mun = _step(rod, th, d_w, friction)
         p = float(target)
-        out.append(_result(rod, th, d_w, anchors, target))
+        out.append(_result(rod, th, d_w, target, mun))
     return out
 
 
-def _friction_solve(rod: _Rod, th: np.ndarray, wall: float, anchors: dict[int, float],
-                    mu_f: float) -> np.ndarray:
-    """Solve with stick springs, then return-map: slipping nodes move their anchors."""
-    for _ in range(30):
-        th = rod.solve(th, wall, anchors if mu_f > 0 else {})
-        xy = rod.nodes(th)[1:]
-        pen = np.maximum(xy[:, 1] - wall, 0.0)
-        changed = False
-        for k in list(anchors):
-            if pen[k] <= 0:
-                del anchors[k]  # lift-off
-                changed = True
-        for k in np.flatnonzero(pen > 0):
-            if k not in anchors:
-                # a new contact sticks where it lands: the stick spring is unstretched there,
-                # so the equilibrium is unchanged and needs no re-solve
-                anchors[int(k)] = float(xy[k, 0])
-                continue
-            ft = K_N * (xy[k, 0] - anchors[k])
-            limit = mu_f * K_N * pen[k]
-            if abs(ft) > limit * (1 + 1e-6):
-                anchors[int(k)] = float(xy[k, 0] - math.copysign(limit, ft) / K_N)
-                changed = True
-        if not changed or mu_f == 0:
-            return th
-    return th  # stick/slip pattern settled to within the spring regularisation
+def _step(rod: _Rod, th: np.ndarray, wall: float, mu_f: float) -> tuple[np.ndarray, np.ndarray]:
+    """One load step: friction opposes this step's slip with the normal force lagged from the
+    last iterate (a smooth Coulomb law); a few passes make the normal force consistent."""
+    x_prev = rod.nodes(th)[1:, 0]
+    mun = mu_f * K_N * np.maximum(rod.nodes(th)[1:, 1] - wall, 0.0)
+    for _ in range(12):
+        th = rod.solve(th, wall, (x_prev, mun) if mu_f > 0 and np.any(mun > 0) else None)
+        new = mu_f * K_N * np.maximum(rod.nodes(th)[1:, 1] - wall, 0.0)
+        done = np.max(np.abs(new - mun)) <= 1e-3 * (1e-3 + float(np.max(new)))
+        mun = new
+        if done or mu_f == 0:
+            break
+    rod.x_prev = x_prev
+    return th, mun
 
 
-def _result(rod: _Rod, th: np.ndarray, wall: float, anchors: dict[int, float],
-            p: float) -> RodResult:
+def _result(rod: _Rod, th: np.ndarray, wall: float, p: float, mun: np.ndarray) -> RodResult:
     xy = rod.nodes(th)
     pen = np.maximum(xy[1:, 1] - wall, 0.0)
-    ft = sum(K_N * (xy[k + 1, 0] - a) for k, a in anchors.items())
+    d = xy[1:, 0] - rod.x_prev if hasattr(rod, "x_prev") else np.zeros_like(pen)
+    ft = float(np.sum(mun * d / np.sqrt(d * d + EPS_SLIP**2)))
     force = float(K_N * np.sum(pen))
     if not math.isfinite(force):
         raise ConvergenceError("pressure_kpa", p, "non-finite wall force")
-    return RodResult(float(p), force, float(ft), xy, np.concatenate([[False], pen > 0]),
+    return RodResult(float(p), force, ft, xy, np.concatenate([[False], pen > 0]),
                      (float(xy[-1, 0]), float(xy[-1, 1])))
 
 
@@ -218,7 +210,7 @@ def free_shape(design: Design, pressure_kpa: float, n_seg: int = N_SEG) -> np.nd
     rod = _Rod(design, n_seg)
     rod.p_now = float(pressure_kpa)
     rod.law(float(pressure_kpa))
-    return rod.nodes(rod.solve(rod.rest_angles() * 0.5, None, {}))
+    return rod.nodes(rod.solve(rod.rest_angles() * 0.5, None, None))
 
 
 def bend(design: Design, pressure_kpa: float) -> BendResult:
