@@ -94,3 +94,16 @@ def test_clamp_keeps_a_noisy_control_loop_alive() -> None:
     assert tables.bend(d, 1e4, clamp=True).kappa_avg == pytest.approx(top.kappa_avg)
     with pytest.raises(ModelError):
         tables.bend(d, float("nan"), clamp=True)
+
+
+def test_shipped_table_is_small_and_matches_the_calibration_literal() -> None:
+    from importlib import resources
+
+    path = resources.files("octogripper_ros.model") / "data" / tables.TABLE_FILE
+    with resources.as_file(path) as f:
+        assert f.stat().st_size < 64 * 1024
+        with np.load(f) as z:
+            assert float(z["gain"]) == pytest.approx(CURVATURE_GAIN, abs=1e-4)
+            assert float(z["h"]) == pytest.approx(0.05)
+    t = tables.load_table()
+    assert np.all(np.isfinite(t.data["g"])) and np.all(t.p_max >= 195.0)
