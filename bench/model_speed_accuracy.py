@@ -53,16 +53,23 @@ def _kappa_l2(res, design: Design, i: int) -> float:
                              res.cavity_volume_ratio[i], 2, CURVATURE_GAIN).kappa_avg
 
 
-def level2_rows(hs: list[float]) -> tuple[dict, list[dict]]:
+def level2_rows(hs: list[float], h_ref: float) -> tuple[dict, list[dict]]:
+    """Level 2 along the pressure path at each mesh; seconds per evaluation is a cold solve
+    at 200 kPa (continuation from 0), except for the reference (its path time per pressure)."""
     rows, curves = [], {}
-    for h in hs:
+    for h in [*hs, h_ref]:
         t0 = time.perf_counter()
         curves[h] = solve_section(PRESSURES, h=h)
         t_path = time.perf_counter() - t0
-        t0 = time.perf_counter()
-        solve_section([200.0], h=h)
+        print(f"  level 2, h={h:g}: path {t_path:.1f} s", flush=True)
+        if h == h_ref:
+            sec = t_path / len(PRESSURES)
+        else:
+            t0 = time.perf_counter()
+            solve_section([200.0], h=h)
+            sec = time.perf_counter() - t0
         rows.append({"level": "L2 section FE", "res": f"h={h:g} R_o ({curves[h].ndof} dof)",
-                     "seconds": time.perf_counter() - t0, "path_s": t_path, "h": h})
+                     "seconds": sec, "h": h})
     return curves, rows
 
 
@@ -132,9 +139,9 @@ def main(argv: list[str] | None = None) -> int:
     a = ap.parse_args(argv)
     OUT.mkdir(parents=True, exist_ok=True)
     hs = [0.3, 0.2, 0.1] if a.quick else [0.3, 0.2, 0.1, 0.05]
-    h_ref = 0.05 if a.quick else 0.03
+    h_ref = 0.05 if a.quick else 0.035
     print(f"reference: level 2 at h = {h_ref} R_o ...", flush=True)
-    curves, rows = level2_rows([*hs, h_ref])
+    curves, rows = level2_rows(hs, h_ref)
     ref_curve = curves[h_ref]
     ref = np.array([[_kappa_l2(ref_curve, Design(al), i) for i in range(len(PRESSURES))]
                     for al in ALPHAS])
@@ -206,6 +213,7 @@ def _report(results: list[tuple[dict, np.ndarray]], ref: np.ndarray, h_ref: floa
     fig, (ax, ax2) = plt.subplots(1, 2, figsize=(13, 5))
     markers = {"L1 beam": "s", "L2 section FE": "o", "L3 tables": "D", "L4 rod (free)": "^",
                "PyElastica": "x"}
+    finest: dict[str, tuple[str, np.ndarray]] = {}
     for r, k in results:
         err = float(np.max(np.abs(k / ref - 1)))  # NaN (a run blew up) stays visible
         err_plot = max(err, 1e-6) if math.isfinite(err) else 1.0
@@ -219,9 +227,10 @@ def _report(results: list[tuple[dict, np.ndarray]], ref: np.ndarray, h_ref: floa
         else:
             ax.loglog(r["seconds"], err_plot, markers[r["level"]], ms=8,
                       label=f"{r['level']} {r['res']}")
-        ax2.plot(ALPHAS, k[:, i200], markers[r["level"]] + "-", ms=5, lw=0.8,
-                 label=f"{r['level']} {r['res']}")
-    ax2.plot(list(PUBLISHED_200KPA_K2), list(PUBLISHED_200KPA_K2.values()), "r*", ms=18,
+        finest[r["level"]] = (r["res"], k[:, i200])  # rows run coarse -> fine per level
+    for level, (res, k200) in finest.items():
+        ax2.plot(ALPHAS, k200, markers[level] + "-", ms=6, lw=0.8, label=f"{level} {res}")
+    ax2.plot(list(PUBLISHED_200KPA_K2), list(PUBLISHED_200KPA_K2.values()), "r*", ms=14,
              label="published (seed FE/experiment)")
     ax.set_xlabel("seconds per evaluation")
     ax.set_ylabel(f"max relative error of kappa_avg vs level 2 at h={h_ref}")
@@ -235,6 +244,7 @@ def _report(results: list[tuple[dict, np.ndarray]], ref: np.ndarray, h_ref: floa
     ax2.set_xlabel("taper angle alpha (deg)")
     ax2.set_ylabel("average curvature at 200 kPa (1/mm)")
     ax2.set_yscale("log")
+    ax2.set_ylim(1e-3, 0.08)
     ax2.set_title("the two published points")
     ax2.legend(fontsize=6)
     fig.tight_layout()

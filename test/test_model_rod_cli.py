@@ -91,3 +91,12 @@ def test_python_dash_m_runs_the_command() -> None:
                        text=True, timeout=60, check=False)
     assert r.returncode == 0, r.stderr
     assert json.loads(r.stdout)["kappa_avg"] > 0
+
+
+def test_wall_force_converges_with_the_load_step_and_friction_matters() -> None:
+    d = Design(13.5)
+    f20 = rod.wall_force(d, 240.0, steps_per_100kpa=20)[-1].force_n
+    f80 = rod.wall_force(d, 240.0, steps_per_100kpa=80)[-1].force_n
+    assert f20 == pytest.approx(f80, rel=0.03)
+    f0 = rod.wall_force(d, 240.0, friction=0.0)[-1].force_n
+    assert abs(f0 - f80) > 0.005 * f80  # friction along the wall changes the blocked force
