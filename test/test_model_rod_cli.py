@@ -98,5 +98,8 @@ def test_wall_force_converges_with_the_load_step_and_friction_matters() -> None:
     f20 = rod.wall_force(d, 240.0, steps_per_100kpa=20)[-1].force_n
     f80 = rod.wall_force(d, 240.0, steps_per_100kpa=80)[-1].force_n
     assert f20 == pytest.approx(f80, rel=0.03)
-    f0 = rod.wall_force(d, 240.0, friction=0.0)[-1].force_n
-    assert abs(f0 - f80) > 0.005 * f80  # friction along the wall changes the blocked force
+    # friction along the wall changes the blocked force (a few % where the arm slides most)
+    d = Design(4.5)
+    f0 = rod.wall_force(d, 250.0, friction=0.0)[-1].force_n
+    f5 = rod.wall_force(d, 250.0, friction=0.5)[-1].force_n
+    assert abs(f0 - f5) > 0.01 * f0
