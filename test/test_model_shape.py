@@ -7,7 +7,11 @@ import pytest
 
 from octogripper_ros.model import beam
 from octogripper_ros.model.geometry import Design
-from octogripper_ros.model.shape import bend_from_section, fit_circle_curvatures
+from octogripper_ros.model.shape import (
+    bend_from_section,
+    fit_circle_curvatures,
+    line_strip_points_m,
+)
 
 
 def test_circle_fit_recovers_radius_and_sign_and_is_stable_when_straight() -> None:
@@ -46,3 +50,11 @@ def test_unpressurised_arm_is_straight_along_its_taper() -> None:
     half = math.radians(4.5)
     assert b.tip_xy_mm[0] == pytest.approx(200.0 * math.cos(half), rel=1e-9)
     assert b.tip_xy_mm[1] == pytest.approx(d.base_radius_mm - 200.0 * math.sin(half), rel=1e-9)
+
+
+def test_line_strip_points_run_base_to_tip_in_metres() -> None:
+    b = bend_from_section(Design(9.0), 200.0, 0.2, 0.95, 14.0, level=3)
+    pts = line_strip_points_m(b)
+    assert pts.shape[1] == 3 and np.all(pts[:, 2] == 0.0)
+    np.testing.assert_allclose(pts[0, :2] * 1e3, b.inner_line_xy_mm[0])
+    np.testing.assert_allclose(pts[-1, :2] * 1e3, b.tip_xy_mm)

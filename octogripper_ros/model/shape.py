@@ -116,3 +116,12 @@ def bend_from_section(design: Design, pressure_kpa: float, g: float, lambda_inne
                       kappa_max=float(seg_k.max()), tip_xy_mm=(float(xy[-1, 0]), float(xy[-1, 1])),
                       inner_line_xy_mm=xy, lambda_inner=float(lambda_inner),
                       cavity_volume_ratio=float(cavity_volume_ratio))
+
+
+def line_strip_points_m(bend: BendResult, step: int = 4) -> np.ndarray:
+    """(N, 3) points in metres of the inner line, base to tip, z = 0: what a
+    visualization_msgs/Marker LINE_STRIP needs (x along the unbent arm, y toward the suckers)."""
+    xy = bend.inner_line_xy_mm[::step]
+    if len(bend.inner_line_xy_mm) % step != 1 and step > 1:
+        xy = np.vstack([xy, bend.inner_line_xy_mm[-1]])
+    return np.column_stack([xy * 1e-3, np.zeros(len(xy))])
