@@ -86,3 +86,25 @@ def test_wrap_pressure_matches_object_curvature() -> None:
     with pytest.raises(ModelError) as err:
         tables.wrap_pressure_kpa(d, 1.0)
     assert err.value.parameter == "object_radius_mm"
+
+
+def test_clamp_keeps_a_noisy_control_loop_alive() -> None:
+    d = Design(9.0)
+    assert tables.bend(d, -0.3, clamp=True).kappa_max == pytest.approx(0.0, abs=1e-12)
+    top = tables.bend(d, tables.max_pressure_kpa(d))
+    assert tables.bend(d, 1e4, clamp=True).kappa_avg == pytest.approx(top.kappa_avg)
+    with pytest.raises(ModelError):
+        tables.bend(d, float("nan"), clamp=True)
+
+
+def test_shipped_table_is_small_and_matches_the_calibration_literal() -> None:
+    from importlib import resources
+
+    path = resources.files("octogripper_ros.model") / "data" / tables.TABLE_FILE
+    with resources.as_file(path) as f:
+        assert f.stat().st_size < 64 * 1024
+        with np.load(f) as z:
+            assert float(z["gain"]) == pytest.approx(CURVATURE_GAIN, abs=1e-4)
+            assert float(z["h"]) == pytest.approx(0.05)
+    t = tables.load_table()
+    assert np.all(np.isfinite(t.data["g"])) and np.all(t.p_max >= 195.0)
