@@ -7,6 +7,7 @@ from pathlib import Path
 import pytest
 from helpers import wait_until
 from ros_helpers import overrides, ros_context
+from sensor_msgs.msg import Joy
 from task_graph import assert_safe, fast_profile, graph, scene_file
 
 from octogripper_ros.nodes.common import ParameterError
@@ -109,3 +110,23 @@ def test_bad_profile_stops_the_node_naming_it(tmp_path: Path) -> None:
     for profile, name in ((str(bad), "wrap_kpa"), ("no_such_profile", "profile")):
         with ros_context() as context, pytest.raises(ParameterError, match=name):
             TaskNode(context=context, parameter_overrides=overrides(profile=profile))
+
+
+def test_two_button_teleop_bends_and_sucks_while_held(tmp_path: Path) -> None:
+    with graph("empty", fast_profile(tmp_path)) as g:
+        joy = g.user.create_publisher(Joy, "joy", 10)
+
+        def press(bend: int, suction: int) -> None:
+            joy.publish(Joy(buttons=[bend, suction]))
+
+        press(1, 0)
+        wait_until(lambda: g.board.inflation_setpoint_kpa > 200.0, 3.0, "bending")
+        press(1, 1)
+        wait_until(lambda: g.board.vacuum_setpoint_kpa < 0.0, 3.0, "suction")
+        press(0, 0)
+        wait_until(
+            lambda: g.board.inflation_setpoint_kpa == 0.0 and g.board.vacuum_setpoint_kpa == 0.0,
+            3.0,
+            "released",
+        )
+        assert g.phase() == "idle"  # teleop never starts the task machine
