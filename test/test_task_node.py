@@ -6,8 +6,10 @@ from pathlib import Path
 
 import pytest
 from helpers import wait_until
+from rclpy.node import Node
 from ros_helpers import overrides, ros_context
 from sensor_msgs.msg import Joy
+from std_srvs.srv import Trigger
 from task_graph import assert_safe, fast_profile, graph, scene_file
 
 from octogripper_ros.nodes.common import ParameterError
@@ -130,3 +132,27 @@ def test_two_button_teleop_bends_and_sucks_while_held(tmp_path: Path) -> None:
             "released",
         )
         assert g.phase() == "idle"  # teleop never starts the task machine
+
+
+@pytest.mark.parametrize("arm_succeeds", [True, False])
+def test_lift_by_an_arm_service_waits_for_its_answer(tmp_path: Path, arm_succeeds: bool) -> None:
+    calls: list[float] = []
+
+    def lift(_request: Trigger.Request, response: Trigger.Response) -> Trigger.Response:
+        calls.append(1.0)
+        response.success = arm_succeeds
+        response.message = "lifted" if arm_succeeds else "joint limit"
+        return response
+
+    profile = fast_profile(tmp_path, lift_service="/arm/lift", lift_s=0.0)
+    with graph(scene_file(tmp_path, "sheet", contact_delay_s=0.5), profile) as g:
+        arm = Node("arm", context=g.user.context)
+        arm.create_service(Trigger, "/arm/lift", lift)
+        g.executor_add([arm])
+        wait_until(lambda: g.task.arm_clients["lift"].service_is_ready(), 5.0, "arm service")
+        assert g.trigger("start_task").success
+        g.wait_phase("wrap" if arm_succeeds else "fault", 10.0)
+        assert calls == [1.0]
+        if not arm_succeeds:
+            finished = g.task.core.machine.last_finished
+            assert finished.reason == "arm_failed" and "joint limit" in finished.text
