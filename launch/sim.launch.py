@@ -18,6 +18,7 @@ def generate_launch_description() -> LaunchDescription:
     share = Path(get_package_share_directory("octogripper_ros"))
     namespace = LaunchConfiguration("namespace")
     gripper = LaunchConfiguration("gripper")
+    taper = PythonExpression(["9.0 if '", gripper, "' == 'alpha_9' else 4.5"])
     link = PythonExpression(["'/tmp/octogripper_sim/' + ('", namespace, "'.strip('/') or 'board')"])
     return LaunchDescription(
         [
@@ -44,7 +45,10 @@ def generate_launch_description() -> LaunchDescription:
                 name="octogripper_driver",
                 namespace=namespace,
                 output="screen",
-                parameters=[str(share / "config" / "driver.yaml"), {"port": link}],
+                parameters=[
+                    str(share / "config" / "driver.yaml"),
+                    {"port": link, "arm_taper_deg": taper},
+                ],
             ),
             Node(
                 package="octogripper_ros",
