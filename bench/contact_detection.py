@@ -22,7 +22,9 @@ hour (the 95 % Poisson bound is 3x that). False `lost` on a sealed line: the sam
 scene that seals at 2 s and holds.
 
 Figures, not a test: prints tables and a PASS/MISS verdict for the shipped defaults
-(config/profiles/alpha_4_5.yaml), writes bench/out/contact_detection.png, exits 0.
+(config/profiles/alpha_4_5.yaml), writes bench/out/contact_detection.png (left: median latency
+against false seals per hour, one curve per noise level; right: share of scenes sealed before
+the touch, per setting), exits 0. Full run ~3 min on 2 shared cores; --quick ~25 s.
 """
 
 from __future__ import annotations
@@ -312,7 +314,7 @@ def plot(lat: dict, noise: dict, out: Path) -> None:
     matplotlib.use("Agg")
     import matplotlib.pyplot as plt
 
-    fig, ax = plt.subplots(figsize=(9, 6))
+    fig, (ax, ax2) = plt.subplots(1, 2, figsize=(14, 6.5), gridspec_kw={"width_ratios": [2.2, 1]})
     colors = plt.get_cmap("viridis")(np.linspace(0.0, 0.9, len(NOISES)))
     for i_noise, sigma in enumerate(NOISES):
         c = colors[i_noise]
@@ -320,45 +322,66 @@ def plot(lat: dict, noise: dict, out: Path) -> None:
         for i_set in range(len(SETTINGS)):
             lp, npart = lat[(1000, i_noise, i_set)], noise[("seal", 1000, i_noise, i_set)]
             if not lp.latencies_s:
-                continue
+                continue  # every scene sealed early: no latency to show (right panel)
             zero = npart.count == 0
             x = (max(npart.count, 1)) * 3600 / npart.armed_s  # zero: drawn at the bound
-            pts.append((i_set, x, _pct(lp.latencies_s, 50), zero))
+            early = lp.early / (len(lp.latencies_s) + lp.missed + lp.early)
+            pts.append((i_set, x, _pct(lp.latencies_s, 50), zero, early))
         knob = [p for p in pts if p[0] != DEFAULT_IDX]
         tag = " (sim default)" if sigma == SIM_NOISE else ""
         ax.plot([p[1] for p in knob], [p[2] for p in knob], "-", color=c, lw=1.2,
                 label=f"σ = {sigma:g} kPa{tag}")  # fmt: skip
-        for i_set, x, y, zero in pts:
+        for i_set, x, y, zero, early in pts:
             is_def = i_set == DEFAULT_IDX
             ax.plot(x, y, "*" if is_def else "o", ms=15 if is_def else 6, color=c,
                     mfc="none" if zero else c, mew=1.5, zorder=3)  # fmt: skip
             if zero:  # an upper bound: arrow towards fewer false seals
                 ax.annotate("", xy=(x / 3, y), xytext=(x, y),
                             arrowprops={"arrowstyle": "->", "color": c, "lw": 1})  # fmt: skip
+            if early >= 0.1:  # latency from the few scenes that did not seal early
+                ax.plot(x, y, "x", ms=10, color="red", mew=1.5, zorder=4)
             if is_def and sigma == SIM_NOISE:
-                ax.annotate(f"shipped defaults, σ = {sigma:g} (sim)", (x, y), xytext=(8, 8),
+                ax.annotate(f"shipped defaults, σ = {sigma:g} kPa", (x, y), xytext=(-40, 12),
                             textcoords="offset points", fontsize=9, color=c,
                             weight="bold")  # fmt: skip
             elif sigma == SIM_NOISE:
-                ax.annotate(SETTINGS[i_set].name, (x, y), xytext=(5, -10),
+                ax.annotate(SETTINGS[i_set].name, (x, y), xytext=(-34, 3),
                             textcoords="offset points", fontsize=7, color="0.3")  # fmt: skip
     # Defaults at 100 Hz (the driver's default rate), for reference.
     for i_noise in range(len(NOISES)):
         lp, npart = lat[(100, i_noise, DEFAULT_IDX)], noise[("seal", 100, i_noise, DEFAULT_IDX)]
         if lp.latencies_s:
             x = max(npart.count, 1) * 3600 / npart.armed_s
-            ax.plot(x, _pct(lp.latencies_s, 50), "D", ms=7, color=colors[i_noise], mfc="none",
-                    label="defaults at 100 Hz" if i_noise == 0 else None)  # fmt: skip
+            ax.plot(x, _pct(lp.latencies_s, 50), "D", ms=7, color=colors[i_noise], mfc="none")
     ax.plot([], [], "*", ms=12, color="0.4", mfc="none", label="shipped defaults, 1 kHz")
+    ax.plot([], [], "D", ms=7, color="0.4", mfc="none", label="shipped defaults, 100 Hz")
+    ax.plot([], [], "o", ms=6, color="0.4", mfc="none", label="0 false seals: bound 1/T")
+    ax.plot([], [], "x", ms=9, color="red", mew=1.5, label="≥ 10 % of scenes sealed early")
     ax.axhline(GOAL_MS, color="red", ls="--", lw=1, label="goal: 10 ms median")
     ax.axvline(3600 / GOAL_NOISE_S, color="red", ls=":", lw=1, label="1 per 10⁴ s")
     ax.set_xscale("log")
-    ax.set_xlabel("false seals per hour armed, noise-only line (open marker + arrow: 0 seen, "
-                  "drawn at 1/T)")  # fmt: skip
+    ax.set_xlabel("false seals per hour armed, settled noise-only line (log)")
     ax.set_ylabel("median seal latency after touch (ms)")
-    ax.set_title("Contact detector on the simulated vacuum line, 1 kHz telemetry")
+    ax.set_title("Seal latency vs false seals, simulated vacuum line, 1 kHz")
     ax.grid(True, which="both", alpha=0.3)
     ax.legend(fontsize=8, loc="upper right")
+
+    # The other way to be too aggressive: sealing on the tail of the pull-down, before the touch.
+    idx = np.arange(len(SETTINGS))
+    for i_noise, sigma in enumerate(NOISES):
+        fr = []
+        for i_set in idx:
+            lp = lat[(1000, i_noise, i_set)]
+            fr.append(100 * lp.early / (len(lp.latencies_s) + lp.missed + lp.early))
+        c = colors[i_noise]
+        ax2.plot(idx[:-1], fr[:-1], "o-", ms=4, color=c, label=f"σ = {sigma:g} kPa")
+        ax2.plot(idx[-1], fr[-1], "*", ms=14, mfc="none", color=c, mew=1.5)
+    ax2.set_xticks(idx, [st.name for st in SETTINGS], rotation=45, fontsize=8)
+    ax2.set_xlabel("setting, aggressive → conservative")
+    ax2.set_ylabel("scenes sealed before the touch (%)")
+    ax2.set_title(f"Early seals, touch {DELAY_S[0]:g}..{DELAY_S[1]:g} s after vacuum-on")
+    ax2.grid(True, alpha=0.3)
+    ax2.legend(fontsize=8)
     fig.tight_layout()
     out.parent.mkdir(parents=True, exist_ok=True)
     fig.savefig(out, dpi=110)
