@@ -410,3 +410,12 @@ def test_any_input_keeps_events_consistent(segments, seed, noise):
         elif k is LOST:
             assert state is SEALED
             state = LOST
+
+
+def test_time_debounce_of_one_period_needs_two_samples_despite_float_rounding() -> None:
+    # k/1000 - (k-1)/1000 < 0.001 for many k: a 1 ms debounce must still count as met.
+    det = ContactDetector(ContactConfig(seal_debounce_samples=2, seal_debounce_s=0.001))
+    det._run.clear()
+    hits = [det._debounced(k / 1000, -70.0, True, 2, 0.001) for k in (8, 9)]
+    assert hits == [False, True]
+    assert (9 / 1000 - 8 / 1000) < 0.001  # the rounding this guards against

@@ -300,7 +300,8 @@ class ContactDetector:
             self._run.clear()
             return False
         self._run.append((t, v))
-        return len(self._run) >= samples and t - self._run[0][0] >= span
+        # Slack of 1 us: at 1 kHz, k/1000 - (k-1)/1000 often rounds just below 0.001.
+        return len(self._run) >= samples and t - self._run[0][0] >= span - 1e-6
 
     def _open(self, t: float, v: float) -> ContactEvent | None:
         cfg = self.config
