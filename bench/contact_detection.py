@@ -122,8 +122,10 @@ class _TouchClock(SceneContact):
 
     touched_at: float | None = None
 
-    def update(self, now: float, vacuum_on: bool, vacuum_kpa: float) -> float:
-        fraction = super().update(now, vacuum_on, vacuum_kpa)
+    def update(
+        self, now: float, vacuum_on: bool, vacuum_kpa: float, inflation_kpa: float = 0.0
+    ) -> float:
+        fraction = super().update(now, vacuum_on, vacuum_kpa, inflation_kpa)
         if self.touched_at is None and self.state in (SceneState.SEALING, SceneState.SEALED):
             self.touched_at = now
         return fraction

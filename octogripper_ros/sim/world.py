@@ -79,7 +79,7 @@ class SimWorld:
         for _ in range(steps):
             self.time += dt
             self.vacuum.sealed_fraction = self.contact.update(
-                self.time, self.vacuum.on, self.vacuum.pressure_kpa
+                self.time, self.vacuum.on, self.vacuum.pressure_kpa, self.inflation.pressure_kpa
             )
             self.inflation.step(dt)
             self.vacuum.step(dt)
