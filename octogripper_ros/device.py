@@ -360,9 +360,14 @@ class DeviceClient:
         assert self._serial is not None
         waiting = self._serial.in_waiting
         data = self._serial.read(waiting if waiting else 1)
-        if not data:
-            return
-        now = time.monotonic()
+        if data:
+            self.feed_bytes(data, time.monotonic())
+
+    def feed_bytes(self, data: bytes, now: float) -> None:
+        """Decode bytes read from the port and act on every valid frame (I/O thread only).
+
+        The read path minus the port itself, so tests and bench/fuzz_protocol.py can drive it.
+        """
         for frame in self.decoder.feed(data):
             self._dispatch(frame, now)
 
