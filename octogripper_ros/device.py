@@ -380,6 +380,9 @@ class DeviceClient:
             frame.kind not in (p.Kind.OK, p.Kind.ERROR)
             or pending is None
             or (frame.seq != pending.seq)
+            # An OK naming another kind is not this request's answer (PROTOCOL.md section 10):
+            # ignore it like any stale frame; the real answer or the retry still ends the try.
+            or (frame.kind == p.Kind.OK and frame.fields[:1] != (pending.kind,))
         ):
             self.stats.stale_frames += 1  # a late answer to an earlier try, or a replay
             return
@@ -391,9 +394,6 @@ class DeviceClient:
             pending.error = RequestRefused(
                 f"board on {self.settings.port} refused {pending.kind}: {code} {text}", code
             )
-        elif not frame.fields or frame.fields[0] != pending.kind:
-            self.stats.stale_frames += 1
-            pending.error = DeviceError(f"{self.settings.port}: answer does not match request")
         else:
             pending.answer = frame
         pending.done.set()
