@@ -8,12 +8,19 @@ client while a request is outstanding.
 
 from __future__ import annotations
 
+import os
+import select
+import threading
+import time
+import tty
+
 from fuzz_harness import MUTATIONS, NAMES, ClientHarness, Op
+from helpers import wait_until
 from hypothesis import HealthCheck, given, settings
 from hypothesis import strategies as st
 
 from octogripper_ros import protocol as p
-from octogripper_ros.device import LinkState, _Pending
+from octogripper_ros.device import DeviceClient, LinkSettings, LinkState, _Pending
 
 ops = st.tuples(
     st.sampled_from(NAMES),
@@ -50,3 +57,106 @@ def test_answer_naming_another_kind_is_stale_and_the_real_answer_still_completes
     client.feed_bytes(p.encode(real), 0.0)
     assert pending.done.is_set() and pending.answer == real and pending.error is None
     assert client.state is LinkState.CONNECTED
+
+
+class HostilePeer:
+    """Plays the board on the master side of a pty: answers every request, streams TEL at
+    100 Hz, and on the first INF throws replayed, duplicated, stale and damaged frames at the
+    host before the real answer, so they all arrive while that request is outstanding."""
+
+    def __init__(self) -> None:
+        self.master, self.slave = os.openpty()
+        tty.setraw(self.slave)
+        self.path = os.ttyname(self.slave)
+        self.decoder = p.FrameDecoder()
+        self.tel_lines: list[bytes] = []
+        self.tel_seq = 0
+        self.injected_stale = 0
+        self.injected_damaged = 0
+        self.injected = threading.Event()
+        self._stop = threading.Event()
+        self._thread = threading.Thread(target=self._run, name="hostile-peer", daemon=True)
+
+    def __enter__(self) -> HostilePeer:
+        self._thread.start()
+        return self
+
+    def __exit__(self, *_exc: object) -> None:
+        self._stop.set()
+        self._thread.join(timeout=2.0)
+        os.close(self.master)
+        os.close(self.slave)
+
+    def _run(self) -> None:
+        next_tel = time.monotonic()
+        while not self._stop.is_set():
+            ready, _, _ = select.select([self.master], [], [], 0.005)
+            if ready:
+                for frame in self.decoder.feed(os.read(self.master, 4096)):
+                    os.write(self.master, self._answer(frame))
+            if time.monotonic() >= next_tel:
+                next_tel += 0.01
+                tel = p.Telemetry(
+                    self.tel_seq,
+                    int(time.monotonic() * 1000),
+                    1.0,
+                    0.0,
+                    p.Status.VENTED,
+                    p.Fault(0),
+                )
+                self.tel_seq += 1
+                line = p.encode(tel.to_frame())
+                self.tel_lines.append(line)
+                os.write(self.master, line)
+
+    def _answer(self, frame: p.Frame) -> bytes:
+        fields: tuple[str, ...] = (frame.kind, *frame.fields)
+        if frame.kind == "ID":
+            fields = p.Identity("octoboard-peer", "0", "1", frozenset({"INF", "VAC"})).to_fields()
+        elif frame.kind == "CLR":
+            fields = ("CLR", "00")
+        answer = p.encode(p.Frame(frame.seq, p.Kind.OK, fields))
+        if frame.kind != "INF" or self.injected.is_set():
+            return answer
+        return self._hostile(frame.seq, answer) + answer
+
+    def _hostile(self, seq: int, answer: bytes) -> bytes:
+        replays = self.tel_lines[-6:-1] + self.tel_lines[-1:] * 2  # older TEL, the last twice
+        stale = [
+            p.encode(p.Frame((seq - 1) % p.SEQ_MODULO, p.Kind.OK, ("INF", "120.0"))),
+            p.encode(p.Frame((seq - 2) % p.SEQ_MODULO, p.Kind.ERROR, ("RANGE", "late"))),
+            p.encode(p.Frame((seq + 7) % p.SEQ_MODULO, p.Kind.OK, ("INF", "120.0"))),
+            p.encode(p.Frame(seq, p.Kind.OK, ("VAC", "-60.0"))),  # its seq, another kind
+        ]
+        flipped = bytearray(answer)
+        flipped[len(flipped) // 2] ^= 0x04  # as the sim board's corrupt_every does
+        damaged = [bytes(flipped), answer[:7], b"\x00\xffnoise\n"]  # the cut one ends at '$'
+        self.injected_stale = len(replays) + len(stale)
+        self.injected_damaged = 2
+        self.injected.set()
+        return b"".join(replays + stale + damaged)
+
+
+def test_hostile_peer_over_a_pty_cannot_answer_for_the_board_or_replay_telemetry() -> None:
+    delivered: list[p.Telemetry] = []
+    with HostilePeer() as peer:
+        client = DeviceClient(
+            LinkSettings(port=peer.path, ack_timeout_s=1.0),  # long: no natural late answers
+            on_telemetry=lambda tel, _t: delivered.append(tel),
+        )
+        client.start()
+        try:
+            assert client.wait_connected(3.0)
+            wait_until(lambda: len(delivered) >= 10, 2.0, "telemetry")
+            stale, rejected = client.stats.stale_frames, client.decoder.stats.rejected
+            assert client.set_inflation(120.0) == 120.0  # completed by its own answer only
+            assert peer.injected.is_set()
+            assert client.stats.stale_frames - stale == peer.injected_stale
+            assert client.decoder.stats.rejected - rejected == peer.injected_damaged
+            wait_until(lambda: delivered[-1].seq > peer.tel_seq - 3, 2.0, "telemetry after")
+            assert client.state is LinkState.CONNECTED and client.stats.connects == 1
+            assert client.stats.timeouts == 0
+        finally:
+            client.stop()
+    seqs = [tel.seq for tel in delivered]
+    assert seqs == sorted(set(seqs)), "a replayed or duplicated TEL reached the callback"
