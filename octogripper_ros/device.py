@@ -230,9 +230,7 @@ class DeviceClient:
         s = self.settings
         self._set_state(LinkState.CONNECTING, f"opening {s.port}")
         try:
-            self._serial = serial.Serial(
-                s.port, s.baud, timeout=0.05, write_timeout=0.5, exclusive=True
-            )
+            self._serial = self._open_port()
         except (serial.SerialException, OSError, ValueError) as exc:
             self._serial = None
             self._set_state(LinkState.DISCONNECTED, describe_open_error(s.port, exc))
@@ -257,6 +255,11 @@ class DeviceClient:
             f"connected to {self.identity.model if self.identity else '?'} on {s.port}{note}",
         )
         return True
+
+    def _open_port(self) -> serial.Serial:
+        # A method of its own so a test can put an in-memory port behind one client.
+        s = self.settings
+        return serial.Serial(s.port, s.baud, timeout=0.05, write_timeout=0.5, exclusive=True)
 
     def _handshake(self) -> None:
         s = self.settings
