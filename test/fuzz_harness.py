@@ -16,6 +16,7 @@ telemetry handed to the callback, which request completed with which frame, the 
 
 from __future__ import annotations
 
+import itertools
 from dataclasses import dataclass, field
 
 from octogripper_ros import protocol as p
@@ -61,25 +62,44 @@ Op = tuple[str, str, int, int, bytes]
 
 
 class FakePort:
-    """The serial port as `_send` sees it: keeps what the client wrote, never has input."""
-
-    in_waiting = 0
+    """The serial port as the client sees it: keeps what the client wrote. Input comes only
+    through feed_bytes, except while `answering`: then it plays a well-behaved board, so the
+    client's own handshake can run when it reconnects."""
 
     def __init__(self) -> None:
         self.written: list[bytes] = []
+        self.answering = False
+        self._rx = bytearray()
+
+    @property
+    def in_waiting(self) -> int:
+        return len(self._rx)
 
     def write(self, data: bytes) -> int:
         self.written.append(data)
+        if self.answering:
+            for frame in p.FrameDecoder().feed(data):
+                self._rx += p.encode(p.Frame(frame.seq, p.Kind.OK, _answer_fields(frame)))
         return len(data)
 
-    def read(self, _n: int) -> bytes:
-        return b""
+    def read(self, n: int) -> bytes:
+        data = bytes(self._rx[:n])
+        del self._rx[:n]
+        return data
 
     def close(self) -> None:
         pass
 
     def cancel_read(self) -> None:
         pass
+
+
+def _answer_fields(frame: p.Frame) -> tuple[str, ...]:
+    if frame.kind == p.Kind.IDENTIFY:
+        return p.Identity("octoboard-fuzz", "0", "1", frozenset({"INF", "VAC"})).to_fields()
+    if frame.kind == p.Kind.CLEAR_FAULTS:
+        return (frame.kind, "00")
+    return (frame.kind, *frame.fields)
 
 
 @dataclass
@@ -94,6 +114,7 @@ class Expected:
     garbage_bytes: int = 0  # lower bound of bytes_skipped
     completions: int = 0
     restarts: int = 0
+    reconnects: int = 0
     damaged_sent: int = 0
     damaged_identical: int = 0  # a CRC hex letter changed case: the same frame, legitimately
     delivered: list[p.Telemetry] = field(default_factory=list)
@@ -126,6 +147,8 @@ class ClientHarness:
         )
         self.port = FakePort()
         self.client._serial = self.port  # type: ignore[assignment]
+        self.client._open_port = lambda: self.port  # type: ignore[method-assign]
+        self.segments = [0]  # where each connection's telemetry starts in `delivered`
         self.client._seq = host_seq % p.SEQ_MODULO
         self.client._set_state(LinkState.CONNECTED, "fuzz: as after a handshake")
         self.expected = Expected()
@@ -149,6 +172,8 @@ class ClientHarness:
     def apply(self, op: Op, chunk: int = 0) -> None:
         name, mutation, x, y, garbage = op
         self.now += 0.001
+        if not self.m_connected:
+            self._reconnect()  # what the I/O thread does half a second after a loss
         if name == "request":
             self._request(x)
             return
@@ -182,6 +207,24 @@ class ClientHarness:
             self.expected.damaged_sent += 1
             self.expected.rejected += 1
             self._feed(line[:cut] + b"\n", chunk)
+        self.check()
+
+    def _reconnect(self) -> None:
+        sent = len(self.port.written)
+        self.port.answering = True
+        try:
+            assert self.client._connect(), self.client.state_message
+        finally:
+            self.port.answering = False
+        handshake = self.port.written[sent:]
+        for i in range(len(handshake)):
+            self.tries.append(p.FrameDecoder().feed(handshake[i])[0].seq)
+        e = self.expected
+        e.frames_ok += len(handshake)  # one answer each, all good
+        e.reconnects += 1
+        self.m_connected, self.m_pending, self.m_answer = True, None, None
+        self.m_last_tel = self.m_last_ms = None  # forgotten on every (re)connect
+        self.segments.append(len(e.delivered))
         self.check()
 
     def _request(self, x: int) -> None:
@@ -224,7 +267,7 @@ class ClientHarness:
         if name == "tel":
             step = 1 + x % 4
             self.tel_seq = (self.tel_seq + step) % p.SEQ_MODULO
-            jump = ((x >> 9) % 16) * 150 if x & 0x100 else 0  # so replays can be > 1 s old
+            jump = ((x >> 11) % 16) * 150 if x & 0x700 == 0x700 else 0  # replays > 1 s old
             self.board_ms += step * 10 + jump
             status = p.Status((x >> 3) & 0x0F)
             faults = p.Fault((x >> 7) & 0x1F)
@@ -330,8 +373,10 @@ class ClientHarness:
         assert got == want, f"counters {got} != model {want}"
         assert dec.bytes_skipped >= e.garbage_bytes
         assert self.delivered == e.delivered, "the callback saw telemetry the model did not pass"
-        for older, newer in zip(self.delivered, self.delivered[1:], strict=False):
-            assert 0 < (newer.seq - older.seq) % p.SEQ_MODULO <= HALF, "TEL seq went back"
+        for first, end in zip(self.segments, [*self.segments[1:], None], strict=True):
+            tels = self.delivered[first:end]  # one connection: the seq only moves forward
+            for older, newer in itertools.pairwise(tels):
+                assert 0 < (newer.seq - older.seq) % p.SEQ_MODULO <= HALF, "TEL seq went back"
         assert (c.state is LinkState.CONNECTED) == self.m_connected, f"link {c.state.value}"
         pending = self.m_pending
         if pending is None:
