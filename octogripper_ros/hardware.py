@@ -9,6 +9,7 @@ callback. The ROS node only converts between this and messages.
 
 from __future__ import annotations
 
+import math
 import threading
 from collections.abc import Callable
 from dataclasses import dataclass, field
@@ -87,6 +88,9 @@ class GripperHardware:
         self._sent_inflation_kpa = 0.0
         self.ramp = RampLimiter(self.envelope.ramp_kpa_per_s)
         self.dwell = DwellMonitor(self.envelope)
+        # INF travels as %.1f: the largest value on that grid not above the max, so rounding
+        # can never send a setpoint past max_inflation (which the board's LIM would refuse).
+        self._wire_max_kpa = math.floor(self.envelope.max_inflation_kpa * 10 + 1e-9) / 10
         self.last: dict[Line, Sample] = {}
         self.refused_setpoints = 0
         self.last_refusal = ""
@@ -226,7 +230,7 @@ class GripperHardware:
             self.forget_setpoints()
             self._event("error", f"inflation held over {self.envelope.max_dwell_s:.0f} s: vented")
         with self._lock:
-            value = self.ramp.step(self.inflation_target_kpa, now)
+            value = min(self.ramp.step(self.inflation_target_kpa, now), self._wire_max_kpa)
             if abs(value - self._sent_inflation_kpa) < SETPOINT_RESEND_KPA and not (
                 value == 0.0 and self._sent_inflation_kpa != 0.0
             ):

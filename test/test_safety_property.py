@@ -29,10 +29,12 @@ from octogripper_ros.sim.board import SimBoard
 from octogripper_ros.sim.scene import load_scene
 from octogripper_ros.sim.world import GripperParams, SensorParams, SimWorld
 
-# The host sends setpoints as %.1f and LIM as %g: a max off the 0.1 grid may be exceeded by up
-# to half the wire resolution. The regulator itself never overshoots (a proportional valve
-# approaching its target: measured overshoot 0.0 kPa for 20..300 kPa at 0.05..1.2 s fills).
-WIRE_TOLERANCE_KPA = 0.05
+# The regulator never overshoots (a proportional valve approaching its target: measured
+# overshoot 0.0 kPa for 20..300 kPa at 0.05..1.2 s fills), so the pressure may reach the max
+# but not pass it: the tolerance is only float noise. The board's own LIM maximum travels as %g
+# (6 significant digits) and may sit up to 5e-4 kPa above a max that is not that round.
+FLOAT_TOLERANCE_KPA = 1e-9
+LIM_TOLERANCE_KPA = 5e-4
 CONTROL_PERIOD_S = 0.02  # driver_node's control_rate_hz default, 50 Hz
 HEARTBEAT_S = 0.1
 RECONNECT_S = 0.5
@@ -230,11 +232,11 @@ class Rig:
         board = self.board
         self.peak_setpoint_kpa = max(self.peak_setpoint_kpa, board.inflation_setpoint_kpa)
         self.faults_seen |= board.faults
-        assert board.envelope.max_inflation_kpa <= self.limit
+        assert board.envelope.max_inflation_kpa <= self.limit + LIM_TOLERANCE_KPA
 
     @property
     def limit(self) -> float:
-        return min(self.envelope.max_inflation_kpa, HARD_CAP_INFLATION_KPA) + WIRE_TOLERANCE_KPA
+        return min(self.envelope.max_inflation_kpa, HARD_CAP_INFLATION_KPA) + FLOAT_TOLERANCE_KPA
 
     def check(self) -> None:
         pressure = self.board.world.inflation.pressure_kpa
@@ -329,4 +331,17 @@ def test_rig_reaches_the_max_and_the_board_trace_sees_it() -> None:
     rig.wait(1.0)
     assert rig.peak_kpa > 119.0 and rig.board_inf[-1] == 120.0
     assert rig.board.envelope.max_inflation_kpa == 120.0  # the handshake's LIM
+    rig.check()
+
+
+def test_a_max_off_the_wire_grid_is_reached_not_refused() -> None:
+    # INF travels as %.1f: a target of 100.06 went out as 100.1, above the board's LIM 100.06,
+    # and was refused at every control step: stuck at the last ramp step, warning at 50 Hz.
+    rig = Rig(SafetyEnvelope(max_inflation_kpa=100.06), 0.3)
+    events: list[tuple[str, str]] = []
+    rig.hw.on_event = lambda severity, message: events.append((severity, message))
+    rig.setpoint(100.06)
+    rig.wait(1.0)
+    assert rig.board_inf[-1] == 100.0 and rig.peak_kpa > 99.9
+    assert not [e for e in events if "refused" in e[1]]
     rig.check()
