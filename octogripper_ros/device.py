@@ -112,6 +112,14 @@ def describe_open_error(port: str, exc: BaseException) -> str:
     return f"cannot open serial port {port}: {exc}"
 
 
+def _continues(first: p.Telemetry, then: p.Telemetry) -> bool:
+    """Does `then` follow `first` in one board's stream (a few drops allowed)?"""
+    return (
+        0 < p.seq_distance(then.seq, first.seq) <= 16
+        and 0 <= then.board_time_ms - first.board_time_ms <= 1000
+    )
+
+
 class DeviceClient:
     def __init__(
         self,
@@ -134,6 +142,7 @@ class DeviceClient:
         self._last_sent = 0.0
         self._last_tel_seq: int | None = None
         self._last_board_ms: int | None = None
+        self._reboot_candidate: p.Telemetry | None = None
         self._stop = threading.Event()
         self._thread: threading.Thread | None = None
         self._connected = threading.Event()
@@ -238,6 +247,7 @@ class DeviceClient:
         self.decoder.reset()
         self._last_tel_seq = None
         self._last_board_ms = None
+        self._reboot_candidate = None
         self._generation += 1
         try:
             self._handshake()
@@ -408,8 +418,15 @@ class DeviceClient:
             self.decoder.stats.rejected_malformed += 1
             return
         if self._last_board_ms is not None and tel.board_time_ms + 1000 < self._last_board_ms:
-            # The board's clock went back: it rebooted, and forgot our limits and rate.
-            self._close(f"board on {self.settings.port} restarted: re-identifying")
+            # The board's clock went back: it rebooted and forgot our limits and rate, or this
+            # is one replayed old frame. A rebooted board goes on counting from there, so act
+            # on the second frame of the new clock; until then it is stale like any replay.
+            first = self._reboot_candidate
+            if first is not None and _continues(first, tel):
+                self._close(f"board on {self.settings.port} restarted: re-identifying")
+                return
+            self._reboot_candidate = tel
+            self.stats.stale_frames += 1
             return
         self._last_board_ms = tel.board_time_ms
         last = self._last_tel_seq
@@ -420,6 +437,7 @@ class DeviceClient:
                 return
             self.stats.telemetry_dropped += gap - 1
         self._last_tel_seq = tel.seq
+        self._reboot_candidate = None
         self.stats.telemetry_frames += 1
         # Readings before the handshake is done would let users act on a link not ready yet.
         if self.on_telemetry is not None and self.state is LinkState.CONNECTED:

@@ -162,6 +162,7 @@ class ClientHarness:
         self.m_pending: _Pending | None = None
         self.m_last_tel: int | None = None
         self.m_last_ms: int | None = None
+        self.m_reboot_candidate: p.Telemetry | None = None
         self.m_answer: p.Frame | None = None  # frame the model says completed m_pending
 
     def _on_telemetry(self, tel: p.Telemetry, _now: float) -> None:
@@ -224,6 +225,7 @@ class ClientHarness:
         e.reconnects += 1
         self.m_connected, self.m_pending, self.m_answer = True, None, None
         self.m_last_tel = self.m_last_ms = None  # forgotten on every (re)connect
+        self.m_reboot_candidate = None
         self.segments.append(len(e.delivered))
         self.check()
 
@@ -336,8 +338,19 @@ class ClientHarness:
             e.rejected += 1  # exactly 5 well-formed fields, or nothing
             return
         if self.m_last_ms is not None and tel.board_time_ms + 1000 < self.m_last_ms:
-            e.restarts += 1  # the board's clock went back: it rebooted, re-identify
-            self.m_connected = False  # an unanswered request fails with LinkLost
+            # The board's clock went back. One such frame is a replay, ignored; the next one
+            # continuing it (seq +1..16, time forward by at most 1 s) confirms a reboot.
+            first = self.m_reboot_candidate
+            if (
+                first is not None
+                and 0 < (tel.seq - first.seq) % p.SEQ_MODULO <= 16
+                and 0 <= tel.board_time_ms - first.board_time_ms <= 1000
+            ):
+                e.restarts += 1  # re-identify
+                self.m_connected = False  # an unanswered request fails with LinkLost
+                return
+            self.m_reboot_candidate = tel
+            e.stale += 1
             return
         self.m_last_ms = tel.board_time_ms
         if self.m_last_tel is not None:
@@ -347,6 +360,7 @@ class ClientHarness:
                 return
             e.dropped += gap - 1
         self.m_last_tel = tel.seq
+        self.m_reboot_candidate = None
         e.telemetry += 1
         if self.m_connected:
             e.delivered.append(tel)

@@ -24,7 +24,7 @@ from octogripper_ros.device import DeviceClient, LinkSettings, LinkState, _Pendi
 
 ops = st.tuples(
     st.sampled_from(NAMES),
-    st.sampled_from(MUTATIONS),
+    st.sampled_from(("none", *MUTATIONS)),  # clean frames twice as often
     st.integers(0, 2**16 - 1),
     st.integers(0, 2**16 - 1),
     st.binary(max_size=24),
@@ -33,7 +33,7 @@ seqs = st.one_of(st.integers(0, p.SEQ_MODULO - 1), st.integers(p.SEQ_MODULO - 8,
 
 
 @settings(max_examples=300, deadline=None, suppress_health_check=[HealthCheck.too_slow])
-@given(st.lists(ops, max_size=60), st.integers(0, 40), seqs, seqs)
+@given(st.lists(ops, min_size=5, max_size=60), st.integers(0, 40), seqs, seqs)
 def test_hostile_stream_matches_the_model(
     stream: list[Op], chunk: int, host_seq: int, tel_seq: int
 ) -> None:
@@ -57,6 +57,36 @@ def test_answer_naming_another_kind_is_stale_and_the_real_answer_still_completes
     client.feed_bytes(p.encode(real), 0.0)
     assert pending.done.is_set() and pending.answer == real and pending.error is None
     assert client.state is LinkState.CONNECTED
+
+
+def _tel(seq: int, ms: int) -> bytes:
+    return p.encode(p.Telemetry(seq, ms, 1.0, 0.0, p.Status(0), p.Fault(0)).to_frame())
+
+
+def test_one_replayed_old_telemetry_frame_is_stale_not_a_reboot() -> None:
+    harness = ClientHarness()
+    client = harness.client
+    pending = _Pending("HB", ())
+    client._send(pending)
+    for seq in range(1, 300):  # three seconds of telemetry
+        client.feed_bytes(_tel(seq, 10 * seq), 0.0)
+    client.feed_bytes(_tel(5, 50), 0.0)  # a frame from 2.9 s ago, again
+    assert client.state is LinkState.CONNECTED and not pending.done.is_set()
+    assert client.stats.stale_frames == 1
+    client.feed_bytes(_tel(300, 3000), 0.0)
+    client.feed_bytes(_tel(6, 60), 0.0)  # replays do not add up across fresh frames
+    assert client.state is LinkState.CONNECTED and client.stats.telemetry_frames == 300
+
+
+def test_a_rebooted_board_is_detected_on_its_second_frame() -> None:
+    harness = ClientHarness()
+    client = harness.client
+    for seq in range(1, 300):
+        client.feed_bytes(_tel(seq, 10 * seq), 0.0)
+    client.feed_bytes(_tel(0, 3), 0.0)  # the board's clock restarts from zero
+    assert client.state is LinkState.CONNECTED
+    client.feed_bytes(_tel(1, 13), 0.0)
+    assert client.state is LinkState.DISCONNECTED and "restarted" in client.state_message
 
 
 class HostilePeer:
