@@ -39,6 +39,7 @@ from fuzz_harness import MUTATIONS, NAMES, ClientHarness, Op  # noqa: E402
 from octogripper_ros import protocol as p  # noqa: E402
 
 STREAM_MAX = 80
+NEVER_SENT = "decoder: accepted though never sent (good CRC by chance)"
 KINDS = [k.value for k in p.Kind]
 FIELD_CHARS = [chr(c) for c in range(0x20, 0x7F) if chr(c) not in "$*,"]
 
@@ -132,7 +133,7 @@ def decoder_case(rng: random.Random, totals: Counter[str]) -> None:
         body = p.encode(frame)[1:-6]  # raises if the decoder yielded something unencodable
         assert in_stream_with_good_crc(data, body), f"yielded {frame}: no such line, good CRC"
         if frame not in sent:
-            totals["decoder: accepted though never sent (good CRC by chance)"] += 1
+            totals[NEVER_SENT] += 1
     totals["decoder: frames yielded"] += len(out)
     totals["decoder: rejected_checksum"] += stats.rejected_checksum
     totals["decoder: rejected_malformed"] += stats.rejected_malformed
@@ -163,6 +164,7 @@ def main() -> int:
     args = parser.parse_args()
     rng = random.Random(args.seed)
     totals: Counter[str] = Counter()
+    totals[NEVER_SENT] = 0  # printed even when it stays 0
     start = time.perf_counter()
     done = 0
     harness: ClientHarness | None = None
