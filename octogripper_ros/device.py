@@ -112,6 +112,14 @@ def describe_open_error(port: str, exc: BaseException) -> str:
     return f"cannot open serial port {port}: {exc}"
 
 
+def _continues(first: p.Telemetry, then: p.Telemetry) -> bool:
+    """Does `then` follow `first` in one board's stream (a few drops allowed)?"""
+    return (
+        0 < p.seq_distance(then.seq, first.seq) <= 16
+        and 0 <= then.board_time_ms - first.board_time_ms <= 1000
+    )
+
+
 class DeviceClient:
     def __init__(
         self,
@@ -134,6 +142,7 @@ class DeviceClient:
         self._last_sent = 0.0
         self._last_tel_seq: int | None = None
         self._last_board_ms: int | None = None
+        self._reboot_candidate: p.Telemetry | None = None
         self._stop = threading.Event()
         self._thread: threading.Thread | None = None
         self._connected = threading.Event()
@@ -230,9 +239,7 @@ class DeviceClient:
         s = self.settings
         self._set_state(LinkState.CONNECTING, f"opening {s.port}")
         try:
-            self._serial = serial.Serial(
-                s.port, s.baud, timeout=0.05, write_timeout=0.5, exclusive=True
-            )
+            self._serial = self._open_port()
         except (serial.SerialException, OSError, ValueError) as exc:
             self._serial = None
             self._set_state(LinkState.DISCONNECTED, describe_open_error(s.port, exc))
@@ -240,6 +247,7 @@ class DeviceClient:
         self.decoder.reset()
         self._last_tel_seq = None
         self._last_board_ms = None
+        self._reboot_candidate = None
         self._generation += 1
         try:
             self._handshake()
@@ -257,6 +265,11 @@ class DeviceClient:
             f"connected to {self.identity.model if self.identity else '?'} on {s.port}{note}",
         )
         return True
+
+    def _open_port(self) -> serial.Serial:
+        # A method of its own so a test can put an in-memory port behind one client.
+        s = self.settings
+        return serial.Serial(s.port, s.baud, timeout=0.05, write_timeout=0.5, exclusive=True)
 
     def _handshake(self) -> None:
         s = self.settings
@@ -365,9 +378,14 @@ class DeviceClient:
         assert self._serial is not None
         waiting = self._serial.in_waiting
         data = self._serial.read(waiting if waiting else 1)
-        if not data:
-            return
-        now = time.monotonic()
+        if data:
+            self.feed_bytes(data, time.monotonic())
+
+    def feed_bytes(self, data: bytes, now: float) -> None:
+        """Decode bytes read from the port and act on every valid frame (I/O thread only).
+
+        The read path minus the port itself, so tests and bench/fuzz_protocol.py can drive it.
+        """
         for frame in self.decoder.feed(data):
             self._dispatch(frame, now)
 
@@ -380,6 +398,9 @@ class DeviceClient:
             frame.kind not in (p.Kind.OK, p.Kind.ERROR)
             or pending is None
             or (frame.seq != pending.seq)
+            # An OK naming another kind is not this request's answer (PROTOCOL.md section 10):
+            # ignore it like any stale frame; the real answer or the retry still ends the try.
+            or (frame.kind == p.Kind.OK and frame.fields[:1] != (pending.kind,))
         ):
             self.stats.stale_frames += 1  # a late answer to an earlier try, or a replay
             return
@@ -391,9 +412,6 @@ class DeviceClient:
             pending.error = RequestRefused(
                 f"board on {self.settings.port} refused {pending.kind}: {code} {text}", code
             )
-        elif not frame.fields or frame.fields[0] != pending.kind:
-            self.stats.stale_frames += 1
-            pending.error = DeviceError(f"{self.settings.port}: answer does not match request")
         else:
             pending.answer = frame
         pending.done.set()
@@ -405,8 +423,15 @@ class DeviceClient:
             self.decoder.stats.rejected_malformed += 1
             return
         if self._last_board_ms is not None and tel.board_time_ms + 1000 < self._last_board_ms:
-            # The board's clock went back: it rebooted, and forgot our limits and rate.
-            self._close(f"board on {self.settings.port} restarted: re-identifying")
+            # The board's clock went back: it rebooted and forgot our limits and rate, or this
+            # is one replayed old frame. A rebooted board goes on counting from there, so act
+            # on the second frame of the new clock; until then it is stale like any replay.
+            first = self._reboot_candidate
+            if first is not None and _continues(first, tel):
+                self._close(f"board on {self.settings.port} restarted: re-identifying")
+                return
+            self._reboot_candidate = tel
+            self.stats.stale_frames += 1
             return
         self._last_board_ms = tel.board_time_ms
         last = self._last_tel_seq
@@ -417,6 +442,7 @@ class DeviceClient:
                 return
             self.stats.telemetry_dropped += gap - 1
         self._last_tel_seq = tel.seq
+        self._reboot_candidate = None
         self.stats.telemetry_frames += 1
         # Readings before the handshake is done would let users act on a link not ready yet.
         if self.on_telemetry is not None and self.state is LinkState.CONNECTED:
