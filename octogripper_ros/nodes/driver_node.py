@@ -49,8 +49,9 @@ PARAMS = [
         1.0,
         HARD_CAP_INFLATION_KPA,
     ),
-    Param("ramp_kpa_per_s", 2000.0, "fastest rise of the inflation setpoint", 1.0, 10000.0),
-    Param("max_dwell_s", 120.0, "longest time the arm may stay inflated", 1.0, 3600.0),
+    # Ranges end at the reference firmware's own ceilings: a board refuses a looser LIM.
+    Param("ramp_kpa_per_s", 2000.0, "fastest rise of the inflation setpoint", 1.0, 5000.0),
+    Param("max_dwell_s", 120.0, "longest time the arm may stay inflated", 1.0, 120.0),
     Param("vacuum_level_kpa", -80.0, "vacuum commanded by set_vacuum true, kPa gauge", -90.0, -5.0),
     Param(
         "watchdog_timeout_ms", 500.0, "board vents if the host is silent this long", 50.0, 10000.0
