@@ -49,8 +49,15 @@ def _timeit(fn, min_time: float = 0.2) -> float:
 
 
 def _kappa_l2(res, design: Design, i: int) -> float:
-    return bend_from_section(design, res.pressure_kpa[i], res.g[i], res.lambda_inner[i],
-                             res.cavity_volume_ratio[i], 2, CURVATURE_GAIN).kappa_avg
+    return bend_from_section(
+        design,
+        res.pressure_kpa[i],
+        res.g[i],
+        res.lambda_inner[i],
+        res.cavity_volume_ratio[i],
+        2,
+        CURVATURE_GAIN,
+    ).kappa_avg
 
 
 def level2_rows(hs: list[float], h_ref: float) -> tuple[dict, list[dict]]:
@@ -68,8 +75,14 @@ def level2_rows(hs: list[float], h_ref: float) -> tuple[dict, list[dict]]:
             t0 = time.perf_counter()
             solve_section([200.0], h=h)
             sec = time.perf_counter() - t0
-        rows.append({"level": "L2 section FE", "res": f"h={h:g} R_o ({curves[h].ndof} dof)",
-                     "seconds": sec, "h": h})
+        rows.append(
+            {
+                "level": "L2 section FE",
+                "res": f"h={h:g} R_o ({curves[h].ndof} dof)",
+                "seconds": sec,
+                "h": h,
+            }
+        )
     return curves, rows
 
 
@@ -92,20 +105,28 @@ def elastica_kappa(design: Design, p: float, n_elem: int, dt_factor: float = 1.0
         pass
 
     sim = Sim()
-    arm = ea.CosseratRod.straight_rod(n_elem, np.zeros(3), np.array([1.0, 0, 0]),
-                                      np.array([0, 0, 1.0]), L, r_el, 1100.0,
-                                      youngs_modulus=e_eff, shear_modulus=e_eff / 3)
+    arm = ea.CosseratRod.straight_rod(
+        n_elem,
+        np.zeros(3),
+        np.array([1.0, 0, 0]),
+        np.array([0, 0, 1.0]),
+        L,
+        r_el,
+        1100.0,
+        youngs_modulus=e_eff,
+        shear_modulus=e_eff / 3,
+    )
     z_v = design.length_mm * (1 - np.arange(1, n_elem) / n_elem)
     k_rest = -CURVATURE_GAIN * s["g"] * s["lambda_inner"] / (design.r_o(z_v) * 1e-3)
     sim.append(arm)
-    sim.constrain(arm).using(ea.OneEndFixedBC, constrained_position_idx=(0,),
-                             constrained_director_idx=(0,))
+    sim.constrain(arm).using(
+        ea.OneEndFixedBC, constrained_position_idx=(0,), constrained_director_idx=(0,)
+    )
     dx = L / n_elem
     # explicit stability: axial waves limit the step at coarse resolution (dt ~ dx), bending
     # waves at fine resolution (dt ~ dx^2 / r); dt_factor = 1 sits just inside both
     dt = dt_factor * 0.5 * min(dx, dx * dx / float(r_el.min())) * math.sqrt(1100.0 / e_eff)
-    sim.dampen(arm).using(ea.AnalyticalLinearDamper, uniform_damping_constant=20.0,
-                          time_step=dt)
+    sim.dampen(arm).using(ea.AnalyticalLinearDamper, uniform_damping_constant=20.0, time_step=dt)
     sim.finalize()
     # quasi-static loading: the rest curvature is raised in stages (released all at once, a
     # fine rod whips into kinks and settles in a wrong state), heavily damped, 1 s in all
@@ -115,8 +136,9 @@ def elastica_kappa(design: Design, p: float, n_elem: int, dt_factor: float = 1.0
     with contextlib.redirect_stdout(io.StringIO()):
         for i, t_stage in enumerate(stages, start=1):
             arm.rest_kappa[1, :] = k_rest * i / len(stages)
-            t_now = ea.integrate(stepper, sim, t_stage, int(t_stage / dt), restart_time=t_now,
-                                 progress_bar=False)
+            t_now = ea.integrate(
+                stepper, sim, t_stage, int(t_stage / dt), restart_time=t_now, progress_bar=False
+            )
     sec = time.perf_counter() - t0
     k = arm.kappa[1] * 1e-3  # converged discrete curvature at the Voronoi nodes, 1/mm
     if not np.all(np.isfinite(arm.position_collection)) or not np.all(np.isfinite(k)):
@@ -143,32 +165,58 @@ def main(argv: list[str] | None = None) -> int:
     print(f"reference: level 2 at h = {h_ref} R_o ...", flush=True)
     curves, rows = level2_rows(hs, h_ref)
     ref_curve = curves[h_ref]
-    ref = np.array([[_kappa_l2(ref_curve, Design(al), i) for i in range(len(PRESSURES))]
-                    for al in ALPHAS])
+    ref = np.array(
+        [[_kappa_l2(ref_curve, Design(al), i) for i in range(len(PRESSURES))] for al in ALPHAS]
+    )
     results: list[tuple[dict, np.ndarray]] = []
     for r in rows:
         c = curves[r["h"]]
-        k = np.array([[_kappa_l2(c, Design(al), i) for i in range(len(PRESSURES))]
-                      for al in ALPHAS])
+        k = np.array(
+            [[_kappa_l2(c, Design(al), i) for i in range(len(PRESSURES))] for al in ALPHAS]
+        )
         results.append((r, k))
     d9 = Design(9.0)
-    results.append(({"level": "L1 beam", "res": "closed form",
-                     "seconds": _timeit(lambda: beam.bend(d9, 200.0))},
-                    kappa_table(lambda d, p: beam.bend(d, p).kappa_avg)))
-    results.append(({"level": "L3 tables", "res": f"dP=5 kPa, dK=0.125 (h={tables.load_table().h})",
-                     "seconds": _timeit(lambda: tables.bend(d9, 200.0))},
-                    kappa_table(lambda d, p: tables.bend(d, p).kappa_avg)))
+    results.append(
+        (
+            {
+                "level": "L1 beam",
+                "res": "closed form",
+                "seconds": _timeit(lambda: beam.bend(d9, 200.0)),
+            },
+            kappa_table(lambda d, p: beam.bend(d, p).kappa_avg),
+        )
+    )
+    results.append(
+        (
+            {
+                "level": "L3 tables",
+                "res": f"dP=5 kPa, dK=0.125 (h={tables.load_table().h})",
+                "seconds": _timeit(lambda: tables.bend(d9, 200.0)),
+            },
+            kappa_table(lambda d, p: tables.bend(d, p).kappa_avg),
+        )
+    )
     for n in (20, 60, 160):
-        results.append(({"level": "L4 rod (free)", "res": f"{n} segments",
-                         "seconds": _timeit(lambda n=n: rod.free_shape(d9, 200.0, n))},
-                        kappa_table(lambda d, p, n=n: _rod_kappa(d, p, n))))
+        results.append(
+            (
+                {
+                    "level": "L4 rod (free)",
+                    "res": f"{n} segments",
+                    "seconds": _timeit(lambda n=n: rod.free_shape(d9, 200.0, n)),
+                },
+                kappa_table(lambda d, p, n=n: _rod_kappa(d, p, n)),
+            )
+        )
     try:
         import elastica  # noqa: F401
+
         have_elastica = True
     except ImportError:
         have_elastica = False
-        print("note: PyElastica not installed (pip install -r requirements-bench.txt): "
-              "skipping its row")
+        print(
+            "note: PyElastica not installed (pip install -r requirements-bench.txt): "
+            "skipping its row"
+        )
     if have_elastica:
         for n in (25, 50, 100):
             ks, secs = [], []
@@ -179,16 +227,29 @@ def main(argv: list[str] | None = None) -> int:
                     row.append(k)
                     secs.append(sec)
                 ks.append(row)
-            results.append(({"level": "PyElastica", "res": f"{n} elements",
-                             "seconds": float(np.median(secs))}, np.array(ks)))
+            results.append(
+                (
+                    {
+                        "level": "PyElastica",
+                        "res": f"{n} elements",
+                        "seconds": float(np.median(secs)),
+                    },
+                    np.array(ks),
+                )
+            )
         # an explicit integrator past its stable step: same arm, 25 elements, 3x the step
         k_ok = tables.bend(Design(4.5), 250.0).kappa_avg
         for fac in (1.5, 3.0):
             k_bad, _ = elastica_kappa(Design(4.5), 250.0, 25, dt_factor=fac)
-            verdict = ("blew up (non-finite)" if not math.isfinite(k_bad) else
-                       f"no NaN but silently wrong by {100 * (k_bad / k_ok - 1):+.0f} %")
-            print(f"note: PyElastica, alpha 4.5 at 250 kPa, 25 elements, {fac}x the stable "
-                  f"step: kappa_avg {k_bad:.4f} vs {k_ok:.4f}: {verdict}")
+            verdict = (
+                "blew up (non-finite)"
+                if not math.isfinite(k_bad)
+                else f"no NaN but silently wrong by {100 * (k_bad / k_ok - 1):+.0f} %"
+            )
+            print(
+                f"note: PyElastica, alpha 4.5 at 250 kPa, 25 elements, {fac}x the stable "
+                f"step: kappa_avg {k_bad:.4f} vs {k_ok:.4f}: {verdict}"
+            )
     _report(results, ref, h_ref)
     return 0
 
@@ -204,42 +265,71 @@ def _rod_kappa(d: Design, p: float, n: int) -> float:
 
 def _report(results: list[tuple[dict, np.ndarray]], ref: np.ndarray, h_ref: float) -> None:
     import matplotlib
+
     matplotlib.use("Agg")
     import matplotlib.pyplot as plt
 
     i200 = PRESSURES.index(200.0)
-    print(f"\n{'level':16s} {'resolution':34s} {'s/eval':>10s} {'max err':>9s} "
-          f"{'a=3 (0.0282)':>13s} {'a=13.5 (0.0134)':>16s}")
+    print(
+        f"\n{'level':16s} {'resolution':34s} {'s/eval':>10s} {'max err':>9s} "
+        f"{'a=3 (0.0282)':>13s} {'a=13.5 (0.0134)':>16s}"
+    )
     fig, (ax, ax2) = plt.subplots(1, 2, figsize=(13, 5))
-    markers = {"L1 beam": "s", "L2 section FE": "o", "L3 tables": "D", "L4 rod (free)": "^",
-               "PyElastica": "x"}
+    markers = {
+        "L1 beam": "s",
+        "L2 section FE": "o",
+        "L3 tables": "D",
+        "L4 rod (free)": "^",
+        "PyElastica": "x",
+    }
     finest: dict[str, tuple[str, np.ndarray]] = {}
     for r, k in results:
         err = float(np.max(np.abs(k / ref - 1)))  # NaN (a run blew up) stays visible
         err_plot = max(err, 1e-6) if math.isfinite(err) else 1.0
         k3, k13 = k[ALPHAS.index(3.0), i200], k[ALPHAS.index(13.5), i200]
-        print(f"{r['level']:16s} {r['res']:34s} {r['seconds']:10.2e} {100 * err:8.2f}% "
-              f"{k3:13.4f} {k13:16.4f}")
+        print(
+            f"{r['level']:16s} {r['res']:34s} {r['seconds']:10.2e} {100 * err:8.2f}% "
+            f"{k3:13.4f} {k13:16.4f}"
+        )
         if err < 1e-12:  # the reference itself: its cost as a line, not a point at zero error
             ax.axvline(r["seconds"], color="k", ls="--", lw=1)
-            ax.text(r["seconds"] * 0.8, 0.05, f"reference {r['res']}", rotation=90,
-                    fontsize=7, ha="right", transform=ax.get_xaxis_transform())
+            ax.text(
+                r["seconds"] * 0.8,
+                0.05,
+                f"reference {r['res']}",
+                rotation=90,
+                fontsize=7,
+                ha="right",
+                transform=ax.get_xaxis_transform(),
+            )
         else:
-            ax.loglog(r["seconds"], err_plot, markers[r["level"]], ms=8,
-                      label=f"{r['level']} {r['res']}")
+            ax.loglog(
+                r["seconds"], err_plot, markers[r["level"]], ms=8, label=f"{r['level']} {r['res']}"
+            )
         finest[r["level"]] = (r["res"], k[:, i200])  # rows run coarse -> fine per level
     for level, (res, k200) in finest.items():
         ax2.plot(ALPHAS, k200, markers[level] + "-", ms=6, lw=0.8, label=f"{level} {res}")
-    ax2.plot(list(PUBLISHED_200KPA_K2), list(PUBLISHED_200KPA_K2.values()), "r*", ms=14,
-             label="published (seed FE/experiment)")
+    ax2.plot(
+        list(PUBLISHED_200KPA_K2),
+        list(PUBLISHED_200KPA_K2.values()),
+        "r*",
+        ms=14,
+        label="published (seed FE/experiment)",
+    )
     ax.set_xlabel("seconds per evaluation")
     ax.set_ylabel(f"max relative error of kappa_avg vs level 2 at h={h_ref}")
     ax.set_title("speed against accuracy (K = 2, alpha 3-13.5, 100-250 kPa)")
     ax.set_xscale("log")
     ax.set_yscale("log")
     ax.axvline(1e-3, color="grey", ls=":", lw=1)
-    ax.text(1.1e-3, 0.05, "1 ms (sim control step)", rotation=90, fontsize=8,
-            transform=ax.get_xaxis_transform())
+    ax.text(
+        1.1e-3,
+        0.05,
+        "1 ms (sim control step)",
+        rotation=90,
+        fontsize=8,
+        transform=ax.get_xaxis_transform(),
+    )
     ax.legend(fontsize=6)
     ax2.set_xlabel("taper angle alpha (deg)")
     ax2.set_ylabel("average curvature at 200 kPa (1/mm)")

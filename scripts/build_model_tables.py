@@ -29,8 +29,14 @@ from octogripper_ros.model.shape import bend_from_section
 
 K_GRID = np.round(np.arange(1.75, 3.0001, 0.125), 4)
 P_GRID = np.arange(0.0, 300.0001, 5.0)
-FIELDS = ("g", "lambda_inner", "cavity_volume_ratio", "bending_stiffness", "y_inner",
-          "rotation_rate")
+FIELDS = (
+    "g",
+    "lambda_inner",
+    "cavity_volume_ratio",
+    "bending_stiffness",
+    "y_inner",
+    "rotation_rate",
+)
 OUT = Path(__file__).resolve().parents[1] / "octogripper_ros" / "model" / "data"
 
 
@@ -58,23 +64,35 @@ def main(argv: list[str] | None = None) -> int:
         for f in FIELDS:
             table[f][i, :n] = rows[f]
             table[f][i, n:] = rows[f][-1]  # never read: bend() refuses P > p_max
-        g200_k = np.interp(200, P_GRID, table['g'][i])
-        print(f"K={K:5.3f}: valid to {p_max[i]:5.0f} kPa, g(200)={g200_k:.4f}"
-              f"  ({sec:.0f} s)")
+        g200_k = np.interp(200, P_GRID, table["g"][i])
+        print(f"K={K:5.3f}: valid to {p_max[i]:5.0f} kPa, g(200)={g200_k:.4f}  ({sec:.0f} s)")
     i2 = int(np.argmin(np.abs(K_GRID - 2.0)))
     g200 = float(np.interp(200.0, P_GRID, table["g"][i2]))
     lam200 = float(np.interp(200.0, P_GRID, table["lambda_inner"][i2]))
-    predicted = {a_: bend_from_section(Design(a_), 200.0, g200, lam200, 1.0, 2).kappa_avg
-                 for a_ in calibration.PUBLISHED_200KPA_K2}
+    predicted = {
+        a_: bend_from_section(Design(a_), 200.0, g200, lam200, 1.0, 2).kappa_avg
+        for a_ in calibration.PUBLISHED_200KPA_K2
+    }
     gain = calibration.fit_gain(predicted)
     for a_, k in predicted.items():
         pub = calibration.PUBLISHED_200KPA_K2[a_]
-        print(f"alpha={a_:4.1f}: uncalibrated {k:.4f} /mm, calibrated {gain * k:.4f}, "
-              f"published {pub:.4f} ({100 * (gain * k / pub - 1):+.1f} %)")
+        print(
+            f"alpha={a_:4.1f}: uncalibrated {k:.4f} /mm, calibrated {gain * k:.4f}, "
+            f"published {pub:.4f} ({100 * (gain * k / pub - 1):+.1f} %)"
+        )
     print(f"CURVATURE_GAIN = {gain:.4f}")
     a.out.parent.mkdir(parents=True, exist_ok=True)
-    np.savez_compressed(a.out, K=K_GRID, P=P_GRID, p_max=p_max, h=a.h, mu_kpa=195.0, jm=12.0,
-                        gain=gain, **{f: table[f].astype(np.float32) for f in FIELDS})
+    np.savez_compressed(
+        a.out,
+        K=K_GRID,
+        P=P_GRID,
+        p_max=p_max,
+        h=a.h,
+        mu_kpa=195.0,
+        jm=12.0,
+        gain=gain,
+        **{f: table[f].astype(np.float32) for f in FIELDS},
+    )
     print(f"wrote {a.out} ({a.out.stat().st_size / 1024:.1f} KiB)")
     if abs(gain - calibration.CURVATURE_GAIN) > 5e-5:
         print(f"calibration.CURVATURE_GAIN is stale: set it to {gain:.4f}")

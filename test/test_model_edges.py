@@ -16,8 +16,12 @@ NAMES = {"alpha_deg", "K", "pressure_kpa", "object_radius_mm"}
 
 
 @settings(max_examples=150, deadline=None)
-@given(alpha=st.floats(-5.0, 40.0), K=st.floats(0.5, 4.0), p=st.floats(-50.0, 400.0),
-       tapered=st.booleans())
+@given(
+    alpha=st.floats(-5.0, 40.0),
+    K=st.floats(0.5, 4.0),
+    p=st.floats(-50.0, 400.0),
+    tapered=st.booleans(),
+)
 def test_tables_never_return_nan(alpha: float, K: float, p: float, tapered: bool) -> None:
     try:
         b = tables.bend(Design(alpha_deg=alpha, K=K, tapered=tapered), p)

@@ -22,8 +22,9 @@ def test_chamber_fraction_is_exactly_five_percent_everywhere() -> None:
         for K in (1.75, 2.0, 3.0):
             d = Design(alpha_deg=alpha, K=K)
             z = np.linspace(0, 200, 11)
-            np.testing.assert_allclose(d.chamber_area_mm2(z) / d.outer_area_mm2(z), 0.05,
-                                       rtol=1e-12)
+            np.testing.assert_allclose(
+                d.chamber_area_mm2(z) / d.outer_area_mm2(z), 0.05, rtol=1e-12
+            )
             np.testing.assert_allclose(d.r_o(z) / (d.r_o(z) - d.r_i(z)), K, rtol=1e-12)
 
 

@@ -59,14 +59,16 @@ def test_cli_curvature_json_keys(capsys) -> None:
     out = _json(["curvature", "--alpha", "9", "--pressure", "200", "--json"], capsys)
     assert {"kappa_min", "kappa_avg", "kappa_max", "level", "seconds"} <= out.keys()
     assert out["level"] == 3 and out["kappa_min"] < out["kappa_avg"] < out["kappa_max"]
-    out1 = _json(["curvature", "--alpha", "9", "--pressure", "200", "--level", "1", "--json"],
-                 capsys)
+    out1 = _json(
+        ["curvature", "--alpha", "9", "--pressure", "200", "--level", "1", "--json"], capsys
+    )
     assert out1["level"] == 1 and out1["kappa_avg"] < out["kappa_avg"] / 4
 
 
 def test_cli_force_and_wrap_json_keys(capsys) -> None:
-    out = _json(["force", "--alpha", "9", "--pressure", "200", "--distance", "30", "--json"],
-                capsys)
+    out = _json(
+        ["force", "--alpha", "9", "--pressure", "200", "--distance", "30", "--json"], capsys
+    )
     assert out["force_n"] > 0
     out = _json(["wrap-pressure", "--alpha", "4.5", "--object-radius", "30", "--json"], capsys)
     assert 0 < out["pressure_kpa"] < 300
@@ -86,9 +88,24 @@ def test_cli_map_writes_a_png(tmp_path: Path) -> None:
 
 
 def test_python_dash_m_runs_the_command() -> None:
-    r = subprocess.run([sys.executable, "-m", "octogripper_ros.model", "curvature", "--alpha",
-                        "3", "--pressure", "200", "--json"], cwd=ROOT, capture_output=True,
-                       text=True, timeout=60, check=False)
+    r = subprocess.run(
+        [
+            sys.executable,
+            "-m",
+            "octogripper_ros.model",
+            "curvature",
+            "--alpha",
+            "3",
+            "--pressure",
+            "200",
+            "--json",
+        ],
+        cwd=ROOT,
+        capture_output=True,
+        text=True,
+        timeout=60,
+        check=False,
+    )
     assert r.returncode == 0, r.stderr
     assert json.loads(r.stdout)["kappa_avg"] > 0
 

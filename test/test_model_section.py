@@ -37,8 +37,9 @@ def test_exact_hessian_matches_finite_differences() -> None:
     for i in [*rng.choice(m.ndof - 2, 5, replace=False).tolist(), m.ndof - 2, m.ndof - 1]:
         e = np.zeros(m.ndof)
         e[i] = eps
-        assert g[i] == pytest.approx((m.energy(u + e, 0.7) - m.energy(u - e, 0.7)) / (2 * eps),
-                                     rel=1e-5, abs=1e-7)
+        assert g[i] == pytest.approx(
+            (m.energy(u + e, 0.7) - m.energy(u - e, 0.7)) / (2 * eps), rel=1e-5, abs=1e-7
+        )
         hn = (m.assemble(u + e, 0.7)[1] - m.assemble(u - e, 0.7)[1]) / (2 * eps)
         np.testing.assert_allclose(Hm[i].toarray().ravel(), hn, rtol=1e-4, atol=1e-4)
 

@@ -16,9 +16,13 @@ from octogripper_ros.model.shape import (
 
 def test_circle_fit_recovers_radius_and_sign_and_is_stable_when_straight() -> None:
     t = np.linspace(0.2, 0.5, 7)
-    arc = np.stack([np.column_stack([20 * np.cos(t), 20 * np.sin(t)]),  # ccw: +1/20
-                    np.column_stack([20 * np.cos(-t), 20 * np.sin(-t)]),  # cw: -1/20
-                    np.column_stack([t * 10, 3 + 0 * t])])  # straight
+    arc = np.stack(
+        [
+            np.column_stack([20 * np.cos(t), 20 * np.sin(t)]),  # ccw: +1/20
+            np.column_stack([20 * np.cos(-t), 20 * np.sin(-t)]),  # cw: -1/20
+            np.column_stack([t * 10, 3 + 0 * t]),
+        ]
+    )  # straight
     k = fit_circle_curvatures(arc)
     np.testing.assert_allclose(k, [0.05, -0.05, 0.0], atol=1e-10)
 

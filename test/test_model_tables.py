@@ -69,8 +69,9 @@ def test_bend_contract_for_the_sim() -> None:
         (Design(9.0, chamber_fraction=0.08), 100.0, "chamber_fraction"),
     ],
 )
-def test_bend_outside_the_tables_raises_naming_the_input(design: Design, p: float,
-                                                         name: str) -> None:
+def test_bend_outside_the_tables_raises_naming_the_input(
+    design: Design, p: float, name: str
+) -> None:
     with pytest.raises(ModelError) as err:
         tables.bend(design, p)
     assert err.value.parameter == name

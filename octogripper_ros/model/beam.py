@@ -15,8 +15,9 @@ from octogripper_ros.model.geometry import Design, unit_section
 from octogripper_ros.model.shape import BendResult, SectionResult, bend_from_section
 
 
-def section_properties(K: float, chamber_fraction: float = 0.05,
-                       beta_deg: float = 120.0) -> dict[str, float]:
+def section_properties(
+    K: float, chamber_fraction: float = 0.05, beta_deg: float = 120.0
+) -> dict[str, float]:
     """Area, centroid, second moment (R_o = 1) of the holed section and chamber eccentricity."""
     r_m, r_i = unit_section(K, chamber_fraction, beta_deg)
     hb = math.radians(beta_deg) / 2.0
@@ -26,8 +27,13 @@ def section_properties(K: float, chamber_fraction: float = 0.05,
     a_s = math.pi - a_h
     y_s = -s_h / a_s
     i_s = math.pi / 4.0 - i_h - a_s * y_s**2
-    return {"area": a_s, "centroid_y": y_s, "inertia": i_s, "chamber_area": a_h,
-            "eccentricity": s_h / a_h - y_s}
+    return {
+        "area": a_s,
+        "centroid_y": y_s,
+        "inertia": i_s,
+        "chamber_area": a_h,
+        "eccentricity": s_h / a_h - y_s,
+    }
 
 
 def beam_section(pressures_kpa: np.ndarray | list[float], design: Design) -> SectionResult:
@@ -38,13 +44,25 @@ def beam_section(pressures_kpa: np.ndarray | list[float], design: Design) -> Sec
     eps0 = p * sp["chamber_area"] / sp["area"]  # end-cap force over axial stiffness
     lam_in = 1.0 + eps0 - g * (1.0 + sp["centroid_y"])
     ones = np.ones_like(p)
-    return SectionResult(pressure_kpa=p * design.material.youngs_kpa, g=g / lam_in,
-                         lambda_inner=lam_in, rotation_rate=g, y_inner=-ones,
-                         cavity_volume_ratio=1.0 + eps0, locking_fraction=0 * ones,
-                         bending_stiffness=3.0 * sp["inertia"] * ones)
+    return SectionResult(
+        pressure_kpa=p * design.material.youngs_kpa,
+        g=g / lam_in,
+        lambda_inner=lam_in,
+        rotation_rate=g,
+        y_inner=-ones,
+        cavity_volume_ratio=1.0 + eps0,
+        locking_fraction=0 * ones,
+        bending_stiffness=3.0 * sp["inertia"] * ones,
+    )
 
 
 def bend(design: Design, pressure_kpa: float) -> BendResult:
     r = beam_section([pressure_kpa], design)
-    return bend_from_section(design, pressure_kpa, float(r.g[0]), float(r.lambda_inner[0]),
-                             float(r.cavity_volume_ratio[0]), level=1)
+    return bend_from_section(
+        design,
+        pressure_kpa,
+        float(r.g[0]),
+        float(r.lambda_inner[0]),
+        float(r.cavity_volume_ratio[0]),
+        level=1,
+    )

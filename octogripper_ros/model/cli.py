@@ -20,15 +20,19 @@ def bend_at_level(design: Design, pressure_kpa: float, level: int) -> BendResult
     """The bent arm from the chosen fidelity level (1 beam, 2 section FE, 3 tables, 4 rod)."""
     if level == 1:
         from octogripper_ros.model import beam
+
         return beam.bend(design, pressure_kpa)
     if level == 2:
         from octogripper_ros.model import section_fe
+
         return section_fe.bend(design, pressure_kpa)
     if level == 3:
         from octogripper_ros.model import tables
+
         return tables.bend(design, pressure_kpa)
     if level == 4:
         from octogripper_ros.model import rod
+
         return rod.bend(design, pressure_kpa)
     raise ModelError("level", level, "fidelity level must be 1, 2, 3 or 4")
 
@@ -45,41 +49,73 @@ def cmd_curvature(a: argparse.Namespace) -> None:
     t0 = time.perf_counter()
     b = bend_at_level(_design(a), a.pressure, a.level)
     sec = time.perf_counter() - t0
-    data = {"kappa_min": b.kappa_min, "kappa_avg": b.kappa_avg, "kappa_max": b.kappa_max,
-            "level": a.level, "seconds": sec, "alpha_deg": a.alpha, "K": a.K,
-            "pressure_kpa": a.pressure, "tip_xy_mm": list(b.tip_xy_mm),
-            "cavity_volume_ratio": b.cavity_volume_ratio}
-    _emit(a, data, f"kappa min {b.kappa_min:.5f}  avg {b.kappa_avg:.5f}  max {b.kappa_max:.5f}"
-                   f" 1/mm  (level {a.level}, {sec * 1e3:.2f} ms)")
+    data = {
+        "kappa_min": b.kappa_min,
+        "kappa_avg": b.kappa_avg,
+        "kappa_max": b.kappa_max,
+        "level": a.level,
+        "seconds": sec,
+        "alpha_deg": a.alpha,
+        "K": a.K,
+        "pressure_kpa": a.pressure,
+        "tip_xy_mm": list(b.tip_xy_mm),
+        "cavity_volume_ratio": b.cavity_volume_ratio,
+    }
+    _emit(
+        a,
+        data,
+        f"kappa min {b.kappa_min:.5f}  avg {b.kappa_avg:.5f}  max {b.kappa_max:.5f}"
+        f" 1/mm  (level {a.level}, {sec * 1e3:.2f} ms)",
+    )
 
 
 def cmd_force(a: argparse.Namespace) -> None:
     from octogripper_ros.model import rod
+
     t0 = time.perf_counter()
     r = rod.wall_force(_design(a), a.pressure, a.distance)[-1]
     sec = time.perf_counter() - t0
-    data = {"force_n": r.force_n, "friction_n": r.friction_n, "level": 4, "seconds": sec,
-            "alpha_deg": a.alpha, "pressure_kpa": a.pressure, "distance_mm": a.distance,
-            "contact_nodes": int(r.contact.sum())}
-    _emit(a, data, f"blocked force {r.force_n:.3f} N  (wall at {a.distance:g} mm, "
-                   f"{int(r.contact.sum())} nodes in contact, {sec:.2f} s)")
+    data = {
+        "force_n": r.force_n,
+        "friction_n": r.friction_n,
+        "level": 4,
+        "seconds": sec,
+        "alpha_deg": a.alpha,
+        "pressure_kpa": a.pressure,
+        "distance_mm": a.distance,
+        "contact_nodes": int(r.contact.sum()),
+    }
+    _emit(
+        a,
+        data,
+        f"blocked force {r.force_n:.3f} N  (wall at {a.distance:g} mm, "
+        f"{int(r.contact.sum())} nodes in contact, {sec:.2f} s)",
+    )
 
 
 def cmd_wrap(a: argparse.Namespace) -> None:
     from octogripper_ros.model import tables
+
     t0 = time.perf_counter()
     p = tables.wrap_pressure_kpa(_design(a), a.object_radius)
-    data = {"pressure_kpa": p, "alpha_deg": a.alpha, "object_radius_mm": a.object_radius,
-            "level": 3, "seconds": time.perf_counter() - t0}
+    data = {
+        "pressure_kpa": p,
+        "alpha_deg": a.alpha,
+        "object_radius_mm": a.object_radius,
+        "level": 3,
+        "seconds": time.perf_counter() - t0,
+    }
     _emit(a, data, f"wrap pressure {p:.1f} kPa for an object of radius {a.object_radius:g} mm")
 
 
 def cmd_map(a: argparse.Namespace) -> None:
     import matplotlib
+
     matplotlib.use("Agg")
     import matplotlib.pyplot as plt
 
     from octogripper_ros.model import rod, tables
+
     pressures = np.arange(0.0, a.max_pressure + 0.1, a.step)
     kap = np.full((len(ALPHAS), len(pressures)), np.nan)
     force = np.full_like(kap, np.nan)
@@ -106,8 +142,9 @@ def cmd_map(a: argparse.Namespace) -> None:
 
 
 def build_parser() -> argparse.ArgumentParser:
-    ap = argparse.ArgumentParser(prog="octogripper-model",
-                                 description="Physics of the tapered soft gripper arm.")
+    ap = argparse.ArgumentParser(
+        prog="octogripper-model", description="Physics of the tapered soft gripper arm."
+    )
     sub = ap.add_subparsers(dest="command", required=True)
 
     def design_args(p: argparse.ArgumentParser) -> None:

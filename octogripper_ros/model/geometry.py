@@ -30,7 +30,9 @@ def unit_section(K: float, chamber_fraction: float, beta_deg: float) -> tuple[fl
     if r_m2 <= 0.0:
         k_min = 1.0 / (1.0 - math.sqrt(2.0 * chamber_fraction * math.pi / beta))
         raise ModelError(
-            "K", K, f"chamber does not fit inside R_i at this K; need K > {k_min:.3f} "
+            "K",
+            K,
+            f"chamber does not fit inside R_i at this K; need K > {k_min:.3f} "
             f"for chamber_fraction={chamber_fraction}, beta_deg={beta_deg}",
         )
     return math.sqrt(r_m2), r_i
@@ -142,8 +144,12 @@ def sucker_layout(design: Design) -> SuckerLayout:
     j = np.arange(1, 18, dtype=float)
     z = L + c * j**2 / 100.0 - 17.0 * c * j / 25.0 - 29.0 * c / 50.0
     z[0] = L - 5.0 * c / 4.0
-    x = (design.tip_radius_mm + z * math.tan(half) + 9.0 * rl / (25.0 * math.cos(half))
-         - 3.0 * rl * j / (200.0 * math.cos(half)))
+    x = (
+        design.tip_radius_mm
+        + z * math.tan(half)
+        + 9.0 * rl / (25.0 * math.cos(half))
+        - 3.0 * rl * j / (200.0 * math.cos(half))
+    )
     d = tapered.r_o(z)  # d_j = R_o(z_j), numerically in mm
     if design.tapered:
         active = np.arange(17) < 14  # the 14 largest (nearest the base) share the vacuum line
@@ -153,5 +159,6 @@ def sucker_layout(design: Design) -> SuckerLayout:
     zc = z[:14] - 0.6 * rl * (jj - 1.0)
     zc[0] = z[0]
     dc = np.full(14, d_eq)
-    return SuckerLayout(zc, np.full(14, 67.0 * rl / 50.0), dc, dc / 4.0, dc / 2.0,
-                        np.ones(14, dtype=bool))
+    return SuckerLayout(
+        zc, np.full(14, 67.0 * rl / 50.0), dc, dc / 4.0, dc / 2.0, np.ones(14, dtype=bool)
+    )

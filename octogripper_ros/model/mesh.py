@@ -63,9 +63,13 @@ def build_mesh(h: float, r_m: float, r_i: float, beta_deg: float) -> SectionMesh
     c_i = np.array([r_i * math.sin(hb), r_i * math.cos(hb)])
     hole = np.vstack([_arc(r_m, 0.0, hb, hw), _line(c_m, c_i, hw)[1:], _arc(r_i, hb, 0.0, hw)[1:]])
     outer = _arc(1.0, 0.0, math.pi, h)
-    sym = np.vstack([_line(np.array([0.0, -1.0]), np.array([0.0, 0.0]), h)[1:],
-                     _line(np.array([0.0, 0.0]), np.array([0.0, r_m]), h)[1:],
-                     _line(np.array([0.0, r_i]), np.array([0.0, 1.0]), h)[:-1]])
+    sym = np.vstack(
+        [
+            _line(np.array([0.0, -1.0]), np.array([0.0, 0.0]), h)[1:],
+            _line(np.array([0.0, 0.0]), np.array([0.0, r_m]), h)[1:],
+            _line(np.array([0.0, r_i]), np.array([0.0, 1.0]), h)[:-1],
+        ]
+    )
     bnd = np.vstack([outer, hole, sym])
     # hexagonal interior lattice, kept clear of every boundary by half a spacing
     dy = h * math.sqrt(3.0) / 2.0
@@ -74,11 +78,16 @@ def build_mesh(h: float, r_m: float, r_i: float, beta_deg: float) -> SectionMesh
         x = np.arange(0.5 * h * (k % 2), 1.0 + h, h)
         rows.append(np.column_stack([x, np.full_like(x, y)]))
     lat = np.vstack(rows)
-    dense = np.vstack([_arc(r_m, 0.0, hb, hw / 4), _line(c_m, c_i, hw / 4),
-                       _arc(r_i, 0.0, hb, hw / 4)])
+    dense = np.vstack(
+        [_arc(r_m, 0.0, hb, hw / 4), _line(c_m, c_i, hw / 4), _arc(r_i, 0.0, hb, hw / 4)]
+    )
     d_hole, _ = cKDTree(dense).query(lat)
-    keep = ((lat[:, 0] > 0.5 * h) & (np.hypot(lat[:, 0], lat[:, 1]) < 1.0 - 0.5 * h)
-            & ~_in_hole(lat, r_m, r_i, hb) & (d_hole > 0.5 * max(hw, 0.6 * h)))
+    keep = (
+        (lat[:, 0] > 0.5 * h)
+        & (np.hypot(lat[:, 0], lat[:, 1]) < 1.0 - 0.5 * h)
+        & ~_in_hole(lat, r_m, r_i, hb)
+        & (d_hole > 0.5 * max(hw, 0.6 * h))
+    )
     pts = np.vstack([bnd, lat[keep]])
     pts = np.unique(np.round(pts, 12), axis=0)
     tri = Delaunay(pts).simplices
@@ -86,15 +95,18 @@ def build_mesh(h: float, r_m: float, r_i: float, beta_deg: float) -> SectionMesh
     tri = tri[~_in_hole(cen, r_m, r_i, hb)]
     # orient counter-clockwise and drop degenerate slivers on the hull
     a = pts[tri]
-    area = 0.5 * ((a[:, 1, 0] - a[:, 0, 0]) * (a[:, 2, 1] - a[:, 0, 1])
-                  - (a[:, 2, 0] - a[:, 0, 0]) * (a[:, 1, 1] - a[:, 0, 1]))
+    area = 0.5 * (
+        (a[:, 1, 0] - a[:, 0, 0]) * (a[:, 2, 1] - a[:, 0, 1])
+        - (a[:, 2, 0] - a[:, 0, 0]) * (a[:, 1, 1] - a[:, 0, 1])
+    )
     tri[area < 0] = tri[area < 0][:, [0, 2, 1]]
     tri = tri[np.abs(area) > 1e-6 * h * h]
     return _to_quadratic(pts, tri, h, r_m, r_i, hb)
 
 
-def _to_quadratic(pts: np.ndarray, tri: np.ndarray, h: float, r_m: float, r_i: float,
-                  hb: float) -> SectionMesh:
+def _to_quadratic(
+    pts: np.ndarray, tri: np.ndarray, h: float, r_m: float, r_i: float, hb: float
+) -> SectionMesh:
     edges = np.vstack([tri[:, [0, 1]], tri[:, [1, 2]], tri[:, [2, 0]]])
     key = np.sort(edges, axis=1)
     uniq, inv, count = np.unique(key, axis=0, return_inverse=True, return_counts=True)
@@ -134,5 +146,10 @@ def _to_quadratic(pts: np.ndarray, tri: np.ndarray, h: float, r_m: float, r_i: f
 def mesh_area(mesh: SectionMesh) -> float:
     """Area of the (straight-sided) triangulation, for checks."""
     p = mesh.nodes[mesh.tris[:, :3]]
-    return float(0.5 * np.sum((p[:, 1, 0] - p[:, 0, 0]) * (p[:, 2, 1] - p[:, 0, 1])
-                              - (p[:, 2, 0] - p[:, 0, 0]) * (p[:, 1, 1] - p[:, 0, 1])))
+    return float(
+        0.5
+        * np.sum(
+            (p[:, 1, 0] - p[:, 0, 0]) * (p[:, 2, 1] - p[:, 0, 1])
+            - (p[:, 2, 0] - p[:, 0, 0]) * (p[:, 1, 1] - p[:, 0, 1])
+        )
+    )

@@ -130,16 +130,23 @@ class _Rod:
                     break
                 t *= 0.5
                 if t < 1e-10:
-                    raise ConvergenceError("pressure_kpa", round(self.p_now, 3),
-                                           "rod equilibrium: line search failed")
+                    raise ConvergenceError(
+                        "pressure_kpa", round(self.p_now, 3), "rod equilibrium: line search failed"
+                    )
             th = th + t * d
-        raise ConvergenceError("pressure_kpa", round(self.p_now, 3),
-                               "rod equilibrium not found in 200 Newton steps")
+        raise ConvergenceError(
+            "pressure_kpa", round(self.p_now, 3), "rod equilibrium not found in 200 Newton steps"
+        )
 
 
-def wall_force(design: Design, pressure_kpa: float | list[float], distance_mm: float = 30.0,
-               friction: float = FRICTION, n_seg: int = N_SEG,
-               steps_per_100kpa: int = 50) -> list[RodResult]:
+def wall_force(
+    design: Design,
+    pressure_kpa: float | list[float],
+    distance_mm: float = 30.0,
+    friction: float = FRICTION,
+    n_seg: int = N_SEG,
+    steps_per_100kpa: int = 50,
+) -> list[RodResult]:
     """Blocked force on the wall at each pressure (one loading path from 0, ascending).
 
     steps_per_100kpa sets the load step once the arm touches the wall (friction makes the
@@ -148,8 +155,11 @@ def wall_force(design: Design, pressure_kpa: float | list[float], distance_mm: f
     """
     d_w = require_finite("distance_mm", distance_mm)
     if d_w <= design.base_radius_mm:
-        raise ModelError("distance_mm", distance_mm,
-                         f"the wall cuts the arm (base radius {design.base_radius_mm:.1f} mm)")
+        raise ModelError(
+            "distance_mm",
+            distance_mm,
+            f"the wall cuts the arm (base radius {design.base_radius_mm:.1f} mm)",
+        )
     if not 0.0 <= require_finite("friction", friction) <= 2.0:
         raise ModelError("friction", friction, "Coulomb coefficient must be in [0, 2]")
     if not 10 <= n_seg <= 400:
@@ -201,8 +211,14 @@ def _result(rod: _Rod, th: np.ndarray, wall: float, p: float, mun: np.ndarray) -
     force = float(K_N * np.sum(pen))
     if not math.isfinite(force):
         raise ConvergenceError("pressure_kpa", p, "non-finite wall force")
-    return RodResult(float(p), force, ft, xy, np.concatenate([[False], pen > 0]),
-                     (float(xy[-1, 0]), float(xy[-1, 1])))
+    return RodResult(
+        float(p),
+        force,
+        ft,
+        xy,
+        np.concatenate([[False], pen > 0]),
+        (float(xy[-1, 0]), float(xy[-1, 1])),
+    )
 
 
 def free_shape(design: Design, pressure_kpa: float, n_seg: int = N_SEG) -> np.ndarray:
@@ -218,9 +234,22 @@ def bend(design: Design, pressure_kpa: float) -> BendResult:
     are the measuring stations: 40 segments of SUB rod elements each)."""
     xy = free_shape(design, pressure_kpa, N_SEGMENTS * SUB)
     s = section_at(design, pressure_kpa)
-    base = bend_from_section(design, pressure_kpa, s["g"], s["lambda_inner"],
-                             s["cavity_volume_ratio"], level=4, gain=CURVATURE_GAIN)
+    base = bend_from_section(
+        design,
+        pressure_kpa,
+        s["g"],
+        s["lambda_inner"],
+        s["cavity_volume_ratio"],
+        level=4,
+        gain=CURVATURE_GAIN,
+    )
     seg_k = fit_circle_curvatures(xy[_SEG_IDX])
-    return replace(base, segment_kappa_per_mm=seg_k, kappa_min=float(seg_k.min()),
-                   kappa_avg=float(seg_k.mean()), kappa_max=float(seg_k.max()),
-                   tip_xy_mm=(float(xy[-1, 0]), float(xy[-1, 1])), inner_line_xy_mm=xy)
+    return replace(
+        base,
+        segment_kappa_per_mm=seg_k,
+        kappa_min=float(seg_k.min()),
+        kappa_avg=float(seg_k.mean()),
+        kappa_max=float(seg_k.max()),
+        tip_xy_mm=(float(xy[-1, 0]), float(xy[-1, 1])),
+        inner_line_xy_mm=xy,
+    )

@@ -31,8 +31,16 @@ BULK = 1.0e3  # penalty bulk modulus / mu (notes: ~1e3 mu keeps J within ~1e-3 o
 DEFAULT_H = 0.2
 
 _QA, _QB = 0.445948490915965, 0.091576213509771
-_QP = np.array([[_QA, _QA], [1 - 2 * _QA, _QA], [_QA, 1 - 2 * _QA],
-                [_QB, _QB], [1 - 2 * _QB, _QB], [_QB, 1 - 2 * _QB]])
+_QP = np.array(
+    [
+        [_QA, _QA],
+        [1 - 2 * _QA, _QA],
+        [_QA, 1 - 2 * _QA],
+        [_QB, _QB],
+        [1 - 2 * _QB, _QB],
+        [_QB, 1 - 2 * _QB],
+    ]
+)
 _QW = 0.5 * np.array([0.223381589678011] * 3 + [0.109951743655322] * 3)
 _GT = np.array([-math.sqrt(0.6), 0.0, math.sqrt(0.6)])
 _GW = np.array([5.0, 8.0, 5.0]) / 9.0
@@ -40,8 +48,17 @@ _GW = np.array([5.0, 8.0, 5.0]) / 9.0
 
 def _p2_shape(xi: np.ndarray, eta: np.ndarray) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
     l1, l2, l3 = 1 - xi - eta, xi, eta
-    n = np.stack([l1 * (2 * l1 - 1), l2 * (2 * l2 - 1), l3 * (2 * l3 - 1),
-                  4 * l1 * l2, 4 * l2 * l3, 4 * l3 * l1], axis=-1)
+    n = np.stack(
+        [
+            l1 * (2 * l1 - 1),
+            l2 * (2 * l2 - 1),
+            l3 * (2 * l3 - 1),
+            4 * l1 * l2,
+            4 * l2 * l3,
+            4 * l3 * l1,
+        ],
+        axis=-1,
+    )
     z = np.zeros_like(xi)
     dxi = np.stack([1 - 4 * l1, 4 * l2 - 1, z, 4 * (l1 - l2), 4 * l3, -4 * l3], axis=-1)
     deta = np.stack([1 - 4 * l1, z, 4 * l3 - 1, -4 * l2, 4 * l2, 4 * (l1 - l3)], axis=-1)
@@ -56,8 +73,14 @@ _EDN = np.stack([_GT - 0.5, _GT + 0.5, -2 * _GT], axis=-1)
 class SectionModel:
     """The discretised half section for one (K, chamber fraction, beta, material, mesh h)."""
 
-    def __init__(self, K: float, material: Material, h: float = DEFAULT_H,
-                 chamber_fraction: float = 0.05, beta_deg: float = 120.0) -> None:
+    def __init__(
+        self,
+        K: float,
+        material: Material,
+        h: float = DEFAULT_H,
+        chamber_fraction: float = 0.05,
+        beta_deg: float = 120.0,
+    ) -> None:
         r_m, r_i = unit_section(K, chamber_fraction, beta_deg)
         self.K, self.material, self.h = K, material, h
         self.mesh: SectionMesh = build_mesh(h, r_m, r_i, beta_deg)
@@ -79,11 +102,13 @@ class SectionModel:
         self.wd = _QW[None] * det  # (ne, nq) reference area weights
         self.area_e = self.wd.sum(axis=1)
         t = m.tris
-        self.edofs = np.hstack([t, t + nn, np.full((len(t), 1), 2 * nn),
-                                np.full((len(t), 1), 2 * nn + 1)])
+        self.edofs = np.hstack(
+            [t, t + nn, np.full((len(t), 1), 2 * nn), np.full((len(t), 1), 2 * nn + 1)]
+        )
         c = m.cavity_edges
-        self.cdofs = np.hstack([c, c + nn, np.full((len(c), 1), 2 * nn),
-                                np.full((len(c), 1), 2 * nn + 1)])
+        self.cdofs = np.hstack(
+            [c, c + nn, np.full((len(c), 1), 2 * nn), np.full((len(c), 1), 2 * nn + 1)]
+        )
         fixed = np.zeros(self.ndof, dtype=bool)
         fixed[m.sym_nodes] = True  # x = 0 on the symmetry line
         fixed[nn + m.centre_node] = True  # pins the vertical translation (it trades with a)
@@ -96,16 +121,18 @@ class SectionModel:
 
     def _pattern(self) -> None:
         e, c = self.edofs, self.cdofs
-        rows = np.concatenate([np.repeat(e, e.shape[1], axis=1).ravel(),
-                               np.repeat(c, c.shape[1], axis=1).ravel()])
-        cols = np.concatenate([np.tile(e, (1, e.shape[1])).ravel(),
-                               np.tile(c, (1, c.shape[1])).ravel()])
+        rows = np.concatenate(
+            [np.repeat(e, e.shape[1], axis=1).ravel(), np.repeat(c, c.shape[1], axis=1).ravel()]
+        )
+        cols = np.concatenate(
+            [np.tile(e, (1, e.shape[1])).ravel(), np.tile(c, (1, c.shape[1])).ravel()]
+        )
         self._rows, self._cols = rows, cols
 
     def initial_state(self) -> np.ndarray:
         u = np.zeros(self.ndof)
         u[: self.nn] = self.mesh.nodes[:, 0]
-        u[self.nn: 2 * self.nn] = self.mesh.nodes[:, 1]
+        u[self.nn : 2 * self.nn] = self.mesh.nodes[:, 1]
         u[2 * self.nn] = 1.0
         return u
 
@@ -135,11 +162,14 @@ class SectionModel:
         r = (ibar / Js)[..., None]
         gIb = jm23[..., None] * gI - (2.0 / 3.0) * r * gJ
         outer = np.einsum
-        HIb = (2.0 * jm23[..., None, None] * np.eye(5)
-               - (2.0 / 3.0) * (jm23 / Js)[..., None, None]
-               * (outer("...i,...j->...ij", gI, gJ) + outer("...i,...j->...ij", gJ, gI))
-               + (10.0 / 9.0) * (ibar / Js**2)[..., None, None] * outer("...i,...j->...ij", gJ, gJ)
-               - (2.0 / 3.0) * r[..., None] * HJ)
+        HIb = (
+            2.0 * jm23[..., None, None] * np.eye(5)
+            - (2.0 / 3.0)
+            * (jm23 / Js)[..., None, None]
+            * (outer("...i,...j->...ij", gI, gJ) + outer("...i,...j->...ij", gJ, gI))
+            + (10.0 / 9.0) * (ibar / Js**2)[..., None, None] * outer("...i,...j->...ij", gJ, gJ)
+            - (2.0 / 3.0) * r[..., None] * HJ
+        )
         gW = d1[..., None] * gIb
         HW = d2[..., None, None] * outer("...i,...j->...ij", gIb, gIb) + d1[..., None, None] * HIb
         return w, J, (gW, HW, gJ, HJ)
@@ -167,9 +197,16 @@ class SectionModel:
         x, y = u[t], u[nn + t]  # (ne, 6)
         yq = np.einsum("qk,ek->eq", _N, y)
         lam = u[2 * nn] + u[2 * nn + 1] * yq
-        q = np.stack([np.einsum("eqk,ek->eq", self.dndx, x), np.einsum("eqk,ek->eq", self.dndy, x),
-                      np.einsum("eqk,ek->eq", self.dndx, y), np.einsum("eqk,ek->eq", self.dndy, y),
-                      lam], axis=-1)
+        q = np.stack(
+            [
+                np.einsum("eqk,ek->eq", self.dndx, x),
+                np.einsum("eqk,ek->eq", self.dndy, x),
+                np.einsum("eqk,ek->eq", self.dndx, y),
+                np.einsum("eqk,ek->eq", self.dndy, y),
+                lam,
+            ],
+            axis=-1,
+        )
         return q, yq
 
     def assemble(self, u: np.ndarray, p: float) -> tuple[float, np.ndarray, sp.csr_matrix]:
@@ -192,16 +229,21 @@ class SectionModel:
         lam_bn[:, 13, 6:12] = _N
         lam_bn[:, 6:12, 13] = _N
         ge = np.einsum("eq,eqki,eqk->ei", wd, D, gW)
-        He = (np.einsum("eq,eqki,eqkl,eqlj->eij", wd, D, HW, D, optimize=True)
-              + np.einsum("eq,eq,qij->eij", wd, gW[..., 4], lam_bn))
+        He = np.einsum("eq,eqki,eqkl,eqlj->eij", wd, D, HW, D, optimize=True) + np.einsum(
+            "eq,eq,qij->eij", wd, gW[..., 4], lam_bn
+        )
         theta = np.sum(wd * J, axis=1) / self.area_e
         gje = np.einsum("eq,eqki,eqk->ei", wd, D, gJ)
-        Hje = (np.einsum("eq,eqki,eqkl,eqlj->eij", wd, D, HJ, D, optimize=True)
-               + np.einsum("eq,eq,qij->eij", wd, gJ[..., 4], lam_bn))
+        Hje = np.einsum("eq,eqki,eqkl,eqlj->eij", wd, D, HJ, D, optimize=True) + np.einsum(
+            "eq,eq,qij->eij", wd, gJ[..., 4], lam_bn
+        )
         dth = (theta - 1.0)[:, None]
         ge = ge + BULK * dth * gje
-        He = (He + (BULK / self.area_e)[:, None, None] * np.einsum("ei,ej->eij", gje, gje)
-              + BULK * dth[..., None] * Hje)
+        He = (
+            He
+            + (BULK / self.area_e)[:, None, None] * np.einsum("ei,ej->eij", gje, gje)
+            + BULK * dth[..., None] * Hje
+        )
         energy = np.sum(wd * w) + 0.5 * BULK * np.sum(self.area_e * (theta - 1.0) ** 2)
         gc, Hc, vol = self._cavity_terms(u)
         energy -= p * vol
@@ -233,9 +275,14 @@ class SectionModel:
         H = np.zeros((nc, 8, 8))
         wq = _GW[None, :, None, None]
         NdN = np.einsum("gk,gl->gkl", _EN, _EDN)[None]
-        xy = (a * np.sum(wq * NdN, axis=1)
-              + b * np.sum(wq * (np.einsum("gk,gl->gkl", _EN, _EN)[None] * dy[..., None, None]
-                                 + NdN * y[..., None, None]), axis=1))
+        xy = a * np.sum(wq * NdN, axis=1) + b * np.sum(
+            wq
+            * (
+                np.einsum("gk,gl->gkl", _EN, _EN)[None] * dy[..., None, None]
+                + NdN * y[..., None, None]
+            ),
+            axis=1,
+        )
         yy = b * np.sum(wq * x[..., None, None] * (NdN + NdN.transpose(0, 1, 3, 2)), axis=1)
         H[:, 0:3, 3:6] = xy
         H[:, 3:6, 0:3] = xy.transpose(0, 2, 1)

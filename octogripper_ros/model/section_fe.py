@@ -26,8 +26,9 @@ from octogripper_ros.model.shape import BendResult, SectionResult, bend_from_sec
 # it sits at the chamber's corners, is singular and grows with mesh refinement; g converges.)
 
 
-def _newton(model: SectionModel, u: np.ndarray, p: float, max_iter: int = 40,
-            tol: float = 1e-9) -> tuple[np.ndarray, int, sp.csr_matrix]:
+def _newton(
+    model: SectionModel, u: np.ndarray, p: float, max_iter: int = 40, tol: float = 1e-9
+) -> tuple[np.ndarray, int, sp.csr_matrix]:
     """Newton with the exact Hessian and a backtracking line search on the energy.
 
     Raises _StepFailed when the Hessian is not positive on the free dofs (past a limit point)
@@ -92,20 +93,33 @@ def _read_out(model: SectionModel, u: np.ndarray, Hff: sp.csc_matrix, p_kpa: flo
     # singular and grows with mesh refinement; the element mean converges
     lock_e = np.sum(model.wd * (ibar - 3.0), axis=1) / model.area_e
     lock = float(np.max(lock_e) / jm) if jm is not None else 0.0
-    out = {"pressure_kpa": p_kpa, "locking_fraction": lock, "g": b / lam_in,
-           "lambda_inner": lam_in, "rotation_rate": b,
-           "y_inner": y_in, "cavity_volume_ratio": (a * a_c + b * s_c) / model.cav_area0,
-           "bending_stiffness": 2.0 / compliance}
+    out = {
+        "pressure_kpa": p_kpa,
+        "locking_fraction": lock,
+        "g": b / lam_in,
+        "lambda_inner": lam_in,
+        "rotation_rate": b,
+        "y_inner": y_in,
+        "cavity_volume_ratio": (a * a_c + b * s_c) / model.cav_area0,
+        "bending_stiffness": 2.0 / compliance,
+    }
     if not all(np.isfinite(v) for v in out.values()) or lam_in <= 0:
         raise _StepFailed("non-finite read-out")
     return out
 
 
-def solve_section(pressures_kpa: np.ndarray | list[float], K: float = 2.0,
-                  material: Material | None = None, h: float = DEFAULT_H,
-                  chamber_fraction: float = 0.05, beta_deg: float = 120.0,
-                  dp_max: float = 0.06, dp_min: float = 2e-3,
-                  direct: bool = False, truncate: bool = False) -> SectionResult:
+def solve_section(
+    pressures_kpa: np.ndarray | list[float],
+    K: float = 2.0,
+    material: Material | None = None,
+    h: float = DEFAULT_H,
+    chamber_fraction: float = 0.05,
+    beta_deg: float = 120.0,
+    dp_max: float = 0.06,
+    dp_min: float = 2e-3,
+    direct: bool = False,
+    truncate: bool = False,
+) -> SectionResult:
     """Level 2 at each requested pressure, by continuation in pressure from 0.
 
     Steps are adapted (halved on failure, grown after easy steps); when the step falls below
@@ -140,9 +154,17 @@ def solve_section(pressures_kpa: np.ndarray | list[float], K: float = 2.0,
     return SectionResult(**arr, newton_iterations=total_it, h=h, ndof=len(model.free))
 
 
-def _march(model: SectionModel, mat: Material, targets: np.ndarray, u: np.ndarray,
-           H0ff: sp.csc_matrix, rows: list[dict], direct: bool, dp_max: float,
-           dp_min: float) -> int:
+def _march(
+    model: SectionModel,
+    mat: Material,
+    targets: np.ndarray,
+    u: np.ndarray,
+    H0ff: sp.csc_matrix,
+    rows: list[dict],
+    direct: bool,
+    dp_max: float,
+    dp_min: float,
+) -> int:
     """Continuation through the targets (in P/mu), appending read-outs to rows."""
     mu, total_it = mat.mu_kpa, 0
     p, dp = 0.0, dp_max / 2
@@ -177,35 +199,56 @@ def _march(model: SectionModel, mat: Material, targets: np.ndarray, u: np.ndarra
             u_prev, p_prev, u, p = u, p, u1, p_next
             if rd["g"] < g_prev and not mat.is_neo_hookean:
                 raise ConvergenceError(
-                    "pressure_kpa", round(float(target * mu), 3),
+                    "pressure_kpa",
+                    round(float(target * mu), 3),
                     f"beyond the material's locking: the curvature peaks near {p_prev * mu:.0f} "
                     f"kPa and falls after it; the chamber wall is locked ((I1-3)/Jm ~ "
-                    f"{rd['locking_fraction']:.2f}, Gent Jm={mat.jm:g}); no answer past the peak")
+                    f"{rd['locking_fraction']:.2f}, Gent Jm={mat.jm:g}); no answer past the peak",
+                )
             g_prev = rd["g"]
             dp = min(dp_max, dp * (1.5 if it <= 6 else 1.0))
         rows.append(rd)
     return total_it
 
 
-def _fail(mat: Material, p_kpa: float, p_last_kpa: float, why: str,
-          direct: bool = False) -> ConvergenceError:
+def _fail(
+    mat: Material, p_kpa: float, p_last_kpa: float, why: str, direct: bool = False
+) -> ConvergenceError:
     if direct:
         reason = f"direct Newton solve from the unloaded state failed ({why}); use continuation"
     elif mat.is_neo_hookean:
-        reason = (f"section Newton stops converging past {p_last_kpa:.1f} kPa ({why}): "
-                  "inflation limit point of the neo-Hookean chamber wall")
+        reason = (
+            f"section Newton stops converging past {p_last_kpa:.1f} kPa ({why}): "
+            "inflation limit point of the neo-Hookean chamber wall"
+        )
     else:
-        reason = (f"section Newton stops converging past {p_last_kpa:.1f} kPa ({why}): "
-                  f"the chamber wall reaches Gent locking (Jm={mat.jm:g})")
+        reason = (
+            f"section Newton stops converging past {p_last_kpa:.1f} kPa ({why}): "
+            f"the chamber wall reaches Gent locking (Jm={mat.jm:g})"
+        )
     return ConvergenceError("pressure_kpa", round(float(p_kpa), 3), reason)
 
 
-def bend(design: Design, pressure_kpa: float, h: float = DEFAULT_H,
-         calibrated: bool = True) -> BendResult:
+def bend(
+    design: Design, pressure_kpa: float, h: float = DEFAULT_H, calibrated: bool = True
+) -> BendResult:
     """Level 2 for one design and pressure (continuation from 0; seconds, offline use)."""
     p = require_finite("pressure_kpa", pressure_kpa)
-    r = solve_section([0.0, p] if p > 0 else [0.0], design.K, design.material, h,
-                      design.chamber_fraction, design.beta_deg)
+    r = solve_section(
+        [0.0, p] if p > 0 else [0.0],
+        design.K,
+        design.material,
+        h,
+        design.chamber_fraction,
+        design.beta_deg,
+    )
     gain = CURVATURE_GAIN if calibrated else 1.0
-    return bend_from_section(design, p, float(r.g[-1]), float(r.lambda_inner[-1]),
-                             float(r.cavity_volume_ratio[-1]), level=2, gain=gain)
+    return bend_from_section(
+        design,
+        p,
+        float(r.g[-1]),
+        float(r.lambda_inner[-1]),
+        float(r.cavity_volume_ratio[-1]),
+        level=2,
+        gain=gain,
+    )

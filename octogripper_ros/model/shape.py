@@ -78,8 +78,9 @@ def fit_circle_curvatures(pts: np.ndarray) -> np.ndarray:
     return 2.0 * A / np.sqrt(B * B + 1.0 - 4.0 * A * D)
 
 
-def trace_inner_line(design: Design, g: float, lambda_inner: float,
-                     gain: float = 1.0) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
+def trace_inner_line(
+    design: Design, g: float, lambda_inner: float, gain: float = 1.0
+) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
     """Stations z (tip to base), kappa(z) and the inner-line points (base to tip)."""
     if not (math.isfinite(g) and math.isfinite(lambda_inner)) or lambda_inner <= 0:
         raise ModelError("section_law", (g, lambda_inner), "non-finite or non-positive answer")
@@ -102,20 +103,35 @@ def trace_inner_line(design: Design, g: float, lambda_inner: float,
     return z, kappa, xy
 
 
-def bend_from_section(design: Design, pressure_kpa: float, g: float, lambda_inner: float,
-                      cavity_volume_ratio: float, level: int, gain: float = 1.0) -> BendResult:
+def bend_from_section(
+    design: Design,
+    pressure_kpa: float,
+    g: float,
+    lambda_inner: float,
+    cavity_volume_ratio: float,
+    level: int,
+    gain: float = 1.0,
+) -> BendResult:
     """BendResult for a design from one pressure's section answers."""
     z, kappa, xy = trace_inner_line(design, g, lambda_inner, gain)
     segs = xy[_SEG_IDX]
     seg_k = fit_circle_curvatures(segs)
     if not np.all(np.isfinite(seg_k)):
         raise ModelError("pressure_kpa", pressure_kpa, "circle fit of the inner line failed")
-    return BendResult(level=level, pressure_kpa=float(pressure_kpa), z_mm=z[::-SUB].copy(),
-                      kappa_per_mm=kappa[::-SUB].copy(), segment_kappa_per_mm=seg_k,
-                      kappa_min=float(seg_k.min()), kappa_avg=float(seg_k.mean()),
-                      kappa_max=float(seg_k.max()), tip_xy_mm=(float(xy[-1, 0]), float(xy[-1, 1])),
-                      inner_line_xy_mm=xy, lambda_inner=float(lambda_inner),
-                      cavity_volume_ratio=float(cavity_volume_ratio))
+    return BendResult(
+        level=level,
+        pressure_kpa=float(pressure_kpa),
+        z_mm=z[::-SUB].copy(),
+        kappa_per_mm=kappa[::-SUB].copy(),
+        segment_kappa_per_mm=seg_k,
+        kappa_min=float(seg_k.min()),
+        kappa_avg=float(seg_k.mean()),
+        kappa_max=float(seg_k.max()),
+        tip_xy_mm=(float(xy[-1, 0]), float(xy[-1, 1])),
+        inner_line_xy_mm=xy,
+        lambda_inner=float(lambda_inner),
+        cavity_volume_ratio=float(cavity_volume_ratio),
+    )
 
 
 def line_strip_points_m(bend: BendResult, step: int = 4) -> np.ndarray:

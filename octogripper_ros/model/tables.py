@@ -23,8 +23,14 @@ from octogripper_ros.model.material import GENT_MOLD_STAR_30
 from octogripper_ros.model.shape import BendResult, bend_from_section
 
 TABLE_FILE = "section_tables.npz"
-FIELDS = ("g", "lambda_inner", "cavity_volume_ratio", "bending_stiffness", "y_inner",
-          "rotation_rate")
+FIELDS = (
+    "g",
+    "lambda_inner",
+    "cavity_volume_ratio",
+    "bending_stiffness",
+    "y_inner",
+    "rotation_rate",
+)
 
 
 @dataclass(frozen=True)
@@ -41,20 +47,32 @@ def load_table() -> SectionTable:
     path = resources.files("octogripper_ros.model") / "data" / TABLE_FILE
     with resources.as_file(path) as f, np.load(f) as z:
         data = {k: np.asarray(z[k], dtype=float) for k in FIELDS}
-        return SectionTable(np.asarray(z["K"], float), np.asarray(z["P"], float),
-                            np.asarray(z["p_max"], float), float(z["h"]), data)
+        return SectionTable(
+            np.asarray(z["K"], float),
+            np.asarray(z["P"], float),
+            np.asarray(z["p_max"], float),
+            float(z["h"]),
+            data,
+        )
 
 
 def _check_design(design: Design) -> None:
     if design.material != GENT_MOLD_STAR_30:
-        raise ModelError("material", design.material.name,
-                         "tables cover Mold Star 30 Gent only; use level 2 (section_fe.bend)")
+        raise ModelError(
+            "material",
+            design.material.name,
+            "tables cover Mold Star 30 Gent only; use level 2 (section_fe.bend)",
+        )
     if design.chamber_fraction != 0.05:
-        raise ModelError("chamber_fraction", design.chamber_fraction,
-                         "tables cover 0.05 only; use level 2 (section_fe.bend)")
+        raise ModelError(
+            "chamber_fraction",
+            design.chamber_fraction,
+            "tables cover 0.05 only; use level 2 (section_fe.bend)",
+        )
     if design.beta_deg != 120.0:
-        raise ModelError("beta_deg", design.beta_deg,
-                         "tables cover 120 deg only; use level 2 (section_fe.bend)")
+        raise ModelError(
+            "beta_deg", design.beta_deg, "tables cover 120 deg only; use level 2 (section_fe.bend)"
+        )
     t = load_table()
     if not t.K[0] <= design.K <= t.K[-1]:
         raise ModelError("K", design.K, f"tables cover K in [{t.K[0]}, {t.K[-1]}]")
@@ -81,9 +99,12 @@ def section_at(design: Design, pressure_kpa: float) -> dict[str, float]:
     i, wk = _k_weights(design.K)
     pmax = min(t.p_max[i], t.p_max[i + 1])
     if not 0.0 <= p <= pmax:
-        raise ModelError("pressure_kpa", pressure_kpa,
-                         f"must be in [0, {pmax:.0f}] kPa for K={design.K}: beyond it the "
-                         "chamber wall is past Gent locking and the model gives no answer")
+        raise ModelError(
+            "pressure_kpa",
+            pressure_kpa,
+            f"must be in [0, {pmax:.0f}] kPa for K={design.K}: beyond it the "
+            "chamber wall is past Gent locking and the model gives no answer",
+        )
     dp = t.P[1] - t.P[0]
     j = min(int(p / dp), len(t.P) - 2)
     wp = (p - t.P[j]) / dp
@@ -106,8 +127,15 @@ def bend(design: Design, pressure_kpa: float, clamp: bool = False) -> BendResult
         p = require_finite("pressure_kpa", pressure_kpa)
         pressure_kpa = min(max(p, 0.0), max_pressure_kpa(design))
     s = section_at(design, pressure_kpa)
-    return bend_from_section(design, pressure_kpa, s["g"], s["lambda_inner"],
-                             s["cavity_volume_ratio"], level=3, gain=CURVATURE_GAIN)
+    return bend_from_section(
+        design,
+        pressure_kpa,
+        s["g"],
+        s["lambda_inner"],
+        s["cavity_volume_ratio"],
+        level=3,
+        gain=CURVATURE_GAIN,
+    )
 
 
 def wrap_pressure_kpa(design: Design, object_radius_mm: float) -> float:
@@ -128,9 +156,12 @@ def wrap_pressure_kpa(design: Design, object_radius_mm: float) -> float:
     g_ok, p_ok = g_row[ok], t.P[ok]
     if g_star > g_ok[-1]:
         r_min = r * g_star / g_ok[-1]
-        raise ModelError("object_radius_mm", object_radius_mm,
-                         f"too tight to wrap: this arm's curvature at its limit {pmax:.0f} kPa "
-                         f"best fits objects of radius >= {r_min:.1f} mm")
+        raise ModelError(
+            "object_radius_mm",
+            object_radius_mm,
+            f"too tight to wrap: this arm's curvature at its limit {pmax:.0f} kPa "
+            f"best fits objects of radius >= {r_min:.1f} mm",
+        )
     p = float(np.interp(g_star, g_ok, p_ok))  # g(P) rises monotonically up to p_max
     if not math.isfinite(p):
         raise ModelError("object_radius_mm", object_radius_mm, "no finite wrap pressure")
