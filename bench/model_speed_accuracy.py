@@ -18,9 +18,13 @@ import argparse
 import contextlib
 import io
 import math
+import os
 import sys
 import time
 from pathlib import Path
+
+# small dense solves (the rod) run faster single-threaded, and timings are steadier
+os.environ.setdefault("OPENBLAS_NUM_THREADS", "1")
 
 import numpy as np
 

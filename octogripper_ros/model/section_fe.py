@@ -24,6 +24,9 @@ from octogripper_ros.model.shape import BendResult, SectionResult, bend_from_sec
 # silicone is far beyond the tension tests of the fit (strain 1.5) and the answer would be
 # silently wrong, so the model raises there. (The pointwise maximum of (I1-3)/Jm is no test:
 # it sits at the chamber's corners, is singular and grows with mesh refinement; g converges.)
+# On the flat top of the peak the answer is still sound; it raises once g has fallen PEAK_DROP
+# below its peak.
+PEAK_DROP = 0.01
 
 
 def _newton(
@@ -169,7 +172,7 @@ def _march(
     mu, total_it = mat.mu_kpa, 0
     p, dp = 0.0, dp_max / 2
     u_prev, p_prev = None, None
-    g_prev = -np.inf
+    g_peak, p_peak = -np.inf, 0.0
     for target in targets:
         if target == 0.0:
             rows.append(_read_out(model, u, H0ff, 0.0))
@@ -197,15 +200,16 @@ def _march(
                     raise _fail(mat, target * mu, p * mu, str(exc)) from None
                 continue
             u_prev, p_prev, u, p = u, p, u1, p_next
-            if rd["g"] < g_prev and not mat.is_neo_hookean:
+            if rd["g"] > g_peak:
+                g_peak, p_peak = rd["g"], p
+            elif rd["g"] < (1.0 - PEAK_DROP) * g_peak and not mat.is_neo_hookean:
                 raise ConvergenceError(
                     "pressure_kpa",
                     round(float(target * mu), 3),
-                    f"beyond the material's locking: the curvature peaks near {p_prev * mu:.0f} "
+                    f"beyond the material's locking: the curvature peaks near {p_peak * mu:.0f} "
                     f"kPa and falls after it; the chamber wall is locked ((I1-3)/Jm ~ "
                     f"{rd['locking_fraction']:.2f}, Gent Jm={mat.jm:g}); no answer past the peak",
                 )
-            g_prev = rd["g"]
             dp = min(dp_max, dp * (1.5 if it <= 6 else 1.0))
         rows.append(rd)
     return total_it

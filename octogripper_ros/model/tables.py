@@ -154,15 +154,17 @@ def wrap_pressure_kpa(design: Design, object_radius_mm: float) -> float:
     pmax = max_pressure_kpa(design)
     ok = np.less_equal(t.P, pmax)
     g_ok, p_ok = g_row[ok], t.P[ok]
+    top = int(np.argmax(g_ok))  # the table may run just past the (flat) curvature peak
+    g_ok, p_ok = g_ok[: top + 1], p_ok[: top + 1]
     if g_star > g_ok[-1]:
         r_min = r * g_star / g_ok[-1]
         raise ModelError(
             "object_radius_mm",
             object_radius_mm,
-            f"too tight to wrap: this arm's curvature at its limit {pmax:.0f} kPa "
+            f"too tight to wrap: this arm's curvature at its peak ({p_ok[-1]:.0f} kPa) "
             f"best fits objects of radius >= {r_min:.1f} mm",
         )
-    p = float(np.interp(g_star, g_ok, p_ok))  # g(P) rises monotonically up to p_max
+    p = float(np.interp(g_star, g_ok, p_ok))  # g(P) rises monotonically up to its peak
     if not math.isfinite(p):
         raise ModelError("object_radius_mm", object_radius_mm, "no finite wrap pressure")
     return p
