@@ -60,8 +60,12 @@ class _Rod:
         self.th_clamp = -math.radians(design.alpha_deg) / 2 if design.tapered else 0.0
         self.p0 = np.array([0.0, design.base_radius_mm])
         self.A = np.tril(np.ones((n, n)))  # node k+1 depends on segments 0..k
+        self.p_now = 0.0  # pressure of the current law (named in errors)
+        self.x_prev = np.zeros(n)  # node x at the start of the last load step (friction)
+        self.law(0.0)
 
     def law(self, pressure_kpa: float) -> None:
+        self.p_now = float(pressure_kpa)
         s = section_at(self.d, pressure_kpa)
         self.ell = s["lambda_inner"] * self.dz
         mu_nmm2 = self.d.material.mu_kpa * 1e-3  # kPa -> N/mm^2
@@ -168,9 +172,8 @@ def wall_force(
     if np.any(np.diff(targets) < 0) or np.any(targets < 0):
         raise ModelError("pressure_kpa", pressure_kpa, "pressures must be >= 0 and ascending")
     rod = _Rod(design, n_seg)
-    rod.p_now = 0.0
-    rod.law(0.0)
     th = rod.rest_angles()
+    rod.x_prev = rod.nodes(th)[1:, 0]
     out, p = [], 0.0
     mun = np.zeros(n_seg)
     for target in targets:
@@ -179,7 +182,6 @@ def wall_force(
             # friction needs fine ones (the answer converges as the steps shrink)
             fine = bool(np.any(mun > 0)) and friction > 0
             p = min(p + 100.0 / (steps_per_100kpa if fine else 10), float(target))
-            rod.p_now = p
             rod.law(p)
             th, mun = _step(rod, th, d_w, friction)
         p = float(target)
@@ -206,7 +208,7 @@ def _step(rod: _Rod, th: np.ndarray, wall: float, mu_f: float) -> tuple[np.ndarr
 def _result(rod: _Rod, th: np.ndarray, wall: float, p: float, mun: np.ndarray) -> RodResult:
     xy = rod.nodes(th)
     pen = np.maximum(xy[1:, 1] - wall, 0.0)
-    d = xy[1:, 0] - rod.x_prev if hasattr(rod, "x_prev") else np.zeros_like(pen)
+    d = xy[1:, 0] - rod.x_prev
     ft = float(np.sum(mun * d / np.sqrt(d * d + EPS_SLIP**2)))
     force = float(K_N * np.sum(pen))
     if not math.isfinite(force):
@@ -224,7 +226,6 @@ def _result(rod: _Rod, th: np.ndarray, wall: float, p: float, mun: np.ndarray) -
 def free_shape(design: Design, pressure_kpa: float, n_seg: int = N_SEG) -> np.ndarray:
     """Rod solution without contact (equals the level-3 shape; a check of the rod)."""
     rod = _Rod(design, n_seg)
-    rod.p_now = float(pressure_kpa)
     rod.law(float(pressure_kpa))
     return rod.nodes(rod.solve(rod.rest_angles() * 0.5, None, None))
 
