@@ -108,3 +108,19 @@ def test_shipped_table_is_small_and_matches_the_calibration_literal() -> None:
             assert float(z["h"]) == pytest.approx(0.05)
     t = tables.load_table()
     assert np.all(np.isfinite(t.data["g"])) and np.all(t.p_max >= 195.0)
+
+
+def test_table_builder_worker_runs_on_a_coarse_mesh() -> None:
+    import importlib.util
+    from pathlib import Path
+
+    path = Path(__file__).resolve().parents[1] / "scripts" / "build_model_tables.py"
+    spec = importlib.util.spec_from_file_location("build_model_tables", path)
+    mod = importlib.util.module_from_spec(spec)
+    spec.loader.exec_module(mod)
+    K, rows, _ = mod._one((2.0, 0.3))
+    assert K == 2.0 and set(rows) == set(mod.FIELDS)
+    t = tables.load_table()
+    n = len(rows["g"])
+    assert n >= 50  # reaches past 245 kPa before locking
+    np.testing.assert_allclose(rows["g"][40], t.data["g"][2, 40], rtol=0.04)  # 200 kPa
