@@ -60,8 +60,12 @@ class _Rod:
         self.th_clamp = -math.radians(design.alpha_deg) / 2 if design.tapered else 0.0
         self.p0 = np.array([0.0, design.base_radius_mm])
         self.A = np.tril(np.ones((n, n)))  # node k+1 depends on segments 0..k
+        self.p_now = 0.0  # pressure of the current law (named in errors)
+        self.x_prev = np.zeros(n)  # node x at the start of the last load step (friction)
+        self.law(0.0)
 
     def law(self, pressure_kpa: float) -> None:
+        self.p_now = float(pressure_kpa)
         s = section_at(self.d, pressure_kpa)
         self.ell = s["lambda_inner"] * self.dz
         mu_nmm2 = self.d.material.mu_kpa * 1e-3  # kPa -> N/mm^2
@@ -130,16 +134,23 @@ class _Rod:
                     break
                 t *= 0.5
                 if t < 1e-10:
-                    raise ConvergenceError("pressure_kpa", round(self.p_now, 3),
-                                           "rod equilibrium: line search failed")
+                    raise ConvergenceError(
+                        "pressure_kpa", round(self.p_now, 3), "rod equilibrium: line search failed"
+                    )
             th = th + t * d
-        raise ConvergenceError("pressure_kpa", round(self.p_now, 3),
-                               "rod equilibrium not found in 200 Newton steps")
+        raise ConvergenceError(
+            "pressure_kpa", round(self.p_now, 3), "rod equilibrium not found in 200 Newton steps"
+        )
 
 
-def wall_force(design: Design, pressure_kpa: float | list[float], distance_mm: float = 30.0,
-               friction: float = FRICTION, n_seg: int = N_SEG,
-               steps_per_100kpa: int = 50) -> list[RodResult]:
+def wall_force(
+    design: Design,
+    pressure_kpa: float | list[float],
+    distance_mm: float = 30.0,
+    friction: float = FRICTION,
+    n_seg: int = N_SEG,
+    steps_per_100kpa: int = 50,
+) -> list[RodResult]:
     """Blocked force on the wall at each pressure (one loading path from 0, ascending).
 
     steps_per_100kpa sets the load step once the arm touches the wall (friction makes the
@@ -148,8 +159,11 @@ def wall_force(design: Design, pressure_kpa: float | list[float], distance_mm: f
     """
     d_w = require_finite("distance_mm", distance_mm)
     if d_w <= design.base_radius_mm:
-        raise ModelError("distance_mm", distance_mm,
-                         f"the wall cuts the arm (base radius {design.base_radius_mm:.1f} mm)")
+        raise ModelError(
+            "distance_mm",
+            distance_mm,
+            f"the wall cuts the arm (base radius {design.base_radius_mm:.1f} mm)",
+        )
     if not 0.0 <= require_finite("friction", friction) <= 2.0:
         raise ModelError("friction", friction, "Coulomb coefficient must be in [0, 2]")
     if not 10 <= n_seg <= 400:
@@ -158,9 +172,8 @@ def wall_force(design: Design, pressure_kpa: float | list[float], distance_mm: f
     if np.any(np.diff(targets) < 0) or np.any(targets < 0):
         raise ModelError("pressure_kpa", pressure_kpa, "pressures must be >= 0 and ascending")
     rod = _Rod(design, n_seg)
-    rod.p_now = 0.0
-    rod.law(0.0)
     th = rod.rest_angles()
+    rod.x_prev = rod.nodes(th)[1:, 0]
     out, p = [], 0.0
     mun = np.zeros(n_seg)
     for target in targets:
@@ -169,7 +182,6 @@ def wall_force(design: Design, pressure_kpa: float | list[float], distance_mm: f
             # friction needs fine ones (the answer converges as the steps shrink)
             fine = bool(np.any(mun > 0)) and friction > 0
             p = min(p + 100.0 / (steps_per_100kpa if fine else 10), float(target))
-            rod.p_now = p
             rod.law(p)
             th, mun = _step(rod, th, d_w, friction)
         p = float(target)
@@ -196,19 +208,24 @@ def _step(rod: _Rod, th: np.ndarray, wall: float, mu_f: float) -> tuple[np.ndarr
 def _result(rod: _Rod, th: np.ndarray, wall: float, p: float, mun: np.ndarray) -> RodResult:
     xy = rod.nodes(th)
     pen = np.maximum(xy[1:, 1] - wall, 0.0)
-    d = xy[1:, 0] - rod.x_prev if hasattr(rod, "x_prev") else np.zeros_like(pen)
+    d = xy[1:, 0] - rod.x_prev
     ft = float(np.sum(mun * d / np.sqrt(d * d + EPS_SLIP**2)))
     force = float(K_N * np.sum(pen))
     if not math.isfinite(force):
         raise ConvergenceError("pressure_kpa", p, "non-finite wall force")
-    return RodResult(float(p), force, ft, xy, np.concatenate([[False], pen > 0]),
-                     (float(xy[-1, 0]), float(xy[-1, 1])))
+    return RodResult(
+        float(p),
+        force,
+        ft,
+        xy,
+        np.concatenate([[False], pen > 0]),
+        (float(xy[-1, 0]), float(xy[-1, 1])),
+    )
 
 
 def free_shape(design: Design, pressure_kpa: float, n_seg: int = N_SEG) -> np.ndarray:
     """Rod solution without contact (equals the level-3 shape; a check of the rod)."""
     rod = _Rod(design, n_seg)
-    rod.p_now = float(pressure_kpa)
     rod.law(float(pressure_kpa))
     return rod.nodes(rod.solve(rod.rest_angles() * 0.5, None, None))
 
@@ -218,9 +235,22 @@ def bend(design: Design, pressure_kpa: float) -> BendResult:
     are the measuring stations: 40 segments of SUB rod elements each)."""
     xy = free_shape(design, pressure_kpa, N_SEGMENTS * SUB)
     s = section_at(design, pressure_kpa)
-    base = bend_from_section(design, pressure_kpa, s["g"], s["lambda_inner"],
-                             s["cavity_volume_ratio"], level=4, gain=CURVATURE_GAIN)
+    base = bend_from_section(
+        design,
+        pressure_kpa,
+        s["g"],
+        s["lambda_inner"],
+        s["cavity_volume_ratio"],
+        level=4,
+        gain=CURVATURE_GAIN,
+    )
     seg_k = fit_circle_curvatures(xy[_SEG_IDX])
-    return replace(base, segment_kappa_per_mm=seg_k, kappa_min=float(seg_k.min()),
-                   kappa_avg=float(seg_k.mean()), kappa_max=float(seg_k.max()),
-                   tip_xy_mm=(float(xy[-1, 0]), float(xy[-1, 1])), inner_line_xy_mm=xy)
+    return replace(
+        base,
+        segment_kappa_per_mm=seg_k,
+        kappa_min=float(seg_k.min()),
+        kappa_avg=float(seg_k.mean()),
+        kappa_max=float(seg_k.max()),
+        tip_xy_mm=(float(xy[-1, 0]), float(xy[-1, 1])),
+        inner_line_xy_mm=xy,
+    )
