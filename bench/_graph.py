@@ -16,13 +16,13 @@ os.environ.setdefault("ROS_DOMAIN_ID", str(random.SystemRandom().randint(1, 101)
 import rclpy
 import yaml
 from rclpy.context import Context
-from rclpy.executors import MultiThreadedExecutor
 from rclpy.node import Node
 from rclpy.parameter import Parameter
 from rclpy.qos import DurabilityPolicy, QoSProfile
 from std_msgs.msg import String
 from std_srvs.srv import Trigger
 
+from octogripper_ros.nodes.common import make_executor
 from octogripper_ros.nodes.driver_node import DriverNode
 from octogripper_ros.nodes.task_node import TaskNode
 from octogripper_ros.resources import config_dir
@@ -82,7 +82,7 @@ def graph(scene: str, profile: str, noise_kpa: float, seed: int) -> Iterator[Gra
     user = Node("bench_user", context=context)
     g = Graph(driver, task, user)
     g.watch_phase()
-    executor = MultiThreadedExecutor(num_threads=4, context=context)
+    executor = make_executor(context)
     for node in (driver, task, user):
         executor.add_node(node)
     thread = threading.Thread(target=executor.spin, daemon=True)

@@ -14,7 +14,6 @@ import time
 from pathlib import Path
 
 import rclpy
-from rclpy.executors import MultiThreadedExecutor
 from rclpy.node import Node
 from rclpy.parameter import Parameter
 from rclpy.qos import DurabilityPolicy, QoSProfile, qos_profile_sensor_data
@@ -22,7 +21,7 @@ from sensor_msgs.msg import FluidPressure
 from std_msgs.msg import String
 from std_srvs.srv import Trigger
 
-from .nodes.common import confine_dds_to_localhost
+from .nodes.common import confine_dds_to_localhost, make_executor
 from .nodes.driver_node import DriverNode
 from .nodes.task_node import TaskNode
 from .timeline import PhaseSpan, plot_timeline
@@ -89,7 +88,7 @@ def main(argv: list[str] | None = None) -> int:
     )
     task = TaskNode(parameter_overrides=[Parameter("profile", value=args.gripper)])
     recorder = Recorder(t0)
-    executor = MultiThreadedExecutor(num_threads=4)
+    executor = make_executor()
     for node in (driver, task, recorder):
         executor.add_node(node)
     threading.Thread(target=executor.spin, daemon=True).start()

@@ -9,9 +9,11 @@ from typing import Any
 
 import rclpy
 from rclpy.context import Context
-from rclpy.executors import MultiThreadedExecutor
+from rclpy.executors import Executor
 from rclpy.node import Node
 from rclpy.parameter import Parameter
+
+from octogripper_ros.nodes.common import make_executor
 
 
 def overrides(**values: Any) -> list[Parameter]:
@@ -29,8 +31,8 @@ def ros_context() -> Iterator[Context]:
 
 
 @contextmanager
-def spinning(context: Context, *nodes: Node) -> Iterator[MultiThreadedExecutor]:
-    executor = MultiThreadedExecutor(num_threads=4, context=context)
+def spinning(context: Context, *nodes: Node) -> Iterator[Executor]:
+    executor = make_executor(context)  # the executor the package's own entry points use
     for node in nodes:
         executor.add_node(node)
     thread = threading.Thread(target=executor.spin, daemon=True)

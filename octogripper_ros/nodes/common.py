@@ -89,10 +89,23 @@ def declare_all(node: Node, params: Sequence[Param]) -> dict[str, Any]:
     return values
 
 
-def run_node(make: Callable[[], Node], threads: int = 4) -> int:
+def make_executor(context: Any = None) -> Any:
+    """The executor every entry point of the package spins its nodes with.
+
+    Single-threaded on purpose: rclpy's MultiThreadedExecutor busy-waits a whole core as soon
+    as a subscription carries traffic (measured: 1.0 CPU and a 200 Hz stream cut to 50 Hz),
+    while the single-threaded one serves the same graph at 0.25 CPU. Nothing here needs more
+    threads: the serial I/O has its own, and a grip that waits is a coroutine.
+    """
+    from rclpy.executors import SingleThreadedExecutor
+
+    return SingleThreadedExecutor(context=context)
+
+
+def run_node(make: Callable[[], Node]) -> int:
     """Start rclpy, build the node, spin it; a bad parameter ends it with one clear line."""
     import rclpy
-    from rclpy.executors import ExternalShutdownException, MultiThreadedExecutor
+    from rclpy.executors import ExternalShutdownException
 
     confine_dds_to_localhost()
     # A thread woken by serial data waits for the GIL up to the switch interval (5 ms by
@@ -102,7 +115,7 @@ def run_node(make: Callable[[], Node], threads: int = 4) -> int:
     node: Node | None = None
     try:
         node = make()
-        executor = MultiThreadedExecutor(num_threads=threads)
+        executor = make_executor()
         executor.add_node(node)
         executor.spin()
     except ParameterError as exc:

@@ -18,6 +18,7 @@ from diagnostic_msgs.msg import DiagnosticArray, DiagnosticStatus, KeyValue
 from rclpy.callback_groups import MutuallyExclusiveCallbackGroup, ReentrantCallbackGroup
 from rclpy.node import Node
 from rclpy.qos import DurabilityPolicy, QoSProfile, qos_profile_sensor_data
+from rclpy.task import Future
 from sensor_msgs.msg import FluidPressure, Joy
 from std_msgs.msg import Float64, String
 from std_srvs.srv import SetBool, Trigger
@@ -72,13 +73,15 @@ class TaskNode(Node):
             raise ParameterError(f"parameter 'profile': {exc}") from exc
         self.core = TaskCore(self.task_config, self.contact_config, self._now())
         self._lock = threading.RLock()  # the core is single-threaded: one caller at a time
-        self._waiters: dict[int, tuple[threading.Event, list[Finished]]] = {}
+        self._waiters: dict[int, Future] = {}  # grip attempt -> its pending answer
         self._last_sample: float | None = None
         self._link_lost = False
         self._joy_buttons: tuple[bool, bool] = (False, False)
         self._diag_fault = ""
 
-        services = ReentrantCallbackGroup()  # a waiting grip must not block abort or telemetry
+        # Reentrant, for callers who compose these nodes in a multi-threaded executor; the
+        # package itself spins them single-threaded (a waiting grip is a coroutine).
+        services = ReentrantCallbackGroup()
         driver_calls = ReentrantCallbackGroup()
         self._ticks = MutuallyExclusiveCallbackGroup()
         latched = QoSProfile(depth=1, durability=DurabilityPolicy.TRANSIENT_LOCAL)
@@ -110,7 +113,7 @@ class TaskNode(Node):
             self.create_service(
                 Trigger,
                 request.value,
-                lambda req, res, r=request: self._on_request(r, res),
+                self._handler(request),
                 callback_group=services,
             )
         self.create_timer(1.0 / v["tick_rate_hz"], self._tick, callback_group=self._ticks)
@@ -174,35 +177,45 @@ class TaskNode(Node):
             actions += self.core.tick(now)
             self._execute(actions)
 
-    def _on_request(self, request: Request, response: Trigger.Response) -> Trigger.Response:
+    def _handler(self, request: Request):
+        # rclpy awaits a callback only if it is itself a coroutine function (not a lambda).
+        async def handle(_req: Trigger.Request, response: Trigger.Response):
+            return await self._on_request(request, response)
+
+        return handle
+
+    async def _on_request(self, request: Request, response: Trigger.Response):
+        """Answer a request; a grip is a coroutine that answers once the object is held or
+        the attempt failed, while the executor keeps serving telemetry and other calls."""
         with self._lock:
             if request in (Request.GRIP, Request.START_TASK) and (why := self._not_ready()):
                 response.success, response.message = False, f"refused: {why}"
                 return response
             decision = self.core.request(request, self._now())
-            waiter = None
+            outcome: Future | None = None
             if decision.accepted and request is Request.GRIP and decision.attempt_id is not None:
-                waiter = (threading.Event(), [])
-                self._waiters[decision.attempt_id] = waiter
+                outcome = Future()
+                self._waiters[decision.attempt_id] = outcome
             self._execute(decision.actions)
         if not decision.accepted:
-            response.success, response.message = (
-                False,
-                f"refused ({decision.reason}): {decision.text}",
-            )
+            response.success = False
+            response.message = f"refused ({decision.reason}): {decision.text}"
             return response
-        if waiter is None:  # start_task, release, abort answer at once; task_phase shows progress
+        if outcome is None:  # start_task, release, abort answer at once; task_phase shows progress
             response.success, response.message = True, decision.text
             return response
-        done, result = waiter
-        if not done.wait(self.values["grip_timeout_s"]):
+        timer = self.create_timer(
+            self.values["grip_timeout_s"], lambda: outcome.done() or outcome.set_result(None)
+        )
+        finished = await outcome
+        self.destroy_timer(timer)
+        if finished is None:
             with self._lock:
                 self._waiters.pop(decision.attempt_id, None)
                 self._execute(self.core.request(Request.ABORT, self._now()).actions)
             response.success = False
             response.message = f"no outcome within {self.values['grip_timeout_s']:.0f} s: aborted"
             return response
-        finished = result[0]
         response.success = finished.success
         response.message = f"{finished.outcome} ({finished.reason}): {finished.text}"
         return response
@@ -265,10 +278,9 @@ class TaskNode(Node):
                         f"{action.flow} attempt {action.attempt_id}: {action.outcome} "
                         f"({action.reason}) {action.text}"
                     )
-                    waiter = self._waiters.pop(action.attempt_id, None)
-                    if waiter is not None:
-                        waiter[1].append(action)
-                        waiter[0].set()
+                    outcome = self._waiters.pop(action.attempt_id, None)
+                    if outcome is not None and not outcome.done():
+                        outcome.set_result(action)
                 case Log(level=level, text=text):
                     if level == "warn":
                         self.get_logger().warning(text)
