@@ -178,6 +178,9 @@ def main() -> int:
     parser.add_argument("--out", default=str(ROOT / "bench" / "out" / "telemetry.png"))
     args = parser.parse_args()
     size, limit = wire_limit_hz()
+    # This process is the instrument (board thread + subscriber): keep its own GIL hand-offs
+    # short, as the driver does, so it does not add milliseconds of its own to the figures.
+    sys.setswitchinterval(0.0005)
     rclpy.init()
     sub = Subscriber()
     executor = SingleThreadedExecutor()
