@@ -156,3 +156,19 @@ def test_lift_by_an_arm_service_waits_for_its_answer(tmp_path: Path, arm_succeed
         if not arm_succeeds:
             finished = g.task.core.machine.last_finished
             assert finished.reason == "arm_failed" and "joint limit" in finished.text
+
+
+def test_wrap_pressure_is_picked_by_the_model_for_an_object_size(tmp_path: Path) -> None:
+    with ros_context() as context:
+        big = TaskNode(context=context, parameter_overrides=overrides(object_radius_mm=260.0))
+        small = TaskNode(
+            "small", context=context, parameter_overrides=overrides(object_radius_mm=40.0)
+        )
+        try:
+            # A smaller object needs a tighter curl: more pressure; both inside the envelope.
+            assert 50.0 < big.task_config.wrap_kpa < small.task_config.wrap_kpa <= 300.0
+        finally:
+            big.destroy_node()
+            small.destroy_node()
+        with pytest.raises(ParameterError, match="object_radius_mm"):
+            TaskNode(context=context, parameter_overrides=overrides(object_radius_mm=1.0))

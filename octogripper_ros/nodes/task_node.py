@@ -13,6 +13,7 @@ link health and arm answers, and carries out its actions through the driver's to
 from __future__ import annotations
 
 import threading
+from dataclasses import replace
 
 from diagnostic_msgs.msg import DiagnosticArray, DiagnosticStatus, KeyValue
 from rclpy.callback_groups import MutuallyExclusiveCallbackGroup, ReentrantCallbackGroup
@@ -23,6 +24,9 @@ from sensor_msgs.msg import FluidPressure, Joy
 from std_msgs.msg import Float64, String
 from std_srvs.srv import SetBool, Trigger
 
+from ..model.errors import ModelError
+from ..model.geometry import Design
+from ..model.tables import wrap_pressure_kpa
 from ..resources import config_file
 from ..task import (
     Action,
@@ -39,6 +43,7 @@ from ..task import (
     Request,
     SetInflation,
     SetVacuum,
+    TaskConfig,
     TaskCore,
     Vent,
     load_profile,
@@ -56,7 +61,31 @@ PARAMS = [
     Param("driver_node", "octogripper_driver", "driver's node name, to find its diagnostics"),
     Param("joy_bend_button", 0, "Joy button index that bends (held)", 0, 63),
     Param("joy_suction_button", 1, "Joy button index that sucks (held)", 0, 63),
+    Param(
+        "object_radius_mm",
+        0.0,
+        "wrap at the pressure whose bend best fits an object of "
+        "this radius (model level 3); 0 = the profile's wrap_kpa",
+        0.0,
+        10000.0,
+    ),
+    Param("arm_taper_deg", 4.5, "taper angle of the arm, for object_radius_mm", 0.5, 20.0),
 ]
+
+
+def wrap_for_object(task: TaskConfig, radius_mm: float, taper_deg: float) -> TaskConfig:
+    """The profile with its wrap pressure chosen by the actuator model for this object."""
+    try:
+        kpa = wrap_pressure_kpa(Design(alpha_deg=taper_deg), radius_mm)
+    except ModelError as exc:
+        raise ParameterError(f"parameter 'object_radius_mm': {exc}") from exc
+    if kpa > task.max_inflation_kpa:
+        raise ParameterError(
+            f"parameter 'object_radius_mm': wrapping it takes {kpa:.0f} kPa, above the "
+            f"profile's max_inflation_kpa {task.max_inflation_kpa:.0f}"
+        )
+    return replace(task, wrap_kpa=round(kpa, 1))
+
 
 ARM_MOTIONS = ("lift", "transport", "deliver")
 
@@ -71,6 +100,10 @@ class TaskNode(Node):
             )
         except (ProfileError, OSError) as exc:
             raise ParameterError(f"parameter 'profile': {exc}") from exc
+        if v["object_radius_mm"] > 0:
+            self.task_config = wrap_for_object(
+                self.task_config, v["object_radius_mm"], v["arm_taper_deg"]
+            )
         self.core = TaskCore(self.task_config, self.contact_config, self._now())
         self._lock = threading.RLock()  # the core is single-threaded: one caller at a time
         self._waiters: dict[int, Future] = {}  # grip attempt -> its pending answer
