@@ -1,0 +1,39 @@
+"""The README's main command: the sheet task end to end, its timeline and its chart."""
+
+from __future__ import annotations
+
+import os
+import re
+import subprocess
+import sys
+from pathlib import Path
+
+import pytest
+
+ROOT = Path(__file__).resolve().parents[1]
+pytestmark = [pytest.mark.ros, pytest.mark.slow]
+
+
+def test_demo_runs_the_sheet_task_and_draws_the_chart(tmp_path: Path) -> None:
+    out = tmp_path / "sheet.png"
+    env = dict(os.environ, PYTHONPATH=f"{ROOT}{os.pathsep}{os.environ.get('PYTHONPATH', '')}")
+    result = subprocess.run(
+        [sys.executable, "-m", "octogripper_ros.demo", "--out", str(out)],
+        env=env,
+        capture_output=True,
+        text=True,
+        timeout=120,
+    )
+    assert result.returncode == 0, result.stdout[-2000:] + result.stderr[-2000:]
+    timeline = result.stdout[result.stdout.index("phase timeline") :]
+    order = [line.split()[-1] for line in timeline.splitlines()[1:] if " - " in line]
+    assert order[order.index("attach") : order.index("transport") + 1] == [
+        "attach",
+        "lift",
+        "wrap",
+        "transport",
+    ]
+    assert order[-1] == "idle"
+    peak = float(re.search(r"peak inflation ([\d.]+) kPa", result.stdout).group(1))
+    assert 240.0 <= peak <= 250.0  # it wrapped at 250 kPa and never passed the envelope
+    assert out.read_bytes()[:4] == b"\x89PNG"
