@@ -382,6 +382,7 @@ class TaskNode(Node):
                 if detector.baseline_kpa is None
                 else f"{detector.baseline_kpa:.1f}",
                 "link_ok": str(not self._link_lost),
+                "last_driver_error": self._diag_fault,
                 "profile": self.values["profile"],
             }
         diag = DiagnosticStatus()
