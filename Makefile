@@ -22,7 +22,7 @@ $(STAMP): requirements.txt setup.py
 	touch $(STAMP)
 
 demo: $(STAMP)
-	$(PY) -m octogripper_ros.demo
+	$(PY) -m octogripper_ros.nodes.demo
 
 test: $(STAMP)
 	$(PY) -m ruff check .

@@ -18,7 +18,7 @@ def test_demo_runs_the_sheet_task_and_draws_the_chart(tmp_path: Path) -> None:
     out = tmp_path / "sheet.png"
     env = dict(os.environ, PYTHONPATH=f"{ROOT}{os.pathsep}{os.environ.get('PYTHONPATH', '')}")
     result = subprocess.run(
-        [sys.executable, "-m", "octogripper_ros.demo", "--out", str(out)],
+        [sys.executable, "-m", "octogripper_ros.nodes.demo", "--out", str(out)],
         env=env,
         capture_output=True,
         text=True,

@@ -21,10 +21,10 @@ from sensor_msgs.msg import FluidPressure
 from std_msgs.msg import String
 from std_srvs.srv import Trigger
 
-from .nodes.common import confine_dds_to_localhost, make_executor
-from .nodes.driver_node import DriverNode
-from .nodes.task_node import TaskNode
-from .timeline import PhaseSpan, plot_timeline
+from ..timeline import PhaseSpan, plot_timeline
+from .common import confine_dds_to_localhost, make_executor
+from .driver_node import DriverNode
+from .task_node import TaskNode
 
 AMBIENT_PA = 101325.0
 
