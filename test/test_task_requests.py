@@ -1,0 +1,100 @@
+"""Task state machine: requests refused or accepted, and a property test over random events."""
+
+from __future__ import annotations
+
+import math
+
+import pytest
+from task_plant import (
+    ALL_PHASES,
+    ARM_CFG,
+    Plant,
+    contact,
+    drive_to,
+    plant_in,
+)
+
+from octogripper_ros.task.config import TaskConfig
+from octogripper_ros.task.contact import ContactEventKind
+from octogripper_ros.task.events import (
+    ArmResult,
+    LinkLost,
+    LinkRestored,
+    Phase,
+    PhaseChanged,
+    Pressures,
+    Reason,
+    Request,
+)
+from octogripper_ros.task.machine import TaskMachine
+
+
+@pytest.mark.parametrize("phase", ALL_PHASES)
+@pytest.mark.parametrize("req", [Request.GRIP, Request.START_TASK, Request.RELEASE])
+def test_refused_requests_change_nothing(phase, req):
+    p = plant_in(phase)
+    accepted_in = {
+        Request.GRIP: {Phase.IDLE, Phase.FAULT},
+        Request.START_TASK: {Phase.IDLE, Phase.FAULT},
+        Request.RELEASE: {Phase.HOLD, Phase.FAULT},
+    }[req]
+    before = p.m.status()
+    can = p.m.can(req)
+    d = p.request(req)
+    assert d.accepted is (phase in accepted_in) is can
+    if not d.accepted:
+        assert d.actions == [] and p.m.status() == before and d.attempt_id is None
+        assert d.reason in (Reason.BUSY, Reason.NOTHING_TO_RELEASE) and phase.value in d.text
+
+
+def test_start_refused_while_link_down_and_accepted_after_restore():
+    p = Plant()
+    p.event(LinkLost())
+    assert not p.m.can(Request.GRIP)
+    d = p.request(Request.GRIP)
+    assert not d.accepted and d.reason is Reason.LINK_DOWN and d.actions == []
+    p.event(LinkRestored())
+    assert p.request(Request.GRIP).accepted
+
+
+def test_new_attempt_from_fault_and_stale_arm_result_ignored():
+    p = drive_to(Phase.LIFT, ARM_CFG, arm_answers=False)
+    (_, old_call) = p.arm_calls[-1]  # issued on entering lift, never answered
+    p.request(Request.ABORT)
+    d = p.request(Request.START_TASK)
+    assert d.attempt_id == 2
+    p.run_until(Phase.LIFT)
+    acts = p.event(ArmResult(old_call.call_id, True, "late"))
+    assert p.m.phase is Phase.LIFT and not any(isinstance(a, PhaseChanged) for a in acts)
+
+
+def test_clock_jumping_back_does_not_rewind_timers():
+    p = Plant(seal_at=None)
+    p.request(Request.GRIP)
+    p.run(9.0)
+    p.m.tick(1.0)  # sim time reset: clamped
+    acts = p.m.tick(p.t + 1.1)
+    assert any(isinstance(a, PhaseChanged) and a.reason is Reason.ATTACH_TIMEOUT for a in acts)
+    assert p.m.tick(math.nan) == []
+
+
+def test_unknown_event_is_a_programming_error():
+    with pytest.raises(TypeError):
+        TaskMachine().handle("sealed", 0.0)  # type: ignore[arg-type]
+
+
+def test_release_needs_a_reading_after_the_vent():
+    m = TaskMachine(TaskConfig(deliver_s=0.0, release_s=1.0))
+    m.request(Request.START_TASK, 0.0)
+    m.handle(contact(ContactEventKind.SEALED, 0.1), 0.1)
+    m.tick(0.6)  # lift
+    m.tick(2.6)  # wrap
+    m.handle(Pressures(250.0, -80.0), 3.0)
+    m.tick(4.1)  # transport (4.1 - 2.6 is a hair under 1.5 in floating point), ends at 8.1
+    assert m.phase is Phase.TRANSPORT
+    # A reading at the very instant transport ends (vacuum still -80, but say it read 0) must
+    # not count as "vented": it was taken before the vent command.
+    m.handle(Pressures(0.0, 0.0), 8.1)
+    assert m.phase is Phase.RELEASE
+    m.handle(Pressures(1.0, -1.0), 8.2)
+    assert m.phase is Phase.IDLE and m.status().reason is Reason.VENTED
