@@ -16,6 +16,7 @@ import argparse
 import bisect
 import os
 import random
+import select
 import subprocess
 import sys
 import tempfile
@@ -52,6 +53,19 @@ def wire_limit_hz() -> tuple[int, float]:
         p.Telemetry(12345, 1234567, 249.9, -79.9, p.Status(0x0B), p.Fault(0)).to_frame()
     )
     return len(frame), BAUD / (10 * len(frame))
+
+
+def wakeup_jitter(seconds: float = 3.0) -> tuple[float, float]:
+    """p99 and max (ms) of a bare 1 ms select() loop: the floor this machine's scheduler puts
+    under any latency figure, whatever the driver does."""
+    r, _w = os.pipe()
+    stamps = []
+    end = time.monotonic() + seconds
+    while time.monotonic() < end:
+        select.select([r], [], [], 0.001)
+        stamps.append(time.monotonic())
+    gaps = np.diff(stamps) * 1e3 - 1.0
+    return float(np.percentile(gaps, 99)), float(gaps.max())
 
 
 class Subscriber(Node):
@@ -178,6 +192,7 @@ def main() -> int:
     parser.add_argument("--out", default=str(ROOT / "bench" / "out" / "telemetry.png"))
     args = parser.parse_args()
     size, limit = wire_limit_hz()
+    jitter = wakeup_jitter()
     # This process is the instrument (board thread + subscriber): keep its own GIL hand-offs
     # short, as the driver does, so it does not add milliseconds of its own to the figures.
     sys.setswitchinterval(0.0005)
@@ -198,6 +213,10 @@ def main() -> int:
     print(
         f"TEL frame {size} bytes: wire limit at {BAUD} baud = {limit:.0f} frames/s "
         "(a pty or USB CDC has none)"
+    )
+    print(
+        f"this machine's wake-up jitter (a bare 1 ms select loop, late by): p99 {jitter[0]:.2f} "
+        f"ms, max {jitter[1]:.1f} ms: a floor under every latency figure below"
     )
     print(
         f"{'asked':>6} {'board':>7} {'topic':>7} {'dropped':>8} {'p50 ms':>7} {'p99 ms':>7} "
