@@ -109,6 +109,10 @@ class _Rod:
             H += (Jx.T * w2) @ Jx + np.diag((self.A.T @ w1) * (-self.ell * cs))
         return E, g, H
 
+    def limit_step(self, th: np.ndarray, d: np.ndarray) -> np.ndarray:
+        """Newton step as taken (a subclass may shorten it; the wall takes it whole)."""
+        return d
+
     def solve(self, th: np.ndarray, wall: float | None, fric: _Fric | None) -> np.ndarray:
         """Damped Newton on the rod energy: exact Hessian, shifted until positive definite
         (the contact's geometric term can make it indefinite), Armijo backtracking."""
@@ -125,7 +129,7 @@ class _Rod:
                     break
                 except np.linalg.LinAlgError:
                     shift = max(2.0 * shift, 1e-8 * scale)
-            d = -np.linalg.solve(c.T, np.linalg.solve(c, g))
+            d = self.limit_step(th, -np.linalg.solve(c.T, np.linalg.solve(c, g)))
             slope = float(g @ d)
             t = 1.0
             while True:
