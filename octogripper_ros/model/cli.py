@@ -94,18 +94,34 @@ def cmd_force(a: argparse.Namespace) -> None:
 
 
 def cmd_wrap(a: argparse.Namespace) -> None:
-    from octogripper_ros.model import tables
-
     t0 = time.perf_counter()
-    p = tables.wrap_pressure_kpa(_design(a), a.object_radius)
-    data = {
-        "pressure_kpa": p,
-        "alpha_deg": a.alpha,
-        "object_radius_mm": a.object_radius,
-        "level": 3,
-        "seconds": time.perf_counter() - t0,
-    }
-    _emit(a, data, f"wrap pressure {p:.1f} kPa for an object of radius {a.object_radius:g} mm")
+    data: dict = {"alpha_deg": a.alpha, "object_radius_mm": a.object_radius, "level": a.level}
+    if a.level == 3:
+        from octogripper_ros.model import tables
+
+        p = tables.wrap_pressure_kpa(_design(a), a.object_radius)
+        how = "curvature fit"
+    elif a.level == 4:
+        from octogripper_ros.model import wrap
+
+        p, path = wrap.wrap_pressure_kpa(_design(a), a.object_radius)
+        w = next(x for x in path if x.pressure_kpa == p)
+        data |= {
+            "contact_fraction": w.contact_fraction,
+            "contact_length_mm": w.contact_length_mm,
+            "wrap_angle_deg": w.wrap_angle_deg,
+            "normal_force_n": w.normal_force_n,
+        }
+        how = f"rod contact: {w.contact_fraction:.0%} of the arm on it, {w.wrap_angle_deg:.0f} deg"
+    else:
+        raise ModelError("level", a.level, "wrap pressure comes from level 3 or 4")
+    data |= {"pressure_kpa": p, "seconds": time.perf_counter() - t0}
+    _emit(
+        a,
+        data,
+        f"wrap pressure {p:.1f} kPa for an object of radius {a.object_radius:g} mm "
+        f"(level {a.level}, {how})",
+    )
 
 
 def cmd_map(a: argparse.Namespace) -> None:
@@ -163,9 +179,12 @@ def build_parser() -> argparse.ArgumentParser:
     p.add_argument("--pressure", type=float, required=True, help="inflation pressure (kPa)")
     p.add_argument("--distance", type=float, default=30.0, help="wall distance from the axis")
     p.set_defaults(func=cmd_force)
-    p = sub.add_parser("wrap-pressure", help="pressure whose curvature best fits an object")
+    p = sub.add_parser("wrap-pressure", help="pressure that wraps a round object")
     design_args(p)
     p.add_argument("--object-radius", type=float, required=True, help="object radius (mm)")
+    p.add_argument(
+        "--level", type=int, default=3, help="3 curvature fit (tables), 4 rod contact on a disc"
+    )
     p.set_defaults(func=cmd_wrap)
     p = sub.add_parser("map", help="heat maps of curvature and force over alpha x P")
     p.add_argument("--out", required=True, help="PNG file to write")

@@ -2,9 +2,11 @@
 
 Scene (the wall scene's conventions): base clamped at its taper heading, frame of shape.py, the
 rod line is the inner (sucker) side. A rigid disc of radius r touches the unbent inner line at
-arc length ``touch_mm`` from the base (default 0: at the clamp, i.e. the object held against the
-gripper's palm at the arm's root), its centre on the inner-side normal there, so at 0 kPa the
-straight arm is tangent to it and inflation curls the arm around it.
+arc length ``touch_mm`` from the base (default 20 mm, a tenth of the seed's arm: the object
+pushed against the arm near its root), its centre on the inner-side normal there, so at 0 kPa
+the straight arm is tangent to it and inflation curls the arm around it. (At touch_mm = 0 the
+clamp's moment would be reacted by the first node alone: a force that grows as the segments
+shrink; 20 mm of free arm keeps the forces mesh-converged, ~3 % between 60 and 120 segments.)
 
 Contact is the wall's stiff node penalty (K_N) against the circle, frictionless (no slip
 history), with the rod's own law and damped Newton. Pressure is continued in STEP_KPA steps and
@@ -26,7 +28,7 @@ from octogripper_ros.model.geometry import Design
 from octogripper_ros.model.rod import K_N, N_SEG, _Rod
 from octogripper_ros.model.tables import max_pressure_kpa
 
-TOUCH_MM = 0.0  # the object touches the inner line at the clamped base (against the palm)
+TOUCH_MM = 20.0  # mm from the base where the object touches the unbent inner line
 STEP_KPA = 5.0  # continuation step
 WRAP_SHARE = 0.9  # wrap pressure: where the contact length reaches this share of its max
 MIN_FRACTION = 0.1  # an object the arm lies on over less than this is not wrapped
