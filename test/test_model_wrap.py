@@ -7,7 +7,7 @@ import pytest
 
 from octogripper_ros.model import tables, wrap
 from octogripper_ros.model.cli import main
-from octogripper_ros.model.errors import ModelError
+from octogripper_ros.model.errors import ConvergenceError, ModelError
 from octogripper_ros.model.geometry import Design
 
 GRID = list(np.arange(0.0, 300.1, 20.0))
@@ -55,7 +55,7 @@ def test_wrap_pressure_level4_against_level3() -> None:
     # bridging off the object make the rod ask 40-80 kPa more than the curvature fit
     assert np.all(np.diff(p3) < 0) and np.all(np.diff(p4) < 0)
     assert all(40.0 <= b - a <= 90.0 for a, b in zip(p3, p4, strict=True))
-    assert p4 == pytest.approx([250.0, 230.0, 210.0], abs=10.0)
+    assert p4 == pytest.approx([250.0, 225.0, 200.0], abs=10.0)
 
 
 def test_object_too_small_to_wrap_raises() -> None:
@@ -105,3 +105,11 @@ def test_cli_wrap_pressure_level4(capsys) -> None:
     assert "object_radius_mm" in capsys.readouterr().err
     assert main([*base, "--level", "2"]) == 2
     assert "level" in capsys.readouterr().err
+
+
+def test_arm_curling_past_a_turn_raises_not_nan() -> None:
+    # alpha = 0 (a 4.2 mm pencil) curls a full turn by ~190 kPa: without self-contact there is
+    # no equilibrium to find, and the error says so instead of returning a tangled shape
+    with pytest.raises(ConvergenceError) as err:
+        wrap.wrap_contact(Design(0.0), [200.0], 5000.0)
+    assert err.value.parameter == "pressure_kpa" and "turn" in str(err.value)

@@ -8,12 +8,13 @@ the straight arm is tangent to it and inflation curls the arm around it. (At tou
 clamp's moment would be reacted by the first node alone: a force that grows as the segments
 shrink; 20 mm of free arm keeps the forces mesh-converged, ~3 % between 60 and 120 segments.)
 
-Contact is the wall's stiff node penalty (K_N) against the circle, frictionless (no slip
-history), with the rod's own law and damped Newton. Pressure is continued in STEP_KPA steps and
-no Newton step may move a node more than 2 mm, so the solve follows one branch and cannot jump
-the arm across the disc (which a node penalty would not see). Only the nodes see the disc: a
-segment's chord may dip into it by its sagitta ell^2 / (8 r) (0.05 mm for 3.3 mm segments on
-r = 30 mm). No self-contact: an arm curling past one full turn would pass through itself.
+Contact is the wall's stiff node penalty (K_N, or 10 B_max / dz^3 where the base is stiffer) on
+the circle, frictionless (no slip history), with the rod's own law and damped Newton. Pressure
+is continued in STEP_KPA steps (halved where Newton needs it) and no Newton step may move a node
+more than 2 mm, so the solve follows one branch and cannot jump the arm across the disc (which a
+node penalty would not see). Only the nodes see the disc: a segment's chord may dip into it by
+its sagitta ell^2 / (8 r) (0.05 mm for 3.3 mm segments on r = 30 mm). No self-contact: an arm
+curling past one full turn would pass through itself.
 """
 
 from __future__ import annotations
@@ -57,6 +58,12 @@ class _WrapRod(_Rod):
 
     max_move = 2.0  # mm
 
+    def law(self, pressure_kpa: float) -> None:
+        super().law(pressure_kpa)
+        # penalty at least 10x the base's translational bending stiffness B/dz^3, so a thick
+        # (large-alpha) base pressing on the object still penetrates < 0.01 mm
+        self.k_n = max(K_N, 10.0 * float(np.max(self.B)) / self.dz**3)
+
     def limit_step(self, th: np.ndarray, d: np.ndarray) -> np.ndarray:
         step = self.ell * np.column_stack([-np.sin(th), np.cos(th)]) * d[:, None]
         move = float(np.max(np.hypot(*np.cumsum(step, axis=0).T)))
@@ -80,12 +87,12 @@ class _WrapRod(_Rod):
         Jx = A * (-self.ell * sn)[None, :]
         Jy = A * (self.ell * cs)[None, :]
         G = u[:, :1] * Jx + u[:, 1:] * Jy  # d rho_k / d theta_j
-        E += 0.5 * K_N * float(np.sum(pen * pen))
-        g -= K_N * G.T @ pen
-        w = K_N * pen / rho
+        E += 0.5 * self.k_n * float(np.sum(pen * pen))
+        g -= self.k_n * G.T @ pen
+        w = self.k_n * pen / rho
         curv = (Jx.T * w) @ Jx + (Jy.T * w) @ Jy - (G.T * w) @ G
         d2x = A * (-self.ell * (u[:, :1] * cs[None, :] + u[:, 1:] * sn[None, :]))
-        H += K_N * (G.T @ G) - curv - np.diag(K_N * (pen @ d2x))
+        H += self.k_n * (G.T @ G) - curv - np.diag(self.k_n * (pen @ d2x))
         return E, g, H
 
 
@@ -136,13 +143,28 @@ def wrap_contact(
     th = rod.rest_angles()
     out, p = [], 0.0
     for target in targets:
-        while p < target - 1e-9:
-            p = min(p + STEP_KPA, float(target))
-            rod.law(p)
-            th = rod.solve(th, disc, None)  # type: ignore[arg-type]
-        if p == 0.0:
-            rod.law(0.0)
-            th = rod.solve(th, disc, None)  # type: ignore[arg-type]
+        step = STEP_KPA
+        while p < target - 1e-9 or p == 0.0:
+            p_try = min(p + step, float(target))
+            rod.law(p_try)
+            try:
+                th = rod.solve(th, disc, None)  # type: ignore[arg-type]
+            except ConvergenceError:
+                # a slender arm curling fast needs more capped Newton steps than one step
+                # allows: halve the pressure step (down to STEP_KPA / 64), then grow it back
+                if step <= STEP_KPA / 64:
+                    turns = float(np.sum(rod.k0 * rod.dz)) / (2 * math.pi)
+                    raise ConvergenceError(
+                        "pressure_kpa",
+                        round(p_try, 3),
+                        f"no rod equilibrium on the object (the free arm would turn {turns:.2f} "
+                        "times here; past about one turn it needs self-contact, not modelled)",
+                    ) from None
+                step /= 2.0
+                continue
+            p, step = p_try, min(2.0 * step, STEP_KPA)
+            if p == 0.0:
+                break
         out.append(_result(rod, th, disc, float(target)))
     return out
 
@@ -158,10 +180,10 @@ def _result(rod: _WrapRod, th: np.ndarray, disc: _Disc, p: float) -> WrapResult:
     seg = contact[1:] & contact[:-1]
     phi = np.unwrap(np.arctan2(v[:, 1], v[:, 0]))
     wrap = float(np.sum(np.abs(np.diff(phi))[seg]))
-    f_vec = (K_N * pen)[:, None] * (-v / np.maximum(rho, 1e-12)[:, None])
+    f_vec = (rod.k_n * pen)[:, None] * (-v / np.maximum(rho, 1e-12)[:, None])
     res = (float(f_vec[:, 0].sum()), float(f_vec[:, 1].sum()))
     length = float(np.sum(seg)) * rod.ell
-    nf = float(K_N * pen.sum())
+    nf = float(rod.k_n * pen.sum())
     if not all(math.isfinite(x) for x in (*res, nf, wrap, length)):
         raise ConvergenceError("pressure_kpa", p, "non-finite wrap contact")
     return WrapResult(
