@@ -98,6 +98,7 @@ class GripperHardware:
         self.runners: list[PtyBoardRunner] = []
         self.clients: dict[Line, DeviceClient] = {}
         self._stopping = False
+        self._board_faults = p.Fault(0)  # as last reported by telemetry
         self._build_links()
 
     # --- construction -----------------------------------------------------------------------
@@ -260,6 +261,16 @@ class GripperHardware:
     # --- callbacks from the I/O threads -----------------------------------------------------
 
     def _on_telemetry(self, tel: p.Telemetry, host_time: float) -> None:
+        new_faults = tel.faults & ~self._board_faults
+        self._board_faults = tel.faults
+        if new_faults & (p.Fault.WATCHDOG | p.Fault.OVERPRESSURE | p.Fault.DWELL):
+            # The board vented by itself: whatever the host asked before is void here too.
+            self.forget_setpoints()
+            self._event(
+                "error",
+                f"board vented on its own: {p.flag_names(new_faults)} latched; "
+                "call clear_faults to command it again",
+            )
         for line, value in ((Line.INFLATION, tel.inflation_kpa), (Line.VACUUM, tel.vacuum_kpa)):
             if value is None:
                 continue

@@ -328,3 +328,17 @@ def test_clear_faults_says_what_the_board_had_latched(driver_and_probe) -> None:
     response = call(probe.node, Trigger, "clear_faults", Trigger.Request())
     assert response.success and "DWELL" in response.message
     assert board.faults == Fault(0)
+
+
+def test_a_watchdog_trip_on_the_board_voids_the_hosts_setpoints(driver_and_probe) -> None:
+    driver, probe = driver_and_probe
+    board = driver.hardware.runners[0].board
+    probe.setpoint.publish(Float64(data=120_000.0))
+    wait_until(lambda: board.inflation_setpoint_kpa == pytest.approx(120.0), 3.0, "120 kPa")
+    # As if the host had gone quiet past the watchdog: the board vents and latches WATCHDOG.
+    board.inflation_setpoint_kpa = 0.0
+    board.faults |= Fault.WATCHDOG
+    wait_until(lambda: driver.hardware.inflation_target_kpa == 0.0, 3.0, "setpoint forgotten")
+    assert call(probe.node, Trigger, "clear_faults", Trigger.Request()).success
+    wait_until(lambda: probe.inflation[-1].fluid_pressure < AMBIENT + 5000, 3.0, "stays vented")
+    assert board.inflation_setpoint_kpa == 0.0  # nothing stale was sent after the clear
