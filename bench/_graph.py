@@ -63,7 +63,7 @@ class Graph:
 
     @property
     def board(self):
-        return self.driver.hardware.runners[0].board
+        return self.driver.sim_boards[0].board
 
 
 @contextmanager

@@ -1,4 +1,4 @@
-"""Fuzz the frame decoder and DeviceClient's read path with a million hostile cases.
+"""Fuzz the frame decoder and the link engine with a million hostile cases.
 
     python bench/fuzz_protocol.py [--cases 1000000] [--seed 1] [--decoder-share 0.3]
 
@@ -6,10 +6,13 @@ Two kinds of case, drawn from one seeded generator (the same seed gives the same
 
 - client: one operation of test/fuzz_harness.py (a late, future, mismatched or own answer, a
   fresh, replayed, duplicated, broken or rebooted TEL, one flipped bit, a cut frame, noise, a
-  request, a timeout) fed through DeviceClient.feed_bytes in random chunks, in streams of up to
-  80 operations per fresh client. After every case the client must agree exactly with the
-  protocol model: counters, telemetry passed to the callback (strictly advancing), which
-  request completed with which frame, link state.
+  request, a request from an earlier connection, time up to the next timeout) driven through
+  the LinkEngine's public API (submit, poll, feed in random chunks, an injected clock), in
+  streams of up to 80 operations per fresh engine. Three unanswered tries lose the link and the
+  harness reconnects through the engine's own handshake. After every case the engine must agree
+  exactly with the protocol model: counters (frames, rejections, stale, telemetry, drops,
+  timeouts, retries, completions, restarts, connects), telemetry handed on (strictly advancing),
+  what it wrote, which request completed with which frame or error, link state.
 - decoder: a few valid frames, then 1-4 rough mutations (bit flips anywhere, inserted noise,
   '$' or LF, deleted or duplicated spans) fed to a fresh FrameDecoder in random chunks. Every
   frame it yields must appear in the stream with a checksum that an independent CRC-16/CCITT-
@@ -126,7 +129,7 @@ def decoder_case(rng: random.Random, totals: Counter[str]) -> None:
         step = rng.randrange(1, 64)
         out += decoder.feed(data[i : i + step])
         i += step
-        assert len(decoder._buffer) <= p.MAX_FRAME_LEN, "decoder buffer grows"
+        assert decoder.pending_bytes <= p.MAX_FRAME_LEN, "decoder buffer grows"
     stats = decoder.stats
     assert stats.frames_ok == len(out), "frames_ok does not count what was yielded"
     for frame in out:
@@ -141,17 +144,24 @@ def decoder_case(rng: random.Random, totals: Counter[str]) -> None:
 
 
 def client_totals(harness: ClientHarness, totals: Counter[str]) -> None:
-    c, e = harness.client, harness.expected
-    dec = c.decoder.stats
+    engine, e = harness.engine, harness.expected
+    dec, st = engine.decoder.stats, engine.stats
     totals["client: rejected_checksum"] += dec.rejected_checksum
     totals["client: rejected_malformed (decoder + broken TEL fields)"] += dec.rejected_malformed
     totals["client: stale_frames (late/future/mismatched answers, replayed TEL)"] += (
-        c.stats.stale_frames
+        st.stale_frames
     )
-    totals["client: telemetry accepted"] += c.stats.telemetry_frames
-    totals["client: telemetry drops counted"] += c.stats.telemetry_dropped
-    totals["client: requests completed by their own answer"] += e.completions
-    totals["client: reboots detected (re-identify)"] += e.restarts
+    totals["client: telemetry accepted"] += st.telemetry_frames
+    totals["client: telemetry drops counted"] += st.telemetry_dropped
+    totals["client: requests completed by their own answer (handshakes included)"] += (
+        st.completed
+    )
+    totals["client: timeouts / resends"] += st.timeouts
+    totals["client: links lost to 3 unanswered tries"] += e.lost_by_timeout
+    totals["client: reboots detected (re-identify)"] += st.restarts
+    totals["client: reconnects through the handshake"] += st.connects - 1
+    totals["client: requests from an earlier connection refused"] += e.stale_requests
+    totals["client: heartbeats sent when idle"] += e.heartbeats
     totals["client: damaged frames sent"] += e.damaged_sent
     totals["client: damaged but identical (CRC hex case)"] += e.damaged_identical
 

@@ -104,7 +104,7 @@ class Result:
 def run_once(d: Draw, tmp: Path, i: int, profile: str) -> Result:
     scene = write_yaml(tmp / f"scene_{i}.yaml", scene_of(d))
     with graph(scene, profile, d.noise_kpa, seed=i) as g:
-        g.driver.hardware.runners[0].board.world.set_leak(d.leak_per_s)
+        g.driver.sim_boards[0].board.world.set_leak(d.leak_per_s)
         hw = g.driver.hardware
         g.start_client.wait_for_service(timeout_sec=5.0)
         deadline = time.monotonic() + 5.0
@@ -117,7 +117,7 @@ def run_once(d: Draw, tmp: Path, i: int, profile: str) -> Result:
         cut = False
         while time.monotonic() - t0 < RUN_DEADLINE_S:
             if d.cut_after_s is not None and not cut and time.monotonic() - t0 > d.cut_after_s:
-                hw.runners[0].cut_link()
+                g.driver.sim_boards[0].cut_link()
                 cut = True
             if "attach" in g.phases and g.phase() in ("idle", "fault"):
                 break

@@ -1,30 +1,41 @@
 """GripperHardware: the driver's logic without ROS.
 
 It owns the link(s) to the board(s) — one board carrying both lines, or the regulator and the
-vacuum generator on ports of their own — and, for `port: sim`, the simulated boards behind
-pseudo-terminals. It enforces the host side of the envelope (limits, ramp, dwell), forgets every
-setpoint when a link drops (nothing stale is ever replayed), and hands each pressure sample to a
-callback. The ROS node only converts between this and messages.
+vacuum generator on ports of their own — built on transports from the factory the caller picks
+(a serial port, a simulated board, ...). It enforces the host side of the envelope (limits,
+ramp, dwell), refuses what a board with a latched fault could not do, forgets every setpoint
+when a link drops or a board vents by itself (nothing stale is ever replayed), and hands each
+pressure sample to a callback. Nothing here waits on the wire: commands return futures. The ROS
+node only converts between this and messages.
 """
 
 from __future__ import annotations
 
 import math
 import threading
+import time
 from collections.abc import Callable
+from concurrent.futures import Future
 from dataclasses import dataclass, field
 from enum import StrEnum
 
 from . import protocol as p
-from .device import DeviceClient, DeviceError, LinkSettings, LinkState
+from .device import DeviceClient
+from .futures import failed, gather, then
+from .link import (
+    BoardLimits,
+    DeviceError,
+    LinkLost,
+    LinkSettings,
+    LinkState,
+    Superseded,
+)
 from .safety import DwellMonitor, EnvelopeError, RampLimiter, SafetyEnvelope
-from .sim.factory import board_runner, make_world
-from .sim.pty_runner import PtyBoardRunner
-from .sim.scene import Scene
-from .sim.world import GripperParams, SimWorld
+from .transport import TransportFactory
 
-SIM_PORT = "sim"
 SETPOINT_RESEND_KPA = 0.1  # the wire resolution: smaller changes are not worth a frame
+# Faults whose board action vents a line: whatever the host asked before is void.
+VENTING_FAULTS = p.Fault.WATCHDOG | p.Fault.OVERPRESSURE | p.Fault.DWELL
 
 
 class Line(StrEnum):
@@ -35,35 +46,35 @@ class Line(StrEnum):
 WIRE_LINE = {Line.INFLATION: "INF", Line.VACUUM: "VAC"}
 
 
+class FaultLatched(DeviceError):
+    """A command the board would refuse: it has a fault latched (clear_faults first)."""
+
+
 @dataclass(frozen=True)
 class Sample:
     line: Line
     kpa: float  # gauge
     board_time_ms: int
-    host_time: float  # time.monotonic() when the frame was decoded
+    host_time: float  # the hardware's clock when the frame was decoded
     status: p.Status
     faults: p.Fault
 
 
 @dataclass(frozen=True)
-class SimSettings:
-    scene: Scene
-    gripper: GripperParams = field(default_factory=GripperParams)
-    noise_kpa: float = 0.3
-    link_path: str = ""  # where to expose the pty ('' = a temporary path)
-    seed: int | None = None
-    leak_per_s: float = 0.0
-
-
-@dataclass(frozen=True)
 class HardwareSettings:
-    port: str = SIM_PORT
+    port: str = "sim"
     vacuum_port: str = ""  # '' = the vacuum generator sits on the same board as the regulator
-    link: LinkSettings = field(default_factory=lambda: LinkSettings(port=SIM_PORT))
+    link: LinkSettings = field(default_factory=LinkSettings)
     envelope: SafetyEnvelope = field(default_factory=SafetyEnvelope)
     vacuum_level_kpa: float = -80.0  # what "vacuum on" commands
-    watchdog_ms: float = 500.0
-    sim: SimSettings | None = None
+    watchdog_timeout_ms: float = 500.0
+
+    @property
+    def board_limits(self) -> BoardLimits:
+        e = self.envelope
+        return BoardLimits(
+            e.max_inflation_kpa, e.ramp_kpa_per_s, e.max_dwell_s, self.watchdog_timeout_ms
+        )
 
 
 SampleCallback = Callable[[Sample], None]
@@ -74,18 +85,25 @@ class GripperHardware:
     def __init__(
         self,
         settings: HardwareSettings,
+        transports: TransportFactory,
         on_sample: SampleCallback | None = None,
         on_event: EventCallback | None = None,
+        clock: Callable[[], float] = time.monotonic,
     ) -> None:
         settings.envelope.check_vacuum(settings.vacuum_level_kpa)
         self.settings = settings
+        self.transports = transports
         self.on_sample = on_sample
         self.on_event = on_event
+        self.clock = clock
         self.envelope = settings.envelope
         self._lock = threading.Lock()
         self.inflation_target_kpa = 0.0
         self.vacuum_on = False
+        # What the board last acknowledged; NaN = unknown, so the next step states 0 again.
         self._sent_inflation_kpa = 0.0
+        self._inflight: tuple[Future[float], float] | None = None
+        self._epoch = 0  # counts forgets: an answer to a request from before one is void
         self.ramp = RampLimiter(self.envelope.ramp_kpa_per_s)
         self.dwell = DwellMonitor(self.envelope)
         # INF travels as %.1f: the largest value on that grid not above the max, so rounding
@@ -95,69 +113,34 @@ class GripperHardware:
         self.refused_setpoints = 0
         self.last_refusal = ""
         self.dwell_trips = 0
-        self.runners: list[PtyBoardRunner] = []
         self.clients: dict[Line, DeviceClient] = {}
+        self.board_faults: dict[str, p.Fault] = {}  # per port, as its telemetry last said
         self._stopping = False
-        self._board_faults = p.Fault(0)  # as last reported by telemetry
         self._build_links()
 
     # --- construction -----------------------------------------------------------------------
 
     def _build_links(self) -> None:
         s = self.settings
-        split = bool(s.vacuum_port)
-        ports = {Line.INFLATION: s.port, Line.VACUUM: s.vacuum_port if split else s.port}
-        world: SimWorld | None = None
-        by_port: dict[str, DeviceClient] = {}
-        for line, port in ports.items():
-            lines = frozenset({WIRE_LINE[line]}) if split else frozenset(WIRE_LINE.values())
-            if not split and port in by_port:  # one board carries both lines
-                self.clients[line] = by_port[port]
-                continue
-            if port == SIM_PORT:
-                world = world or self._sim_world()
-                port = self._start_sim_board(world, lines, line if split else None)
-            limits = (
-                self.envelope.max_inflation_kpa,
-                self.envelope.ramp_kpa_per_s,
-                self.envelope.max_dwell_s,
-                s.watchdog_ms,
-            )
-            link = LinkSettings(
-                port=port,
-                baud=s.link.baud,
-                ack_timeout_s=s.link.ack_timeout_s,
-                retries=s.link.retries,
-                heartbeat_period_s=s.link.heartbeat_period_s,
-                reconnect_period_s=s.link.reconnect_period_s,
-                telemetry_hz=s.link.telemetry_hz,
-                required_lines=lines,
-                expected_model_prefix=s.link.expected_model_prefix,
-                board_limits=limits,
-            )
-            client = DeviceClient(
-                link,
-                on_telemetry=self._on_telemetry,
-                on_state=lambda state, msg, port=port: self._on_link_state(port, state, msg),
-            )
-            by_port[ports[line]] = client
-            self.clients[line] = client
+        if not s.vacuum_port:  # one board carries both lines
+            client = self._client(s.port, frozenset(WIRE_LINE.values()))
+            self.clients = dict.fromkeys(Line, client)
+            return
+        for line, port in ((Line.INFLATION, s.port), (Line.VACUUM, s.vacuum_port)):
+            self.clients[line] = self._client(port, frozenset({WIRE_LINE[line]}))
 
-    def _sim_world(self) -> SimWorld:
-        sim = self.settings.sim
-        if sim is None:
-            raise ValueError("port 'sim' needs simulation settings (scene, gripper)")
-        return make_world(sim.gripper, sim.scene, sim.noise_kpa, sim.seed, sim.leak_per_s)
-
-    def _start_sim_board(self, world: SimWorld, lines: frozenset[str], line: Line | None) -> str:
-        sim = self.settings.sim
-        assert sim is not None
-        path = sim.link_path or None
-        if path and line is not None:
-            path = f"{path}_{line.value}"  # two boards: one pty each
-        runner = board_runner(world, lines, path).start()
-        self.runners.append(runner)
-        return str(runner.link_path)
+    def _client(self, port: str, lines: frozenset[str]) -> DeviceClient:
+        transport = self.transports.transport(port, lines)
+        name = transport.name
+        return DeviceClient(
+            transport,
+            self.settings.link,
+            self.settings.board_limits,
+            lines,
+            on_telemetry=lambda tel, t: self._on_telemetry(name, tel, t),
+            on_state=lambda state, message: self._on_link_state(name, state, message),
+            clock=self.clock,
+        )
 
     # --- lifecycle ---------------------------------------------------------------------------
 
@@ -177,8 +160,7 @@ class GripperHardware:
         self.forget_setpoints()
         for client in self.unique_clients:
             client.stop(vent=True)
-        for runner in self.runners:
-            runner.stop()
+        self.transports.close()
 
     @property
     def connected(self) -> bool:
@@ -187,10 +169,13 @@ class GripperHardware:
     # --- commands (validated; nothing outside the envelope is ever sent) --------------------
 
     def set_inflation_target(self, kpa: float) -> None:
-        """Accept a new inflation target or raise EnvelopeError, changing nothing."""
+        """Accept a new inflation target or raise EnvelopeError/DeviceError, changing nothing."""
         self.envelope.check_inflation(kpa)
-        if self.clients[Line.INFLATION].state is not LinkState.CONNECTED:
+        client = self.clients[Line.INFLATION]
+        if client.state is not LinkState.CONNECTED:
             raise DeviceError(f"inflation line is not connected: {self._link_text(Line.INFLATION)}")
+        if kpa > 0.0:  # zero is the safe direction: always allowed
+            self._check_no_fault(Line.INFLATION, f"inflation setpoint {kpa!r} kPa")
         with self._lock:
             self.inflation_target_kpa = kpa
 
@@ -199,76 +184,108 @@ class GripperHardware:
         self.last_refusal = message
         self._event("warn", f"setpoint refused: {message}")
 
-    def set_vacuum(self, on: bool) -> None:
+    def set_vacuum(self, on: bool) -> Future[str]:
+        """Vacuum generator on (at vacuum_level_kpa) or off; the future says what was done."""
         level = self.settings.vacuum_level_kpa if on else 0.0
-        self.clients[Line.VACUUM].set_vacuum(level)
-        self.vacuum_on = on
+        try:
+            if on:
+                self._check_no_fault(Line.VACUUM, "vacuum on")
+        except FaultLatched as exc:
+            return failed(exc)
+        epoch = self._epoch
 
-    def vent(self) -> None:
+        def answered(value: float) -> str:
+            with self._lock:
+                if epoch == self._epoch:
+                    self.vacuum_on = value < 0.0
+            return f"vacuum {'on' if on else 'off'} ({value:.1f} kPa)"
+
+        return then(self.clients[Line.VACUUM].set_vacuum(level), answered)
+
+    def vent(self) -> Future[str]:
         """Both lines to zero now: targets first, so the ramp cannot re-inflate."""
         self.forget_setpoints()
-        errors = []
-        for client in self.unique_clients:
-            try:
-                client.vent()
-            except DeviceError as exc:
-                errors.append(str(exc))
-        if errors:
-            raise DeviceError("; ".join(errors))
+        futures = [client.vent() for client in self.unique_clients]
+        return gather(futures, lambda _answers: "both lines vented")
 
-    def clear_faults(self) -> str:
-        """Clear every board's latched faults; say which were set."""
-        names = []
+    def clear_faults(self) -> Future[str]:
+        """Clear every board's latched faults; say which were set. The lines stay at zero."""
+        futures = []
         for client in self.unique_clients:
-            answer = client.request(p.Kind.CLEAR_FAULTS)
-            try:
-                names.append(p.flag_names(p.Fault(int(answer.fields[1], 16))))
-            except (IndexError, ValueError) as exc:
-                raise DeviceError(f"{client.settings.port}: malformed CLR answer") from exc
-        return ", ".join(names)
+
+            def cleared(bits: p.Fault, port: str = client.port) -> str:
+                if bits:  # a board in a fault state: nothing the host asked before stands
+                    self.forget_setpoints()
+                with self._lock:
+                    self.board_faults[port] = p.Fault(0)
+                return p.flag_names(bits)
+
+            futures.append(then(client.clear_faults(), cleared))
+        return gather(futures, ", ".join)
 
     def forget_setpoints(self) -> None:
         with self._lock:
+            self._epoch += 1
             self.inflation_target_kpa = 0.0
-            self._sent_inflation_kpa = 0.0
+            self._sent_inflation_kpa = math.nan  # the next step tells the board 0 again
             self.ramp.reset(0.0)
-        self.vacuum_on = False
+            self.vacuum_on = False
 
     def control_step(self, now: float) -> None:
-        """Ramp the inflation setpoint toward its target and watch the dwell; call at ~50 Hz."""
+        """Ramp the inflation setpoint toward its target and watch the dwell; call at ~50 Hz.
+
+        Sends at most one setpoint at a time (a lower one may overtake: the safe direction)."""
         sample = self.last.get(Line.INFLATION)
         if sample is not None and self.dwell.exceeded(sample.kpa, now):
             self.dwell_trips += 1
             self.forget_setpoints()
             self._event("error", f"inflation held over {self.envelope.max_dwell_s:.0f} s: vented")
+        client = self.clients[Line.INFLATION]
         with self._lock:
             value = min(self.ramp.step(self.inflation_target_kpa, now), self._wire_max_kpa)
-            if abs(value - self._sent_inflation_kpa) < SETPOINT_RESEND_KPA and not (
-                value == 0.0 and self._sent_inflation_kpa != 0.0
-            ):
+            sent = self._sent_inflation_kpa
+            if abs(value - sent) < SETPOINT_RESEND_KPA and not (value == 0.0 and sent != 0.0):
                 return
-        client = self.clients[Line.INFLATION]
-        if client.state is not LinkState.CONNECTED:
-            return
-        try:
-            client.set_inflation(value)
-        except DeviceError as exc:
-            self._event("warn", f"inflation setpoint not sent: {exc}")
-            return
+            if self._inflight is not None and value >= self._inflight[1]:
+                return  # wait for the board's answer before the next rise
+            if client.state is not LinkState.CONNECTED:
+                return
+            epoch = self._epoch
+            future = client.set_inflation(value)
+            self._inflight = (future, value)
+        future.add_done_callback(lambda f: self._inflation_answered(f, value, epoch))
+
+    def _inflation_answered(self, future: Future[float], value: float, epoch: int) -> None:
+        error = future.exception()
         with self._lock:
-            self._sent_inflation_kpa = value
+            if self._inflight is not None and self._inflight[0] is future:
+                self._inflight = None
+            if error is None and epoch == self._epoch:
+                self._sent_inflation_kpa = value
+        if error is not None and not isinstance(error, Superseded | LinkLost):
+            self._event("warn", f"inflation setpoint not sent: {error}")
+
+    def _check_no_fault(self, line: Line, what: str) -> None:
+        port = self.clients[line].port
+        faults = self.board_faults.get(port, p.Fault(0))
+        if faults:
+            raise FaultLatched(
+                f"{what} refused: the board on {port} has {p.flag_names(faults)} latched "
+                "(it vented by itself); call clear_faults, then command again"
+            )
 
     # --- callbacks from the I/O threads -----------------------------------------------------
 
-    def _on_telemetry(self, tel: p.Telemetry, host_time: float) -> None:
-        new_faults = tel.faults & ~self._board_faults
-        self._board_faults = tel.faults
-        if new_faults & (p.Fault.WATCHDOG | p.Fault.OVERPRESSURE | p.Fault.DWELL):
+    def _on_telemetry(self, port: str, tel: p.Telemetry, host_time: float) -> None:
+        with self._lock:
+            new_faults = tel.faults & ~self.board_faults.get(port, p.Fault(0))
+            self.board_faults[port] = tel.faults
+        if new_faults & VENTING_FAULTS:
             # The board vented by itself: whatever the host asked before is void here too.
             self.forget_setpoints()
             self._event(
                 "error",
-                f"board vented on its own: {p.flag_names(new_faults)} latched; "
+                f"board on {port} vented on its own: {p.flag_names(new_faults)} latched; "
                 "call clear_faults to command it again",
             )
         for line, value in ((Line.INFLATION, tel.inflation_kpa), (Line.VACUUM, tel.vacuum_kpa)):
@@ -280,11 +297,20 @@ class GripperHardware:
                 self.on_sample(sample)
 
     def _on_link_state(self, port: str, state: LinkState, message: str) -> None:
+        if state is LinkState.CONNECTED:
+            with self._lock:
+                self.board_faults[port] = p.Fault(0)  # the handshake cleared them
+            if self.clients[Line.INFLATION].port == port:
+                with self._lock:
+                    if self.inflation_target_kpa == 0.0:
+                        self._sent_inflation_kpa = 0.0  # the handshake vented it
         if self._stopping:
             return
         if state is LinkState.DISCONNECTED:
             self.forget_setpoints()  # whatever was asked before the loss is void
-            self.last.clear()
+            for line, client in self.clients.items():
+                if client.port == port:
+                    self.last.pop(line, None)
             self._event("error", message)
         elif state is LinkState.CONNECTED:
             self._event("info", message)
@@ -297,15 +323,23 @@ class GripperHardware:
         client = self.clients[line]
         return f"{client.state.value}: {client.state_message}"
 
+    @property
+    def latched_faults(self) -> p.Fault:
+        """Every board's latched faults together."""
+        faults = p.Fault(0)
+        for bits in list(self.board_faults.values()):
+            faults |= bits
+        return faults
+
     def link_report(self) -> list[dict[str, str]]:
         """Per-link key/values for diagnostics."""
         report = []
         for client in self.unique_clients:
-            st, dec = client.stats, client.decoder.stats
+            st, dec = client.stats, client.decoder_stats
             lines = [line.value for line, c in self.clients.items() if c is client]
             report.append(
                 {
-                    "port": client.settings.port,
+                    "port": client.port,
                     "lines": "+".join(lines),
                     "state": client.state.value,
                     "message": client.state_message,
@@ -318,7 +352,10 @@ class GripperHardware:
                     "telemetry_dropped": str(st.telemetry_dropped),
                     "timeouts": str(st.timeouts),
                     "retries": str(st.retries),
+                    "superseded": str(st.superseded),
+                    "board_restarts": str(st.restarts),
                     "reconnects": str(max(0, st.connects - 1)),
+                    "faults": p.flag_names(self.board_faults.get(client.port, p.Fault(0))),
                     "last_error": st.last_error,
                     "board": client.identity.model if client.identity else "",
                 }
@@ -326,4 +363,11 @@ class GripperHardware:
         return report
 
 
-__all__ = ["EnvelopeError", "GripperHardware", "HardwareSettings", "Line", "Sample", "SimSettings"]
+__all__ = [
+    "EnvelopeError",
+    "FaultLatched",
+    "GripperHardware",
+    "HardwareSettings",
+    "Line",
+    "Sample",
+]

@@ -211,6 +211,11 @@ class FrameDecoder:
                 self.stats.frames_ok += 1
         return frames
 
+    @property
+    def pending_bytes(self) -> int:
+        """Bytes held back as the start of a frame not complete yet (<= MAX_FRAME_LEN)."""
+        return len(self._buffer)
+
     def reset(self) -> None:
         """Forget a partial frame (after the link was re-opened)."""
         self._buffer.clear()

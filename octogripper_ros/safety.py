@@ -20,7 +20,7 @@ class EnvelopeError(ValueError):
 class SafetyEnvelope:
     max_inflation_kpa: float = 250.0
     min_vacuum_kpa: float = -80.0  # deepest vacuum that may be commanded
-    ramp_kpa_per_s: float = 1000.0  # fastest allowed change of the inflation setpoint
+    ramp_kpa_per_s: float = 2000.0  # fastest allowed change of the inflation setpoint
     max_dwell_s: float = 120.0  # longest the arm may stay inflated before it is vented
     dwell_threshold_kpa: float = 20.0  # inflation above this counts as dwelling
 

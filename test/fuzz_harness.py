@@ -1,17 +1,20 @@
-"""Hostile byte streams for DeviceClient's read path, checked against a model of the protocol.
+"""Hostile byte streams and time for the LinkEngine, checked against a model of the protocol.
 
 Shared by test/test_fuzz_device.py (hypothesis draws the operations) and bench/fuzz_protocol.py
-(a seeded generator draws a million of them). The client is built without its thread and put in
-the state a handshake leaves (CONNECTED, decoder clear); requests go out through its real
-`_send` into a FakePort, and every byte comes in through the real `feed_bytes`.
+(a seeded generator draws a million of them). The engine is driven only through its public API
+with an injected clock: it connects through its own handshake against a well-behaved board,
+requests go in through `submit`, time through `poll`, and every byte through `feed`.
 
-An operation is a tuple `(name, mutation, x, y, garbage)`: `name` says which frame to build
-(an answer to the current try, a late answer to an earlier try, a fresh or replayed TEL, ...),
-`mutation` whether to send it clean, with one bit flipped, or cut short, and `x`/`y` pick the
-details. The model (docs/PROTOCOL.md sections 10 and 11, written out independently of
-device.py) predicts what every clean frame must do and how many rejections every damaged one
-must cost. After each operation `check()` demands the client agree exactly: counters, the
-telemetry handed to the callback, which request completed with which frame, the link state.
+An operation is a tuple `(name, mutation, x, y, garbage)`: `name` says what happens (a frame to
+build: an answer to the current try, a late answer to an earlier try, a fresh or replayed TEL,
+...; or time passing until the current try times out; or a request), `mutation` whether a
+frame goes clean, with one bit flipped, or cut short, and `x`/`y` pick the details. The model
+(docs/PROTOCOL.md sections 10 and 11, written out independently of link_engine.py) predicts
+what every clean frame and every poll must do, and how many rejections every damaged frame
+must cost. After each operation `check()` demands the engine agree exactly: counters (frames,
+rejections, stale, telemetry, drops, timeouts, retries, completions, restarts, connects), the
+telemetry it handed on, what it wrote, which request completed with which frame or error, and
+the link state.
 """
 
 from __future__ import annotations
@@ -20,18 +23,29 @@ import itertools
 from dataclasses import dataclass, field
 
 from octogripper_ros import protocol as p
-from octogripper_ros.device import (
-    DeviceClient,
+from octogripper_ros.link import (
+    BoardLimits,
     LinkLost,
     LinkSettings,
     LinkState,
+    NoAnswer,
     RequestRefused,
-    _Pending,
+)
+from octogripper_ros.link_engine import (
+    Close,
+    Event,
+    LinkEngine,
+    Open,
+    Request,
+    StateChanged,
+    TelemetryReceived,
+    Write,
 )
 
 NAMES = (
-    "request",  # issue a request if none is outstanding (through the client's own _send)
-    "timeout",  # the current try times out: the client resends it under a new seq
+    "request",  # issue a request if none is outstanding
+    "stale_request",  # a request issued on an earlier connection: must never be sent
+    "timeout",  # time passes to the current try's deadline: a resend, or the link is lost
     "own",  # OK answer to the current try
     "err_own",  # ERR answer to the current try
     "stale",  # OK answer carrying an earlier try's seq (a late answer)
@@ -49,7 +63,6 @@ MUTATIONS = ("none", "flip", "trunc")
 REQUESTS: dict[str, tuple[str, ...]] = {
     "INF": ("120.0",),
     "VAC": ("-60.0",),
-    "HB": (),
     "VENT": (),
     "CLR": (),
     "RATE": ("100",),
@@ -57,54 +70,39 @@ REQUESTS: dict[str, tuple[str, ...]] = {
 }
 HISTORY = 64  # replays pick from this many recent clean frames
 HALF = p.SEQ_MODULO // 2
+TICK_S = 0.001  # time each operation takes
+SETTINGS = LinkSettings(ack_timeout_s=0.2, retries=2, heartbeat_period_s=0.02)
+BOTH = frozenset({"INF", "VAC"})
 
 Op = tuple[str, str, int, int, bytes]
 
 
-class FakePort:
-    """The serial port as the client sees it: keeps what the client wrote. Input comes only
-    through feed_bytes, except while `answering`: then it plays a well-behaved board, so the
-    client's own handshake can run when it reconnects."""
-
-    def __init__(self) -> None:
-        self.written: list[bytes] = []
-        self.answering = False
-        self._rx = bytearray()
-
-    @property
-    def in_waiting(self) -> int:
-        return len(self._rx)
-
-    def write(self, data: bytes) -> int:
-        self.written.append(data)
-        if self.answering:
-            for frame in p.FrameDecoder().feed(data):
-                self._rx += p.encode(p.Frame(frame.seq, p.Kind.OK, _answer_fields(frame)))
-        return len(data)
-
-    def read(self, n: int) -> bytes:
-        data = bytes(self._rx[:n])
-        del self._rx[:n]
-        return data
-
-    def close(self) -> None:
-        pass
-
-    def cancel_read(self) -> None:
-        pass
-
-
-def _answer_fields(frame: p.Frame) -> tuple[str, ...]:
+def board_answer(frame: p.Frame) -> p.Frame:
+    """What a well-behaved board answers (the handshake runs against this)."""
     if frame.kind == p.Kind.IDENTIFY:
-        return p.Identity("octoboard-fuzz", "0", "1", frozenset({"INF", "VAC"})).to_fields()
-    if frame.kind == p.Kind.CLEAR_FAULTS:
-        return (frame.kind, "00")
-    return (frame.kind, *frame.fields)
+        fields = p.Identity("octoboard-fuzz", "0", "1", BOTH).to_fields()
+    elif frame.kind == p.Kind.CLEAR_FAULTS:
+        fields = (frame.kind, "00")
+    else:
+        fields = (frame.kind, *frame.fields)
+    return p.Frame(frame.seq, p.Kind.OK, fields)
+
+
+@dataclass
+class Pending:
+    """The model's view of the request on the wire (`request` None for a heartbeat)."""
+
+    kind: str
+    request: Request | None
+    tries: list[int] = field(default_factory=list)  # seq of each try, read off the wire
+    deadline: float = 0.0
+    answer: p.Frame | None = None
+    lost_by: type | None = None  # LinkLost or NoAnswer once the link went down under it
 
 
 @dataclass
 class Expected:
-    """What the model says the client's counters must read."""
+    """What the model says the engine's counters must read."""
 
     frames_ok: int = 0  # frames the decoder passed on
     rejected: int = 0  # decoder rejections, plus TEL frames with broken fields
@@ -112,9 +110,14 @@ class Expected:
     telemetry: int = 0
     dropped: int = 0
     garbage_bytes: int = 0  # lower bound of bytes_skipped
-    completions: int = 0
+    completions: int = 0  # answered by their own OK/ERR (handshakes and heartbeats included)
+    timeouts: int = 0
+    retries: int = 0
     restarts: int = 0
-    reconnects: int = 0
+    connects: int = 0
+    lost_by_timeout: int = 0
+    stale_requests: int = 0
+    heartbeats: int = 0
     damaged_sent: int = 0
     damaged_identical: int = 0  # a CRC hex letter changed case: the same frame, legitimately
     delivered: list[p.Telemetry] = field(default_factory=list)
@@ -141,52 +144,131 @@ def classify_flip(line: bytes, index: int) -> tuple[bytes, int, bool]:
 
 class ClientHarness:
     def __init__(self, host_seq: int = 0, tel_seq: int = 0) -> None:
+        self.now = 0.0
+        self.engine = LinkEngine("fuzz", SETTINGS, BoardLimits(), BOTH, self.now, seq=host_seq)
         self.delivered: list[p.Telemetry] = []
-        self.client = DeviceClient(
-            LinkSettings(port="fuzz", retries=10**9), on_telemetry=self._on_telemetry
-        )
-        self.port = FakePort()
-        self.client._serial = self.port  # type: ignore[assignment]
-        self.client._open_port = lambda: self.port  # type: ignore[method-assign]
-        self.segments = [0]  # where each connection's telemetry starts in `delivered`
-        self.client._seq = host_seq % p.SEQ_MODULO
-        self.client._set_state(LinkState.CONNECTED, "fuzz: as after a handshake")
+        self.segments: list[int] = []  # where each connection's telemetry starts in `delivered`
+        self.wire: list[p.Frame] = []  # every frame the engine wrote
+        self.closes = 0
         self.expected = Expected()
         self.history: list[p.Frame] = []
-        self.tries: list[int] = []  # seq of every try put on the wire
         self.tel_seq = tel_seq % p.SEQ_MODULO
         self.board_ms = 50_000
-        self.now = 0.0
         # model state
-        self.m_connected = True
-        self.m_pending: _Pending | None = None
+        self.m_connected = False
+        self.m_pending: Pending | None = None
+        self.m_last_sent = -1e9
         self.m_last_tel: int | None = None
         self.m_last_ms: int | None = None
         self.m_reboot_candidate: p.Telemetry | None = None
-        self.m_answer: p.Frame | None = None  # frame the model says completed m_pending
+        self._connect()
 
-    def _on_telemetry(self, tel: p.Telemetry, _now: float) -> None:
-        self.delivered.append(tel)
+    # --- driving the engine -----------------------------------------------------------------
+
+    def _run(self, events: list[Event]) -> list[p.Frame]:
+        """Carry out events as a transport would; return the frames written."""
+        written = []
+        for event in events:
+            match event:
+                case Write(data=data):
+                    frames = p.FrameDecoder().feed(data)
+                    assert len(frames) == 1, "the engine wrote something that is not one frame"
+                    written += frames
+                case TelemetryReceived(telemetry=tel):
+                    self.delivered.append(tel)
+                case Close():
+                    self.closes += 1
+                case Open() | StateChanged():
+                    pass
+        self.wire += written
+        if written:
+            self.m_last_sent = self.now
+        return written
+
+    def _connect(self) -> None:
+        """What the transport does when the engine asks to open: the handshake, answered."""
+        assert self.engine.poll(self.now) == [Open()], "a lost link must be re-opened at once"
+        frames = self._run(self.engine.opened(self.now))
+        e = self.expected
+        while frames:
+            assert len(frames) == 1, "the handshake sends one request at a time"
+            frames = self._run(self.engine.feed(p.encode(board_answer(frames[0])), self.now))
+            e.frames_ok += 1
+            e.completions += 1
+        assert self.engine.state is LinkState.CONNECTED, self.engine.state_message
+        e.connects += 1
+        self.m_connected, self.m_pending = True, None
+        self.m_last_tel = self.m_last_ms = None  # forgotten on every (re)connect
+        self.m_reboot_candidate = None
+        self.segments.append(len(e.delivered))
+        self.check()
+
+    def _poll(self) -> None:
+        """Time passes to self.now: the model says what the engine must put on the wire."""
+        pending = self._unanswered()
+        expect: str | None = None
+        if pending is not None and self.now >= pending.deadline:
+            expect = "retry" if len(pending.tries) <= SETTINGS.retries else "lost"
+        elif pending is None and self.now - self.m_last_sent >= SETTINGS.heartbeat_period_s:
+            expect = "heartbeat"
+        written = self._run(self.engine.poll(self.now))
+        e = self.expected
+        if expect == "retry":
+            e.timeouts += 1
+            e.retries += 1
+            assert [f.kind for f in written] == [pending.kind], f"no resend of {pending.kind}"
+            self._tried(pending, written[0])
+        elif expect == "lost":
+            e.timeouts += 1
+            e.lost_by_timeout += 1
+            assert written == [] and self.engine.state is LinkState.DISCONNECTED
+            pending.lost_by = NoAnswer
+            self.m_connected = False
+        elif expect == "heartbeat":
+            e.heartbeats += 1
+            assert [f.kind for f in written] == ["HB"], f"expected a heartbeat, got {written}"
+            self.m_pending = Pending("HB", None)
+            self._tried(self.m_pending, written[0])
+        else:
+            assert written == [], f"wrote {written} with nothing due"
+
+    def _tried(self, pending: Pending, frame: p.Frame) -> None:
+        pending.tries.append(frame.seq)
+        pending.deadline = self.now + SETTINGS.ack_timeout_s
+
+    def _unanswered(self) -> Pending | None:
+        pending = self.m_pending
+        if pending is None or pending.answer is not None or pending.lost_by is not None:
+            return None
+        return pending
 
     # --- operations --------------------------------------------------------------------------
 
     def apply(self, op: Op, chunk: int = 0) -> None:
         name, mutation, x, y, garbage = op
-        self.now += 0.001
         if not self.m_connected:
-            self._reconnect()  # what the I/O thread does half a second after a loss
-        if name == "request":
-            self._request(x)
+            self._connect()  # what the I/O thread does right after a loss
+        pending = self._unanswered()
+        if name == "timeout" and pending is not None:
+            self.now = max(self.now + TICK_S, pending.deadline)
+        else:
+            self.now += TICK_S
+        self._poll()
+        if not self.m_connected:
+            self.check()
+            return
+        if name in ("request", "stale_request"):
+            self._request(x, stale=name == "stale_request")
+            self.check()
             return
         if name == "timeout":
-            if self.m_pending is not None and not self.m_pending.done.is_set():
-                self.client._check_timeout(float("inf"))  # resend as a new try
-                self._record_try()
+            self.check()
             return
         if name == "garbage":
             noise = bytes(b for b in garbage if b != p.START)
             self.expected.garbage_bytes += len(noise)
             self._feed(noise, chunk)
+            self.check()
             return
         frame = self._build(name, x)
         if frame is None:
@@ -210,46 +292,34 @@ class ClientHarness:
             self._feed(line[:cut] + b"\n", chunk)
         self.check()
 
-    def _reconnect(self) -> None:
-        sent = len(self.port.written)
-        self.port.answering = True
-        try:
-            assert self.client._connect(), self.client.state_message
-        finally:
-            self.port.answering = False
-        handshake = self.port.written[sent:]
-        for i in range(len(handshake)):
-            self.tries.append(p.FrameDecoder().feed(handshake[i])[0].seq)
-        e = self.expected
-        e.frames_ok += len(handshake)  # one answer each, all good
-        e.reconnects += 1
-        self.m_connected, self.m_pending, self.m_answer = True, None, None
-        self.m_last_tel = self.m_last_ms = None  # forgotten on every (re)connect
-        self.m_reboot_candidate = None
-        self.segments.append(len(e.delivered))
-        self.check()
-
-    def _request(self, x: int) -> None:
-        if not self.m_connected or self.client._current is not None:
+    def _request(self, x: int, stale: bool) -> None:
+        if self._unanswered() is not None:
             return
         kind = list(REQUESTS)[x % len(REQUESTS)]
-        pending = _Pending(kind, REQUESTS[kind], generation=self.client._generation)
-        self.client._send(pending)
-        self.m_pending, self.m_answer = pending, None
-        self._record_try()
-
-    def _record_try(self) -> None:
-        # The model reads the seq off the wire, not out of the client.
-        sent = p.FrameDecoder().feed(self.port.written[-1])
-        assert len(sent) == 1, "the client wrote something that is not one frame"
-        self.tries.append(sent[0].seq)
+        generation = self.engine.connected_generation
+        assert generation is not None
+        if stale:
+            generation -= 1  # the connection before this one (0: before the first)
+        request = Request(kind, REQUESTS[kind], generation=generation)
+        self.engine.submit(request)
+        written = self._run(self.engine.poll(self.now))
+        if stale:
+            self.expected.stale_requests += 1
+            assert written == [], "a request from an earlier connection reached the wire"
+            assert isinstance(request.future.exception(timeout=0), LinkLost)
+            return
+        assert [f.kind for f in written] == [kind], f"{kind} not sent at once: {written}"
+        self.m_pending = Pending(kind, request)
+        self._tried(self.m_pending, written[0])
 
     def _current_seq(self) -> int:
-        return self.tries[-1] if self.tries else self.client._seq
+        pending = self.m_pending
+        return pending.tries[-1] if pending is not None and pending.tries else self.wire[-1].seq
 
     def _build(self, name: str, x: int) -> p.Frame | None:
-        pending = self.m_pending if self.m_answer is None else None
+        pending = self._unanswered()
         kind = pending.kind if pending is not None else "HB"
+        fields = REQUESTS.get(kind, ())
         seq = self._current_seq()
         if name in ("own", "err_own", "wrong_kind"):
             if name == "err_own":
@@ -257,13 +327,13 @@ class ClientHarness:
             if name == "wrong_kind":
                 others = [k for k in REQUESTS if k != kind]
                 return p.Frame(seq, p.Kind.OK, (others[x % len(others)],))
-            return p.Frame(seq, p.Kind.OK, (kind, *REQUESTS.get(kind, ())))
+            return p.Frame(seq, p.Kind.OK, (kind, *fields))
         if name in ("stale", "err_stale"):
-            earlier = self.tries[:-1]
+            earlier = [f.seq for f in self.wire if f.seq != seq]
             old = earlier[-1 - x % len(earlier)] if earlier else (seq - 1 - x % 5) % p.SEQ_MODULO
             if name == "err_stale":
                 return p.Frame(old, p.Kind.ERROR, ("FAULT", "late"))
-            return p.Frame(old, p.Kind.OK, (kind, *REQUESTS.get(kind, ())))
+            return p.Frame(old, p.Kind.OK, (kind, *fields))
         if name == "future":
             return p.Frame((seq + 1 + x % 1000) % p.SEQ_MODULO, p.Kind.OK, (kind,))
         if name == "tel":
@@ -301,7 +371,8 @@ class ClientHarness:
     def _feed(self, data: bytes, chunk: int) -> None:
         step = chunk if chunk > 0 else max(1, len(data))
         for i in range(0, len(data), step):
-            self.client.feed_bytes(data[i : i + step], self.now)
+            written = self._run(self.engine.feed(data[i : i + step], self.now))
+            assert written == [], f"the engine answered input with {written}"
 
     def _deliver(self, frame: p.Frame, data: bytes, chunk: int) -> None:
         self._predict(frame)
@@ -316,19 +387,18 @@ class ClientHarness:
         if frame.kind == p.Kind.TELEMETRY:
             self._predict_telemetry(frame)
             return
-        # After a link loss nothing is outstanding: the request failed with LinkLost.
-        pending = self.m_pending if self.m_answer is None and self.m_connected else None
-        own_try = pending is not None and frame.seq == self._current_seq()
+        pending = self._unanswered() if self.m_connected else None
+        own_try = pending is not None and frame.seq == pending.tries[-1]
         # An answer is this try's only if it carries its seq and, for OK, names its kind.
         answers = frame.kind == p.Kind.ERROR or (
             frame.kind == p.Kind.OK and pending is not None and frame.fields[:1] == (pending.kind,)
         )
         if own_try and answers:
-            self.m_answer = frame
+            assert pending is not None
+            pending.answer = frame
+            e.completions += 1
         else:  # late, future, mismatched, or nothing outstanding: ignored (section 10)
             e.stale += 1
-            return
-        e.completions += 1
 
     def _predict_telemetry(self, frame: p.Frame) -> None:
         e = self.expected
@@ -347,7 +417,10 @@ class ClientHarness:
                 and 0 <= tel.board_time_ms - first.board_time_ms <= 1000
             ):
                 e.restarts += 1  # re-identify
-                self.m_connected = False  # an unanswered request fails with LinkLost
+                self.m_connected = False
+                pending = self._unanswered()
+                if pending is not None:
+                    pending.lost_by = LinkLost
                 return
             self.m_reboot_candidate = tel
             e.stale += 1
@@ -362,20 +435,25 @@ class ClientHarness:
         self.m_last_tel = tel.seq
         self.m_reboot_candidate = None
         e.telemetry += 1
-        if self.m_connected:
-            e.delivered.append(tel)
+        e.delivered.append(tel)
 
     # --- the verdict -------------------------------------------------------------------------
 
     def check(self) -> None:
-        c, e = self.client, self.expected
-        dec = c.decoder.stats
+        engine, e = self.engine, self.expected
+        dec, st = engine.decoder.stats, engine.stats
         got = {
             "frames_ok": dec.frames_ok,
             "rejected": dec.rejected,
-            "stale_frames": c.stats.stale_frames,
-            "telemetry_frames": c.stats.telemetry_frames,
-            "telemetry_dropped": c.stats.telemetry_dropped,
+            "stale_frames": st.stale_frames,
+            "telemetry_frames": st.telemetry_frames,
+            "telemetry_dropped": st.telemetry_dropped,
+            "completed": st.completed,
+            "timeouts": st.timeouts,
+            "retries": st.retries,
+            "restarts": st.restarts,
+            "connects": st.connects,
+            "closes": self.closes,
         }
         want = {
             "frames_ok": e.frames_ok,
@@ -383,27 +461,35 @@ class ClientHarness:
             "stale_frames": e.stale,
             "telemetry_frames": e.telemetry,
             "telemetry_dropped": e.dropped,
+            "completed": e.completions,
+            "timeouts": e.timeouts,
+            "retries": e.retries,
+            "restarts": e.restarts,
+            "connects": e.connects,
+            "closes": e.restarts + e.lost_by_timeout,
         }
         assert got == want, f"counters {got} != model {want}"
         assert dec.bytes_skipped >= e.garbage_bytes
-        assert self.delivered == e.delivered, "the callback saw telemetry the model did not pass"
+        assert self.delivered == e.delivered, "telemetry handed on that the model did not pass"
         for first, end in zip(self.segments, [*self.segments[1:], None], strict=True):
             tels = self.delivered[first:end]  # one connection: the seq only moves forward
             for older, newer in itertools.pairwise(tels):
                 assert 0 < (newer.seq - older.seq) % p.SEQ_MODULO <= HALF, "TEL seq went back"
-        assert (c.state is LinkState.CONNECTED) == self.m_connected, f"link {c.state.value}"
+        assert (engine.state is LinkState.CONNECTED) == self.m_connected, engine.state.value
+        self._check_pending()
+
+    def _check_pending(self) -> None:
         pending = self.m_pending
-        if pending is None:
+        if pending is None or pending.request is None:
             return
-        answer = self.m_answer
-        if answer is None and not self.m_connected:
-            assert pending.done.is_set() and isinstance(pending.error, LinkLost), "not failed"
-            assert pending.answer is None
+        future = pending.request.future
+        answer = pending.answer
+        if answer is None and pending.lost_by is not None:
+            assert future.done() and isinstance(future.exception(timeout=0), pending.lost_by)
         elif answer is None:
-            assert not pending.done.is_set(), f"{pending.kind} completed by a frame not its own"
-            assert c._current is pending
+            assert not future.done(), f"{pending.kind} completed by a frame not its own"
         elif answer.kind == p.Kind.OK:
-            assert pending.done.is_set() and pending.answer == answer and pending.error is None
+            assert future.done() and future.result(timeout=0) == answer
         else:
-            assert pending.done.is_set() and isinstance(pending.error, RequestRefused)
-            assert pending.error.code == answer.fields[0] and pending.answer is None
+            error = future.exception(timeout=0)
+            assert isinstance(error, RequestRefused) and error.code == answer.fields[0]

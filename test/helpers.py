@@ -4,11 +4,13 @@ from __future__ import annotations
 
 import time
 from collections.abc import Callable
+from typing import Any
 
-from octogripper_ros.sim.board import BoardConfig, SimBoard
+from octogripper_ros.device import DeviceClient, StateCallback, TelemetryCallback
+from octogripper_ros.link import BoardLimits, LinkSettings
+from octogripper_ros.sim.factory import BOTH_LINES, SimSettings, board_runner
 from octogripper_ros.sim.pty_runner import PtyBoardRunner
-from octogripper_ros.sim.scene import load_scene
-from octogripper_ros.sim.world import GripperParams, SimWorld
+from octogripper_ros.transport import SerialTransport
 
 
 def wait_until(predicate: Callable[[], bool], timeout: float, what: str = "condition") -> None:
@@ -21,9 +23,24 @@ def wait_until(predicate: Callable[[], bool], timeout: float, what: str = "condi
 
 
 def sim_runner(
-    scene: str = "sheet",
-    lines: frozenset[str] = frozenset({"INF", "VAC"}),
-    link_path: str | None = None,
+    scene: str = "sheet", lines: frozenset[str] = BOTH_LINES, link_path: str | None = None
 ) -> PtyBoardRunner:
-    world = SimWorld(GripperParams(), load_scene(scene))
-    return PtyBoardRunner(SimBoard(world, BoardConfig(lines=lines)), link_path)
+    """A simulated board behind a pty, built the way the driver builds one (not started)."""
+    return board_runner(SimSettings(scene=scene), lines, link_path)
+
+
+def serial_client(
+    port: str,
+    on_telemetry: TelemetryCallback | None = None,
+    on_state: StateCallback | None = None,
+    **settings: Any,
+) -> DeviceClient:
+    """A DeviceClient on a serial port (or pty), not started; `settings` are LinkSettings."""
+    link = LinkSettings(**settings)
+    return DeviceClient(
+        SerialTransport(port, link.baud),
+        link,
+        BoardLimits(),
+        on_telemetry=on_telemetry,
+        on_state=on_state,
+    )

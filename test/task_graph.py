@@ -66,7 +66,7 @@ class Graph:
 
     @property
     def board(self):
-        return self.driver.hardware.runners[0].board
+        return self.driver.sim_boards[0].board
 
     def phase(self) -> str:
         with self.lock:

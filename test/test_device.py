@@ -5,17 +5,11 @@ import os
 from collections.abc import Iterator
 
 import pytest
-from helpers import sim_runner, wait_until
+from helpers import serial_client, sim_runner, wait_until
 
 from octogripper_ros import protocol as p
-from octogripper_ros.device import (
-    DeviceClient,
-    LinkSettings,
-    LinkState,
-    NoAnswer,
-    RequestRefused,
-    describe_open_error,
-)
+from octogripper_ros.device import DeviceClient
+from octogripper_ros.link import LinkState, NoAnswer, RequestRefused, describe_open_error
 from octogripper_ros.sim.pty_runner import PtyBoardRunner
 
 
@@ -26,22 +20,20 @@ def runner() -> Iterator[PtyBoardRunner]:
 
 
 def connect(port: str, **kwargs: object) -> DeviceClient:
-    client = DeviceClient(LinkSettings(port=port, **kwargs))  # type: ignore[arg-type]
+    client = serial_client(port, **kwargs)
     client.start()
     return client
 
 
 def test_connects_identifies_and_streams_telemetry(runner: PtyBoardRunner) -> None:
     received: list[p.Telemetry] = []
-    client = DeviceClient(
-        LinkSettings(port=str(runner.link_path)), on_telemetry=lambda tel, _t: received.append(tel)
-    )
+    client = serial_client(str(runner.link_path), lambda tel, _t: received.append(tel))
     client.start()
     try:
         assert client.wait_connected(3.0)
         assert client.identity is not None and client.identity.lines == {"INF", "VAC"}
         wait_until(lambda: len(received) >= 20, 2.0, "telemetry")
-        assert client.set_vacuum(-80.0) == -80.0
+        assert client.set_vacuum(-80.0).result(2.0) == -80.0
         wait_until(lambda: received[-1].vacuum_kpa < -40.0, 2.0, "vacuum pull-down")
     finally:
         client.stop()
@@ -51,9 +43,9 @@ def test_refusal_is_reported_and_changes_nothing(runner: PtyBoardRunner) -> None
     client = connect(str(runner.link_path))
     try:
         assert client.wait_connected(3.0)
-        client.set_inflation(50.0)
+        client.set_inflation(50.0).result(2.0)
         with pytest.raises(RequestRefused, match="hard cap") as info:
-            client.set_inflation(350.0)
+            client.set_inflation(350.0).result(2.0)
         assert info.value.code == "RANGE"
         assert runner.board.inflation_setpoint_kpa == 50.0
     finally:
@@ -101,18 +93,17 @@ def test_wrong_device_is_refused_with_its_identity(runner: PtyBoardRunner) -> No
 
 def test_reconnects_after_cut_and_never_replays_the_old_setpoint(runner: PtyBoardRunner) -> None:
     states: list[LinkState] = []
-    client = DeviceClient(
-        LinkSettings(port=str(runner.link_path), reconnect_period_s=0.1),
-        on_state=lambda s, _m: states.append(s),
+    client = serial_client(
+        str(runner.link_path), on_state=lambda s, _m: states.append(s), reconnect_period_s=0.1
     )
     client.start()
     try:
         assert client.wait_connected(3.0)
-        client.set_inflation(120.0)
+        client.set_inflation(120.0).result(2.0)
         runner.cut_link()
         wait_until(lambda: client.state is LinkState.DISCONNECTED, 2.0, "link loss noticed")
         with pytest.raises(Exception, match="link is"):
-            client.set_inflation(130.0)  # refused while down, so it can never arrive later
+            client.set_inflation(130.0).result(0.0)  # refused at once, never to arrive later
         wait_until(lambda: p.Fault.WATCHDOG in runner.board.faults, 2.0, "board watchdog")
         runner.board.request_log.clear()
         runner.restore_link()
@@ -129,8 +120,8 @@ def test_reconnects_after_cut_and_never_replays_the_old_setpoint(runner: PtyBoar
 def test_watchdog_vents_when_heartbeats_stop(runner: PtyBoardRunner) -> None:
     client = connect(str(runner.link_path))
     assert client.wait_connected(3.0)
-    client.set_inflation(150.0)
-    client.set_vacuum(-80.0)
+    client.set_inflation(150.0).result(2.0)
+    client.set_vacuum(-80.0).result(2.0)
     wait_until(lambda: runner.board.world.inflation.pressure_kpa > 100, 2.0, "inflation")
     client.stop(vent=False)  # the host dies without venting
     wait_until(lambda: p.Fault.WATCHDOG in runner.board.faults, 2.0, "watchdog trip")
@@ -157,7 +148,7 @@ def test_late_answers_are_stale_and_not_acted_on(runner: PtyBoardRunner) -> None
         assert client.wait_connected(3.0)
         runner.board.faults_injected.response_delay_s = 0.15
         with pytest.raises(NoAnswer):
-            client.set_inflation(40.0)
+            client.set_inflation(40.0).result(2.0)
         wait_until(lambda: client.stats.stale_frames >= 1, 2.0, "stale answer counted")
         assert client.stats.retries >= 1
     finally:
@@ -171,8 +162,8 @@ def test_corrupted_bytes_are_rejected_and_the_link_survives(runner: PtyBoardRunn
     try:
         assert client.wait_connected(5.0)
         for value in (10.0, 20.0, 30.0):
-            assert client.set_inflation(value) == value
-        wait_until(lambda: client.decoder.stats.rejected_checksum > 5, 3.0, "rejections")
+            assert client.set_inflation(value).result(5.0) == value
+        wait_until(lambda: client.decoder_stats.rejected_checksum > 5, 3.0, "rejections")
         assert client.state is LinkState.CONNECTED
     finally:
         client.stop()
@@ -183,7 +174,7 @@ def test_no_telemetry_reaches_the_user_before_the_handshake_is_done(
 ) -> None:
     runner.board.faults_injected.response_delay_s = 0.05  # a slow handshake; TEL keeps flowing
     states: list[LinkState] = []
-    client = DeviceClient(LinkSettings(port=str(runner.link_path)))
+    client = serial_client(str(runner.link_path))
     client.on_telemetry = lambda _tel, _t: states.append(client.state)
     client.start()
     try:

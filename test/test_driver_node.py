@@ -88,7 +88,7 @@ def test_pressures_arrive_at_the_configured_rate_in_pascals(driver_and_probe) ->
     driver, probe = driver_and_probe
     client = driver.hardware.unique_clients[0]
     # The board streams at the configured rate; every frame it sends reaches the topics.
-    assert driver.hardware.runners[0].board.telemetry_hz == 200.0
+    assert driver.sim_boards[0].board.telemetry_hz == 200.0
     wait_until(lambda: len(probe.vacuum) > 20, 5.0, "first pressures")
     frames_before, received_before = client.stats.telemetry_frames, len(probe.vacuum)
     wait_until(lambda: client.stats.telemetry_frames - frames_before >= 200, 10.0, "200 frames")
@@ -120,7 +120,7 @@ def test_set_vacuum_true_pulls_the_reading_below_ambient(driver_and_probe) -> No
 
 def test_out_of_envelope_setpoint_is_refused_and_never_reaches_the_board(driver_and_probe) -> None:
     driver, probe = driver_and_probe
-    board = driver.hardware.runners[0].board
+    board = driver.sim_boards[0].board
     probe.setpoint.publish(Float64(data=270_000.0))  # 270 kPa > max_inflation 250 kPa
     wait_until(lambda: driver.hardware.refused_setpoints == 1, 3.0, "refusal")
     assert "max_inflation" in driver.hardware.last_refusal
@@ -138,7 +138,7 @@ def test_out_of_envelope_setpoint_is_refused_and_never_reaches_the_board(driver_
 
 def test_ramp_limits_the_setpoint_the_board_receives(driver_and_probe) -> None:
     driver, probe = driver_and_probe
-    board = driver.hardware.runners[0].board
+    board = driver.sim_boards[0].board
     probe.setpoint.publish(Float64(data=250_000.0))
     wait_until(lambda: board.inflation_setpoint_kpa > 0.0, 3.0, "first ramp step")
     assert board.inflation_setpoint_kpa < 200.0  # 2000 kPa/s at 50 Hz: steps, not a jump
@@ -167,7 +167,7 @@ def test_vent_brings_both_lines_to_ambient(driver_and_probe) -> None:
 
 def test_cut_link_shows_on_diagnostics_and_recovers(driver_and_probe) -> None:
     driver, probe = driver_and_probe
-    runner = driver.hardware.runners[0]
+    runner = driver.sim_boards[0]
     probe.setpoint.publish(Float64(data=80_000.0))
     wait_until(lambda: runner.board.inflation_setpoint_kpa > 70.0, 3.0, "setpoint applied")
     runner.cut_link()
@@ -211,8 +211,8 @@ def test_regulator_and_vacuum_generator_on_separate_ports() -> None:
             with spinning(context, driver, probe.node):
                 hw = driver.hardware
                 assert hw.wait_connected(5.0)
-                assert len(hw.unique_clients) == 2 and len(hw.runners) == 2
-                inf_board, vac_board = (r.board for r in hw.runners)
+                assert len(hw.unique_clients) == 2 and len(driver.sim_boards) == 2
+                inf_board, vac_board = (r.board for r in driver.sim_boards)
                 assert inf_board.config.lines == {"INF"} and vac_board.config.lines == {"VAC"}
                 assert call(probe.node, SetBool, "set_vacuum", SetBool.Request(data=True)).success
                 assert vac_board.vacuum_setpoint_kpa == -80.0
@@ -247,8 +247,8 @@ def test_two_namespaced_grippers_do_not_see_each_other() -> None:
                     3.0,
                     "left vacuum",
                 )
-                assert right.hardware.runners[0].board.vacuum_setpoint_kpa == 0.0
-                right.hardware.runners[0].cut_link()
+                assert right.sim_boards[0].board.vacuum_setpoint_kpa == 0.0
+                right.sim_boards[0].cut_link()
                 wait_until(
                     lambda: left_probe.latest_status("link") is not None,
                     3.0,
@@ -314,7 +314,7 @@ def test_arm_shape_marker_bends_as_the_arm_is_inflated(driver_and_probe) -> None
 
 def test_clear_faults_says_what_the_board_had_latched(driver_and_probe) -> None:
     driver, probe = driver_and_probe
-    board = driver.hardware.runners[0].board
+    board = driver.sim_boards[0].board
     board.faults |= Fault.DWELL
     wait_until(
         lambda: (
@@ -332,7 +332,7 @@ def test_clear_faults_says_what_the_board_had_latched(driver_and_probe) -> None:
 
 def test_a_watchdog_trip_on_the_board_voids_the_hosts_setpoints(driver_and_probe) -> None:
     driver, probe = driver_and_probe
-    board = driver.hardware.runners[0].board
+    board = driver.sim_boards[0].board
     probe.setpoint.publish(Float64(data=120_000.0))
     wait_until(lambda: board.inflation_setpoint_kpa == pytest.approx(120.0), 3.0, "120 kPa")
     # As if the host had gone quiet past the watchdog: the board vents and latches WATCHDOG.

@@ -1,9 +1,9 @@
-"""DeviceClient under hostile input: stale, replayed, duplicated, damaged frames and noise.
+"""The link under hostile input: stale, replayed, duplicated, damaged frames, noise and time.
 
-The in-memory part drives the client's real read path (`feed_bytes`) with hypothesis-drawn
-operations and checks it against the model in fuzz_harness.py after every one. The pty part
-plays the board itself over a real pseudo-terminal and throws the same kinds of frames at the
-client while a request is outstanding.
+The in-memory part drives the LinkEngine's public API (submit, poll, feed, with an injected
+clock) with hypothesis-drawn operations and checks it against the model in fuzz_harness.py
+after every one. The pty part plays the board itself over a real pseudo-terminal and throws
+the same kinds of frames at a DeviceClient while a request is outstanding.
 """
 
 from __future__ import annotations
@@ -15,12 +15,13 @@ import time
 import tty
 
 from fuzz_harness import MUTATIONS, NAMES, ClientHarness, Op
-from helpers import wait_until
+from helpers import serial_client, wait_until
 from hypothesis import HealthCheck, given, settings
 from hypothesis import strategies as st
 
 from octogripper_ros import protocol as p
-from octogripper_ros.device import DeviceClient, LinkSettings, LinkState, _Pending
+from octogripper_ros.link import LinkState
+from octogripper_ros.link_engine import Request, Write
 
 ops = st.tuples(
     st.sampled_from(NAMES),
@@ -44,19 +45,41 @@ def test_hostile_stream_matches_the_model(
     harness.check()
 
 
+def test_the_model_sees_timeouts_end_in_a_lost_link_and_a_reconnect() -> None:
+    # The fuzzer must reach the paths it claims to check: three unanswered tries lose the link.
+    harness = ClientHarness()
+    harness.apply(("request", "none", 0, 0, b""))
+    request = harness.m_pending.request
+    for _ in range(3):
+        harness.apply(("timeout", "none", 0, 0, b""))
+    assert harness.engine.state is LinkState.DISCONNECTED
+    assert "stopped answering" in harness.engine.state_message
+    assert type(request.future.exception(timeout=0)).__name__ == "NoAnswer"
+    harness.apply(("tel", "none", 1, 0, b""))  # reconnects first, through the handshake
+    e = harness.expected
+    assert (e.timeouts, e.retries, e.lost_by_timeout, e.connects) == (3, 2, 1, 2)
+    harness.check()
+
+
+def sent_request(harness: ClientHarness, kind: str, *fields: str) -> tuple[Request, int]:
+    engine = harness.engine
+    request = Request(kind, fields, generation=engine.connected_generation)
+    engine.submit(request)
+    [write] = [e for e in engine.poll(harness.now) if isinstance(e, Write)]
+    return request, p.FrameDecoder().feed(write.data)[0].seq
+
+
 def test_answer_naming_another_kind_is_stale_and_the_real_answer_still_completes() -> None:
     harness = ClientHarness()
-    client = harness.client
-    pending = _Pending("INF", ("120.0",))
-    client._send(pending)
-    seq = pending.seq
-    client.feed_bytes(p.encode(p.Frame(seq, p.Kind.OK, ("VAC", "-60.0"))), 0.0)
-    assert client.stats.stale_frames == 1
-    assert not pending.done.is_set()  # a frame that is not its answer must not end it
+    engine = harness.engine
+    request, seq = sent_request(harness, "INF", "120.0")
+    engine.feed(p.encode(p.Frame(seq, p.Kind.OK, ("VAC", "-60.0"))), harness.now)
+    assert engine.stats.stale_frames == 1
+    assert not request.future.done()  # a frame that is not its answer must not end it
     real = p.Frame(seq, p.Kind.OK, ("INF", "120.0"))
-    client.feed_bytes(p.encode(real), 0.0)
-    assert pending.done.is_set() and pending.answer == real and pending.error is None
-    assert client.state is LinkState.CONNECTED
+    engine.feed(p.encode(real), harness.now)
+    assert request.future.result(timeout=0) == real
+    assert engine.state is LinkState.CONNECTED
 
 
 def _tel(seq: int, ms: int) -> bytes:
@@ -65,28 +88,28 @@ def _tel(seq: int, ms: int) -> bytes:
 
 def test_one_replayed_old_telemetry_frame_is_stale_not_a_reboot() -> None:
     harness = ClientHarness()
-    client = harness.client
-    pending = _Pending("HB", ())
-    client._send(pending)
+    engine = harness.engine
+    request, _seq = sent_request(harness, "HB")
     for seq in range(1, 300):  # three seconds of telemetry
-        client.feed_bytes(_tel(seq, 10 * seq), 0.0)
-    client.feed_bytes(_tel(5, 50), 0.0)  # a frame from 2.9 s ago, again
-    assert client.state is LinkState.CONNECTED and not pending.done.is_set()
-    assert client.stats.stale_frames == 1
-    client.feed_bytes(_tel(300, 3000), 0.0)
-    client.feed_bytes(_tel(6, 60), 0.0)  # replays do not add up across fresh frames
-    assert client.state is LinkState.CONNECTED and client.stats.telemetry_frames == 300
+        engine.feed(_tel(seq, 10 * seq), 0.0)
+    engine.feed(_tel(5, 50), 0.0)  # a frame from 2.9 s ago, again
+    assert engine.state is LinkState.CONNECTED and not request.future.done()
+    assert engine.stats.stale_frames == 1
+    engine.feed(_tel(300, 3000), 0.0)
+    engine.feed(_tel(6, 60), 0.0)  # replays do not add up across fresh frames
+    assert engine.state is LinkState.CONNECTED and engine.stats.telemetry_frames == 300
 
 
 def test_a_rebooted_board_is_detected_on_its_second_frame() -> None:
     harness = ClientHarness()
-    client = harness.client
+    engine = harness.engine
     for seq in range(1, 300):
-        client.feed_bytes(_tel(seq, 10 * seq), 0.0)
-    client.feed_bytes(_tel(0, 3), 0.0)  # the board's clock restarts from zero
-    assert client.state is LinkState.CONNECTED
-    client.feed_bytes(_tel(1, 13), 0.0)
-    assert client.state is LinkState.DISCONNECTED and "restarted" in client.state_message
+        engine.feed(_tel(seq, 10 * seq), 0.0)
+    engine.feed(_tel(0, 3), 0.0)  # the board's clock restarts from zero
+    assert engine.state is LinkState.CONNECTED
+    engine.feed(_tel(1, 13), 0.0)
+    assert engine.state is LinkState.DISCONNECTED and "restarted" in engine.state_message
+    assert engine.stats.restarts == 1
 
 
 class HostilePeer:
@@ -170,19 +193,20 @@ class HostilePeer:
 def test_hostile_peer_over_a_pty_cannot_answer_for_the_board_or_replay_telemetry() -> None:
     delivered: list[p.Telemetry] = []
     with HostilePeer() as peer:
-        client = DeviceClient(
-            LinkSettings(port=peer.path, ack_timeout_s=1.0),  # long: no natural late answers
+        client = serial_client(
+            peer.path,
             on_telemetry=lambda tel, _t: delivered.append(tel),
+            ack_timeout_s=1.0,  # long: no natural late answers
         )
         client.start()
         try:
             assert client.wait_connected(3.0)
             wait_until(lambda: len(delivered) >= 10, 2.0, "telemetry")
-            stale, rejected = client.stats.stale_frames, client.decoder.stats.rejected
-            assert client.set_inflation(120.0) == 120.0  # completed by its own answer only
+            stale, rejected = client.stats.stale_frames, client.decoder_stats.rejected
+            assert client.set_inflation(120.0).result(3.0) == 120.0  # by its own answer only
             assert peer.injected.is_set()
             assert client.stats.stale_frames - stale == peer.injected_stale
-            assert client.decoder.stats.rejected - rejected == peer.injected_damaged
+            assert client.decoder_stats.rejected - rejected == peer.injected_damaged
             wait_until(lambda: delivered[-1].seq > peer.tel_seq - 3, 2.0, "telemetry after")
             assert client.state is LinkState.CONNECTED and client.stats.connects == 1
             assert client.stats.timeouts == 0

@@ -80,7 +80,7 @@ def test_link_cut_mid_task_aborts_safe_with_the_reason(tmp_path: Path) -> None:
     ) as g:
         assert g.trigger("start_task").success
         g.wait_phase("transport", 15.0)
-        g.driver.hardware.runners[0].cut_link()
+        g.driver.sim_boards[0].cut_link()
         g.wait_phase("fault", 5.0)
         assert g.task.core.machine.last_finished.reason == "link_lost"
         # The board, alone, vents on its watchdog.

@@ -56,7 +56,7 @@ def test_link_cut_on_the_right_leaves_the_left_task_to_finish(tmp_path: Path) ->
                     response = call(user, Trigger, f"/{side}/start_task", Trigger.Request())
                     assert response.success, response.message
                 wait_until(lambda: phases["right"][-1:] == ["transport"], 15.0, "right transport")
-                nodes["right"][0].hardware.runners[0].cut_link()
+                nodes["right"][0].sim_boards[0].cut_link()
                 wait_until(lambda: phases["right"][-1:] == ["fault"], 5.0, "right fault")
                 assert nodes["right"][1].core.machine.last_finished.reason == "link_lost"
                 wait_until(

@@ -146,9 +146,10 @@ def run(recorder: Recorder, driver: DriverNode, args: argparse.Namespace) -> int
 
 
 def task_outcome(driver: DriverNode) -> str:
-    hw = driver.hardware
-    peak = hw.runners[0].board.max_inflation_seen_kpa if hw and hw.runners else float("nan")
-    return f"peak inflation {peak:.1f} kPa (cap {hw.envelope.max_inflation_kpa:.0f} kPa)"
+    hw, boards = driver.hardware, driver.sim_boards
+    peak = boards[0].board.max_inflation_seen_kpa if boards else float("nan")
+    cap = hw.envelope.max_inflation_kpa if hw else float("nan")
+    return f"peak inflation {peak:.1f} kPa (cap {cap:.0f} kPa)"
 
 
 if __name__ == "__main__":

@@ -13,54 +13,97 @@ vents. With autostart (default) the node configures and activates itself.
 
 from __future__ import annotations
 
+import contextlib
 import threading
 from collections.abc import Callable
+from concurrent.futures import Future
 
 from diagnostic_msgs.msg import DiagnosticArray, DiagnosticStatus, KeyValue
 from geometry_msgs.msg import Point
 from rclpy.lifecycle import LifecycleNode, LifecycleState, TransitionCallbackReturn
 from rclpy.qos import qos_profile_sensor_data
+from rclpy.task import Future as RclpyFuture
 from sensor_msgs.msg import FluidPressure
 from std_msgs.msg import Float64
 from std_srvs.srv import SetBool, Trigger
 from visualization_msgs.msg import Marker
 
 from .. import protocol as p
-from ..device import DeviceError, LinkSettings
-from ..hardware import GripperHardware, HardwareSettings, Line, Sample, SimSettings
+from ..driver_settings import SettingsError, driver_settings, transports_for
+from ..futures import then
+from ..hardware import GripperHardware, HardwareSettings, Line, Sample
+from ..link import DeviceError, LinkSettings
 from ..model.errors import ModelError
 from ..model.geometry import Design
 from ..model.tables import bend, max_pressure_kpa
 from ..safety import HARD_CAP_INFLATION_KPA, EnvelopeError, SafetyEnvelope
-from ..sim.grippers import FILL_TIME_S, gripper_params
-from ..sim.scene import SceneError, load_scene
+from ..sim.factory import SimBoards, SimSettings
+from ..sim.grippers import FILL_TIME_S
+from ..sim.pty_runner import PtyBoardRunner
+from ..transport import PortRouter
 from .common import Param, ParameterError, declare_all, run_node
 
+# Defaults come from the settings dataclasses: one place, checked against config/driver.yaml.
+LINK, ENVELOPE, HARDWARE, SIM = LinkSettings(), SafetyEnvelope(), HardwareSettings(), SimSettings()
 PARAMS = [
-    Param("port", "sim", "serial port of the board with the regulator ('sim' = simulated)"),
-    Param("vacuum_port", "", "serial port of a separate vacuum board ('' = same as port)"),
-    Param("baud", 115200, "serial baud rate", 1200, 4_000_000),
-    Param("publish_rate_hz", 100.0, "pressure telemetry and publish rate", 1.0, 2000.0),
+    Param("port", HARDWARE.port, "serial port of the board with the regulator ('sim' = simulated)"),
+    Param(
+        "vacuum_port",
+        HARDWARE.vacuum_port,
+        "serial port of a separate vacuum board ('' = same as port)",
+    ),
+    Param("baud", LINK.baud, "serial baud rate", 1200, 4_000_000),
+    Param(
+        "publish_rate_hz", LINK.publish_rate_hz, "pressure telemetry and publish rate", 1.0, 2000.0
+    ),
     Param("control_rate_hz", 50.0, "rate of the setpoint ramp and dwell check", 5.0, 500.0),
     Param(
         "max_inflation_kpa",
-        250.0,
+        ENVELOPE.max_inflation_kpa,
         "largest inflation setpoint accepted, kPa gauge",
         1.0,
         HARD_CAP_INFLATION_KPA,
     ),
     # Ranges end at the reference firmware's own ceilings: a board refuses a looser LIM.
-    Param("ramp_kpa_per_s", 2000.0, "fastest rise of the inflation setpoint", 1.0, 5000.0),
-    Param("max_dwell_s", 120.0, "longest time the arm may stay inflated", 1.0, 120.0),
-    Param("vacuum_level_kpa", -80.0, "vacuum commanded by set_vacuum true, kPa gauge", -90.0, -5.0),
     Param(
-        "watchdog_timeout_ms", 500.0, "board vents if the host is silent this long", 50.0, 10000.0
+        "ramp_kpa_per_s",
+        ENVELOPE.ramp_kpa_per_s,
+        "fastest rise of the inflation setpoint",
+        1.0,
+        5000.0,
     ),
-    Param("heartbeat_period_s", 0.1, "host heartbeat period", 0.01, 2.0),
-    Param("ack_timeout_s", 0.2, "time to wait for each answer", 0.005, 5.0),
-    Param("retries", 2, "resends of an unanswered request", 0, 10),
-    Param("reconnect_period_s", 0.5, "pause between attempts to re-open a lost port", 0.05, 30.0),
-    Param("board_model_prefix", "octoboard", "expected start of the board's identify answer"),
+    Param(
+        "max_dwell_s", ENVELOPE.max_dwell_s, "longest time the arm may stay inflated", 1.0, 120.0
+    ),
+    Param(
+        "vacuum_level_kpa",
+        HARDWARE.vacuum_level_kpa,
+        "vacuum commanded by set_vacuum true, kPa gauge",
+        ENVELOPE.min_vacuum_kpa,  # the board's floor: deeper is refused on the wire
+        -5.0,
+    ),
+    Param(
+        "watchdog_timeout_ms",
+        HARDWARE.watchdog_timeout_ms,
+        "board vents if the host is silent this long",
+        50.0,
+        10000.0,
+    ),
+    Param("heartbeat_period_s", LINK.heartbeat_period_s, "host heartbeat period", 0.01, 2.0),
+    Param("ack_timeout_s", LINK.ack_timeout_s, "time to wait for each answer", 0.005, 5.0),
+    Param("retries", LINK.retries, "resends of an unanswered request", 0, 10),
+    Param(
+        "reconnect_period_s",
+        LINK.reconnect_period_s,
+        "pause between attempts to re-open a lost port",
+        0.05,
+        30.0,
+    ),
+    Param(
+        "board_model_prefix",
+        LINK.board_model_prefix,
+        "expected start of the board's identify answer",
+    ),
     Param(
         "ambient_pressure_pa",
         101325.0,
@@ -71,73 +114,37 @@ PARAMS = [
     Param("pressure_variance_pa2", 9.0e4, "variance reported with each reading", 0.0, 1.0e8),
     Param("frame_id", "octogripper", "frame_id of published messages"),
     Param("autostart", True, "configure and activate at start-up"),
-    Param("sim_scene", "sheet", "scene of the simulated board (name in config/scenes or path)"),
+    Param("sim_scene", SIM.scene, "scene of the simulated board (name in config/scenes or path)"),
     Param(
-        "sim_gripper", "alpha_4_5", "gripper the simulated board plays", choices=tuple(FILL_TIME_S)
+        "sim_gripper", SIM.gripper, "gripper the simulated board plays", choices=tuple(FILL_TIME_S)
     ),
-    Param("sim_noise_kpa", 0.3, "simulated sensor noise (standard deviation)", 0.0, 10.0),
-    Param("sim_link_path", "", "where the simulated board's pty appears ('' = temporary path)"),
+    Param("sim_noise_kpa", SIM.noise_kpa, "simulated sensor noise (standard deviation)", 0.0, 10.0),
+    Param(
+        "sim_link_path",
+        SIM.link_path,
+        "where the simulated board's pty appears ('' = temporary path)",
+    ),
     Param("arm_taper_deg", 4.5, "taper angle of the arm, for the bend shape marker", 0.5, 20.0),
     Param("shape_rate_hz", 10.0, "rate of the arm_shape marker (0 = off)", 0.0, 50.0),
-    Param("sim_seed", -1, "seed of the simulated sensor noise (-1 = random)", -1, 2**31 - 1),
+    Param("sim_seed", SIM.seed, "seed of the simulated sensor noise (-1 = random)", -1, 2**31 - 1),
     Param(
-        "sim_leak_per_s", 0.0, "simulated inflation leak, share of pressure lost per s", 0.0, 10.0
+        "sim_leak_per_s",
+        SIM.leak_per_s,
+        "simulated inflation leak, share of pressure lost per s",
+        0.0,
+        10.0,
     ),
 ]
-
-
-def hardware_settings(v: dict) -> HardwareSettings:
-    """Build and cross-check the hardware settings; raise ParameterError naming the culprit."""
-    try:
-        envelope = SafetyEnvelope(
-            max_inflation_kpa=v["max_inflation_kpa"],
-            min_vacuum_kpa=min(-80.0, v["vacuum_level_kpa"]),
-            ramp_kpa_per_s=v["ramp_kpa_per_s"],
-            max_dwell_s=v["max_dwell_s"],
-        )
-    except EnvelopeError as exc:
-        raise ParameterError(f"parameter {exc}") from exc
-    if v["heartbeat_period_s"] * 1000.0 >= v["watchdog_timeout_ms"] / 2:
-        raise ParameterError(
-            "parameter 'heartbeat_period_s' must be under half of 'watchdog_timeout_ms'"
-        )
-    if v["vacuum_port"] and v["vacuum_port"] == v["port"] and v["port"] != "sim":
-        raise ParameterError("parameter 'vacuum_port' names the same port as 'port'; leave it ''")
-    sim = None
-    if "sim" in (v["port"], v["vacuum_port"]):
-        try:
-            scene = load_scene(v["sim_scene"])
-        except SceneError as exc:
-            raise ParameterError(f"parameter 'sim_scene': {exc}") from exc
-        sim = SimSettings(
-            scene, gripper_params(v["sim_gripper"]), v["sim_noise_kpa"], v["sim_link_path"]
-        )
-    link = LinkSettings(
-        port=v["port"],
-        baud=v["baud"],
-        ack_timeout_s=v["ack_timeout_s"],
-        retries=v["retries"],
-        heartbeat_period_s=v["heartbeat_period_s"],
-        reconnect_period_s=v["reconnect_period_s"],
-        telemetry_hz=v["publish_rate_hz"],
-        expected_model_prefix=v["board_model_prefix"],
-    )
-    return HardwareSettings(
-        port=v["port"],
-        vacuum_port=v["vacuum_port"],
-        link=link,
-        envelope=envelope,
-        vacuum_level_kpa=v["vacuum_level_kpa"],
-        watchdog_ms=v["watchdog_timeout_ms"],
-        sim=sim,
-    )
 
 
 class DriverNode(LifecycleNode):
     def __init__(self, name: str = "octogripper_driver", **kwargs: object) -> None:
         super().__init__(name, **kwargs)
         self.values = declare_all(self, PARAMS)
-        self.settings = hardware_settings(self.values)  # fail before touching any port
+        try:
+            self.settings = driver_settings(self.values)  # fail before touching any port
+        except SettingsError as exc:
+            raise ParameterError(str(exc)) from exc
         self.hardware: GripperHardware | None = None
         self._active = False
         self._timers: list = []
@@ -157,6 +164,7 @@ class DriverNode(LifecycleNode):
         self.create_service(SetBool, "set_vacuum", self._on_set_vacuum)
         self.create_service(Trigger, "vent", self._on_vent)
         self.create_service(Trigger, "clear_faults", self._on_clear_faults)
+        self._wake = self.create_guard_condition(lambda: None)  # resumes awaiting services
         self.create_timer(1.0, self._publish_diagnostics)
         self._design = Design(alpha_deg=self.values["arm_taper_deg"])
         self._shape_pub = self.create_publisher(Marker, "arm_shape", 1)
@@ -170,12 +178,17 @@ class DriverNode(LifecycleNode):
 
     def on_configure(self, state: LifecycleState) -> TransitionCallbackReturn:
         try:
-            self.hardware = GripperHardware(self.settings, self._on_sample, self._on_event)
-        except (ValueError, OSError) as exc:
+            self.hardware = GripperHardware(
+                self.settings.hardware,
+                transports_for(self.settings),
+                self._on_sample,
+                self._on_event,
+            )
+        except (ValueError, OSError, RuntimeError) as exc:
             self.get_logger().error(f"configure failed: {exc}")
             return TransitionCallbackReturn.FAILURE
         self.hardware.start()
-        ports = ", ".join(c.settings.port for c in self.hardware.unique_clients)
+        ports = ", ".join(c.port for c in self.hardware.unique_clients)
         self.get_logger().info(f"opening {ports}")
         return TransitionCallbackReturn.SUCCESS
 
@@ -200,6 +213,13 @@ class DriverNode(LifecycleNode):
     def on_shutdown(self, state: LifecycleState) -> TransitionCallbackReturn:
         self.close()
         return TransitionCallbackReturn.SUCCESS
+
+    @property
+    def sim_boards(self) -> list[PtyBoardRunner]:
+        """The simulated boards this driver started (port 'sim'), for tests and demos."""
+        transports = self.hardware.transports if self.hardware is not None else None
+        sims = transports.find(SimBoards) if isinstance(transports, PortRouter) else None
+        return sims.runners if isinstance(sims, SimBoards) else []
 
     def close(self) -> None:
         """Vent and release the port(s); safe to call more than once."""
@@ -228,40 +248,54 @@ class DriverNode(LifecycleNode):
         except (EnvelopeError, DeviceError) as exc:
             hw.refuse(str(exc))
 
-    def _on_set_vacuum(self, request: SetBool.Request, response: SetBool.Response):
-        def switch(hw: GripperHardware) -> str:
-            hw.set_vacuum(request.data)
-            return f"vacuum {'on' if request.data else 'off'}"
+    # Services answer asynchronously: the callback awaits the board's answer as a coroutine,
+    # so the single-threaded executor keeps publishing and serving meanwhile.
 
-        return self._serve(response, switch)
+    async def _on_set_vacuum(self, request: SetBool.Request, response: SetBool.Response):
+        return await self._serve(response, lambda hw: hw.set_vacuum(request.data))
 
-    def _on_vent(self, _request: Trigger.Request, response: Trigger.Response):
-        def vent(hw: GripperHardware) -> str:
-            hw.vent()
-            return "both lines vented"
+    async def _on_vent(self, _request: Trigger.Request, response: Trigger.Response):
+        return await self._serve(response, lambda hw: hw.vent())
 
-        return self._serve(response, vent)
+    async def _on_clear_faults(self, _request: Trigger.Request, response: Trigger.Response):
+        return await self._serve(
+            response, lambda hw: then(hw.clear_faults(), lambda names: f"cleared: {names}")
+        )
 
-    def _on_clear_faults(self, _request: Trigger.Request, response: Trigger.Response):
-        return self._serve(response, lambda hw: f"cleared: {hw.clear_faults()}")
-
-    def _serve(self, response, action: Callable[[GripperHardware], str]):
+    async def _serve(self, response, action: Callable[[GripperHardware], Future[str]]):
         """Answer a service: refused while inactive, else the action's text or its error."""
         if self.hardware is None or not self._active:
             response.success, response.message = False, "driver is not active"
             return response
         try:
-            response.success, response.message = True, action(self.hardware)
+            response.message = await self._answer(action(self.hardware))
+            response.success = True
         except DeviceError as exc:
             response.success, response.message = False, str(exc)
         return response
 
+    async def _answer(self, future: Future[str]) -> str:
+        """Await a future completed on an I/O thread, waking the executor when it is."""
+        done: RclpyFuture[None] = RclpyFuture()
+
+        def finished(_f: Future[str]) -> None:
+            done.set_result(None)
+            with contextlib.suppress(Exception):  # the node may be gone by then
+                self._wake.trigger()
+
+        future.add_done_callback(finished)
+        await done
+        return future.result()
+
     def _vent_quietly(self, why: str) -> None:
-        if self.hardware is not None:
-            try:
-                self.hardware.vent()
-            except DeviceError as exc:
-                self.get_logger().warning(f"vent on {why} failed: {exc}")
+        if self.hardware is None:
+            return
+
+        def report(future: Future[str]) -> None:
+            if (error := future.exception()) is not None:
+                self.get_logger().warning(f"vent on {why} failed: {error}")
+
+        self.hardware.vent().add_done_callback(report)
 
     # --- from the I/O threads ---------------------------------------------------------------
 
@@ -340,9 +374,7 @@ class DriverNode(LifecycleNode):
         self._diag_pub.publish(array)
 
     def _envelope_status(self, hw: GripperHardware, rates: dict[Line, float]) -> DiagnosticStatus:
-        faults = p.Fault(0)
-        for sample in list(hw.last.values()):
-            faults |= sample.faults
+        faults = hw.latched_faults
         level = DiagnosticStatus.ERROR if faults else DiagnosticStatus.OK
         message = "ok" if not faults else f"board faults: {p.flag_names(faults)}"
         if level == DiagnosticStatus.OK and hw.refused_setpoints:

@@ -11,8 +11,7 @@ from __future__ import annotations
 from rclpy.node import Node
 from std_srvs.srv import SetBool
 
-from ..sim.__main__ import build_runner
-from ..sim.factory import LINE_CHOICES
+from ..sim.factory import LINE_CHOICES, SimSettings, board_runner
 from ..sim.grippers import FILL_TIME_S
 from ..sim.scene import SceneError
 from .common import Param, ParameterError, declare_all, run_node
@@ -31,9 +30,8 @@ class SimBoardNode(Node):
         super().__init__(name, **kwargs)
         v = declare_all(self, PARAMS)
         try:
-            self.runner = build_runner(
-                v["link_path"], v["scene"], v["gripper"], v["noise_kpa"], v["lines"]
-            )
+            settings = SimSettings(v["scene"], v["gripper"], v["noise_kpa"], v["link_path"])
+            self.runner = board_runner(settings, LINE_CHOICES[v["lines"]])
         except SceneError as exc:
             raise ParameterError(f"parameter 'scene': {exc}") from exc
         self.runner.start()

@@ -10,17 +10,9 @@ import argparse
 import signal
 import threading
 
-from .factory import LINE_CHOICES, board_runner, make_world
-from .grippers import FILL_TIME_S, gripper_params
-from .pty_runner import PtyBoardRunner
-from .scene import SceneError, load_scene
-
-
-def build_runner(
-    link: str, scene: str, gripper: str, noise_kpa: float, lines: str, seed: int | None = None
-) -> PtyBoardRunner:
-    world = make_world(gripper_params(gripper), load_scene(scene), noise_kpa, seed)
-    return board_runner(world, LINE_CHOICES[lines], link)
+from .factory import LINE_CHOICES, SimSettings, board_runner
+from .grippers import FILL_TIME_S
+from .scene import SceneError
 
 
 def main(argv: list[str] | None = None) -> int:
@@ -34,13 +26,15 @@ def main(argv: list[str] | None = None) -> int:
     parser.add_argument("--gripper", default="alpha_4_5", choices=sorted(FILL_TIME_S))
     parser.add_argument("--noise-kpa", type=float, default=0.3)
     parser.add_argument("--lines", default="INF+VAC", choices=sorted(LINE_CHOICES))
-    parser.add_argument("--seed", type=int, default=None)
+    parser.add_argument("--seed", type=int, default=-1, help="noise seed (-1 = random)")
+    parser.add_argument("--leak-per-s", type=float, default=0.0)
     args = parser.parse_args(argv)
+    settings = SimSettings(
+        args.scene, args.gripper, args.noise_kpa, args.link, args.seed, args.leak_per_s
+    )
     try:
-        runner = build_runner(
-            args.link, args.scene, args.gripper, args.noise_kpa, args.lines, args.seed
-        )
-    except SceneError as exc:
+        runner = board_runner(settings, LINE_CHOICES[args.lines])
+    except (SceneError, ValueError) as exc:
         parser.exit(2, f"error: {exc}\n")
     done = threading.Event()
     signal.signal(signal.SIGTERM, lambda *_: done.set())

@@ -1,17 +1,45 @@
-"""Building simulated boards from plain settings (shared by the CLI, the nodes and the driver)."""
+"""The one way to build a simulated board: from `SimSettings` to a board behind a pty.
+
+Used by the driver (through `SimBoards`, the transport factory for port 'sim'), the standalone
+runner (`python -m octogripper_ros.sim`), sim_board_node, the tests and the benches.
+"""
 
 from __future__ import annotations
 
+from dataclasses import dataclass
+
+from ..transport import SerialTransport, Transport
 from .board import BoardConfig, SimBoard
+from .grippers import gripper_params
 from .pty_runner import PtyBoardRunner
-from .scene import Scene
+from .scene import Scene, load_scene
 from .world import GripperParams, SensorParams, SimWorld
 
-LINE_CHOICES = {
-    "INF+VAC": frozenset({"INF", "VAC"}),
-    "INF": frozenset({"INF"}),
-    "VAC": frozenset({"VAC"}),
-}
+BOTH_LINES = frozenset({"INF", "VAC"})
+LINE_CHOICES = {"INF+VAC": BOTH_LINES, "INF": frozenset({"INF"}), "VAC": frozenset({"VAC"})}
+LINE_NAMES = {"INF": "inflation", "VAC": "vacuum"}
+
+
+@dataclass(frozen=True)
+class SimSettings:
+    """A simulated board; the fields are the driver's `sim_*` parameters without the prefix."""
+
+    scene: str = "sheet"  # name in config/scenes, or a YAML path
+    gripper: str = "alpha_4_5"
+    noise_kpa: float = 0.3  # standard deviation of each sensor reading
+    link_path: str = ""  # where the pty's link appears ('' = a temporary path)
+    seed: int = -1  # of the sensor noise; -1 = random
+    leak_per_s: float = 0.0  # inflation leak, share of the gauge pressure lost per second
+
+    def load(self) -> tuple[Scene, GripperParams]:
+        """The scene and gripper these names stand for (SceneError / ValueError if none)."""
+        return load_scene(self.scene), gripper_params(self.gripper)
+
+
+    def world(self) -> SimWorld:
+        scene, gripper = self.load()
+        seed = None if self.seed < 0 else self.seed
+        return make_world(gripper, scene, self.noise_kpa, seed, self.leak_per_s)
 
 
 def make_world(
@@ -21,6 +49,7 @@ def make_world(
     seed: int | None = None,
     leak_per_s: float = 0.0,
 ) -> SimWorld:
+    """The physics alone (benches that need no board use it directly)."""
     # Distinct seeds for the two sensors, so their noise is independent yet reproducible.
     return SimWorld(
         gripper,
@@ -31,5 +60,41 @@ def make_world(
     )
 
 
-def board_runner(world: SimWorld, lines: frozenset[str], link_path: str | None) -> PtyBoardRunner:
-    return PtyBoardRunner(SimBoard(world, BoardConfig(lines=lines)), link_path or None)
+def board_runner(
+    settings: SimSettings,
+    lines: frozenset[str] = BOTH_LINES,
+    link_path: str | None = None,
+    world: SimWorld | None = None,
+) -> PtyBoardRunner:
+    """A simulated board behind a pty (not started yet: `start()` it or use it in `with`).
+
+    `link_path` overrides `settings.link_path`; `world` lets two boards share one world."""
+    board = SimBoard(world or settings.world(), BoardConfig(lines=lines))
+    return PtyBoardRunner(board, link_path or settings.link_path or None)
+
+
+class SimBoards:
+    """Transport factory for port 'sim': each call starts a simulated board in this process.
+
+    The regulator and the vacuum generator on separate 'sim' ports share one world. The
+    transport opens the board's pty itself, never the published link, so a stale link cannot
+    lead anywhere."""
+
+    def __init__(self, settings: SimSettings, baud: int) -> None:
+        self.settings = settings
+        self.baud = baud
+        self.runners: list[PtyBoardRunner] = []
+        self._world: SimWorld | None = None
+
+    def transport(self, port: str, lines: frozenset[str]) -> Transport:
+        self._world = self._world or self.settings.world()
+        path = self.settings.link_path or None
+        if path and lines != BOTH_LINES:
+            path = f"{path}_{'_'.join(LINE_NAMES[line] for line in sorted(lines))}"
+        runner = board_runner(self.settings, lines, path, self._world).start()
+        self.runners.append(runner)
+        return SerialTransport(str(runner.link_path), self.baud, device=lambda: runner.slave_name)
+
+    def close(self) -> None:
+        for runner in self.runners:
+            runner.stop()

@@ -3,20 +3,28 @@
 The driver opens `link_path` (a symlink to the pty's slave device) with pyserial exactly as it
 would open /dev/ttyUSB0. Cutting the link closes the pty and removes the symlink, as when a USB
 cable is pulled; restoring it creates a fresh pty at the same path.
+
+While it serves the link, the runner holds an flock on `<link_path>.lock`: a link whose lock
+nobody holds was left by a process that died, and may point at a pty someone else has now
+(transport.refuse_stale_link). Stopping removes the link, the lock file and a temporary dir.
 """
 
 from __future__ import annotations
 
 import contextlib
 import errno
+import fcntl
 import os
 import select
 import tempfile
 import threading
 import time
 import tty
+import weakref
 from pathlib import Path
+from typing import IO
 
+from ..transport import LOCK_SUFFIX
 from .board import SimBoard
 
 READ_CHUNK = 4096
@@ -25,10 +33,14 @@ READ_CHUNK = 4096
 class PtyBoardRunner:
     def __init__(self, board: SimBoard, link_path: str | os.PathLike[str] | None = None) -> None:
         self.board = board
+        self._tmpdir: str | None = None
         if link_path is None:
             self._tmpdir = tempfile.mkdtemp(prefix="octogripper_sim_")
             link_path = Path(self._tmpdir) / "board"
         self.link_path = Path(link_path)
+        self._owner: IO[bytes] | None = None
+        # Even if stop() is never called, the files go when the interpreter exits.
+        self._cleanup = weakref.finalize(self, _remove, self.link_path, self._tmpdir)
         self._lock = threading.Lock()
         self._master: int | None = None
         self._slave: int | None = None
@@ -38,9 +50,22 @@ class PtyBoardRunner:
 
     @property
     def slave_name(self) -> str | None:
-        return None if self._slave is None else os.ttyname(self._slave)
+        """The pty device itself (None while the link is cut)."""
+        slave = self._slave
+        try:
+            return None if slave is None else os.ttyname(slave)
+        except OSError:  # cut under us
+            return None
 
     def start(self) -> PtyBoardRunner:
+        self.link_path.parent.mkdir(parents=True, exist_ok=True)
+        self._owner = open(str(self.link_path) + LOCK_SUFFIX, "ab")  # noqa: SIM115 - held open
+        try:
+            fcntl.flock(self._owner, fcntl.LOCK_EX | fcntl.LOCK_NB)
+        except BlockingIOError as exc:
+            self._owner.close()
+            self._owner = None
+            raise RuntimeError(f"another simulated board already serves {self.link_path}") from exc
         self._open_pty()
         self._thread = threading.Thread(target=self._loop, name="sim-board", daemon=True)
         self._thread.start()
@@ -51,6 +76,10 @@ class PtyBoardRunner:
         if self._thread is not None:
             self._thread.join(timeout=2.0)
         self._close_pty()
+        self._cleanup()  # the files first, then the lock: no newcomer's lock file is removed
+        owner, self._owner = self._owner, None
+        if owner is not None:
+            owner.close()
 
     def __enter__(self) -> PtyBoardRunner:
         return self.start()
@@ -75,7 +104,6 @@ class PtyBoardRunner:
         master, slave = os.openpty()
         tty.setraw(slave)  # no echo, no line discipline: bytes pass as they are
         os.set_blocking(master, False)
-        self.link_path.parent.mkdir(parents=True, exist_ok=True)
         tmp = self.link_path.with_name(self.link_path.name + ".new")
         with contextlib.suppress(FileNotFoundError):
             tmp.unlink()
@@ -131,3 +159,12 @@ class PtyBoardRunner:
         except OSError as exc:
             if exc.errno not in (errno.EBADF, errno.EIO):
                 raise
+
+
+def _remove(link_path: Path, tmpdir: str | None) -> None:
+    for path in (link_path, Path(str(link_path) + LOCK_SUFFIX)):
+        with contextlib.suppress(FileNotFoundError):
+            path.unlink()
+    if tmpdir is not None:
+        with contextlib.suppress(OSError):
+            os.rmdir(tmpdir)

@@ -1,0 +1,86 @@
+"""The driver's settings: one typed object from its parameters to the links (no ROS).
+
+Every field is named after the parameter that sets it (the simulated board's take a `sim_`
+prefix), so the parameters map onto the dataclasses by name, never copied field by field, and a
+concept keeps one name from the parameter file to the wire.
+"""
+
+from __future__ import annotations
+
+from collections.abc import Mapping
+from dataclasses import dataclass, fields
+from typing import Any, TypeVar
+
+from .hardware import HardwareSettings
+from .link import LinkSettings
+from .safety import EnvelopeError, SafetyEnvelope
+from .sim.factory import SimBoards, SimSettings
+from .sim.scene import SceneError
+from .transport import PortRouter, SerialPorts, TransportFactory
+
+SIM_PORT = "sim"
+SIM_PREFIX = "sim_"
+T = TypeVar("T")
+
+
+class SettingsError(ValueError):
+    """A parameter value the driver cannot run with; the message names the parameter."""
+
+
+@dataclass(frozen=True)
+class DriverSettings:
+    hardware: HardwareSettings
+    sim: SimSettings | None = None  # only when a port is 'sim'
+
+    @property
+    def sim_ports(self) -> bool:
+        return SIM_PORT in (self.hardware.port, self.hardware.vacuum_port)
+
+
+def _by_name(cls: type[T], values: Mapping[str, Any], prefix: str = "", **nested: Any) -> T:
+    """`cls` built from the values named like its fields; fields not given keep defaults."""
+    given = {
+        f.name: values[prefix + f.name]
+        for f in fields(cls)  # type: ignore[arg-type]
+        if prefix + f.name in values and f.name not in nested
+    }
+    return cls(**given, **nested)
+
+
+def driver_settings(values: Mapping[str, Any]) -> DriverSettings:
+    """Build and cross-check the settings; raise SettingsError naming the culprit."""
+    try:
+        envelope = _by_name(SafetyEnvelope, values)
+    except EnvelopeError as exc:
+        raise SettingsError(f"parameter {exc}") from exc
+    link = _by_name(LinkSettings, values)
+    hardware = _by_name(HardwareSettings, values, link=link, envelope=envelope)
+    if link.heartbeat_period_s * 1000.0 >= hardware.watchdog_timeout_ms / 2:
+        raise SettingsError(
+            "parameter 'heartbeat_period_s' must be under half of 'watchdog_timeout_ms'"
+        )
+    try:
+        envelope.check_vacuum(hardware.vacuum_level_kpa)
+    except EnvelopeError as exc:
+        raise SettingsError(f"parameter 'vacuum_level_kpa': {exc}") from exc
+    if hardware.vacuum_port and hardware.vacuum_port == hardware.port != SIM_PORT:
+        raise SettingsError("parameter 'vacuum_port' names the same port as 'port'; leave it ''")
+    settings = DriverSettings(hardware)
+    if not settings.sim_ports:
+        return settings
+    sim = _by_name(SimSettings, values, SIM_PREFIX)
+    try:
+        sim.load()
+    except SceneError as exc:
+        raise SettingsError(f"parameter 'sim_scene': {exc}") from exc
+    except ValueError as exc:
+        raise SettingsError(f"parameter 'sim_gripper': {exc}") from exc
+    return DriverSettings(hardware, sim)
+
+
+def transports_for(settings: DriverSettings) -> TransportFactory:
+    """Serial ports, with port 'sim' routed to simulated boards in this process."""
+    serial_ports = SerialPorts(settings.hardware.link.baud)
+    if settings.sim is None:
+        return serial_ports
+    return PortRouter({SIM_PORT: SimBoards(settings.sim, serial_ports.baud)}, serial_ports)

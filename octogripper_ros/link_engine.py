@@ -1,0 +1,468 @@
+"""LinkEngine: the host side of one board's protocol, as a state machine without I/O.
+
+A transport (device.py) moves bytes and the engine decides, the way task/machine.py decides for
+the task. Everything that happens reaches it as a call with the time:
+
+    opened(now) / open_failed(message, now) / lost(reason, now)   what the port did
+    feed(data, now)                                                bytes read from the port
+    poll(now)                                                      time passing
+    submit(request)                                                a request from a user
+
+and each of the first three kinds returns the events to carry out, in order: `Write(data)`,
+`Open()`, `Close(reason)`, `TelemetryReceived(telemetry, host_time)`, `StateChanged(state,
+message)`. A request's `future` completes with its answer frame or a DeviceError.
+
+The engine owns sequence numbers, ack timeouts and retries, the handshake (ID, VENT, LIM, CLR,
+RATE) on every (re)connect, heartbeats, telemetry gaps and replays, and reboot detection. On a
+lost link every queued or outstanding request fails and nothing is ever replayed on a later
+connection. A VENT jumps the queue: it goes to the wire at once, even while another request is
+outstanding, and every setpoint it overtakes is dropped so it can never land after the vent.
+"""
+
+from __future__ import annotations
+
+import math
+from collections import deque
+from concurrent.futures import Future
+from dataclasses import dataclass, field
+from typing import Any
+
+from . import protocol as p
+from .link import (
+    BoardLimits,
+    DeviceError,
+    LinkLost,
+    LinkSettings,
+    LinkState,
+    LinkStats,
+    NoAnswer,
+    RequestRefused,
+    Superseded,
+    WrongDevice,
+)
+
+SETPOINT_KINDS = frozenset({p.Kind.SET_INFLATION, p.Kind.SET_VACUUM})
+
+
+@dataclass(eq=False)
+class Request:
+    """One request to the board; `future` completes with its answer or a DeviceError."""
+
+    kind: str
+    fields: tuple[str, ...] = ()
+    generation: int = 0  # the connection it was issued on; it is never sent on another
+    urgent: bool = False  # VENT: to the wire now, ahead of everything queued
+    future: Future[p.Frame] = field(default_factory=Future)
+    seq: int = -1
+    attempts: int = 0
+    deadline: float = math.inf
+
+
+@dataclass(frozen=True)
+class Write:
+    data: bytes
+
+
+@dataclass(frozen=True)
+class Open:
+    pass
+
+
+@dataclass(frozen=True)
+class Close:
+    reason: str
+
+
+@dataclass(frozen=True)
+class TelemetryReceived:
+    telemetry: p.Telemetry
+    host_time: float
+
+
+@dataclass(frozen=True)
+class StateChanged:
+    state: LinkState
+    message: str
+
+
+Event = Write | Open | Close | TelemetryReceived | StateChanged
+
+_HANDSHAKE, _HEARTBEAT, _USER = "handshake", "heartbeat", "user"
+
+
+def _continues(first: p.Telemetry, then: p.Telemetry) -> bool:
+    """Does `then` follow `first` in one board's stream (a few drops allowed)?"""
+    return (
+        0 < p.seq_distance(then.seq, first.seq) <= 16
+        and 0 <= then.board_time_ms - first.board_time_ms <= 1000
+    )
+
+
+def _resolve(future: Future[Any], result: Any = None, error: BaseException | None = None) -> None:
+    if future.done():  # cancelled by its caller: nobody waits for it any more
+        return
+    if error is not None:
+        future.set_exception(error)
+    else:
+        future.set_result(result)
+
+
+class LinkEngine:
+    def __init__(
+        self,
+        port: str,
+        settings: LinkSettings,
+        limits: BoardLimits,
+        required_lines: frozenset[str],
+        now: float = 0.0,
+        seq: int = 0,
+    ) -> None:
+        """`seq` is the last sequence number used: the first frame carries the next one."""
+        self.port = port
+        self.settings = settings
+        self.limits = limits
+        self.required_lines = required_lines
+        self.state = LinkState.DISCONNECTED
+        self.state_message = "not started"
+        self.identity: p.Identity | None = None
+        self.stats = LinkStats()
+        self.decoder = p.FrameDecoder()
+        self.generation = 0  # counts port openings; requests carry the one they were issued on
+        self.connected_generation: int | None = None  # set only while CONNECTED
+        self.cleared_at_connect = p.Fault(0)
+        self._port_open = False
+        self._opening = False
+        self._reopen_at: float | None = now  # None once stopped
+        self._queue: deque[Request] = deque()
+        self._current: Request | None = None
+        self._role = _USER
+        self._handshake: deque[tuple[str, tuple[str, ...]]] = deque()
+        self._seq = seq % p.SEQ_MODULO
+        self._last_sent = -math.inf
+        self._last_tel_seq: int | None = None
+        self._last_board_ms: int | None = None
+        self._reboot_candidate: p.Telemetry | None = None
+
+    # --- what the port did --------------------------------------------------------------------
+
+    def opened(self, now: float) -> list[Event]:
+        events: list[Event] = []
+        self._port_open, self._opening = True, False
+        self.generation += 1
+        self.decoder.reset()
+        self._last_tel_seq = self._last_board_ms = None
+        self._reboot_candidate = None
+        self._handshake = deque([(p.Kind.IDENTIFY, ())])
+        self._set_state(LinkState.CONNECTING, f"identifying the board on {self.port}", events)
+        self._pump(now, events)
+        return events
+
+    def open_failed(self, message: str, now: float) -> list[Event]:
+        events: list[Event] = []
+        self._opening = False
+        if self._reopen_at is not None:
+            self._reopen_at = now + self.settings.reconnect_period_s
+        self._set_state(LinkState.DISCONNECTED, message, events)
+        return events
+
+    def lost(self, reason: str, now: float) -> list[Event]:
+        events: list[Event] = []
+        if self._port_open:
+            self._drop(reason, now, 0.0, events)
+        return events
+
+    def shutdown(self, reason: str = "stopped") -> list[Event]:
+        """Stop for good: fail everything, close the port, never reopen it."""
+        events: list[Event] = []
+        self._reopen_at = None
+        self._drop(reason, 0.0, 0.0, events)
+        return events
+
+    # --- requests ------------------------------------------------------------------------------
+
+    def submit(self, request: Request) -> None:
+        """Queue a request issued on `request.generation`; poll() or feed() will send it."""
+        if self.state is not LinkState.CONNECTED:
+            message = f"{self.port}: link is {self.state.value}: {self.state_message}"
+            _resolve(request.future, error=LinkLost(message))
+            return
+        if request.generation != self.generation:
+            # Issued on a connection that is gone: it must never reach the board on this one.
+            message = f"{self.port}: the link was re-established since {request.kind} was issued"
+            _resolve(request.future, error=LinkLost(message))
+            return
+        try:
+            p.encode(p.Frame(p.SEQ_MODULO - 1, request.kind, request.fields))
+        except p.ProtocolError as exc:
+            _resolve(request.future, error=DeviceError(f"{self.port}: cannot send: {exc}"))
+            return
+        if not request.urgent:
+            self._queue.append(request)
+            return
+        for queued in [r for r in self._queue if r.kind in SETPOINT_KINDS]:
+            self._queue.remove(queued)
+            self._supersede(queued)
+        current = self._current
+        if current is not None and current.kind != p.Kind.VENT:
+            self._current = None
+            if self._role == _USER and current.kind in SETPOINT_KINDS:
+                self._supersede(current)
+            elif self._role == _USER:
+                current.attempts = 0
+                self._queue.appendleft(current)  # idempotent: resent after the vent
+        self._queue.appendleft(request)
+
+    def _supersede(self, request: Request) -> None:
+        self.stats.superseded += 1
+        _resolve(request.future, error=Superseded(f"{self.port}: {request.kind} overtaken by VENT"))
+
+    # --- bytes and time ------------------------------------------------------------------------
+
+    def feed(self, data: bytes, now: float) -> list[Event]:
+        events: list[Event] = []
+        for frame in self.decoder.feed(data):
+            if not self._port_open:
+                break  # the rest was read from a link now closed
+            if frame.kind == p.Kind.TELEMETRY:
+                self._on_telemetry(frame, now, events)
+            else:
+                self._on_answer(frame, now, events)
+        self._pump(now, events, heartbeat=False)  # heartbeats are poll()'s: they need time
+        return events
+
+    def poll(self, now: float) -> list[Event]:
+        events: list[Event] = []
+        if not self._port_open:
+            if not self._opening and self._reopen_at is not None and now >= self._reopen_at:
+                self._opening = True
+                events.append(Open())
+            return events
+        self._check_timeout(now, events)
+        self._pump(now, events)
+        return events
+
+    def next_deadline(self) -> float:
+        """When poll() has something to do next (the transport may sleep until then)."""
+        if not self._port_open:
+            return math.inf if self._opening or self._reopen_at is None else self._reopen_at
+        if self._current is not None:
+            return self._current.deadline
+        if self._queue or self._handshake:
+            return -math.inf
+        if self.state is LinkState.CONNECTED:
+            return self._last_sent + self.settings.heartbeat_period_s
+        return math.inf
+
+    # --- internals -----------------------------------------------------------------------------
+
+    def _set_state(self, state: LinkState, message: str, events: list[Event]) -> None:
+        if state is self.state and message == self.state_message:
+            return
+        self.state, self.state_message = state, message
+        self.connected_generation = self.generation if state is LinkState.CONNECTED else None
+        if state is LinkState.DISCONNECTED:
+            self.stats.last_error = message
+        events.append(StateChanged(state, message))
+
+    def _drop(self, reason: str, now: float, retry_after: float, events: list[Event]) -> None:
+        """Close the port and fail everything: nothing from before the loss may reach the board."""
+        was_open = self._port_open
+        self._port_open = self._opening = False
+        current, self._current = self._current, None
+        if current is not None and self._role == _USER:
+            _resolve(current.future, error=LinkLost(reason))
+        while self._queue:
+            _resolve(self._queue.popleft().future, error=LinkLost(reason))
+        self._handshake.clear()
+        if self._reopen_at is not None:
+            self._reopen_at = now + retry_after
+        self._set_state(LinkState.DISCONNECTED, reason, events)
+        if was_open:
+            events.append(Close(reason))
+
+    def _send(self, request: Request, role: str, now: float, events: list[Event]) -> None:
+        self._seq = p.next_seq(self._seq)
+        request.seq = self._seq
+        request.attempts += 1
+        request.deadline = now + self.settings.ack_timeout_s
+        self._current, self._role = request, role
+        self._last_sent = now
+        events.append(Write(p.encode(p.Frame(request.seq, request.kind, request.fields))))
+
+    def _pump(self, now: float, events: list[Event], heartbeat: bool = True) -> None:
+        """Put the next request on the wire if nothing is outstanding."""
+        if not self._port_open or self._current is not None:
+            return
+        if self.state is LinkState.CONNECTING:
+            if self._handshake:
+                kind, fields = self._handshake.popleft()
+                self._send(Request(kind, fields), _HANDSHAKE, now, events)
+            return
+        while self._queue:
+            request = self._queue.popleft()
+            if not request.future.done():  # skip what its caller cancelled
+                self._send(request, _USER, now, events)
+                return
+        if heartbeat and now - self._last_sent >= self.settings.heartbeat_period_s:
+            self._send(Request(p.Kind.HEARTBEAT), _HEARTBEAT, now, events)
+
+    def _check_timeout(self, now: float, events: list[Event]) -> None:
+        current = self._current
+        if current is None or now < current.deadline:
+            return
+        self.stats.timeouts += 1
+        if current.attempts <= self.settings.retries:
+            self.stats.retries += 1  # every request is idempotent: resending is safe
+            self._send(current, self._role, now, events)
+            return
+        s = self.settings
+        message = (
+            f"{self.port}: no answer to {current.kind} after {current.attempts} tries "
+            f"({s.ack_timeout_s:.2f} s each)"
+        )
+        if self._role == _HANDSHAKE:
+            if current.kind == p.Kind.IDENTIFY and self.stats.connects:
+                message = (
+                    f"board on {self.port} stopped answering (it answered before): frozen, "
+                    "overloaded or restarting"
+                )
+            elif current.kind == p.Kind.IDENTIFY:
+                message = (
+                    f"no answer from {self.port} at {s.baud} baud: wrong baud rate, wrong "
+                    "device, or the board is not powered"
+                )
+            self._drop(message, now, s.reconnect_period_s, events)
+            return
+        if self._role == _USER:
+            self._current = None
+            _resolve(current.future, error=NoAnswer(message))
+        # A board that stops answering is as good as unplugged: re-open and re-identify.
+        self._drop(f"board on {self.port} stopped answering", now, 0.0, events)
+
+    def _on_answer(self, frame: p.Frame, now: float, events: list[Event]) -> None:
+        current = self._current
+        if (
+            frame.kind not in (p.Kind.OK, p.Kind.ERROR)
+            or current is None
+            or frame.seq != current.seq
+            # An OK naming another kind is not this request's answer (PROTOCOL.md section 10):
+            # ignore it like any stale frame; the real answer or the retry still ends the try.
+            or (frame.kind == p.Kind.OK and frame.fields[:1] != (current.kind,))
+        ):
+            self.stats.stale_frames += 1  # a late answer to an earlier try, or a replay
+            return
+        self._current = None
+        self.stats.completed += 1
+        refused = None
+        if frame.kind == p.Kind.ERROR:
+            self.stats.refused += 1
+            code = frame.fields[0] if frame.fields else "?"
+            text = frame.fields[1] if len(frame.fields) > 1 else ""
+            refused = RequestRefused(
+                f"board on {self.port} refused {current.kind}: {code} {text}".rstrip(), code
+            )
+        if self._role == _HANDSHAKE:
+            self._handshake_step(current, frame, refused, now, events)
+        elif self._role == _USER:
+            _resolve(current.future, frame, refused)
+
+    def _handshake_step(
+        self,
+        request: Request,
+        frame: p.Frame,
+        refused: RequestRefused | None,
+        now: float,
+        events: list[Event],
+    ) -> None:
+        retry = self.settings.reconnect_period_s
+        if refused is not None:
+            self._drop(f"{refused} (during the handshake)", now, retry, events)
+            return
+        kind = request.kind
+        if kind == p.Kind.IDENTIFY:
+            try:
+                self.identity = self._check_identity(frame)
+            except WrongDevice as exc:
+                self._drop(str(exc), now, retry, events)
+                return
+            # Safe state first, then the board's own limits, then clear what it latched meanwhile.
+            self._handshake.extend(
+                [
+                    (p.Kind.VENT, ()),
+                    (p.Kind.SET_LIMITS, self.limits.to_fields()),
+                    (p.Kind.CLEAR_FAULTS, ()),
+                    (p.Kind.SET_RATE, (f"{self.settings.publish_rate_hz:g}",)),
+                ]
+            )
+        elif kind == p.Kind.CLEAR_FAULTS:
+            self.cleared_at_connect = parse_cleared(frame)
+        elif kind == p.Kind.SET_RATE:
+            self.stats.connects += 1
+            cleared = self.cleared_at_connect
+            note = f" (board had latched faults {p.flag_names(cleared)}; cleared)"
+            model = self.identity.model if self.identity else "?"
+            self._set_state(
+                LinkState.CONNECTED,
+                f"connected to {model} on {self.port}{note if cleared else ''}",
+                events,
+            )
+
+    def _check_identity(self, frame: p.Frame) -> p.Identity:
+        prefix = self.settings.board_model_prefix
+        try:
+            identity = p.Identity.from_fields(frame.fields)
+        except p.ProtocolError as exc:
+            raise WrongDevice(f"device on {self.port} gave a malformed identity: {exc}") from exc
+        if not identity.model.startswith(prefix) or not self.required_lines <= identity.lines:
+            raise WrongDevice(
+                f"device on {self.port} identifies as '{identity.model}' with lines "
+                f"{'+'.join(sorted(identity.lines)) or 'none'}; expected '{prefix}*' with "
+                f"{'+'.join(sorted(self.required_lines))}: check the 'port' parameter"
+            )
+        if identity.protocol != p.PROTOCOL_VERSION:
+            raise WrongDevice(
+                f"board on {self.port} speaks protocol {identity.protocol}; this driver speaks "
+                f"{p.PROTOCOL_VERSION}: update the firmware or the driver"
+            )
+        return identity
+
+    def _on_telemetry(self, frame: p.Frame, now: float, events: list[Event]) -> None:
+        try:
+            tel = p.Telemetry.from_frame(frame)
+        except p.ProtocolError:
+            self.decoder.stats.rejected_malformed += 1
+            return
+        if self._last_board_ms is not None and tel.board_time_ms + 1000 < self._last_board_ms:
+            # The board's clock went back: it rebooted and forgot our limits and rate, or this
+            # is one replayed old frame. A rebooted board goes on counting from there, so act
+            # on the second frame of the new clock; until then it is stale like any replay.
+            first = self._reboot_candidate
+            if first is not None and _continues(first, tel):
+                self.stats.restarts += 1
+                self._drop(f"board on {self.port} restarted: re-identifying", now, 0.0, events)
+                return
+            self._reboot_candidate = tel
+            self.stats.stale_frames += 1
+            return
+        self._last_board_ms = tel.board_time_ms
+        last = self._last_tel_seq
+        if last is not None:
+            gap = p.seq_distance(tel.seq, last)
+            if gap == 0 or gap > p.SEQ_MODULO // 2:
+                self.stats.stale_frames += 1  # repeated or older than the last: not acted on
+                return
+            self.stats.telemetry_dropped += gap - 1
+        self._last_tel_seq = tel.seq
+        self._reboot_candidate = None
+        self.stats.telemetry_frames += 1
+        # Readings before the handshake is done would let users act on a link not ready yet.
+        if self.state is LinkState.CONNECTED:
+            events.append(TelemetryReceived(tel, now))
+
+
+def parse_cleared(frame: p.Frame) -> p.Fault:
+    """The fault bits a CLR answer says it cleared (none if the answer is malformed)."""
+    try:
+        return p.Fault(int(frame.fields[1], 16))
+    except (IndexError, ValueError):
+        return p.Fault(0)
