@@ -105,7 +105,6 @@ def run_once(d: Draw, tmp: Path, i: int, profile: str) -> Result:
     scene = write_yaml(tmp / f"scene_{i}.yaml", scene_of(d))
     with graph(scene, profile, d.noise_kpa, seed=i) as g:
         g.driver.sim_boards[0].board.world.set_leak(d.leak_per_s)
-        hw = g.driver.hardware
         g.start_client.wait_for_service(timeout_sec=5.0)
         deadline = time.monotonic() + 5.0
         while time.monotonic() < deadline:  # the task refuses until it sees the driver

@@ -35,9 +35,7 @@ from rclpy.qos import qos_profile_sensor_data
 from sensor_msgs.msg import FluidPressure
 
 from octogripper_ros import protocol as p
-from octogripper_ros.sim.factory import LINE_CHOICES, board_runner, make_world
-from octogripper_ros.sim.grippers import gripper_params
-from octogripper_ros.sim.scene import load_scene
+from octogripper_ros.sim.factory import SimSettings, board_runner
 
 ROOT = Path(__file__).resolve().parents[1]
 BAUD = 115200
@@ -87,8 +85,7 @@ class Subscriber(Node):
 
 
 def measure(rate: float, seconds: float, sub: Subscriber, link: str) -> dict[str, float]:
-    world = make_world(gripper_params("alpha_4_5"), load_scene("sheet"), 0.3, seed=1)
-    runner = board_runner(world, LINE_CHOICES["INF+VAC"], link).start()
+    runner = board_runner(SimSettings(seed=1), link_path=link).start()
     env = dict(os.environ, PYTHONPATH=f"{ROOT}{os.pathsep}{os.environ.get('PYTHONPATH', '')}")
     log = open(f"{link}.log", "w")  # noqa: SIM115 - closed with the driver below
     driver = subprocess.Popen(
