@@ -238,6 +238,7 @@ class GripperHardware:
         sample = self.last.get(Line.INFLATION)
         if sample is not None and self.dwell.exceeded(sample.kpa, now):
             self.dwell_trips += 1
+            self.dwell.reset()  # one trip; the timer starts again if it stays inflated
             self.forget_setpoints()
             self._event("error", f"inflation held over {self.envelope.max_dwell_s:.0f} s: vented")
         client = self.clients[Line.INFLATION]

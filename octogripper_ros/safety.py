@@ -38,20 +38,21 @@ class SafetyEnvelope:
                 raise EnvelopeError(f"{name}={value!r} is outside its allowed range")
 
     def check_inflation(self, kpa: float) -> float:
-        """Return the setpoint if it is inside the envelope, else raise EnvelopeError."""
+        """Return the setpoint if it is inside the envelope, else raise EnvelopeError.
+
+        Messages show the value as received (repr), never rounded into looking legal."""
         if not math.isfinite(kpa):
             raise EnvelopeError(f"inflation setpoint {kpa!r} is not a finite number")
         if kpa < 0.0:
-            raise EnvelopeError(f"inflation setpoint {kpa:.1f} kPa is below 0 (gauge)")
+            raise EnvelopeError(f"inflation setpoint {kpa!r} kPa is below 0 (gauge)")
         if kpa > HARD_CAP_INFLATION_KPA:
             raise EnvelopeError(
-                f"inflation setpoint {kpa:.1f} kPa exceeds the hard cap "
-                f"{HARD_CAP_INFLATION_KPA:.0f} kPa"
+                f"inflation setpoint {kpa!r} kPa exceeds the hard cap "
+                f"{HARD_CAP_INFLATION_KPA:g} kPa"
             )
         if kpa > self.max_inflation_kpa:
             raise EnvelopeError(
-                f"inflation setpoint {kpa:.1f} kPa exceeds max_inflation "
-                f"{self.max_inflation_kpa:.1f} kPa"
+                f"inflation setpoint {kpa!r} kPa exceeds max_inflation {self.max_inflation_kpa!r}"
             )
         return kpa
 
@@ -59,11 +60,10 @@ class SafetyEnvelope:
         if not math.isfinite(kpa):
             raise EnvelopeError(f"vacuum setpoint {kpa!r} is not a finite number")
         if kpa > 0.0:
-            raise EnvelopeError(f"vacuum setpoint {kpa:.1f} kPa is above 0 (gauge)")
+            raise EnvelopeError(f"vacuum setpoint {kpa!r} kPa is above 0 (gauge)")
         if kpa < self.min_vacuum_kpa:
             raise EnvelopeError(
-                f"vacuum setpoint {kpa:.1f} kPa is deeper than min_vacuum "
-                f"{self.min_vacuum_kpa:.1f} kPa"
+                f"vacuum setpoint {kpa!r} kPa is below the floor {self.min_vacuum_kpa!r} kPa"
             )
         return kpa
 

@@ -88,7 +88,7 @@ def test_pressures_arrive_at_the_configured_rate_in_pascals(driver_and_probe) ->
     driver, probe = driver_and_probe
     client = driver.hardware.unique_clients[0]
     # The board streams at the configured rate; every frame it sends reaches the topics.
-    assert driver.sim_boards[0].board.telemetry_hz == 200.0
+    assert driver.sim_boards[0].board.publish_rate_hz == 200.0
     wait_until(lambda: len(probe.vacuum) > 20, 5.0, "first pressures")
     frames_before, received_before = client.stats.telemetry_frames, len(probe.vacuum)
     wait_until(lambda: client.stats.telemetry_frames - frames_before >= 200, 10.0, "200 frames")

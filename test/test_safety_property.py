@@ -25,12 +25,12 @@ def user_setpoint(rig: Rig, kpa: float) -> None:
     inside = math.isfinite(kpa) and 0.0 <= kpa <= rig.envelope.max_inflation_kpa
     try:
         rig.hw.set_inflation_target(kpa)
-    except EnvelopeError:
+    except EnvelopeError as exc:
         assert not inside, f"{kpa} refused though inside the envelope"
-        rig.hw.refuse(f"{kpa}")
-    except FaultLatched:
+        rig.hw.refuse(str(exc))
+    except FaultLatched as exc:
         assert rig.hw.latched_faults, "refused for a fault the host has not seen"
-        rig.hw.refuse(f"{kpa}")
+        rig.hw.refuse(str(exc))
     except DeviceError:
         assert rig.hw.clients["inflation"].state is not LinkState.CONNECTED
     else:

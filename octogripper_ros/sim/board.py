@@ -38,8 +38,8 @@ class BoardConfig:
             max_inflation_kpa=HARD_CAP_INFLATION_KPA, ramp_kpa_per_s=FIRMWARE_RAMP_KPA_PER_S
         )
     )
-    watchdog_timeout_s: float = 0.5
-    telemetry_hz: float = 100.0
+    watchdog_timeout_ms: float = 500.0
+    publish_rate_hz: float = 100.0  # TEL rate from boot, until the host sends RATE
 
 
 @dataclass
@@ -50,6 +50,7 @@ class FaultInjection:
     response_delay_s: float = 0.0  # every answer goes out this late
     corrupt_every: int = 0  # flip one byte in every n-th outgoing frame (0 = never)
     identity_model: str | None = None  # answer ID as some other device would
+    no_dwell_limit: bool = False  # firmware that never trips DWELL: only the host's check acts
 
 
 class SimBoard:
@@ -63,8 +64,8 @@ class SimBoard:
         self.dwell = DwellMonitor(self.envelope)
         self.inflation_setpoint_kpa = 0.0
         self.vacuum_setpoint_kpa = 0.0
-        self.telemetry_hz = self.config.telemetry_hz
-        self.watchdog_timeout_s = self.config.watchdog_timeout_s
+        self.publish_rate_hz = self.config.publish_rate_hz
+        self.watchdog_timeout_ms = self.config.watchdog_timeout_ms
         self.faults = p.Fault(0)
         self.watchdog_armed = False
         self.last_host_frame: float | None = None
@@ -141,9 +142,9 @@ class SimBoard:
             case p.Kind.SET_RATE:
                 if not 0.0 <= values[0] <= MAX_TELEMETRY_HZ:
                     raise _Refusal(p.ErrorCode.RANGE, f"rate must be 0..{MAX_TELEMETRY_HZ:.0f} Hz")
-                self.telemetry_hz = values[0]
+                self.publish_rate_hz = values[0]
                 self._next_telemetry = now
-                return (kind, f"{self.telemetry_hz:g}")
+                return (kind, f"{self.publish_rate_hz:g}")
             case p.Kind.SET_LIMITS:
                 return self._set_limits(values)
             case p.Kind.CLEAR_FAULTS:
@@ -152,7 +153,7 @@ class SimBoard:
         raise _Refusal(p.ErrorCode.UNKNOWN, f"unknown request {kind}")  # pragma: no cover
 
     def _set_limits(self, values: tuple[float, ...]) -> tuple[str, ...]:
-        max_kpa, ramp, dwell, watchdog_ms = values
+        max_kpa, ramp, dwell, watchdog_timeout_ms = values
         base = self.config.envelope
         # The host may tighten the board's limits, never loosen them past the firmware's own.
         if (
@@ -161,7 +162,7 @@ class SimBoard:
             or (dwell > base.max_dwell_s)
         ):
             raise _Refusal(p.ErrorCode.RANGE, "limits may only be tightened")
-        if not 50.0 <= watchdog_ms <= 10_000.0:
+        if not 50.0 <= watchdog_timeout_ms <= 10_000.0:
             raise _Refusal(p.ErrorCode.RANGE, "watchdog timeout must be 50..10000 ms")
         if self.inflation_setpoint_kpa > max_kpa:
             raise _Refusal(p.ErrorCode.RANGE, "inflation setpoint is above the new maximum")
@@ -178,7 +179,7 @@ class SimBoard:
         self.envelope = envelope
         self.ramp.ramp_kpa_per_s = ramp
         self.dwell.envelope = envelope  # keeps its timer: repeating LIM cannot reset the dwell
-        self.watchdog_timeout_s = watchdog_ms / 1000.0
+        self.watchdog_timeout_ms = watchdog_timeout_ms
         return (p.Kind.SET_LIMITS, *(f"{v:g}" for v in values))
 
     @staticmethod
@@ -201,7 +202,8 @@ class SimBoard:
     def _vent(self) -> None:
         self.inflation_setpoint_kpa = 0.0
         self.vacuum_setpoint_kpa = 0.0
-        self.world.vacuum.level_kpa = 0.0
+        if "VAC" in self.config.lines:  # a board acts only on the lines it carries
+            self.world.vacuum.level_kpa = 0.0
 
     # --- time -------------------------------------------------------------------------------
 
@@ -209,10 +211,10 @@ class SimBoard:
         """Run the firmware's periodic work up to now; return the bytes due on the wire."""
         if not self.faults_injected.frozen:
             self._control(now)
-            if self.telemetry_hz > 0:
+            if self.publish_rate_hz > 0:
                 # Firmware samples on a timer: a loop that woke late still owes each period
                 # its frame (a short backlog at most; a long stall is lost, as on a real MCU).
-                period = 1.0 / self.telemetry_hz
+                period = 1.0 / self.publish_rate_hz
                 self._next_telemetry = max(self._next_telemetry, now - 4 * period)
                 while now >= self._next_telemetry:
                     self._queue(self._telemetry(now), now)
@@ -222,7 +224,7 @@ class SimBoard:
     def next_deadline(self, now: float) -> float:
         """Latest time the runner may sleep until before calling tick again."""
         deadline = now + 0.005
-        if self.telemetry_hz > 0:
+        if self.publish_rate_hz > 0:
             deadline = min(deadline, self._next_telemetry)
         if self._outbox:
             deadline = min(deadline, self._outbox[0][0])
@@ -231,17 +233,22 @@ class SimBoard:
     def _control(self, now: float) -> None:
         world = self.world
         world.advance_to(now)
-        quiet = self.last_host_frame is None or now - self.last_host_frame > self.watchdog_timeout_s
+        quiet = (
+            self.last_host_frame is None
+            or now - self.last_host_frame > self.watchdog_timeout_ms / 1000.0
+        )
         if self.watchdog_armed and quiet:
             self._vent()
             self.faults |= p.Fault.WATCHDOG
             self.watchdog_armed = False
+        if "INF" not in self.config.lines:
+            return  # the regulator is another board's (they may share one world)
         measured = world.inflation.pressure_kpa
         self.max_inflation_seen_kpa = max(self.max_inflation_seen_kpa, measured)
         if measured > HARD_CAP_INFLATION_KPA + OVERPRESSURE_MARGIN_KPA:
             self._vent()
             self.faults |= p.Fault.OVERPRESSURE
-        if self.dwell.exceeded(measured, now):
+        if self.dwell.exceeded(measured, now) and not self.faults_injected.no_dwell_limit:
             self.inflation_setpoint_kpa = 0.0
             self.faults |= p.Fault.DWELL
         world.inflation.target_kpa = self.ramp.step(self.inflation_setpoint_kpa, now)
@@ -291,9 +298,21 @@ class SimBoard:
         return b"".join(due)
 
 
+MAX_ERROR_TEXT = 60  # characters of an ERR frame's text (docs/PROTOCOL.md section 6)
+
+
+def fit_text(text: str) -> str:
+    """ERR text as a field: the protocol's character set, at most 60 characters, and if it
+    must be shortened, cut at a word boundary and marked, never mid-word."""
+    text = "".join(c for c in text if c.isascii() and c.isprintable() and c not in "$*,")
+    if len(text) <= MAX_ERROR_TEXT:
+        return text
+    cut = text[: MAX_ERROR_TEXT - 2].rsplit(" ", 1)[0].rstrip(" .;:")
+    return cut + " ~"
+
+
 class _Refusal(Exception):
     def __init__(self, code: str, text: str) -> None:
         super().__init__(text)
         self.code = code
-        # ERR text travels as a field: keep it inside the protocol's character set.
-        self.text = "".join(c for c in text if c.isascii() and c not in "$*,\r\n")[:60]
+        self.text = fit_text(text)
