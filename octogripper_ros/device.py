@@ -28,6 +28,7 @@ from .link import (
     LinkStats,
     describe_open_error,
 )
+from .link_checks import parse_cleared
 from .link_engine import (
     Close,
     Event,
@@ -37,7 +38,6 @@ from .link_engine import (
     StateChanged,
     TelemetryReceived,
     Write,
-    parse_cleared,
 )
 from .transport import Transport, TransportError, present_ports
 

@@ -40,6 +40,7 @@ from .link import (
     Superseded,
     WrongDevice,
 )
+from .link_checks import TelemetryOrder, Verdict, check_identity, parse_cleared
 
 SETPOINT_KINDS = frozenset({p.Kind.SET_INFLATION, p.Kind.SET_VACUUM})
 
@@ -90,14 +91,6 @@ Event = Write | Open | Close | TelemetryReceived | StateChanged
 _HANDSHAKE, _HEARTBEAT, _USER = "handshake", "heartbeat", "user"
 
 
-def _continues(first: p.Telemetry, then: p.Telemetry) -> bool:
-    """Does `then` follow `first` in one board's stream (a few drops allowed)?"""
-    return (
-        0 < p.seq_distance(then.seq, first.seq) <= 16
-        and 0 <= then.board_time_ms - first.board_time_ms <= 1000
-    )
-
-
 def _resolve(future: Future[Any], result: Any = None, error: BaseException | None = None) -> None:
     if future.done():  # cancelled by its caller: nobody waits for it any more
         return
@@ -139,9 +132,7 @@ class LinkEngine:
         self._handshake: deque[tuple[str, tuple[str, ...]]] = deque()
         self._seq = seq % p.SEQ_MODULO
         self._last_sent = -math.inf
-        self._last_tel_seq: int | None = None
-        self._last_board_ms: int | None = None
-        self._reboot_candidate: p.Telemetry | None = None
+        self._telemetry = TelemetryOrder()
 
     # --- what the port did --------------------------------------------------------------------
 
@@ -150,8 +141,7 @@ class LinkEngine:
         self._port_open, self._opening = True, False
         self.generation += 1
         self.decoder.reset()
-        self._last_tel_seq = self._last_board_ms = None
-        self._reboot_candidate = None
+        self._telemetry.reset()
         self._handshake = deque([(p.Kind.IDENTIFY, ())])
         self._set_state(LinkState.CONNECTING, f"identifying the board on {self.port}", events)
         self._pump(now, events)
@@ -381,7 +371,7 @@ class LinkEngine:
         kind = request.kind
         if kind == p.Kind.IDENTIFY:
             try:
-                self.identity = self._check_identity(frame)
+                self.identity = check_identity(frame, self.port, self.settings, self.required_lines)
             except WrongDevice as exc:
                 self._drop(str(exc), now, retry, events)
                 return
@@ -407,62 +397,22 @@ class LinkEngine:
                 events,
             )
 
-    def _check_identity(self, frame: p.Frame) -> p.Identity:
-        prefix = self.settings.board_model_prefix
-        try:
-            identity = p.Identity.from_fields(frame.fields)
-        except p.ProtocolError as exc:
-            raise WrongDevice(f"device on {self.port} gave a malformed identity: {exc}") from exc
-        if not identity.model.startswith(prefix) or not self.required_lines <= identity.lines:
-            raise WrongDevice(
-                f"device on {self.port} identifies as '{identity.model}' with lines "
-                f"{'+'.join(sorted(identity.lines)) or 'none'}; expected '{prefix}*' with "
-                f"{'+'.join(sorted(self.required_lines))}: check the 'port' parameter"
-            )
-        if identity.protocol != p.PROTOCOL_VERSION:
-            raise WrongDevice(
-                f"board on {self.port} speaks protocol {identity.protocol}; this driver speaks "
-                f"{p.PROTOCOL_VERSION}: update the firmware or the driver"
-            )
-        return identity
-
     def _on_telemetry(self, frame: p.Frame, now: float, events: list[Event]) -> None:
         try:
             tel = p.Telemetry.from_frame(frame)
         except p.ProtocolError:
             self.decoder.stats.rejected_malformed += 1
             return
-        if self._last_board_ms is not None and tel.board_time_ms + 1000 < self._last_board_ms:
-            # The board's clock went back: it rebooted and forgot our limits and rate, or this
-            # is one replayed old frame. A rebooted board goes on counting from there, so act
-            # on the second frame of the new clock; until then it is stale like any replay.
-            first = self._reboot_candidate
-            if first is not None and _continues(first, tel):
-                self.stats.restarts += 1
-                self._drop(f"board on {self.port} restarted: re-identifying", now, 0.0, events)
-                return
-            self._reboot_candidate = tel
+        verdict, dropped = self._telemetry.judge(tel)
+        if verdict is Verdict.RESTARTED:
+            self.stats.restarts += 1
+            self._drop(f"board on {self.port} restarted: re-identifying", now, 0.0, events)
+            return
+        if verdict is Verdict.STALE:
             self.stats.stale_frames += 1
             return
-        self._last_board_ms = tel.board_time_ms
-        last = self._last_tel_seq
-        if last is not None:
-            gap = p.seq_distance(tel.seq, last)
-            if gap == 0 or gap > p.SEQ_MODULO // 2:
-                self.stats.stale_frames += 1  # repeated or older than the last: not acted on
-                return
-            self.stats.telemetry_dropped += gap - 1
-        self._last_tel_seq = tel.seq
-        self._reboot_candidate = None
+        self.stats.telemetry_dropped += dropped
         self.stats.telemetry_frames += 1
         # Readings before the handshake is done would let users act on a link not ready yet.
         if self.state is LinkState.CONNECTED:
             events.append(TelemetryReceived(tel, now))
-
-
-def parse_cleared(frame: p.Frame) -> p.Fault:
-    """The fault bits a CLR answer says it cleared (none if the answer is malformed)."""
-    try:
-        return p.Fault(int(frame.fields[1], 16))
-    except (IndexError, ValueError):
-        return p.Fault(0)

@@ -118,3 +118,21 @@ def test_a_setpoint_overtaken_by_vent_fails_as_superseded() -> None:
         setpoint.result(0)
     assert not vent.done()  # on the wire, waiting for its answer
     assert rig.host_inf == [100.0]  # never resent after the vent
+
+
+def test_a_lost_link_voids_the_setpoint_and_nothing_is_replayed_after_the_reconnect() -> None:
+    rig = Rig()
+    user_setpoint(rig, 120.0)
+    rig.wait(0.3)
+    assert rig.board.inflation_setpoint_kpa == 120.0
+    rig.plugged = False  # the cable is pulled
+    rig.wait(0.1)
+    assert rig.hw.inflation_target_kpa == 0.0 and not rig.hw.connected
+    rig.plugged = True
+    rig.wait(1.0)  # re-opened, re-identified, vented by the handshake
+    assert rig.hw.connected and rig.hw.unique_clients[0].stats.connects == 2
+    sent = len(rig.host_inf)
+    rig.wait(1.0)
+    assert rig.board.inflation_setpoint_kpa == 0.0
+    assert rig.host_inf[sent:] == []  # not a single INF from before the loss
+    assert rig.board.world.inflation.pressure_kpa < 1.0

@@ -1,0 +1,237 @@
+"""The LinkEngine's rules, one at a time, through its public API and an injected clock."""
+
+from __future__ import annotations
+
+import pytest
+from fuzz_harness import board_answer
+
+from octogripper_ros import protocol as p
+from octogripper_ros.link import (
+    BoardLimits,
+    LinkLost,
+    LinkSettings,
+    LinkState,
+    NoAnswer,
+    Superseded,
+)
+from octogripper_ros.link_engine import (
+    Close,
+    Event,
+    LinkEngine,
+    Open,
+    Request,
+    StateChanged,
+    TelemetryReceived,
+    Write,
+)
+
+SETTINGS = LinkSettings(ack_timeout_s=0.2, retries=2, reconnect_period_s=0.5, publish_rate_hz=50)
+LIMITS = BoardLimits(200.0, 900.0, 30.0, 400.0)
+BOTH = frozenset({"INF", "VAC"})
+
+
+def written(events: list[Event]) -> list[p.Frame]:
+    return [p.FrameDecoder().feed(e.data)[0] for e in events if isinstance(e, Write)]
+
+
+def tel(seq: int, ms: int) -> bytes:
+    return p.encode(p.Telemetry(seq, ms, 1.0, 0.0, p.Status(0), p.Fault(0)).to_frame())
+
+
+class Wire:
+    """A board at the other end of an engine, answering by hand."""
+
+    def __init__(self, engine: LinkEngine | None = None) -> None:
+        self.engine = engine or LinkEngine("test", SETTINGS, LIMITS, BOTH)
+        self.now = 0.0
+        self.sent: list[p.Frame] = []
+        self.events: list[Event] = []
+
+    def run(self, events: list[Event]) -> list[p.Frame]:
+        self.events += events
+        frames = written(events)
+        self.sent += frames
+        return frames
+
+    def poll(self, dt: float = 0.0) -> list[p.Frame]:
+        self.now += dt
+        return self.run(self.engine.poll(self.now))
+
+    def answer(self, frame: p.Frame, reply: p.Frame | None = None) -> list[p.Frame]:
+        data = p.encode(reply or board_answer(frame))
+        return self.run(self.engine.feed(data, self.now))
+
+    def connect(self, asked: bool = False) -> None:
+        """Open when the engine asks (`asked`: it has already) and answer the handshake."""
+        assert asked or self.engine.poll(self.now) == [Open()]
+        frames = self.run(self.engine.opened(self.now))
+        while frames:
+            frames = self.answer(frames[0])
+        assert self.engine.state is LinkState.CONNECTED, self.engine.state_message
+
+    def request(self, kind: str, *fields: str, urgent: bool = False) -> Request:
+        generation = self.engine.connected_generation
+        assert generation is not None
+        request = Request(kind, fields, generation=generation, urgent=urgent)
+        self.engine.submit(request)
+        return request
+
+
+def test_handshake_identifies_vents_sets_limits_clears_and_sets_the_rate_in_that_order() -> None:
+    wire = Wire()
+    wire.connect()
+    assert [(f.kind, f.fields) for f in wire.sent] == [
+        ("ID", ()),
+        ("VENT", ()),  # the safe state before anything else
+        ("LIM", ("200", "900", "30", "400")),
+        ("CLR", ()),
+        ("RATE", ("50",)),
+    ]
+    states = [e.state for e in wire.events if isinstance(e, StateChanged)]
+    assert states == [LinkState.CONNECTING, LinkState.CONNECTED]
+
+
+def test_no_telemetry_is_handed_on_before_the_handshake_is_done() -> None:
+    wire = Wire()
+    wire.poll()
+    [identify] = wire.run(wire.engine.opened(0.0))
+    assert not [e for e in wire.engine.feed(tel(1, 10), 0.0) if isinstance(e, TelemetryReceived)]
+    frames = wire.answer(identify)
+    while frames:
+        frames = wire.answer(frames[0])
+    assert [e for e in wire.engine.feed(tel(2, 20), 0.0) if isinstance(e, TelemetryReceived)]
+
+
+def test_a_refusal_during_the_handshake_drops_the_link_and_retries_later() -> None:
+    wire = Wire()
+    wire.poll()
+    frames = wire.run(wire.engine.opened(0.0))
+    while frames and frames[0].kind != "LIM":
+        frames = wire.answer(frames[0])
+    refusal = p.Frame(frames[0].seq, p.Kind.ERROR, ("RANGE", "limits may only be tightened"))
+    wire.answer(frames[0], refusal)
+    engine = wire.engine
+    assert engine.state is LinkState.DISCONNECTED and "refused LIM" in engine.state_message
+    assert "tightened" in engine.state_message and Close(engine.state_message) in wire.events
+    assert wire.poll(0.4) == [] and Open() not in engine.poll(wire.now)
+    assert engine.poll(wire.now + 0.11) == [Open()]
+
+
+def test_a_wrong_device_is_named_and_tried_again_after_the_reconnect_period() -> None:
+    wire = Wire()
+    wire.poll()
+    [identify] = wire.run(wire.engine.opened(0.0))
+    other = p.Identity("gps-receiver", "2", "1", frozenset()).to_fields()
+    wire.answer(identify, p.Frame(identify.seq, p.Kind.OK, other))
+    assert "gps-receiver" in wire.engine.state_message
+    assert wire.engine.poll(0.49) == [] and wire.engine.poll(0.5) == [Open()]
+
+
+def test_a_request_from_an_earlier_connection_is_never_sent_on_a_later_one() -> None:
+    wire = Wire()
+    wire.connect()
+    engine = wire.engine
+    earlier = engine.connected_generation
+    wire.run(engine.lost("cable pulled", wire.now))
+    wire.connect()  # re-opened at once, a new generation
+    sent = len(wire.sent)
+    stale = Request("INF", ("120.0",), generation=earlier)
+    engine.submit(stale)
+    wire.poll(0.001)
+    assert isinstance(stale.future.exception(timeout=0), LinkLost)
+    assert "re-established" in str(stale.future.exception(timeout=0))
+    assert wire.sent[sent:] == []
+
+
+def test_a_lost_link_fails_what_was_outstanding_and_queued_and_reopens_at_once() -> None:
+    wire = Wire()
+    wire.connect()
+    first, second = wire.request("INF", "100.0"), wire.request("CLR")
+    assert [f.kind for f in wire.poll(0.001)] == ["INF"]
+    events = wire.engine.lost("link to test lost: EIO", wire.now)
+    assert Close("link to test lost: EIO") in events
+    for request in (first, second):
+        assert isinstance(request.future.exception(timeout=0), LinkLost)
+    assert wire.engine.poll(wire.now) == [Open()]
+
+
+def test_three_unanswered_tries_fail_the_request_and_lose_the_link() -> None:
+    wire = Wire()
+    wire.connect()
+    request = wire.request("VAC", "-60.0")
+    assert [f.kind for f in wire.poll(0.001)] == ["VAC"]
+    assert [f.kind for f in wire.poll(0.2)] == ["VAC"]  # resent under a new seq
+    assert [f.kind for f in wire.poll(0.2)] == ["VAC"]
+    assert len({f.seq for f in wire.sent[-3:]}) == 3
+    assert wire.poll(0.2) == []
+    assert isinstance(request.future.exception(timeout=0), NoAnswer)
+    assert wire.engine.state is LinkState.DISCONNECTED
+    assert "stopped answering" in wire.engine.state_message
+    assert wire.engine.stats.timeouts == 3 and wire.engine.stats.retries == 2
+
+
+def test_vent_goes_out_at_once_while_a_setpoint_is_outstanding_and_supersedes_it() -> None:
+    wire = Wire()
+    wire.connect()
+    inflate = wire.request("INF", "200.0")
+    [inf] = wire.poll(0.001)
+    queued = wire.request("VAC", "-80.0")
+    vent = wire.request("VENT", urgent=True)
+    assert [f.kind for f in wire.poll(0.0)] == ["VENT"]  # same instant: no waiting for INF
+    for request in (inflate, queued):
+        assert isinstance(request.future.exception(timeout=0), Superseded)
+    assert wire.answer(inf) == []  # the late answer to INF is stale, and nothing follows it
+    assert wire.engine.stats.stale_frames == 1
+    wire.answer(wire.sent[-1])
+    assert vent.future.result(timeout=0).fields == ("VENT",)
+    assert [f.kind for f in wire.sent].count("INF") == 1  # never resent after the vent
+    assert wire.engine.stats.superseded == 2
+
+
+def test_vent_lets_other_requests_through_after_it() -> None:
+    wire = Wire()
+    wire.connect()
+    clear = wire.request("CLR")
+    [first_try] = wire.poll(0.001)
+    rate = wire.request("RATE", "10")
+    wire.request("VENT", urgent=True)
+    [vent] = wire.poll(0.0)
+    assert vent.kind == "VENT"
+    assert [f.kind for f in wire.answer(vent)] == ["CLR"]  # resent (idempotent), then RATE
+    [retry] = wire.sent[-1:]
+    assert retry.seq != first_try.seq
+    assert [f.kind for f in wire.answer(retry)] == ["RATE"]
+    wire.answer(wire.sent[-1])
+    assert clear.future.result(timeout=0).fields == ("CLR", "00")
+    assert rate.future.done()
+
+
+def test_heartbeat_only_when_idle_and_never_before_the_link_is_up() -> None:
+    wire = Wire()
+    wire.now = 1.0
+    assert wire.engine.poll(wire.now) == [Open()]  # asks for the port, writes nothing
+    wire.connect(asked=True)
+    assert wire.poll(0.05) == []
+    assert wire.engine.next_deadline() == pytest.approx(wire.now + 0.05)
+    [heartbeat] = wire.poll(0.06)
+    assert heartbeat.kind == "HB"
+    assert wire.poll(0.1) == []  # outstanding: no second one
+    assert wire.answer(heartbeat) == []
+    assert wire.engine.next_deadline() == pytest.approx(wire.now)  # HB sent 0.1 s ago
+
+
+def test_requests_that_cannot_be_framed_fail_at_once() -> None:
+    wire = Wire()
+    wire.connect()
+    bad = wire.request("INF", "1,0")
+    assert "cannot send" in str(bad.future.exception(timeout=0))
+    assert wire.poll(0.001) == []
+
+
+def test_shutdown_fails_everything_and_never_reopens() -> None:
+    wire = Wire()
+    wire.connect()
+    request = wire.request("CLR")
+    wire.engine.shutdown()
+    assert isinstance(request.future.exception(timeout=0), LinkLost)
+    assert wire.engine.poll(100.0) == [] and wire.engine.state is LinkState.DISCONNECTED
