@@ -19,7 +19,14 @@ $(STAMP): requirements.txt setup.py
 	$(PY) -m pip install --quiet --upgrade pip
 	$(PY) -m pip install --quiet -r requirements.txt
 	$(PY) -m pip install --quiet --no-deps --no-build-isolation -e .
+	venv_interfaces/build.sh $(VENV)
 	touch $(STAMP)
+
+# control_msgs/GripperCommand (msg + action) for the venv: no control_msgs wheel exists, so
+# venv_interfaces/build.sh generates it with the rosidl wheels into the venv (about 15 s, once;
+# again when these files change). Never part of the ament_python package's install: on a ROS
+# install control_msgs comes from rosdep (package.xml).
+$(STAMP): requirements-interfaces.txt $(wildcard venv_interfaces/build.sh venv_interfaces/control_msgs/*.* venv_interfaces/control_msgs/*/*)
 
 demo: $(STAMP)
 	$(PY) -m octogripper_ros.nodes.demo
