@@ -51,7 +51,7 @@ def test_link_cut_on_the_right_leaves_the_left_task_to_finish(tmp_path: Path) ->
             with spinning(context, *all_nodes):
                 for driver, task in nodes.values():
                     assert driver.hardware.wait_connected(5.0)
-                    wait_until(lambda task=task: not task._not_ready(), 5.0, "task ready")
+                    wait_until(lambda task=task: not task.not_ready(), 5.0, "task ready")
                 for side in phases:
                     response = call(user, Trigger, f"/{side}/start_task", Trigger.Request())
                     assert response.success, response.message

@@ -4,6 +4,7 @@ Wiring only: TaskCore (octogripper_ros.task) decides; this node feeds it the dri
 link health and arm answers, and carries out its actions through the driver's topics/services.
 
   services   grip, release, start_task, abort   std_srvs/Trigger
+  action     gripper_cmd (control_msgs/action/GripperCommand, nodes/gripper_action.py)
   publishes  task_phase (std_msgs/String, transient-local), inflation_setpoint (to the driver),
              /diagnostics (task health)
   subscribes inflation_pressure, vacuum_pressure (from the driver), /diagnostics (driver
@@ -32,6 +33,7 @@ from ..task import (
     Action,
     ArmResult,
     CallArm,
+    Decision,
     DriverFault,
     Finished,
     LinkLost,
@@ -40,6 +42,7 @@ from ..task import (
     Phase,
     PhaseChanged,
     ProfileError,
+    Reason,
     Request,
     SetInflation,
     SetVacuum,
@@ -49,6 +52,7 @@ from ..task import (
     load_profile,
 )
 from .common import Param, ParameterError, declare_all, run_node
+from .gripper_action import GripperAction
 
 PARAMS = [
     Param("profile", "alpha_4_5", "gripper profile: name in config/profiles or a YAML path"),
@@ -105,7 +109,8 @@ class TaskNode(Node):
                 self.task_config, v["object_radius_mm"], v["arm_taper_deg"]
             )
         self.core = TaskCore(self.task_config, self.contact_config, self._now())
-        self._lock = threading.RLock()  # the core is single-threaded: one caller at a time
+        # The core is single-threaded: one caller at a time (the gripper action shares it).
+        self.lock = self._lock = threading.RLock()
         self._waiters: dict[int, Future] = {}  # grip attempt -> its pending answer
         self._last_sample: float | None = None
         self._link_lost = False
@@ -152,6 +157,7 @@ class TaskNode(Node):
         self.create_timer(1.0 / v["tick_rate_hz"], self._tick, callback_group=self._ticks)
         self.create_timer(1.0, self._publish_diagnostics)
         self._publish_phase(Phase.IDLE)
+        self.gripper_action = GripperAction(self)  # the same requests, as a standard action
 
     # --- time ---------------------------------------------------------------------------
 
@@ -221,15 +227,11 @@ class TaskNode(Node):
         """Answer a request; a grip is a coroutine that answers once the object is held or
         the attempt failed, while the executor keeps serving telemetry and other calls."""
         with self._lock:
-            if request in (Request.GRIP, Request.START_TASK) and (why := self._not_ready()):
-                response.success, response.message = False, f"refused: {why}"
-                return response
-            decision = self.core.request(request, self._now())
+            decision = self.submit(request)
             outcome: Future | None = None
             if decision.accepted and request is Request.GRIP and decision.attempt_id is not None:
                 outcome = Future()
                 self._waiters[decision.attempt_id] = outcome
-            self._execute(decision.actions)
         if not decision.accepted:
             response.success = False
             response.message = f"refused ({decision.reason}): {decision.text}"
@@ -245,7 +247,7 @@ class TaskNode(Node):
         if finished is None:
             with self._lock:
                 self._waiters.pop(decision.attempt_id, None)
-                self._execute(self.core.request(Request.ABORT, self._now()).actions)
+                self.submit(Request.ABORT)
             response.success = False
             response.message = f"no outcome within {self.values['grip_timeout_s']:.0f} s: aborted"
             return response
@@ -253,7 +255,18 @@ class TaskNode(Node):
         response.message = f"{finished.outcome} ({finished.reason}): {finished.text}"
         return response
 
-    def _not_ready(self) -> str:
+    def submit(self, request: Request, wrap_kpa: float | None = None) -> Decision:
+        """The one way in for grip/release/start_task/abort: the services and the action.
+
+        `wrap_kpa` lowers a grip's wrap pressure (the action's effort cap)."""
+        with self._lock:
+            if request in (Request.GRIP, Request.START_TASK) and (why := self.not_ready()):
+                return Decision(False, Reason.NOT_READY, why)
+            decision = self.core.request(request, self._now(), wrap_kpa)
+            self._execute(decision.actions)
+            return decision
+
+    def not_ready(self) -> str:
         """Why an attempt cannot start now ('' if it can): it needs the driver's interface."""
         if self._last_sample is None:
             return "no pressure readings from the driver yet"
@@ -314,6 +327,8 @@ class TaskNode(Node):
                     outcome = self._waiters.pop(action.attempt_id, None)
                     if outcome is not None and not outcome.done():
                         outcome.set_result(action)
+                    if hasattr(self, "gripper_action"):  # made last in __init__
+                        self.gripper_action.on_finished(action)
                 case Log(level=level, text=text):
                     if level == "warn":
                         self.get_logger().warning(text)

@@ -1,7 +1,7 @@
 """Detector and machine wired together, so the task node only does I/O.
 
     core = TaskCore(task_cfg, contact_cfg, now)
-    decision = core.request(Request.GRIP, now)               # service callbacks
+    decision = core.request(Request.GRIP, now)               # service callbacks, the action
     actions  = core.on_pressures(t, inflation_kpa, vacuum_kpa)  # every telemetry sample
     actions  = core.on_event(ArmResult(...) | DriverFault(...) | LinkLost() | ..., now)
     actions  = core.tick(now)                                 # a timer, e.g. 20 Hz
@@ -13,6 +13,8 @@ to the arm, PhaseChanged to the latched phase topic, Finished to a pending grip/
 """
 
 from __future__ import annotations
+
+import math
 
 from octogripper_ros.task.config import TaskConfig
 from octogripper_ros.task.contact import ContactConfig, ContactDetector, ContactEvent
@@ -40,9 +42,13 @@ class TaskCore:
         self.machine = TaskMachine(task, now)
         self.detector = ContactDetector(contact)
         self.last_contact: ContactEvent | None = None
+        # Latest reading of each line (kPa gauge) and how many samples of each came in, so a
+        # caller can tell a reading taken after some moment from an older one.
+        self.readings = Pressures()
+        self.sample_counts = (0, 0)  # (inflation, vacuum)
 
-    def request(self, request: Request, now: float) -> Decision:
-        decision = self.machine.request(request, now)
+    def request(self, request: Request, now: float, wrap_kpa: float | None = None) -> Decision:
+        decision = self.machine.request(request, now, wrap_kpa)
         self._follow(decision.actions, now)
         return decision
 
@@ -51,6 +57,7 @@ class TaskCore:
     ) -> list[Action]:
         """One telemetry sample (either reading may be None), timestamped on the node clock."""
         actions: list[Action] = []
+        self._remember(inflation_kpa, vacuum_kpa)
         if vacuum_kpa is not None:
             event = self.detector.update(t, vacuum_kpa)
             if event is not None:
@@ -66,6 +73,16 @@ class TaskCore:
 
     def tick(self, now: float) -> list[Action]:
         return self._follow(self.machine.tick(now), now)
+
+    def _remember(self, inflation_kpa: float | None, vacuum_kpa: float | None) -> None:
+        n_inf, n_vac = self.sample_counts
+        if inflation_kpa is not None and math.isfinite(inflation_kpa):
+            self.readings = Pressures(inflation_kpa, self.readings.vacuum_kpa)
+            n_inf += 1
+        if vacuum_kpa is not None and math.isfinite(vacuum_kpa):
+            self.readings = Pressures(self.readings.inflation_kpa, vacuum_kpa)
+            n_vac += 1
+        self.sample_counts = (n_inf, n_vac)
 
     def _follow(self, actions: list[Action], now: float) -> list[Action]:
         """Keep the detector in step with the vacuum the machine commands."""

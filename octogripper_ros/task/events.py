@@ -65,6 +65,7 @@ class Reason(StrEnum):
     BUSY = "busy"
     NOTHING_TO_RELEASE = "nothing_to_release"
     LINK_DOWN = "link_down"
+    NOT_READY = "not_ready"  # the node has no readings or driver services yet
 
 
 FAILURES = frozenset(

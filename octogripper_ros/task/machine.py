@@ -124,6 +124,7 @@ class TaskMachine:
         self._sealed_at: float | None = None
         self._ready_seen = False
         self._wrap_reached_at: float | None = None
+        self._wrap_kpa = self.config.wrap_kpa  # this attempt's wrap target (see request)
         self._inflation: tuple[float, float] | None = None  # (time, kPa) latest reading
         self._vacuum: tuple[float, float] | None = None
 
@@ -149,12 +150,18 @@ class TaskMachine:
         return self._phase in _ACCEPTS[request] and (self._link_ok or not needs_link)
 
     # -- inputs ---------------------------------------------------------------------------
-    def request(self, request: Request, now: float) -> Decision:
+    def request(self, request: Request, now: float, wrap_kpa: float | None = None) -> Decision:
         """Accept or refuse a user request. Refused: no actions, nothing changed.
 
         Requests act on the current phase; call `tick` regularly so timeouts are current.
+        `wrap_kpa` lowers the wrap pressure of the attempt a grip/start_task starts (an effort
+        cap); None wraps at the profile's `wrap_kpa`, which it may never exceed.
         """
         now = self._clock(now)
+        if wrap_kpa is not None and not 0.0 < wrap_kpa <= self.config.wrap_kpa:
+            raise ValueError(
+                f"wrap_kpa must be in (0, {self.config.wrap_kpa}] kPa (got {wrap_kpa!r})"
+            )
         if request is Request.ABORT:
             return self._abort(now)
         if self._phase not in _ACCEPTS[request]:
@@ -172,6 +179,7 @@ class TaskMachine:
             )
         flow = Flow.GRIP if request is Request.GRIP else Flow.TASK
         code = Reason.GRIP_REQUESTED if flow is Flow.GRIP else Reason.TASK_STARTED
+        self._wrap_kpa = self.config.wrap_kpa if wrap_kpa is None else wrap_kpa
         self._attempt += 1
         self._attempt_open = True
         self._flow = flow
@@ -218,7 +226,7 @@ class TaskMachine:
     def _pressures(self, p: Pressures, now: float) -> None:
         if p.inflation_kpa is not None and math.isfinite(p.inflation_kpa):
             self._inflation = (now, p.inflation_kpa)
-            reached = p.inflation_kpa >= self.config.wrap_reached_fraction * self.config.wrap_kpa
+            reached = p.inflation_kpa >= self.config.wrap_reached_fraction * self._wrap_kpa
             if self._phase is Phase.WRAP and reached and self._wrap_reached_at is None:
                 self._wrap_reached_at = now
         if p.vacuum_kpa is not None and math.isfinite(p.vacuum_kpa):
@@ -296,13 +304,13 @@ class TaskMachine:
         elif phase is Phase.WRAP:
             reached = not cfg.wrap_require_pressure or self._wrap_reached_at is not None
             if reached and elapsed >= cfg.wrap_s:
-                return self._advance(Reason.WRAP_REACHED, f"wrapped at {cfg.wrap_kpa} kPa", now)
+                return self._advance(Reason.WRAP_REACHED, f"wrapped at {self._wrap_kpa} kPa", now)
             if elapsed >= cfg.wrap_timeout_s:
                 last = f"{self._inflation[1]:.1f} kPa" if self._inflation else "no reading"
                 return self._fail(
                     Reason.WRAP_TIMEOUT,
                     f"inflation did not reach {cfg.wrap_reached_fraction:.0%} of "
-                    f"{cfg.wrap_kpa} kPa within {cfg.wrap_timeout_s} s (last: {last})",
+                    f"{self._wrap_kpa} kPa within {cfg.wrap_timeout_s} s (last: {last})",
                     now,
                 )
         elif phase is Phase.RELEASE:
@@ -348,8 +356,8 @@ class TaskMachine:
                 actions.append(CallArm(motion, service, self._call_id, cfg.arm_timeout_s))
         elif phase is Phase.WRAP:
             self._wrap_reached_at = None
-            actions.append(SetInflation(cfg.wrap_kpa))
-            self._inflation_sp = cfg.wrap_kpa
+            actions.append(SetInflation(self._wrap_kpa))
+            self._inflation_sp = self._wrap_kpa
         elif phase is Phase.RELEASE:
             actions += self._make_safe(vacuum_off=True)
         previous = self._phase

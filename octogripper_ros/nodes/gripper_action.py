@@ -1,0 +1,202 @@
+"""The task node's control_msgs/action/GripperCommand server, for MoveIt, ros2_control clients
+and BehaviorTree.ROS2 action nodes.
+
+Wiring only: GripperGoals (octogripper_ros.task.gripper_goal, where the meaning of every field,
+preemption and cancel are documented) decides; this moves goals, cancels, feedback and results
+between rclpy's ActionServer and it, and reaches the task machine only through the task node's
+`submit`, the path its grip/release/start_task/abort services take.
+
+  action     gripper_cmd (parameter gripper_action, relative: __ns:=/left gives /left/gripper_cmd)
+  publishes  /diagnostics (the last goal's outcome and reason)
+
+Timing (feedback, timeouts) runs on the steady clock; goal stamps are rclpy's, on the node clock.
+"""
+
+from __future__ import annotations
+
+import time
+from typing import TYPE_CHECKING
+
+from control_msgs.action import GripperCommand
+from diagnostic_msgs.msg import DiagnosticArray, DiagnosticStatus, KeyValue
+from rclpy.action import ActionServer, CancelResponse, GoalResponse
+from rclpy.action.server import ServerGoalHandle
+from rclpy.callback_groups import ReentrantCallbackGroup
+from rclpy.clock import Clock, ClockType
+from rclpy.task import Future
+
+from ..model.geometry import Design
+from ..task import Finished
+from ..task.effort import EffortModel
+from ..task.gripper_goal import GoalEnd, GoalKind, GoalSettings, GoalStatus, GripperGoals
+from .common import Param, declare_all
+
+if TYPE_CHECKING:
+    from .task_node import TaskNode
+
+ACTION_PARAMS = [
+    Param("gripper_action", "gripper_cmd", "name of the control_msgs/GripperCommand action"),
+    Param(
+        "grip_position_threshold",
+        0.5,
+        "goal command.position above this grips; at or below it releases",
+        -1e6,
+        1e6,
+    ),
+    Param("feedback_rate_hz", 20.0, "action feedback rate while a goal runs", 10.0, 200.0),
+    Param(
+        "release_timeout_s",
+        5.0,
+        "a release goal aborts if both lines are not near ambient by then",
+        0.1,
+        600.0,
+    ),
+]
+
+
+def goal_key(handle: ServerGoalHandle) -> str:
+    return bytes(handle.goal_id.uuid).hex()
+
+
+class GripperAction:
+    def __init__(self, node: TaskNode) -> None:
+        self.node = node
+        values = declare_all(node, ACTION_PARAMS)
+        settings = GoalSettings(
+            grip_threshold=values["grip_position_threshold"],
+            grip_timeout_s=node.get_parameter("grip_timeout_s").value,
+            release_timeout_s=values["release_timeout_s"],
+        )
+        effort = EffortModel(Design(alpha_deg=node.get_parameter("arm_taper_deg").value))
+        self.goals = GripperGoals(node.core, settings, effort, node.submit)
+        self._ends: dict[str, Future] = {}  # accepted goal -> its GoalEnd
+        self._handles: dict[str, ServerGoalHandle] = {}
+        self._last: tuple[str, GoalEnd] | None = None  # (kind, end) of the last goal
+        self.name = values["gripper_action"]
+        self.server = ActionServer(
+            node,
+            GripperCommand,
+            self.name,
+            execute_callback=self._execute,
+            goal_callback=self._on_goal,
+            handle_accepted_callback=self._on_accepted,
+            cancel_callback=self._on_cancel,
+            callback_group=ReentrantCallbackGroup(),  # an executing goal is a coroutine
+        )
+        steady = Clock(clock_type=ClockType.STEADY_TIME)
+        node.create_timer(1.0 / values["feedback_rate_hz"], self._tick, clock=steady)
+        self.diag_pub = node.create_publisher(DiagnosticArray, "/diagnostics", 10)
+        node.create_timer(1.0, self._publish_diagnostics, clock=steady)
+
+    # --- rclpy callbacks ----------------------------------------------------------------
+
+    def _on_goal(self, goal: GripperCommand.Goal) -> GoalResponse:
+        position, effort = goal.command.position, goal.command.max_effort
+        with self.node.lock:
+            why = self.goals.check(position, effort)
+            if not why and self.goals.kind_of(position) is GoalKind.GRIP:
+                why = self.node.not_ready()
+        if why:
+            self.node.get_logger().warning(f"gripper goal rejected: {why}")
+            return GoalResponse.REJECT
+        return GoalResponse.ACCEPT
+
+    def _on_accepted(self, handle: ServerGoalHandle) -> None:
+        key = goal_key(handle)
+        self._ends[key], self._handles[key] = Future(), handle
+        command = handle.request.command
+        with self.node.lock:
+            kind = self.goals.kind_of(command.position)
+            self.node.get_logger().info(
+                f"gripper goal {key[:8]}: {kind} (position {command.position:g}, "
+                f"max_effort {command.max_effort:g} N)"
+            )
+            self._resolve(self.goals.start(key, command.position, command.max_effort, _now()))
+        handle.execute()
+
+    def _on_cancel(self, handle: ServerGoalHandle) -> CancelResponse:
+        with self.node.lock:
+            self._resolve(self.goals.cancel(goal_key(handle)))
+        return CancelResponse.ACCEPT
+
+    async def _execute(self, handle: ServerGoalHandle) -> GripperCommand.Result:
+        key = goal_key(handle)
+        self._publish_feedback()  # the first feedback right away, then at feedback_rate_hz
+        end: GoalEnd = await self._ends[key]
+        self._ends.pop(key, None)
+        self._handles.pop(key, None)
+        s = end.state
+        result = GripperCommand.Result(
+            position=s.position, effort=s.effort, stalled=s.stalled, reached_goal=s.reached_goal
+        )
+        text = f"gripper goal {key[:8]}: {end.status} ({end.reason}): {end.text}"
+        if end.status is GoalStatus.SUCCEEDED:
+            handle.succeed()
+            self.node.get_logger().info(text)
+        elif end.status is GoalStatus.CANCELED and handle.is_cancel_requested:
+            handle.canceled()
+            self.node.get_logger().info(text)
+        else:
+            handle.abort()
+            self.node.get_logger().warning(text)
+        return result
+
+    # --- from the task node and the timer -----------------------------------------------
+
+    def on_finished(self, finished: Finished) -> None:
+        """Every attempt the task machine ends (called with the task node's lock held)."""
+        self._resolve(self.goals.on_finished(finished))
+
+    def _tick(self) -> None:
+        with self.node.lock:
+            self._resolve(self.goals.poll(_now()))
+        self._publish_feedback()
+
+    def _resolve(self, ends: list[GoalEnd]) -> None:
+        for end in ends:
+            future = self._ends.get(end.goal_id)
+            if future is not None and not future.done():
+                future.set_result(end)
+            self._last = (end.goal_id, end)
+
+    def _publish_feedback(self) -> None:
+        with self.node.lock:
+            key, state = self.goals.active_id, self.goals.state()
+        handle = self._handles.get(key) if key else None
+        if handle is None or not handle.is_active:
+            return
+        handle.publish_feedback(
+            GripperCommand.Feedback(
+                position=state.position,
+                effort=state.effort,
+                stalled=state.stalled,
+                reached_goal=state.reached_goal,
+            )
+        )
+
+    def _publish_diagnostics(self) -> None:
+        with self.node.lock:
+            active = self.goals.active_id
+        diag = DiagnosticStatus(
+            name=f"{self.node.get_fully_qualified_name()}: {self.name}",
+            hardware_id=self.node.get_fully_qualified_name(),
+        )
+        values = {"active_goal": active or ""}
+        if self._last is not None:
+            key, end = self._last
+            values |= {"last_goal": key, "last_status": end.status.value}
+            values |= {"last_reason": end.reason, "last_text": end.text}
+        if self._last is not None and self._last[1].status is GoalStatus.ABORTED and not active:
+            end = self._last[1]
+            diag.level, diag.message = DiagnosticStatus.WARN, f"last goal aborted: {end.text}"
+        else:
+            diag.level = DiagnosticStatus.OK
+            diag.message = f"goal {active[:8]} active" if active else "no goal active"
+        diag.values = [KeyValue(key=k, value=v) for k, v in values.items()]
+        array = DiagnosticArray(status=[diag])
+        array.header.stamp = self.node.get_clock().now().to_msg()
+        self.diag_pub.publish(array)
+
+
+def _now() -> float:
+    return time.monotonic()

@@ -1,0 +1,189 @@
+"""control_msgs/GripperCommand on the simulated stack, a client playing MoveIt (real rclpy)."""
+
+from __future__ import annotations
+
+import math
+import threading
+import time
+from pathlib import Path
+
+import pytest
+from action_client import GripperClient
+from diagnostic_msgs.msg import DiagnosticArray
+from helpers import wait_until
+from task_graph import Graph, assert_safe, fast_profile, graph, scene_file
+
+from octogripper_ros.model.geometry import Design
+from octogripper_ros.task.effort import EffortModel
+
+pytestmark = pytest.mark.ros
+
+
+class ActionDiagnostics:
+    """The action's /diagnostics status, as a monitoring tool sees it."""
+
+    def __init__(self, g: Graph) -> None:
+        self.lock = threading.Lock()
+        self.values: dict[str, str] = {}
+        g.user.create_subscription(DiagnosticArray, "/diagnostics", self._on_array, 10)
+
+    def _on_array(self, msg: DiagnosticArray) -> None:
+        for status in msg.status:
+            if status.name.endswith(": gripper_cmd"):
+                with self.lock:
+                    self.values = {kv.key: kv.value for kv in status.values}
+
+    def get(self, key: str) -> str:
+        with self.lock:
+            return self.values.get(key, "")
+
+
+def vacuum_off(g: Graph) -> None:
+    wait_until(lambda: g.board.world.vacuum.level_kpa == 0.0, 3.0, "vacuum off")
+
+
+def test_grip_with_feedback_then_release(tmp_path: Path) -> None:
+    with graph(scene_file(tmp_path, "sheet", contact_delay_s=0.8), fast_profile(tmp_path)) as g:
+        client = GripperClient(g.user)
+        t0 = time.monotonic()
+        handle = client.send(1.0)
+        assert handle.accepted
+        grip = client.outcome(handle)
+        assert grip.status == "succeeded"
+        assert grip.result.reached_goal and grip.result.stalled  # held: pressing, not moving
+        assert g.phase() == "hold" and g.board.world.contact.state == "sealed"
+        assert grip.result.position == pytest.approx(1.0, abs=0.06)  # wrapped at 250 kPa
+        model = EffortModel(Design(alpha_deg=4.5))
+        assert grip.result.effort == pytest.approx(model.force_n(250.0), rel=0.1)
+        # Feedback all through the attempt (attach 0.8 s + settle + wrap: over 1.5 s at
+        # 20 Hz; its rate and latency are figures of bench/gripper_action.py).
+        feedback = client.feedback_since(t0)
+        assert len(feedback) >= 10
+        first, last = feedback[0][1], feedback[-1][1]
+        assert first.position < 0.1 and not first.reached_goal and not first.stalled
+        assert last.position > 0.5  # the wrap showed up in the feedback as it happened
+
+        t1 = time.monotonic()
+        release = client.outcome(client.send(0.0))
+        assert release.status == "succeeded"
+        assert release.result.reached_goal and not release.result.stalled
+        assert release.result.position < 0.05
+        assert client.feedback_since(t1)  # feedback while releasing too
+        assert_safe(g)
+        vacuum_off(g)
+        g.wait_phase("idle")
+
+
+def test_max_effort_caps_the_wrap_through_the_model(tmp_path: Path) -> None:
+    model = EffortModel(Design(alpha_deg=4.5))
+    cap_n = 1.0
+    capped_kpa = model.capped_wrap_kpa(cap_n, 250.0)
+    assert 150.0 < capped_kpa < 240.0  # a cap that binds, well inside the arm's range
+    with graph(scene_file(tmp_path, "sheet", contact_delay_s=0.5), fast_profile(tmp_path)) as g:
+        client = GripperClient(g.user)
+        grip = client.outcome(client.send(1.0, max_effort=cap_n))
+        assert grip.status == "succeeded" and grip.result.reached_goal
+        assert g.board.max_inflation_seen_kpa == pytest.approx(capped_kpa, abs=6.0)
+        assert grip.result.effort <= cap_n * 1.05
+        assert g.board.world.vacuum.level_kpa < -50.0  # the vacuum is never capped
+
+
+@pytest.mark.parametrize("phase", ["attach", "wrap"])
+def test_cancel_vents_and_ends_canceled(tmp_path: Path, phase: str) -> None:
+    # A seal that takes 3 s keeps the goal in attach; a 3 s wrap keeps it in wrap.
+    delay, wrap = (3.0, 0.4) if phase == "attach" else (0.5, 3.0)
+    profile = fast_profile(tmp_path, wrap_s=wrap, wrap_timeout_s=wrap + 2.0)
+    with graph(scene_file(tmp_path, "sheet", contact_delay_s=delay), profile) as g:
+        client = GripperClient(g.user)
+        handle = client.send(1.0)
+        assert handle.accepted
+        g.wait_phase(phase, 10.0)
+        if phase == "wrap":
+            wait_until(lambda: g.board.world.inflation.pressure_kpa > 30.0, 3.0, "inflating")
+        else:
+            wait_until(lambda: g.board.world.vacuum.level_kpa < -20.0, 3.0, "vacuum on")
+        response = client.cancel(handle)
+        assert len(response.goals_canceling) == 1
+        outcome = client.outcome(handle)
+        assert outcome.status == "canceled"
+        assert not outcome.result.reached_goal and not outcome.result.stalled
+        assert_safe(g)  # inflation vented, setpoint 0
+        vacuum_off(g)  # as abort does: an attached object is let go
+        g.wait_phase("idle")
+
+
+def test_a_newer_goal_preempts_the_active_one(tmp_path: Path) -> None:
+    with graph(scene_file(tmp_path, "sheet", contact_delay_s=1.5), fast_profile(tmp_path)) as g:
+        client = GripperClient(g.user)
+        first = client.send(1.0)
+        g.wait_phase("attach")
+        second = client.send(1.0)  # MoveIt sending "close" again: joins the running attempt
+        assert second.accepted
+        assert client.outcome(first).status == "aborted"  # preempted
+        assert g.phase() == "attach"  # nothing vented or restarted
+        assert client.outcome(second).status == "succeeded"
+        assert g.phase() == "hold"
+        # A grip goal while holding succeeds at once; a release takes over from it.
+        again = client.outcome(client.send(1.0), timeout=2.0)
+        assert again.status == "succeeded" and again.result.stalled
+        assert client.outcome(client.send(0.0)).status == "succeeded"
+        assert_safe(g)
+        # A release goal preempts a grip in attach: the gripper lets go at once.
+        grip = client.send(1.0)
+        g.wait_phase("attach")
+        release = client.send(0.0)
+        assert client.outcome(grip).status == "aborted"
+        assert client.outcome(release).status == "succeeded"
+        assert_safe(g)
+        vacuum_off(g)
+
+
+def test_a_grip_goal_during_the_task_sequence_is_rejected(tmp_path: Path) -> None:
+    with graph(scene_file(tmp_path, "sheet", contact_delay_s=0.5), fast_profile(tmp_path)) as g:
+        client = GripperClient(g.user)
+        assert g.trigger("start_task").success
+        g.wait_phase("lift", 10.0)
+        assert not client.send(1.0).accepted
+        assert g.phase() == "lift"  # the refusal changed nothing
+
+
+@pytest.mark.parametrize(
+    ("position", "max_effort"),
+    [(math.nan, 0.0), (math.inf, 0.0), (1.0, math.nan), (1.0, -math.inf), (1.0, -0.5)],
+)
+def test_bad_goals_are_rejected_and_nothing_moves(
+    tmp_path: Path, position: float, max_effort: float
+) -> None:
+    with graph("empty", fast_profile(tmp_path)) as g:
+        client = GripperClient(g.user)
+        assert not client.send(position, max_effort).accepted
+        # Refused in the goal callback, before anything is submitted: no attempt, no command.
+        assert g.task.core.machine.status().attempt_id == 0
+        assert g.phase() == "idle"
+        assert g.board.vacuum_setpoint_kpa == 0.0 and g.board.inflation_setpoint_kpa == 0.0
+
+
+def test_no_contact_aborts_with_the_reason(tmp_path: Path) -> None:
+    with graph("empty", fast_profile(tmp_path, attach_timeout_s=1.0)) as g:
+        diagnostics = ActionDiagnostics(g)
+        client = GripperClient(g.user)
+        outcome = client.outcome(client.send(1.0))
+        assert outcome.status == "aborted" and not outcome.result.reached_goal
+        wait_until(lambda: diagnostics.get("last_reason") == "attach_timeout", 3.0, "reason")
+        assert "no contact" in diagnostics.get("last_text")
+        assert_safe(g)
+        vacuum_off(g)
+
+
+def test_link_cut_mid_goal_aborts_with_the_reason(tmp_path: Path) -> None:
+    profile = fast_profile(tmp_path, attach_timeout_s=8.0)
+    with graph(scene_file(tmp_path, "sheet", contact_delay_s=5.0), profile) as g:
+        diagnostics = ActionDiagnostics(g)
+        client = GripperClient(g.user)
+        handle = client.send(1.0)
+        g.wait_phase("attach")
+        g.driver.hardware.runners[0].cut_link()
+        outcome = client.outcome(handle, timeout=10.0)
+        assert outcome.status == "aborted" and not outcome.result.reached_goal
+        wait_until(lambda: diagnostics.get("last_reason") == "link_lost", 3.0, "reason")
+        assert g.phase() == "fault"
