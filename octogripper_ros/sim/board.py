@@ -72,6 +72,8 @@ class SimBoard:
         self.requests_handled = 0
         self.request_log: deque[str] = deque(maxlen=200)  # kinds received, newest last
         self.telemetry_times: list[float] | None = None  # set to a list to record TEL times
+        # set to a list to record (arrival time, kind) of every request frame
+        self.request_times: list[tuple[float, str]] | None = None
         self._tel_seq = 0
         self._next_telemetry = 0.0
         self._outbox: list[tuple[float, bytes]] = []  # (release time, bytes)
@@ -88,6 +90,8 @@ class SimBoard:
             self.watchdog_armed = True
             self.requests_handled += 1
             self.request_log.append(frame.kind)
+            if self.request_times is not None:
+                self.request_times.append((now, frame.kind))
             self._queue(self._answer(frame, now), now)
 
     def _answer(self, frame: p.Frame, now: float) -> p.Frame:
