@@ -10,6 +10,8 @@ generated for it must equal the hash of control_msgs' definition, computed here 
 from __future__ import annotations
 
 import json
+import os
+import shutil
 import subprocess
 import sys
 import xml.etree.ElementTree as ET
@@ -111,8 +113,10 @@ def test_the_action_server_announces_upstreams_type_and_hash() -> None:
 
         node = rclpy.create_node("hash_probe", context=context)
         try:
-            server = ActionServer(node, GripperCommand, "gripper_cmd", lambda _goal: None)
-            topic = "/gripper_cmd/_action/feedback"
+            # A name of its own: servers of earlier tests may linger in discovery for a while.
+            action = f"hash_probe_{os.getpid()}/gripper_cmd"
+            server = ActionServer(node, GripperCommand, action, lambda _goal: None)
+            topic = f"/{action}/_action/feedback"
             wait_until(lambda: node.get_publishers_info_by_topic(topic), 5.0, "feedback topic")
             (info,) = node.get_publishers_info_by_topic(topic)
             name = "control_msgs/action/GripperCommand_FeedbackMessage"
@@ -126,6 +130,8 @@ def test_the_action_server_announces_upstreams_type_and_hash() -> None:
 def test_the_venv_interface_package_stays_out_of_a_ros_install() -> None:
     # colcon on a ROS workspace finds only the ament_python package, never the venv's control_msgs.
     colcon = Path(sys.executable).with_name("colcon")
+    if not colcon.exists():  # a ROS install: the distribution's colcon
+        colcon = Path(shutil.which("colcon") or "colcon")
     result = subprocess.run(
         [str(colcon), "--log-base", "/dev/null", "list", "--base-paths", str(ROOT)],
         capture_output=True,

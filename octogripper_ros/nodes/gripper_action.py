@@ -88,6 +88,9 @@ class GripperAction:
         self.diag_pub = node.create_publisher(DiagnosticArray, "/diagnostics", 10)
         node.create_timer(1.0, self._publish_diagnostics, clock=steady)
 
+    def destroy(self) -> None:
+        self.server.destroy()
+
     # --- rclpy callbacks ----------------------------------------------------------------
 
     def _on_goal(self, goal: GripperCommand.Goal) -> GoalResponse:

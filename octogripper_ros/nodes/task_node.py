@@ -159,6 +159,12 @@ class TaskNode(Node):
         self._publish_phase(Phase.IDLE)
         self.gripper_action = GripperAction(self)  # the same requests, as a standard action
 
+    def destroy_node(self) -> None:
+        # rclpy's destroy_node leaves action servers (waitables) alive, and with them the node.
+        if hasattr(self, "gripper_action"):
+            self.gripper_action.destroy()
+        super().destroy_node()
+
     # --- time ---------------------------------------------------------------------------
 
     def _now(self) -> float:
