@@ -33,8 +33,18 @@ EFFORT = EffortModel(Design(alpha_deg=4.5))
 class Plant:
     """Task core + first-order lines + the node's routing, stepped in simulated time."""
 
-    def __init__(self, seal_after_s: float | None = 0.5, settings: GoalSettings | None = None):
-        config = TaskConfig(seal_settle_s=0.1, wrap_s=0.3, attach_timeout_s=3.0, release_s=0.5)
+    def __init__(
+        self,
+        seal_after_s: float | None = 0.5,
+        settings: GoalSettings | None = None,
+        slip_after_s: float | None = None,
+        wrap_s: float = 0.3,
+    ) -> None:
+        config = TaskConfig(
+            seal_settle_s=0.1, wrap_s=wrap_s, wrap_timeout_s=wrap_s + 3.0,
+            attach_timeout_s=3.0, release_s=0.5,
+        )  # fmt: skip
+        self.slip_after_s = slip_after_s  # from vacuum-on: the object lets go
         self.t = 0.0
         self.core = TaskCore(config, ContactConfig(), self.t)
         self.seal_after_s = seal_after_s
@@ -78,7 +88,12 @@ class Plant:
                 and self.seal_after_s is not None
                 and self.t - self.vacuum_on_at >= self.seal_after_s
             )
-            target = -80.0 if sealed else (-60.0 if on else 0.0)
+            slipped = (
+                on
+                and self.slip_after_s is not None
+                and self.t - self.vacuum_on_at >= self.slip_after_s
+            )
+            target = -80.0 if sealed and not slipped else (-60.0 if on else 0.0)
             self.vac += (target - self.vac) * (1 - math.exp(-DT / 0.05))
             self.infl += (self.infl_sp - self.infl) * (1 - math.exp(-DT / 0.05))
             self.apply(self.core.on_pressures(self.t, self.infl, self.vac))
@@ -193,6 +208,15 @@ def test_a_failure_mid_goal_aborts_it_with_the_reason(event: object, reason: str
     end = p.end_of("a")
     assert end.status is GoalStatus.ABORTED and end.reason == reason
     assert not end.state.reached_goal and p.core.machine.phase is Phase.FAULT
+
+
+def test_an_object_lost_mid_wrap_aborts_the_goal() -> None:
+    p = Plant(seal_after_s=0.3, slip_after_s=1.0, wrap_s=2.0)
+    p.start("a", 1.0)
+    p.run(3.0, until="a")
+    end = p.end_of("a")
+    assert end.status is GoalStatus.ABORTED and end.reason == "object_lost"
+    assert "wrap" in end.text and p.infl_sp == 0.0
 
 
 def test_no_contact_aborts_with_attach_timeout() -> None:
