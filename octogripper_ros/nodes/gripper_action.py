@@ -164,10 +164,11 @@ class GripperAction:
 
     def _publish_feedback(self) -> None:
         with self.node.lock:
-            key, state = self.goals.active_id, self.goals.state()
-        handle = self._handles.get(key) if key else None
-        if handle is None or not handle.is_active:
-            return
+            key = self.goals.active_id
+            handle = self._handles.get(key) if key else None
+            if handle is None or not handle.is_active:
+                return
+            state = self.goals.state()
         handle.publish_feedback(
             GripperCommand.Feedback(
                 position=state.position,
