@@ -149,6 +149,11 @@ class DeviceClient:
     def set_vacuum(self, kpa: float) -> Future[float]:
         return then(self.submit(p.Kind.SET_VACUUM, p.format_kpa(kpa)), _echoed)
 
+    def set_limits(self, limits: BoardLimits) -> Future[p.Frame]:
+        """New limits for the board: sent now (LIM) and used by every later handshake."""
+        self.engine.limits = limits
+        return self.submit(p.Kind.SET_LIMITS, *limits.to_fields())
+
     def clear_faults(self) -> Future[p.Fault]:
         """The future carries the fault bits the board says it cleared."""
         return then(self.submit(p.Kind.CLEAR_FAULTS), parse_cleared)

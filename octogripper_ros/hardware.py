@@ -16,7 +16,7 @@ import threading
 import time
 from collections.abc import Callable
 from concurrent.futures import Future
-from dataclasses import dataclass, field
+from dataclasses import dataclass, field, replace
 from enum import StrEnum
 
 from . import protocol as p
@@ -79,6 +79,7 @@ class HardwareSettings:
 
 SampleCallback = Callable[[Sample], None]
 EventCallback = Callable[[str, str], None]  # (severity 'info'|'warn'|'error', message)
+LinkCallback = Callable[[str, LinkState, str], None]  # (port, state, message) on each change
 
 
 class GripperHardware:
@@ -88,6 +89,7 @@ class GripperHardware:
         transports: TransportFactory,
         on_sample: SampleCallback | None = None,
         on_event: EventCallback | None = None,
+        on_link: LinkCallback | None = None,
         clock: Callable[[], float] = time.monotonic,
     ) -> None:
         settings.envelope.check_vacuum(settings.vacuum_level_kpa)
@@ -95,6 +97,7 @@ class GripperHardware:
         self.transports = transports
         self.on_sample = on_sample
         self.on_event = on_event
+        self.on_link = on_link  # if set, link changes go here instead of to on_event
         self.clock = clock
         self.envelope = settings.envelope
         self._lock = threading.Lock()
@@ -180,9 +183,9 @@ class GripperHardware:
             self.inflation_target_kpa = kpa
 
     def refuse(self, message: str) -> None:
+        """Count a refused setpoint (the caller tells the user: it knows how loudly)."""
         self.refused_setpoints += 1
         self.last_refusal = message
-        self._event("warn", f"setpoint refused: {message}")
 
     def set_vacuum(self, on: bool) -> Future[str]:
         """Vacuum generator on (at vacuum_level_kpa) or off; the future says what was done."""
@@ -241,14 +244,21 @@ class GripperHardware:
             self.dwell.reset()  # one trip; the timer starts again if it stays inflated
             self.forget_setpoints()
             self._event("error", f"inflation held over {self.envelope.max_dwell_s:.0f} s: vented")
-        client = self.clients[Line.INFLATION]
         with self._lock:
+            goal = min(self.inflation_target_kpa, self._wire_max_kpa)
             value = min(self.ramp.step(self.inflation_target_kpa, now), self._wire_max_kpa)
             sent = self._sent_inflation_kpa
-            if abs(value - sent) < SETPOINT_RESEND_KPA and not (value == 0.0 and sent != 0.0):
+            # Small steps are not worth a frame, but a ramp's last one is: else a ramp ending
+            # 0.05 kPa short (timer jitter) would leave the board 0.1 kPa off for good.
+            if value == sent or (abs(value - sent) < SETPOINT_RESEND_KPA and value != goal):
                 return
             if self._inflight is not None and value >= self._inflight[1]:
                 return  # wait for the board's answer before the next rise
+        self._send_inflation(value)
+
+    def _send_inflation(self, value: float) -> None:
+        client = self.clients[Line.INFLATION]
+        with self._lock:
             if client.state is not LinkState.CONNECTED:
                 return
             epoch = self._epoch
@@ -256,6 +266,27 @@ class GripperHardware:
             self._inflight = (future, value)
         future.add_done_callback(lambda f: self._inflation_answered(f, value, epoch))
 
+    def lower_max_inflation(self, kpa: float) -> Future[str]:
+        """Tighten max inflation now (loosening it takes a new configure); the host's envelope
+        at once, the board's own LIM next (after lowering its setpoint, which LIM requires).
+
+        Raises EnvelopeError, changing nothing, for a value above the present maximum."""
+        if kpa > self.envelope.max_inflation_kpa:
+            raise EnvelopeError(
+                f"max_inflation_kpa can only be lowered while configured "
+                f"({self.envelope.max_inflation_kpa!r} -> {kpa!r})"
+            )
+        envelope = replace(self.envelope, max_inflation_kpa=kpa)
+        with self._lock:
+            self.envelope = self.dwell.envelope = envelope
+            self._wire_max_kpa = wire_max = math.floor(kpa * 10 + 1e-9) / 10
+            self.inflation_target_kpa = min(self.inflation_target_kpa, kpa)
+            above = not self._sent_inflation_kpa <= wire_max  # NaN (unknown) counts as above
+        if above:
+            self._send_inflation(wire_max)  # queued ahead of the LIM
+        client = self.clients[Line.INFLATION]
+        limits = replace(self.settings.board_limits, max_inflation_kpa=kpa)
+        return then(client.set_limits(limits), lambda _answer: f"max inflation {kpa!r} kPa")
     def _inflation_answered(self, future: Future[float], value: float, epoch: int) -> None:
         error = future.exception()
         with self._lock:
@@ -312,6 +343,9 @@ class GripperHardware:
             for line, client in self.clients.items():
                 if client.port == port:
                     self.last.pop(line, None)
+        if self.on_link is not None:
+            self.on_link(port, state, message)
+        elif state is LinkState.DISCONNECTED:
             self._event("error", message)
         elif state is LinkState.CONNECTED:
             self._event("info", message)

@@ -88,6 +88,7 @@ class Rig:
     clock: Clock = field(default_factory=Clock)
     plugged: bool = True
     host_inf: list[float] = field(default_factory=list)  # every INF value the host sent
+    host_frames: list[p.Frame] = field(default_factory=list)  # every frame the host sent
     board_inf: list[float] = field(default_factory=list)  # every INF value a board accepted
     events: list[tuple[str, str]] = field(default_factory=list)
     peak_kpa: float = 0.0
@@ -147,6 +148,7 @@ class Rig:
 
     def to_board(self, data: bytes) -> None:
         for frame in self._host_dec.feed(data):
+            self.host_frames.append(frame)
             if frame.kind == p.Kind.SET_INFLATION:
                 self.host_inf.append(float(frame.fields[0]))
 

@@ -182,7 +182,7 @@ def test_link_cut_mid_goal_aborts_with_the_reason(tmp_path: Path) -> None:
         client = GripperClient(g.user)
         handle = client.send(1.0)
         g.wait_phase("attach")
-        g.driver.hardware.runners[0].cut_link()
+        g.driver.sim_boards[0].cut_link()
         outcome = client.outcome(handle, timeout=10.0)
         assert outcome.status == "aborted" and not outcome.result.reached_goal
         wait_until(lambda: diagnostics.get("last_reason") == "link_lost", 3.0, "reason")

@@ -13,7 +13,7 @@ from test_safety_property import user_setpoint
 from octogripper_ros import protocol as p
 from octogripper_ros.hardware import FaultLatched, Line
 from octogripper_ros.link import Superseded
-from octogripper_ros.safety import SafetyEnvelope
+from octogripper_ros.safety import EnvelopeError, SafetyEnvelope
 
 
 def trip_watchdog(rig: Rig) -> None:
@@ -136,3 +136,28 @@ def test_a_lost_link_voids_the_setpoint_and_nothing_is_replayed_after_the_reconn
     assert rig.board.inflation_setpoint_kpa == 0.0
     assert rig.host_inf[sent:] == []  # not a single INF from before the loss
     assert rig.board.world.inflation.pressure_kpa < 1.0
+
+
+def test_lowering_max_inflation_lowers_the_board_first_then_its_own_limit() -> None:
+    rig = Rig()
+    user_setpoint(rig, 200.0)
+    rig.wait(0.3)
+    assert rig.board.inflation_setpoint_kpa == 200.0
+    answer = rig.hw.lower_max_inflation(100.04)
+    rig.wait(0.2)
+    assert answer.result(0) == "max inflation 100.04 kPa"
+    assert rig.board.inflation_setpoint_kpa == 100.0  # on the wire grid, below the new max
+    assert rig.board.envelope.max_inflation_kpa == pytest.approx(100.04)
+    assert rig.hw.inflation_target_kpa == 100.04
+    with pytest.raises(EnvelopeError, match="max_inflation"):
+        rig.hw.set_inflation_target(150.0)
+    with pytest.raises(EnvelopeError, match="only be lowered"):
+        rig.hw.lower_max_inflation(120.0)
+    sent = len(rig.host_frames)
+    rig.plugged = False
+    rig.wait(0.1)
+    rig.plugged = True
+    rig.wait(1.0)  # a reconnect's handshake asks the board for the lowered limit again
+    [lim] = [f for f in rig.host_frames[sent:] if f.kind == "LIM"]
+    assert lim.fields[0] == "100.04"
+    rig.check()

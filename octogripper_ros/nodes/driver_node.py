@@ -247,6 +247,7 @@ class DriverNode(LifecycleNode):
             hw.set_inflation_target(kpa)
         except (EnvelopeError, DeviceError) as exc:
             hw.refuse(str(exc))
+            self.get_logger().warning(f"setpoint refused: {exc}")
 
     # Services answer asynchronously: the callback awaits the board's answer as a coroutine,
     # so the single-threaded executor keeps publishing and serving meanwhile.
