@@ -8,7 +8,7 @@ STAMP := $(VENV)/.installed
 # DDS stays on this machine unless the caller asked otherwise.
 export ROS_AUTOMATIC_DISCOVERY_RANGE ?= LOCALHOST
 
-.PHONY: venv demo test lint bench clean
+.PHONY: venv demo test lint bench mutants clean
 
 venv: $(STAMP)
 
@@ -48,6 +48,17 @@ $(BENCH_STAMP): $(STAMP) requirements-bench.txt
 # Every benchmark once (figures, not tests; several minutes). PyElastica only here.
 bench: $(BENCH_STAMP)
 	@for b in bench/[!_]*.py; do echo "== $$b"; $(PY) $$b || exit 1; done
+
+MUTANTS_STAMP := $(VENV)/.mutants-installed
+
+$(MUTANTS_STAMP): $(STAMP) requirements-mutants.txt
+	$(PY) -m pip install --quiet -r requirements-mutants.txt
+	touch $(MUTANTS_STAMP)
+
+# Mutation testing of safety.py, the link engine and hardware.py (mutmut; tens of minutes,
+# not part of make test): prints the score and every surviving mutant (docs/MUTANTS.md).
+mutants: $(MUTANTS_STAMP)
+	nice -n 19 $(PY) scripts/mutants.py
 
 clean:
 	rm -rf build install log *.egg-info .pytest_cache .ruff_cache

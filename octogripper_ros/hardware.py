@@ -102,11 +102,9 @@ class GripperHardware:
         self.envelope = settings.envelope
         self._lock = threading.Lock()
         self.inflation_target_kpa = 0.0
-        self.vacuum_on = False
         # What the board last acknowledged; NaN = unknown, so the next step states 0 again.
         self._sent_inflation_kpa = 0.0
         self._inflight: tuple[Future[float], float] | None = None
-        self._epoch = 0  # counts forgets: an answer to a request from before one is void
         self.ramp = RampLimiter(self.envelope.ramp_kpa_per_s)
         self.dwell = DwellMonitor(self.envelope)
         # INF travels as %.1f: the largest value on that grid not above the max, so rounding
@@ -195,15 +193,17 @@ class GripperHardware:
                 self._check_no_fault(Line.VACUUM, "vacuum on")
         except FaultLatched as exc:
             return failed(exc)
-        epoch = self._epoch
 
         def answered(value: float) -> str:
-            with self._lock:
-                if epoch == self._epoch:
-                    self.vacuum_on = value < 0.0
             return f"vacuum {'on' if on else 'off'} ({value:.1f} kPa)"
 
         return then(self.clients[Line.VACUUM].set_vacuum(level), answered)
+
+    @property
+    def vacuum_on(self) -> bool:
+        """The vacuum generator's state as its board last reported it."""
+        sample = self.last.get(Line.VACUUM)
+        return sample is not None and p.Status.VACUUM_ON in sample.status
 
     def vent(self) -> Future[str]:
         """Both lines to zero now: targets first, so the ramp cannot re-inflate."""
@@ -227,12 +227,11 @@ class GripperHardware:
         return gather(futures, ", ".join)
 
     def forget_setpoints(self) -> None:
+        """Void the inflation target (vacuum commands are one-shot: never re-sent anyway)."""
         with self._lock:
-            self._epoch += 1
             self.inflation_target_kpa = 0.0
             self._sent_inflation_kpa = math.nan  # the next step tells the board 0 again
-            self.ramp.reset(0.0)
-            self.vacuum_on = False
+            self.ramp.reset()
 
     def control_step(self, now: float) -> None:
         """Ramp the inflation setpoint toward its target and watch the dwell; call at ~50 Hz.
@@ -261,10 +260,9 @@ class GripperHardware:
         with self._lock:
             if client.state is not LinkState.CONNECTED:
                 return
-            epoch = self._epoch
             future = client.set_inflation(value)
             self._inflight = (future, value)
-        future.add_done_callback(lambda f: self._inflation_answered(f, value, epoch))
+        future.add_done_callback(lambda f: self._inflation_answered(f, value))
 
     def lower_max_inflation(self, kpa: float) -> Future[str]:
         """Tighten max inflation now (loosening it takes a new configure); the host's envelope
@@ -281,18 +279,19 @@ class GripperHardware:
             self.envelope = self.dwell.envelope = envelope
             self._wire_max_kpa = wire_max = math.floor(kpa * 10 + 1e-9) / 10
             self.inflation_target_kpa = min(self.inflation_target_kpa, kpa)
-            above = not self._sent_inflation_kpa <= wire_max  # NaN (unknown) counts as above
-        if above:
+            sent = self._sent_inflation_kpa
+        if math.isnan(sent) or sent > wire_max:  # unknown counts as above
             self._send_inflation(wire_max)  # queued ahead of the LIM
         client = self.clients[Line.INFLATION]
         limits = replace(self.settings.board_limits, max_inflation_kpa=kpa)
         return then(client.set_limits(limits), lambda _answer: f"max inflation {kpa!r} kPa")
-    def _inflation_answered(self, future: Future[float], value: float, epoch: int) -> None:
+    def _inflation_answered(self, future: Future[float], value: float) -> None:
+        # In order: an answer from before a forget is followed by the 0 sent after it.
         error = future.exception()
         with self._lock:
             if self._inflight is not None and self._inflight[0] is future:
                 self._inflight = None
-            if error is None and epoch == self._epoch:
+            if error is None:
                 self._sent_inflation_kpa = value
         if error is not None and not isinstance(error, Superseded | LinkLost):
             self._event("warn", f"inflation setpoint not sent: {error}")

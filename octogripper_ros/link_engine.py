@@ -125,7 +125,7 @@ class LinkEngine:
         self.cleared_at_connect = p.Fault(0)
         self._port_open = False
         self._opening = False
-        self._reopen_at: float | None = now  # None once stopped
+        self._reopen_at = now  # when to open the port (again); inf once stopped
         self._queue: deque[Request] = deque()
         self._current: Request | None = None
         self._role = _USER
@@ -150,22 +150,20 @@ class LinkEngine:
     def open_failed(self, message: str, now: float) -> list[Event]:
         events: list[Event] = []
         self._opening = False
-        if self._reopen_at is not None:
-            self._reopen_at = now + self.settings.reconnect_period_s
+        self._reopen_at = now + self.settings.reconnect_period_s
         self._set_state(LinkState.DISCONNECTED, message, events)
         return events
 
     def lost(self, reason: str, now: float) -> list[Event]:
         events: list[Event] = []
         if self._port_open:
-            self._drop(reason, now, 0.0, events)
+            self._drop(reason, now, events)
         return events
 
     def shutdown(self, reason: str = "stopped") -> list[Event]:
         """Stop for good: fail everything, close the port, never reopen it."""
         events: list[Event] = []
-        self._reopen_at = None
-        self._drop(reason, 0.0, 0.0, events)
+        self._drop(reason, math.inf, events)
         return events
 
     # --- requests ------------------------------------------------------------------------------
@@ -223,7 +221,7 @@ class LinkEngine:
     def poll(self, now: float) -> list[Event]:
         events: list[Event] = []
         if not self._port_open:
-            if not self._opening and self._reopen_at is not None and now >= self._reopen_at:
+            if not self._opening and now >= self._reopen_at:
                 self._opening = True
                 events.append(Open())
             return events
@@ -234,7 +232,7 @@ class LinkEngine:
     def next_deadline(self) -> float:
         """When poll() has something to do next (the transport may sleep until then)."""
         if not self._port_open:
-            return math.inf if self._opening or self._reopen_at is None else self._reopen_at
+            return math.inf if self._opening else self._reopen_at
         if self._current is not None:
             return self._current.deadline
         if self._queue or self._handshake:
@@ -254,7 +252,7 @@ class LinkEngine:
             self.stats.last_error = message
         events.append(StateChanged(state, message))
 
-    def _drop(self, reason: str, now: float, retry_after: float, events: list[Event]) -> None:
+    def _drop(self, reason: str, reopen_at: float, events: list[Event]) -> None:
         """Close the port and fail everything: nothing from before the loss may reach the board."""
         was_open = self._port_open
         self._port_open = self._opening = False
@@ -264,8 +262,7 @@ class LinkEngine:
         while self._queue:
             _resolve(self._queue.popleft().future, error=LinkLost(reason))
         self._handshake.clear()
-        if self._reopen_at is not None:
-            self._reopen_at = now + retry_after
+        self._reopen_at = reopen_at
         self._set_state(LinkState.DISCONNECTED, reason, events)
         if was_open:
             events.append(Close(reason))
@@ -321,13 +318,13 @@ class LinkEngine:
                     f"no answer from {self.port} at {s.baud} baud: wrong baud rate, wrong "
                     "device, or the board is not powered"
                 )
-            self._drop(message, now, s.reconnect_period_s, events)
+            self._drop(message, now + s.reconnect_period_s, events)
             return
         if self._role == _USER:
             self._current = None
             _resolve(current.future, error=NoAnswer(message))
         # A board that stops answering is as good as unplugged: re-open and re-identify.
-        self._drop(f"board on {self.port} stopped answering", now, 0.0, events)
+        self._drop(f"board on {self.port} stopped answering", now, events)
 
     def _on_answer(self, frame: p.Frame, now: float, events: list[Event]) -> None:
         current = self._current
@@ -366,14 +363,14 @@ class LinkEngine:
     ) -> None:
         retry = self.settings.reconnect_period_s
         if refused is not None:
-            self._drop(f"{refused} (during the handshake)", now, retry, events)
+            self._drop(f"{refused} (during the handshake)", now + retry, events)
             return
         kind = request.kind
         if kind == p.Kind.IDENTIFY:
             try:
                 self.identity = check_identity(frame, self.port, self.settings, self.required_lines)
             except WrongDevice as exc:
-                self._drop(str(exc), now, retry, events)
+                self._drop(str(exc), now + retry, events)
                 return
             # Safe state first, then the board's own limits, then clear what it latched meanwhile.
             self._handshake.extend(
@@ -406,7 +403,7 @@ class LinkEngine:
         verdict, dropped = self._telemetry.judge(tel)
         if verdict is Verdict.RESTARTED:
             self.stats.restarts += 1
-            self._drop(f"board on {self.port} restarted: re-identifying", now, 0.0, events)
+            self._drop(f"board on {self.port} restarted: re-identifying", now, events)
             return
         if verdict is Verdict.STALE:
             self.stats.stale_frames += 1

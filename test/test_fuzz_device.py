@@ -14,6 +14,7 @@ import threading
 import time
 import tty
 
+import hypothesis_profiles  # noqa: F401 - settings for make mutants
 from fuzz_harness import MUTATIONS, NAMES, ClientHarness, Op
 from helpers import serial_client, wait_until
 from hypothesis import HealthCheck, given, settings

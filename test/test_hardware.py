@@ -12,7 +12,7 @@ from test_safety_property import user_setpoint
 
 from octogripper_ros import protocol as p
 from octogripper_ros.hardware import FaultLatched, Line
-from octogripper_ros.link import Superseded
+from octogripper_ros.link import LinkSettings, Superseded
 from octogripper_ros.safety import EnvelopeError, SafetyEnvelope
 
 
@@ -161,3 +161,104 @@ def test_lowering_max_inflation_lowers_the_board_first_then_its_own_limit() -> N
     [lim] = [f for f in rig.host_frames[sent:] if f.kind == "LIM"]
     assert lim.fields[0] == "100.04"
     rig.check()
+
+
+def test_vacuum_on_and_off_reach_the_board_and_the_state_follows_its_telemetry() -> None:
+    rig = Rig()
+    on = rig.hw.set_vacuum(True)
+    rig.wait(0.1)
+    assert on.result(0) == "vacuum on (-80.0 kPa)" and rig.board.vacuum_setpoint_kpa == -80.0
+    assert rig.hw.vacuum_on
+    off = rig.hw.set_vacuum(False)
+    rig.wait(0.1)
+    assert off.result(0) == "vacuum off (0.0 kPa)" and rig.board.vacuum_setpoint_kpa == 0.0
+    assert not rig.hw.vacuum_on
+
+
+def test_with_a_fault_latched_zero_is_still_accepted_and_anything_above_refused() -> None:
+    rig = Rig(SafetyEnvelope(max_dwell_s=1.0))
+    trip_watchdog(rig)
+    rig.hw.set_inflation_target(0.0)  # the safe direction is always allowed
+    with pytest.raises(FaultLatched, match=r"inflation setpoint 0\.5 kPa refused.*WATCHDOG"):
+        rig.hw.set_inflation_target(0.5)
+    with pytest.raises(FaultLatched, match="vacuum on refused: the board on mem has WATCHDOG"):
+        rig.hw.set_vacuum(True).result(0)
+    assert rig.hw.set_vacuum(False)  # off is always allowed
+    rig.hw.refuse("one")
+    rig.hw.refuse("two")
+    assert (rig.hw.refused_setpoints, rig.hw.last_refusal) == (2, "two")
+
+
+def test_after_clear_faults_a_fresh_command_needs_no_wait_for_telemetry() -> None:
+    rig = Rig(SafetyEnvelope(max_dwell_s=1.0), link=LinkSettings(publish_rate_hz=1.0))
+    trip_watchdog(rig)
+    answer = rig.hw.clear_faults()
+    while not answer.done():
+        rig.wait(0.005)
+    assert answer.result(0) == "WATCHDOG"
+    rig.hw.set_inflation_target(80.0)  # at 1 Hz no telemetry has come since the clear
+
+
+def test_clear_faults_answers_for_each_board() -> None:
+    rig = Rig(SafetyEnvelope(max_dwell_s=1.0), split=True)
+    trip_dwell(rig)
+    answer = rig.hw.clear_faults()
+    rig.wait(0.1)
+    assert answer.result(0) == "DWELL, none"
+
+
+def test_a_slow_board_gets_one_rise_at_a_time() -> None:
+    rig = Rig(SafetyEnvelope(ramp_kpa_per_s=500.0))
+    rig.board.faults_injected.response_delay_s = 0.15
+    user_setpoint(rig, 200.0)
+    rig.wait(0.5)  # 25 control steps, 0.4 s of ramp
+    assert 2 <= len(rig.host_inf) <= 4, rig.host_inf  # one per answer, not one per step
+    rig.wait(1.0)
+    assert rig.board.inflation_setpoint_kpa == 200.0
+
+
+def test_lowering_to_the_same_max_or_off_the_wire_grid() -> None:
+    rig = Rig()
+    user_setpoint(rig, 200.0)
+    rig.wait(0.3)
+    assert rig.hw.lower_max_inflation(250.0)  # the same max: allowed, changes nothing
+    rig.wait(0.1)
+    assert rig.board.inflation_setpoint_kpa == 200.0
+    rig.hw.lower_max_inflation(100.1)
+    rig.wait(0.2)
+    assert rig.board.inflation_setpoint_kpa == 100.1
+
+
+def test_an_unanswered_setpoint_is_reported_once_the_lost_link_only_as_lost() -> None:
+    rig = Rig()
+    rig.board.faults_injected.frozen = True
+    user_setpoint(rig, 50.0)
+    rig.wait(1.0)
+    warnings = [m for severity, m in rig.events if severity == "warn"]
+    assert len(warnings) == 1 and "inflation setpoint not sent" in warnings[0]
+    assert "no answer to INF" in warnings[0]
+    assert ("error", "board on mem stopped answering") in rig.events
+
+
+def test_link_report_tells_each_link_apart() -> None:
+    rig = Rig(SafetyEnvelope(max_dwell_s=1.0), split=True)
+    trip_dwell(rig)
+    rig.plugged = False
+    rig.wait(0.1)
+    rig.plugged = True
+    rig.wait(1.0)
+    report = {r["port"]: r for r in rig.hw.link_report()}
+    inf, vac = report["inf"], report["vac"]
+    assert (inf["lines"], vac["lines"]) == ("inflation", "vacuum")
+    assert inf["state"] == "connected" and inf["message"].startswith("connected to octoboard")
+    assert "DWELL" in inf["message"]  # latched when the link dropped: cleared by the handshake
+    assert inf["reconnects"] == "1" and inf["board"] == "octoboard-sim"
+    assert inf["faults"] == "none" and "inf does not exist" in inf["last_error"]
+    client = rig.hw.clients["inflation"]
+    stats, dec = client.stats, client.decoder_stats
+    assert inf["frames_ok"] == str(dec.frames_ok) and int(inf["frames_ok"]) > 100
+    assert inf["telemetry_frames"] == str(stats.telemetry_frames)
+    assert inf["frames_rejected"] == inf["rejected_checksum"] == inf["rejected_malformed"] == "0"
+    for key in ("stale_frames", "telemetry_dropped", "timeouts", "retries", "superseded"):
+        assert inf[key] == str(getattr(stats, key)), key
+    assert inf["board_restarts"] == "0"

@@ -235,3 +235,43 @@ def test_shutdown_fails_everything_and_never_reopens() -> None:
     wire.engine.shutdown()
     assert isinstance(request.future.exception(timeout=0), LinkLost)
     assert wire.engine.poll(100.0) == [] and wire.engine.state is LinkState.DISCONNECTED
+
+
+def test_a_port_that_cannot_be_opened_is_tried_again_after_the_reconnect_period() -> None:
+    engine = LinkEngine("test", SETTINGS, LIMITS, BOTH)
+    assert engine.poll(0.0) == [Open()]
+    assert engine.poll(0.1) == []  # opening: not asked twice
+    assert engine.next_deadline() == float("inf")
+    message = "serial port test does not exist"
+    assert engine.open_failed(message, 0.2) == [StateChanged(LinkState.DISCONNECTED, message)]
+    assert engine.state_message == message == engine.stats.last_error
+    assert engine.next_deadline() == pytest.approx(0.7)
+    assert engine.poll(0.69) == [] and engine.poll(0.7) == [Open()]
+
+
+def test_next_deadline_says_when_poll_has_work() -> None:
+    wire = Wire()
+    assert wire.engine.next_deadline() == 0.0  # open at once
+    wire.connect()
+    engine = wire.engine
+    assert engine.next_deadline() == pytest.approx(wire.now + SETTINGS.heartbeat_period_s)
+    wire.request("CLR")
+    assert engine.next_deadline() == -float("inf")  # queued: now
+    wire.poll(0.01)
+    assert engine.next_deadline() == pytest.approx(wire.now + SETTINGS.ack_timeout_s)
+    wire.run(engine.lost("cable pulled", wire.now))
+    assert engine.next_deadline() == wire.now  # re-open at once
+    engine.shutdown()
+    assert engine.next_deadline() == float("inf")
+
+
+def test_shutdown_says_stopped_and_supersede_says_why() -> None:
+    wire = Wire()
+    wire.connect()
+    setpoint = wire.request("INF", "10.0")
+    wire.request("VENT", urgent=True)
+    assert str(setpoint.future.exception(timeout=0)) == "test: INF overtaken by VENT"
+    pending = wire.request("CLR")
+    wire.engine.shutdown()
+    assert wire.engine.state_message == "stopped"
+    assert str(pending.future.exception(timeout=0)) == "stopped"

@@ -2,6 +2,7 @@
 
 import math
 
+import hypothesis_profiles  # noqa: F401 - settings for make mutants
 import pytest
 from hypothesis import given
 from hypothesis import strategies as st
@@ -78,3 +79,13 @@ def test_dwell_trips_only_after_the_limit_and_resets_when_vented() -> None:
     assert mon.exceeded(100.0, 2.1)
     assert not mon.exceeded(0.0, 2.2)
     assert not mon.exceeded(100.0, 3.0)
+
+
+def test_ramp_reset_starts_again_from_zero() -> None:
+    ramp = RampLimiter(100.0)
+    ramp.step(50.0, 0.0)
+    ramp.step(50.0, 1.0)
+    ramp.reset()
+    assert ramp.value == 0.0
+    assert ramp.step(50.0, 5.0) == 0.0  # no time has passed since the reset
+    assert ramp.step(50.0, 5.1) == pytest.approx(10.0)

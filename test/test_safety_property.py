@@ -13,6 +13,7 @@ import math
 
 from hypothesis import HealthCheck, event, given, settings
 from hypothesis import strategies as st
+from hypothesis_profiles import examples
 from sim_rig import Rig
 
 from octogripper_ros.hardware import FaultLatched
@@ -66,7 +67,7 @@ envelopes = st.builds(
 )
 
 
-@settings(max_examples=150, deadline=None, suppress_health_check=[HealthCheck.too_slow])
+@settings(max_examples=examples(150), deadline=None, suppress_health_check=[HealthCheck.too_slow])
 @given(envelopes, st.sampled_from([0.3, 1.2]), st.lists(commands, min_size=4, max_size=14))
 def test_no_command_sequence_drives_the_board_past_its_limits(
     envelope: SafetyEnvelope, fill_time_s: float, sequence: list[tuple]

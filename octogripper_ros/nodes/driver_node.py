@@ -20,6 +20,7 @@ from concurrent.futures import Future
 
 from diagnostic_msgs.msg import DiagnosticArray, DiagnosticStatus, KeyValue
 from geometry_msgs.msg import Point
+from rclpy.callback_groups import ReentrantCallbackGroup
 from rclpy.lifecycle import LifecycleNode, LifecycleState, TransitionCallbackReturn
 from rclpy.qos import qos_profile_sensor_data
 from rclpy.task import Future as RclpyFuture
@@ -161,10 +162,14 @@ class DriverNode(LifecycleNode):
         }
         self._diag_pub = self.create_publisher(DiagnosticArray, "/diagnostics", 10)
         self.create_subscription(Float64, "inflation_setpoint", self._on_setpoint, 10)
-        self.create_service(SetBool, "set_vacuum", self._on_set_vacuum)
-        self.create_service(Trigger, "vent", self._on_vent)
-        self.create_service(Trigger, "clear_faults", self._on_clear_faults)
-        self._wake = self.create_guard_condition(lambda: None)  # resumes awaiting services
+        # A service that awaits the board must not hold the node's default (mutually exclusive)
+        # callback group: timers and subscriptions run meanwhile. The guard condition wakes the
+        # executor when an answer arrives on an I/O thread, so the awaiting service resumes.
+        services = ReentrantCallbackGroup()
+        self.create_service(SetBool, "set_vacuum", self._on_set_vacuum, callback_group=services)
+        self.create_service(Trigger, "vent", self._on_vent, callback_group=services)
+        self.create_service(Trigger, "clear_faults", self._on_clear_faults, callback_group=services)
+        self._wake = self.create_guard_condition(lambda: None, callback_group=services)
         self.create_timer(1.0, self._publish_diagnostics)
         self._design = Design(alpha_deg=self.values["arm_taper_deg"])
         self._shape_pub = self.create_publisher(Marker, "arm_shape", 1)

@@ -47,6 +47,9 @@ class PtyBoardRunner:
         self._stop = threading.Event()
         self._thread: threading.Thread | None = None
         self.bytes_dropped = 0  # written while nobody read the port: lost, as on a UART
+        # set to a list to record (arrival time, bytes) of everything the host wrote, as the
+        # wire carried it: the board itself may be frozen and ignore it
+        self.wire_log: list[tuple[float, bytes]] | None = None
 
     @property
     def slave_name(self) -> str | None:
@@ -146,6 +149,8 @@ class PtyBoardRunner:
                 except OSError:
                     continue
                 if data:
+                    if self.wire_log is not None:
+                        self.wire_log.append((now, data))
                     board.receive(data, now)
             out = board.tick(now)
             if out:
