@@ -91,6 +91,17 @@ Event = Write | Open | Close | TelemetryReceived | StateChanged
 _HANDSHAKE, _HEARTBEAT, _USER = "handshake", "heartbeat", "user"
 
 
+def _vent_voids(request: Request) -> bool:
+    """A setpoint away from zero: a VENT that overtakes it must never be followed by it.
+    (A zero setpoint is the vent's own direction: it still goes out, after the vent.)"""
+    if request.kind not in SETPOINT_KINDS:
+        return False
+    try:
+        return p.parse_number(request.fields[0], "setpoint") != 0.0
+    except (IndexError, p.ProtocolError):
+        return True  # not a setpoint the engine understands: not after a vent either
+
+
 def _resolve(future: Future[Any], result: Any = None, error: BaseException | None = None) -> None:
     if future.done():  # cancelled by its caller: nobody waits for it any more
         return
@@ -187,13 +198,13 @@ class LinkEngine:
         if not request.urgent:
             self._queue.append(request)
             return
-        for queued in [r for r in self._queue if r.kind in SETPOINT_KINDS]:
+        for queued in [r for r in self._queue if _vent_voids(r)]:
             self._queue.remove(queued)
             self._supersede(queued)
         current = self._current
         if current is not None and current.kind != p.Kind.VENT:
             self._current = None
-            if self._role == _USER and current.kind in SETPOINT_KINDS:
+            if self._role == _USER and _vent_voids(current):
                 self._supersede(current)
             elif self._role == _USER:
                 current.attempts = 0

@@ -193,17 +193,19 @@ def test_vent_lets_other_requests_through_after_it() -> None:
     wire.connect()
     clear = wire.request("CLR")
     [first_try] = wire.poll(0.001)
+    off = wire.request("VAC", "0.0")  # the vent's own direction: not dropped
     rate = wire.request("RATE", "10")
     wire.request("VENT", urgent=True)
     [vent] = wire.poll(0.0)
     assert vent.kind == "VENT"
-    assert [f.kind for f in wire.answer(vent)] == ["CLR"]  # resent (idempotent), then RATE
-    [retry] = wire.sent[-1:]
-    assert retry.seq != first_try.seq
-    assert [f.kind for f in wire.answer(retry)] == ["RATE"]
+    [retry] = wire.answer(vent)
+    assert retry.kind == "CLR" and retry.seq != first_try.seq  # resent (idempotent)
+    assert [f.kind for f in wire.answer(retry)] == ["VAC"]
+    assert [f.kind for f in wire.answer(wire.sent[-1])] == ["RATE"]
     wire.answer(wire.sent[-1])
     assert clear.future.result(timeout=0).fields == ("CLR", "00")
-    assert rate.future.done()
+    assert off.future.result(timeout=0).fields == ("VAC", "0.0")
+    assert rate.future.done() and wire.engine.stats.superseded == 0
 
 
 def test_heartbeat_only_when_idle_and_never_before_the_link_is_up() -> None:
