@@ -77,6 +77,25 @@ class HardwareSettings:
         )
 
 
+@dataclass(frozen=True)
+class DriverState:
+    """What users of the driver act on: is every link up, is a fault latched, what was refused."""
+
+    link: LinkState  # the worst of the links
+    link_message: str  # that link's
+    faults: p.Fault  # latched on any board
+    refused_setpoints: int
+    last_refusal: str
+    dwell_trips: int
+
+    @property
+    def healthy(self) -> bool:
+        return self.link is LinkState.CONNECTED and not self.faults
+
+
+_LINK_ORDER = (LinkState.DISCONNECTED, LinkState.CONNECTING, LinkState.CONNECTED)
+
+
 SampleCallback = Callable[[Sample], None]
 EventCallback = Callable[[str, str], None]  # (severity 'info'|'warn'|'error', message)
 LinkCallback = Callable[[str, LinkState, str], None]  # (port, state, message) on each change
@@ -357,6 +376,17 @@ class GripperHardware:
         client = self.clients[line]
         return f"{client.state.value}: {client.state_message}"
 
+    def state(self) -> DriverState:
+        worst = min(self.unique_clients, key=lambda c: _LINK_ORDER.index(c.state))
+        return DriverState(
+            worst.state,
+            worst.state_message,
+            self.latched_faults,
+            self.refused_setpoints,
+            self.last_refusal,
+            self.dwell_trips,
+        )
+
     @property
     def latched_faults(self) -> p.Fault:
         """Every board's latched faults together."""
@@ -398,6 +428,7 @@ class GripperHardware:
 
 
 __all__ = [
+    "DriverState",
     "EnvelopeError",
     "FaultLatched",
     "GripperHardware",

@@ -42,6 +42,7 @@ from ..sim.factory import SimBoards, SimSettings
 from ..sim.grippers import FILL_TIME_S
 from ..sim.pty_runner import PtyBoardRunner
 from ..transport import PortRouter
+from . import driver_state
 from .common import Param, ParameterError, declare_all, run_node
 
 # Defaults come from the settings dataclasses: one place, checked against config/driver.yaml.
@@ -161,6 +162,11 @@ class DriverNode(LifecycleNode):
             ),
         }
         self._diag_pub = self.create_publisher(DiagnosticArray, "/diagnostics", 10)
+        self._state_pub = self.create_publisher(
+            DiagnosticStatus, driver_state.TOPIC, driver_state.QOS
+        )
+        self._state_lock = threading.Lock()
+        self._last_state: object = None
         self.create_subscription(Float64, "inflation_setpoint", self._on_setpoint, 10)
         # A service that awaits the board must not hold the node's default (mutually exclusive)
         # callback group: timers and subscriptions run meanwhile. The guard condition wakes the
@@ -253,6 +259,7 @@ class DriverNode(LifecycleNode):
         except (EnvelopeError, DeviceError) as exc:
             hw.refuse(str(exc))
             self.get_logger().warning(f"setpoint refused: {exc}")
+            self._publish_state()
 
     # Services answer asynchronously: the callback awaits the board's answer as a coroutine,
     # so the single-threaded executor keeps publishing and serving meanwhile.
@@ -314,6 +321,7 @@ class DriverNode(LifecycleNode):
         msg.fluid_pressure = self.values["ambient_pressure_pa"] + sample.kpa * 1000.0
         msg.variance = self.values["pressure_variance_pa2"]
         self._pubs[sample.line].publish(msg)
+        self._publish_state()  # a fault appears or clears with a frame
         with self._count_lock:
             self._samples_since_diag[sample.line] += 1
 
@@ -326,6 +334,8 @@ class DriverNode(LifecycleNode):
             log.warning(message)
         else:
             log.error(message)
+        if self.context.ok():
+            self._publish_state()
         if severity == "error" and self.context.ok():
             self._publish_diagnostics()  # a lost link is news now, not at the next 1 Hz tick
 
@@ -356,7 +366,20 @@ class DriverNode(LifecycleNode):
 
     # --- diagnostics ------------------------------------------------------------------------
 
+    def _publish_state(self, force: bool = False) -> None:
+        """driver_state (nodes/driver_state.py): on every change, and when forced (1 Hz)."""
+        hw = self.hardware
+        state = hw.state() if hw is not None else None
+        key = (state, self._active)
+        with self._state_lock:
+            if key == self._last_state and not force:
+                return
+            self._last_state = key
+            ports = ", ".join(c.port for c in hw.unique_clients) if hw is not None else ""
+            self._state_pub.publish(driver_state.state_message(state, ports, self._active))
+
     def _publish_diagnostics(self) -> None:
+        self._publish_state(force=True)
         now = self.get_clock().now()
         elapsed = max(1e-3, (now - self._last_diag_time).nanoseconds * 1e-9)
         self._last_diag_time = now

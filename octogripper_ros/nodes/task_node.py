@@ -7,8 +7,9 @@ link health and arm answers, and carries out its actions through the driver's to
   action     gripper_cmd (control_msgs/action/GripperCommand, nodes/gripper_action.py)
   publishes  task_phase (std_msgs/String, transient-local), inflation_setpoint (to the driver),
              /diagnostics (task health)
-  subscribes inflation_pressure, vacuum_pressure (from the driver), /diagnostics (driver
-             faults), joy (sensor_msgs/Joy: two-button teleop like the seed's bulb handle)
+  subscribes inflation_pressure, vacuum_pressure, driver_state (link and board faults: see
+             nodes/driver_state.py), joy (sensor_msgs/Joy: two-button teleop like the seed's
+             bulb handle)
 """
 
 from __future__ import annotations
@@ -51,6 +52,7 @@ from ..task import (
     Vent,
     load_profile,
 )
+from . import driver_state
 from .common import Param, ParameterError, declare_all, run_node
 from .gripper_action import GripperAction
 
@@ -62,7 +64,6 @@ PARAMS = [
     Param(
         "ambient_pressure_pa", 101325.0, "subtracted from readings to get gauge", 50000.0, 120000.0
     ),
-    Param("driver_node", "octogripper_driver", "driver's node name, to find its diagnostics"),
     Param("joy_bend_button", 0, "Joy button index that bends (held)", 0, 63),
     Param("joy_suction_button", 1, "Joy button index that sucks (held)", 0, 63),
     Param(
@@ -145,7 +146,9 @@ class TaskNode(Node):
             lambda m: self._on_pressure(m, inflation=False),
             qos_profile_sensor_data,
         )
-        self.create_subscription(DiagnosticArray, "/diagnostics", self._on_diagnostics, 10)
+        self.create_subscription(
+            DiagnosticStatus, driver_state.TOPIC, self._on_driver_state, driver_state.QOS
+        )
         self.create_subscription(Joy, "joy", self._on_joy, 10)
         for request in Request:
             self.create_service(
@@ -187,23 +190,19 @@ class TaskNode(Node):
             )
             self._execute(actions)
 
-    def _on_diagnostics(self, msg: DiagnosticArray) -> None:
-        prefix = self._driver_status_prefix()
-        for status in msg.status:
-            if not status.name.startswith(prefix) or status.level != DiagnosticStatus.ERROR:
-                continue
-            with self._lock:
-                if status.name.endswith(": link"):
-                    event = LinkLost(f"driver reports the link down: {status.message}")
-                    self._link_lost = True
-                else:
-                    event = DriverFault(f"driver reports: {status.message}")
-                self._diag_fault = status.message
-                self._execute(self.core.on_event(event, self._now()))
-
-    def _driver_status_prefix(self) -> str:
-        ns = self.get_namespace().rstrip("/")
-        return f"{ns}/{self.values['driver_node']}: "
+    def _on_driver_state(self, msg: DiagnosticStatus) -> None:
+        """The driver's own word on its link and the board's faults, whatever its name."""
+        state = driver_state.read(msg)
+        if state.get("link") != "connected":
+            event: LinkLost | DriverFault = LinkLost(f"driver reports the link down: {msg.message}")
+        elif state.get("faults", "none") != "none":
+            event = DriverFault(f"driver reports: {msg.message}")
+        else:
+            return
+        with self._lock:
+            self._link_lost = self._link_lost or isinstance(event, LinkLost)
+            self._diag_fault = msg.message
+            self._execute(self.core.on_event(event, self._now()))
 
     def _tick(self) -> None:
         now = self._now()
