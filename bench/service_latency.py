@@ -41,6 +41,7 @@ from rclpy.node import Node
 from rclpy.qos import qos_profile_sensor_data
 from sensor_msgs.msg import FluidPressure
 from std_srvs.srv import SetBool, Trigger
+from telemetry import wakeup_jitter
 
 from octogripper_ros import protocol as p
 from octogripper_ros.sim.factory import LINE_CHOICES, SimSettings, board_runner
@@ -228,6 +229,7 @@ def main() -> int:
     parser.add_argument("--rounds", type=int, default=10)
     parser.add_argument("--out", default=str(ROOT / "bench" / "out" / "service_latency.png"))
     args = parser.parse_args()
+    jitter = wakeup_jitter()
     sys.setswitchinterval(0.0005)  # this process serves the boards: keep its hand-offs short
     rclpy.init()
     client = Client()
@@ -243,6 +245,11 @@ def main() -> int:
         executor.shutdown()
         client.destroy_node()
         rclpy.try_shutdown()
+    print(
+        f"this machine's wake-up jitter (a bare 1 ms select loop, late by): p99 {jitter[0]:.2f} "
+        f"ms, max {jitter[1]:.1f} ms: a floor under every figure below (load average "
+        f"{os.getloadavg()[0]:.1f} on {os.cpu_count()} cores)"
+    )
     print(
         f"{args.rounds} rounds each; vent called {VENT_AFTER_S * 1e3:.0f} ms after the wait began"
     )

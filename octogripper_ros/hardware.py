@@ -122,7 +122,7 @@ class GripperHardware:
         self._lock = threading.Lock()
         self.inflation_target_kpa = 0.0
         # What the board last acknowledged; NaN = unknown, so the next step states 0 again.
-        self._sent_inflation_kpa = 0.0
+        self._sent_inflation_kpa = math.nan
         self._inflight: tuple[Future[float], float] | None = None
         self.ramp = RampLimiter(self.envelope.ramp_kpa_per_s)
         self.dwell = DwellMonitor(self.envelope)
@@ -152,6 +152,7 @@ class GripperHardware:
     def _client(self, port: str, lines: frozenset[str]) -> DeviceClient:
         transport = self.transports.transport(port, lines)
         name = transport.name
+        self.board_faults[name] = p.Fault(0)
         return DeviceClient(
             transport,
             self.settings.link,
@@ -304,6 +305,7 @@ class GripperHardware:
         client = self.clients[Line.INFLATION]
         limits = replace(self.settings.board_limits, max_inflation_kpa=kpa)
         return then(client.set_limits(limits), lambda _answer: f"max inflation {kpa!r} kPa")
+
     def _inflation_answered(self, future: Future[float], value: float) -> None:
         # In order: an answer from before a forget is followed by the 0 sent after it.
         error = future.exception()
@@ -317,7 +319,7 @@ class GripperHardware:
 
     def _check_no_fault(self, line: Line, what: str) -> None:
         port = self.clients[line].port
-        faults = self.board_faults.get(port, p.Fault(0))
+        faults = self.board_faults[port]
         if faults:
             raise FaultLatched(
                 f"{what} refused: the board on {port} has {p.flag_names(faults)} latched "
@@ -328,7 +330,7 @@ class GripperHardware:
 
     def _on_telemetry(self, port: str, tel: p.Telemetry, host_time: float) -> None:
         with self._lock:
-            new_faults = tel.faults & ~self.board_faults.get(port, p.Fault(0))
+            new_faults = tel.faults & ~self.board_faults[port]
             self.board_faults[port] = tel.faults
         if new_faults & VENTING_FAULTS:
             # The board vented by itself: whatever the host asked before is void here too.
@@ -419,7 +421,7 @@ class GripperHardware:
                     "superseded": str(st.superseded),
                     "board_restarts": str(st.restarts),
                     "reconnects": str(max(0, st.connects - 1)),
-                    "faults": p.flag_names(self.board_faults.get(client.port, p.Fault(0))),
+                    "faults": p.flag_names(self.board_faults[client.port]),
                     "last_error": st.last_error,
                     "board": client.identity.model if client.identity else "",
                 }

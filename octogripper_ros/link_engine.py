@@ -25,6 +25,7 @@ import math
 from collections import deque
 from concurrent.futures import Future
 from dataclasses import dataclass, field
+from enum import StrEnum
 from typing import Any
 
 from . import protocol as p
@@ -45,6 +46,12 @@ from .link_checks import TelemetryOrder, Verdict, check_identity, parse_cleared
 SETPOINT_KINDS = frozenset({p.Kind.SET_INFLATION, p.Kind.SET_VACUUM})
 
 
+class Role(StrEnum):
+    USER = "user"  # its future tells the caller
+    HANDSHAKE = "handshake"  # the engine acts on its answer itself
+    HEARTBEAT = "heartbeat"  # only keeps the board's watchdog fed
+
+
 @dataclass(eq=False)
 class Request:
     """One request to the board; `future` completes with its answer or a DeviceError."""
@@ -54,6 +61,7 @@ class Request:
     generation: int = 0  # the connection it was issued on; it is never sent on another
     urgent: bool = False  # VENT: to the wire now, ahead of everything queued
     future: Future[p.Frame] = field(default_factory=Future)
+    role: Role = Role.USER
     seq: int = -1
     attempts: int = 0
     deadline: float = math.inf
@@ -88,8 +96,6 @@ class StateChanged:
 
 Event = Write | Open | Close | TelemetryReceived | StateChanged
 
-_HANDSHAKE, _HEARTBEAT, _USER = "handshake", "heartbeat", "user"
-
 
 def _vent_voids(request: Request) -> bool:
     """A setpoint away from zero: a VENT that overtakes it must never be followed by it.
@@ -97,8 +103,8 @@ def _vent_voids(request: Request) -> bool:
     if request.kind not in SETPOINT_KINDS:
         return False
     try:
-        return p.parse_number(request.fields[0], "setpoint") != 0.0
-    except (IndexError, p.ProtocolError):
+        return float(request.fields[0]) != 0.0  # NaN too: not zero
+    except (IndexError, ValueError):
         return True  # not a setpoint the engine understands: not after a vent either
 
 
@@ -133,34 +139,32 @@ class LinkEngine:
         self.decoder = p.FrameDecoder()
         self.generation = 0  # counts port openings; requests carry the one they were issued on
         self.connected_generation: int | None = None  # set only while CONNECTED
-        self.cleared_at_connect = p.Fault(0)
+        self.cleared_at_connect = p.Fault(0)  # what the last handshake's CLR cleared
         self._port_open = False
-        self._opening = False
-        self._reopen_at = now  # when to open the port (again); inf once stopped
-        self._queue: deque[Request] = deque()
+        # When to ask for the port (again): inf while an Open is out, and once stopped.
+        self._reopen_at = now
+        self._queue: deque[Request] = deque()  # the handshake's steps, or the users' requests
         self._current: Request | None = None
-        self._role = _USER
-        self._handshake: deque[tuple[str, tuple[str, ...]]] = deque()
         self._seq = seq % p.SEQ_MODULO
-        self._last_sent = -math.inf
+        self._last_sent: float  # set by every _send; read only once the link is up
+        self._connected_text = ""
         self._telemetry = TelemetryOrder()
 
     # --- what the port did --------------------------------------------------------------------
 
     def opened(self, now: float) -> list[Event]:
         events: list[Event] = []
-        self._port_open, self._opening = True, False
+        self._port_open = True
         self.generation += 1
         self.decoder.reset()
         self._telemetry.reset()
-        self._handshake = deque([(p.Kind.IDENTIFY, ())])
+        self._queue.append(Request(p.Kind.IDENTIFY, role=Role.HANDSHAKE))
         self._set_state(LinkState.CONNECTING, f"identifying the board on {self.port}", events)
         self._pump(now, events)
         return events
 
     def open_failed(self, message: str, now: float) -> list[Event]:
         events: list[Event] = []
-        self._opening = False
         self._reopen_at = now + self.settings.reconnect_period_s
         self._set_state(LinkState.DISCONNECTED, message, events)
         return events
@@ -191,7 +195,7 @@ class LinkEngine:
             _resolve(request.future, error=LinkLost(message))
             return
         try:
-            p.encode(p.Frame(p.SEQ_MODULO - 1, request.kind, request.fields))
+            p.check_request(request.kind, request.fields)
         except p.ProtocolError as exc:
             _resolve(request.future, error=DeviceError(f"{self.port}: cannot send: {exc}"))
             return
@@ -204,9 +208,9 @@ class LinkEngine:
         current = self._current
         if current is not None and current.kind != p.Kind.VENT:
             self._current = None
-            if self._role == _USER and _vent_voids(current):
+            if current.role is Role.USER and _vent_voids(current):
                 self._supersede(current)
-            elif self._role == _USER:
+            elif current.role is Role.USER:
                 current.attempts = 0
                 self._queue.appendleft(current)  # idempotent: resent after the vent
         self._queue.appendleft(request)
@@ -226,27 +230,30 @@ class LinkEngine:
                 self._on_telemetry(frame, now, events)
             else:
                 self._on_answer(frame, now, events)
-        self._pump(now, events, heartbeat=False)  # heartbeats are poll()'s: they need time
+        self._pump(now, events)
         return events
 
     def poll(self, now: float) -> list[Event]:
         events: list[Event] = []
         if not self._port_open:
-            if not self._opening and now >= self._reopen_at:
-                self._opening = True
+            if now >= self._reopen_at:
+                self._reopen_at = math.inf  # until opened() or open_failed() says how it went
                 events.append(Open())
             return events
         self._check_timeout(now, events)
         self._pump(now, events)
+        idle = self._current is None and self.state is LinkState.CONNECTED
+        if idle and now - self._last_sent >= self.settings.heartbeat_period_s:
+            self._send(Request(p.Kind.HEARTBEAT, role=Role.HEARTBEAT), now, events)
         return events
 
     def next_deadline(self) -> float:
         """When poll() has something to do next (the transport may sleep until then)."""
         if not self._port_open:
-            return math.inf if self._opening else self._reopen_at
+            return self._reopen_at
         if self._current is not None:
             return self._current.deadline
-        if self._queue or self._handshake:
+        if self._queue:
             return -math.inf
         if self.state is LinkState.CONNECTED:
             return self._last_sent + self.settings.heartbeat_period_s
@@ -266,43 +273,35 @@ class LinkEngine:
     def _drop(self, reason: str, reopen_at: float, events: list[Event]) -> None:
         """Close the port and fail everything: nothing from before the loss may reach the board."""
         was_open = self._port_open
-        self._port_open = self._opening = False
+        self._port_open = False
         current, self._current = self._current, None
-        if current is not None and self._role == _USER:
+        if current is not None:
             _resolve(current.future, error=LinkLost(reason))
         while self._queue:
             _resolve(self._queue.popleft().future, error=LinkLost(reason))
-        self._handshake.clear()
         self._reopen_at = reopen_at
         self._set_state(LinkState.DISCONNECTED, reason, events)
         if was_open:
             events.append(Close(reason))
 
-    def _send(self, request: Request, role: str, now: float, events: list[Event]) -> None:
+    def _send(self, request: Request, now: float, events: list[Event]) -> None:
         self._seq = p.next_seq(self._seq)
         request.seq = self._seq
         request.attempts += 1
         request.deadline = now + self.settings.ack_timeout_s
-        self._current, self._role = request, role
+        self._current = request
         self._last_sent = now
         events.append(Write(p.encode(p.Frame(request.seq, request.kind, request.fields))))
 
-    def _pump(self, now: float, events: list[Event], heartbeat: bool = True) -> None:
-        """Put the next request on the wire if nothing is outstanding."""
+    def _pump(self, now: float, events: list[Event]) -> None:
+        """Put the next queued request on the wire if nothing is outstanding."""
         if not self._port_open or self._current is not None:
-            return
-        if self.state is LinkState.CONNECTING:
-            if self._handshake:
-                kind, fields = self._handshake.popleft()
-                self._send(Request(kind, fields), _HANDSHAKE, now, events)
             return
         while self._queue:
             request = self._queue.popleft()
             if not request.future.done():  # skip what its caller cancelled
-                self._send(request, _USER, now, events)
+                self._send(request, now, events)
                 return
-        if heartbeat and now - self._last_sent >= self.settings.heartbeat_period_s:
-            self._send(Request(p.Kind.HEARTBEAT), _HEARTBEAT, now, events)
 
     def _check_timeout(self, now: float, events: list[Event]) -> None:
         current = self._current
@@ -311,14 +310,14 @@ class LinkEngine:
         self.stats.timeouts += 1
         if current.attempts <= self.settings.retries:
             self.stats.retries += 1  # every request is idempotent: resending is safe
-            self._send(current, self._role, now, events)
+            self._send(current, now, events)
             return
         s = self.settings
         message = (
             f"{self.port}: no answer to {current.kind} after {current.attempts} tries "
             f"({s.ack_timeout_s:.2f} s each)"
         )
-        if self._role == _HANDSHAKE:
+        if current.role is Role.HANDSHAKE:
             if current.kind == p.Kind.IDENTIFY and self.stats.connects:
                 message = (
                     f"board on {self.port} stopped answering (it answered before): frozen, "
@@ -331,9 +330,8 @@ class LinkEngine:
                 )
             self._drop(message, now + s.reconnect_period_s, events)
             return
-        if self._role == _USER:
-            self._current = None
-            _resolve(current.future, error=NoAnswer(message))
+        self._current = None
+        _resolve(current.future, error=NoAnswer(message))
         # A board that stops answering is as good as unplugged: re-open and re-identify.
         self._drop(f"board on {self.port} stopped answering", now, events)
 
@@ -359,10 +357,9 @@ class LinkEngine:
             refused = RequestRefused(
                 f"board on {self.port} refused {current.kind}: {code} {text}".rstrip(), code
             )
-        if self._role == _HANDSHAKE:
+        _resolve(current.future, frame, refused)
+        if current.role is Role.HANDSHAKE:
             self._handshake_step(current, frame, refused, now, events)
-        elif self._role == _USER:
-            _resolve(current.future, frame, refused)
 
     def _handshake_step(
         self,
@@ -379,31 +376,28 @@ class LinkEngine:
         kind = request.kind
         if kind == p.Kind.IDENTIFY:
             try:
-                self.identity = check_identity(frame, self.port, self.settings, self.required_lines)
+                identity = check_identity(frame, self.port, self.settings, self.required_lines)
             except WrongDevice as exc:
                 self._drop(str(exc), now + retry, events)
                 return
+            self.identity = identity
+            self._connected_text = f"connected to {identity.model} on {self.port}"
             # Safe state first, then the board's own limits, then clear what it latched meanwhile.
-            self._handshake.extend(
-                [
-                    (p.Kind.VENT, ()),
-                    (p.Kind.SET_LIMITS, self.limits.to_fields()),
-                    (p.Kind.CLEAR_FAULTS, ()),
-                    (p.Kind.SET_RATE, (f"{self.settings.publish_rate_hz:g}",)),
-                ]
-            )
+            steps = [
+                (p.Kind.VENT, ()),
+                (p.Kind.SET_LIMITS, self.limits.to_fields()),
+                (p.Kind.CLEAR_FAULTS, ()),
+                (p.Kind.SET_RATE, (f"{self.settings.publish_rate_hz:g}",)),
+            ]
+            self._queue.extend(Request(k, f, role=Role.HANDSHAKE) for k, f in steps)
         elif kind == p.Kind.CLEAR_FAULTS:
             self.cleared_at_connect = parse_cleared(frame)
         elif kind == p.Kind.SET_RATE:
             self.stats.connects += 1
-            cleared = self.cleared_at_connect
-            note = f" (board had latched faults {p.flag_names(cleared)}; cleared)"
-            model = self.identity.model if self.identity else "?"
-            self._set_state(
-                LinkState.CONNECTED,
-                f"connected to {model} on {self.port}{note if cleared else ''}",
-                events,
-            )
+            text, cleared = self._connected_text, self.cleared_at_connect
+            if cleared:
+                text += f" (board had latched faults {p.flag_names(cleared)}; cleared)"
+            self._set_state(LinkState.CONNECTED, text, events)
 
     def _on_telemetry(self, frame: p.Frame, now: float, events: list[Event]) -> None:
         try:

@@ -121,6 +121,11 @@ def encode(frame: Frame) -> bytes:
     return line
 
 
+def check_request(kind: str, fields: tuple[str, ...]) -> None:
+    """Raise ProtocolError unless this request can be framed with any sequence number."""
+    encode(Frame(SEQ_MODULO - 1, kind, fields))  # the longest seq: 5 digits
+
+
 def parse_line(line: bytes) -> Frame:
     """Parse one complete frame, '$' to '\\n' inclusive; raise ProtocolError if it is not one."""
     if len(line) > MAX_FRAME_LEN:

@@ -85,12 +85,16 @@ class Rig:
     fill_time_s: float = 0.3
     split: bool = False  # regulator and vacuum generator on boards of their own
     link: LinkSettings = field(default_factory=LinkSettings)
+    control: bool = True  # play the node's 50 Hz control timer (False: the test calls it)
+    link_callback: bool = False  # link changes to `links` (on_link), else among `events`
     clock: Clock = field(default_factory=Clock)
     plugged: bool = True
     host_inf: list[float] = field(default_factory=list)  # every INF value the host sent
     host_frames: list[p.Frame] = field(default_factory=list)  # every frame the host sent
     board_inf: list[float] = field(default_factory=list)  # every INF value a board accepted
     events: list[tuple[str, str]] = field(default_factory=list)
+    links: list[tuple[str, str, str]] = field(default_factory=list)  # on_link: port, state, text
+    samples: list = field(default_factory=list)  # every Sample handed on
     peak_kpa: float = 0.0
     peak_setpoint_kpa: float = 0.0
     faults_seen: p.Fault = field(default_factory=lambda: p.Fault(0))
@@ -118,7 +122,9 @@ class Rig:
         self.hw = GripperHardware(
             settings,
             self,  # the rig is the transport factory
+            on_sample=self.samples.append,
             on_event=lambda severity, message: self.events.append((severity, message)),
+            on_link=self._on_link if self.link_callback else None,
             clock=self.clock,
         )
         self._host_dec, self._board_dec = p.FrameDecoder(), p.FrameDecoder()
@@ -127,6 +133,9 @@ class Rig:
             board.tick(0.0)
         self.wait(0.1, check=False)  # the handshake (the board's LIM comes with it)
         assert self.hw.connected, [c.state_message for c in self.hw.unique_clients]
+
+    def _on_link(self, port: str, state: object, message: str) -> None:
+        self.links.append((port, str(state), message))
 
     # --- the transport factory ----------------------------------------------------------------
 
@@ -176,7 +185,7 @@ class Rig:
             if host_alive:
                 for client in self.hw.unique_clients:
                     client.step()
-                if now >= self.next_control:
+                if self.control and now >= self.next_control:
                     self.next_control = now + CONTROL_PERIOD_S
                     self.hw.control_step(now)
             if check:

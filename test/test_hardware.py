@@ -12,7 +12,7 @@ from test_safety_property import user_setpoint
 
 from octogripper_ros import protocol as p
 from octogripper_ros.hardware import FaultLatched, Line
-from octogripper_ros.link import LinkSettings, Superseded
+from octogripper_ros.link import DeviceError, LinkSettings, Superseded
 from octogripper_ros.safety import EnvelopeError, SafetyEnvelope
 
 
@@ -128,10 +128,11 @@ def test_a_lost_link_voids_the_setpoint_and_nothing_is_replayed_after_the_reconn
     rig.plugged = False  # the cable is pulled
     rig.wait(0.1)
     assert rig.hw.inflation_target_kpa == 0.0 and not rig.hw.connected
+    assert rig.hw.last_refusal == "" and rig.hw.refused_setpoints == 0
+    sent = len(rig.host_inf)
     rig.plugged = True
     rig.wait(1.0)  # re-opened, re-identified, vented by the handshake
     assert rig.hw.connected and rig.hw.unique_clients[0].stats.connects == 2
-    sent = len(rig.host_inf)
     rig.wait(1.0)
     assert rig.board.inflation_setpoint_kpa == 0.0
     assert rig.host_inf[sent:] == []  # not a single INF from before the loss
@@ -215,6 +216,7 @@ def test_a_slow_board_gets_one_rise_at_a_time() -> None:
     assert 2 <= len(rig.host_inf) <= 4, rig.host_inf  # one per answer, not one per step
     rig.wait(1.0)
     assert rig.board.inflation_setpoint_kpa == 200.0
+    assert len(rig.host_inf) <= 5 and rig.host_inf.count(200.0) == 1, rig.host_inf
 
 
 def test_lowering_to_the_same_max_or_off_the_wire_grid() -> None:
@@ -237,7 +239,7 @@ def test_an_unanswered_setpoint_is_reported_once_the_lost_link_only_as_lost() ->
     warnings = [m for severity, m in rig.events if severity == "warn"]
     assert len(warnings) == 1 and "inflation setpoint not sent" in warnings[0]
     assert "no answer to INF" in warnings[0]
-    assert ("error", "board on mem stopped answering") in rig.events
+    assert ("error", "board on mem stopped answering") in rig.events  # once, as the link
 
 
 def test_link_report_tells_each_link_apart() -> None:
@@ -262,3 +264,112 @@ def test_link_report_tells_each_link_apart() -> None:
     for key in ("stale_frames", "telemetry_dropped", "timeouts", "retries", "superseded"):
         assert inf[key] == str(getattr(stats, key)), key
     assert inf["board_restarts"] == "0"
+
+
+def test_the_ramps_last_step_goes_out_though_smaller_than_the_resend_step() -> None:
+    rig = Rig(SafetyEnvelope(ramp_kpa_per_s=2000.0), control=False)
+    hw, t0 = rig.hw, rig.clock.now
+    user_setpoint(rig, 200.0)
+    hw.control_step(t0)  # the ramp starts here
+    rig.wait(0.09997)
+    hw.control_step(t0 + 0.09997)  # 199.94 kPa: on the wire as 199.9
+    rig.wait(0.00001)
+    hw.control_step(t0 + 0.09999)  # 199.98: 0.08 more, not the end: not worth a frame
+    rig.wait(0.05)
+    assert rig.host_inf == [199.9] and rig.board.inflation_setpoint_kpa == 199.9
+    hw.control_step(rig.clock.now)  # 200.0: only 0.06 more, but the ramp's end
+    rig.wait(0.05)
+    assert rig.host_inf == [199.9, 200.0] and rig.board.inflation_setpoint_kpa == 200.0
+    hw.control_step(rig.clock.now)
+    rig.wait(0.05)
+    assert rig.host_inf == [199.9, 200.0]  # there: nothing more
+
+
+def test_a_lower_setpoint_overtakes_a_rise_to_a_slow_board_once() -> None:
+    rig = Rig(SafetyEnvelope(ramp_kpa_per_s=5000.0))
+    rig.board.faults_injected.response_delay_s = 0.15
+    user_setpoint(rig, 50.0)  # one step of the ramp at 50 Hz
+    rig.wait(0.05)
+    assert rig.host_inf == [50.0]  # outstanding
+    user_setpoint(rig, 0.0)
+    rig.wait(0.6)
+    assert rig.host_inf == [50.0, 0.0]
+    assert rig.board.inflation_setpoint_kpa == 0.0
+
+
+def test_samples_are_handed_on_for_each_line_of_each_board() -> None:
+    rig = Rig(split=True)
+    rig.samples.clear()
+    rig.wait(0.1)
+    lines = {(s.line.value, s.faults) for s in rig.samples}
+    assert lines == {("inflation", p.Fault(0)), ("vacuum", p.Fault(0))}
+    last = rig.samples[-1]
+    assert last.host_time == rig.clock.now or last.host_time > rig.clock.now - 0.02
+    assert abs(last.board_time_ms / 1000 - rig.clock.now) < 0.02
+    assert rig.hw.last[Line.VACUUM].line is Line.VACUUM
+
+
+def test_link_changes_go_to_on_link_when_given_else_to_on_event() -> None:
+    for callback in (True, False):
+        rig = Rig(link_callback=callback)
+        rig.plugged = False
+        rig.wait(0.05)
+        assert not rig.hw.last  # no reading survives a lost link
+        with pytest.raises(DeviceError, match=r"^inflation line is not connected: disconnected: "):
+            rig.hw.set_inflation_target(10.0)
+        rig.plugged = True
+        rig.wait(1.0)
+        connected = "connected to octoboard-sim on mem"
+        lost = "link to mem lost: [Errno 5] Input/output error (cable pulled)"
+        if callback:
+            assert ("mem", "disconnected", lost) in rig.links
+            assert ("mem", "connected", connected) in rig.links
+            assert not [e for e in rig.events if e[1] in (lost, connected)]
+        else:
+            assert ("error", lost) in rig.events and ("info", connected) in rig.events
+
+
+def test_a_fault_latched_when_the_link_dropped_is_forgotten_once_it_is_back() -> None:
+    # At 1 Hz the first frame after the reconnect comes late: the handshake's CLR is what says
+    # the board has nothing latched any more.
+    rig = Rig(SafetyEnvelope(max_dwell_s=1.0), link=LinkSettings(publish_rate_hz=1.0))
+    trip_watchdog(rig)
+    rig.plugged = False
+    rig.wait(0.05)
+    rig.plugged = True
+    while not rig.hw.connected:
+        rig.wait(0.005)
+    rig.hw.set_inflation_target(50.0)
+
+
+def test_the_messages_a_user_sees_about_faults_and_dwell() -> None:
+    rig = Rig(SafetyEnvelope(max_dwell_s=1.0))
+    rig.board.faults_injected.no_dwell_limit = True
+    for trip in (1, 2):
+        user_setpoint(rig, 200.0)
+        rig.wait(1.1)
+        assert rig.hw.dwell_trips == trip
+    assert rig.events.count(("error", "inflation held over 1 s: vented")) == 2
+    rig.board.faults |= p.Fault.OVERPRESSURE  # as its telemetry reports it
+    rig.wait(0.05)
+    message = (
+        "board on mem vented on its own: OVERPRESSURE latched; call clear_faults to command "
+        "it again"
+    )
+    assert ("error", message) in rig.events
+    with pytest.raises(FaultLatched) as info:
+        rig.hw.set_inflation_target(10.0)
+    assert str(info.value) == (
+        "inflation setpoint 10.0 kPa refused: the board on mem has OVERPRESSURE latched (it "
+        "vented by itself); call clear_faults, then command again"
+    )
+
+
+def test_lowering_the_max_to_where_the_board_already_is_sends_no_setpoint() -> None:
+    rig = Rig()
+    user_setpoint(rig, 200.0)
+    rig.wait(0.3)
+    sent = len(rig.host_inf)
+    rig.hw.lower_max_inflation(200.0)
+    rig.wait(0.1)
+    assert rig.host_inf[sent:] == [] and rig.board.envelope.max_inflation_kpa == 200.0

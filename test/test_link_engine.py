@@ -12,6 +12,7 @@ from octogripper_ros.link import (
     LinkSettings,
     LinkState,
     NoAnswer,
+    RequestRefused,
     Superseded,
 )
 from octogripper_ros.link_engine import (
@@ -61,13 +62,15 @@ class Wire:
         data = p.encode(reply or board_answer(frame))
         return self.run(self.engine.feed(data, self.now))
 
-    def connect(self, asked: bool = False) -> None:
+    def connect(self, asked: bool = False) -> list[p.Frame]:
         """Open when the engine asks (`asked`: it has already) and answer the handshake."""
         assert asked or self.engine.poll(self.now) == [Open()]
+        first = len(self.sent)
         frames = self.run(self.engine.opened(self.now))
         while frames:
             frames = self.answer(frames[0])
         assert self.engine.state is LinkState.CONNECTED, self.engine.state_message
+        return self.sent[first:]
 
     def request(self, kind: str, *fields: str, urgent: bool = False) -> Request:
         generation = self.engine.connected_generation
@@ -277,3 +280,152 @@ def test_shutdown_says_stopped_and_supersede_says_why() -> None:
     wire.engine.shutdown()
     assert wire.engine.state_message == "stopped"
     assert str(pending.future.exception(timeout=0)) == "stopped"
+
+
+def test_a_fresh_engine_has_not_started_and_counts_from_one() -> None:
+    engine = LinkEngine("test", SETTINGS, LIMITS, BOTH)
+    assert (engine.state, engine.state_message) == (LinkState.DISCONNECTED, "not started")
+    assert engine.identity is None and engine.connected_generation is None
+    assert engine.generation == 0 and engine.cleared_at_connect == p.Fault(0)
+    wire = Wire(engine)
+    wire.connect()
+    assert wire.sent[0].seq == 1  # PROTOCOL.md section 4: the first frame carries 1
+    assert engine.generation == engine.connected_generation == 1
+    assert engine.identity is not None and engine.identity.model == "octoboard-fuzz"
+    assert engine.state_message == "connected to octoboard-fuzz on test"  # nothing was latched
+    wire.run(engine.lost("x", wire.now))
+    wire.connect()
+    assert engine.generation == 2
+
+
+def test_only_a_connected_link_has_a_generation_to_issue_requests_on() -> None:
+    wire = Wire()
+    wire.poll()
+    wire.run(wire.engine.opened(0.0))
+    assert wire.engine.state is LinkState.CONNECTING
+    assert wire.engine.connected_generation is None
+    early = Request("INF", ("10.0",), generation=wire.engine.generation)
+    wire.engine.submit(early)  # during the handshake: refused, not queued behind it
+    error = early.future.exception(timeout=0)
+    assert isinstance(error, LinkLost)
+    assert str(error) == "test: link is connecting: identifying the board on test"
+
+
+def test_unanswered_handshakes_say_what_is_likely_wrong_and_wait_to_retry() -> None:
+    wire = Wire()
+    wire.poll()
+    wire.run(wire.engine.opened(0.0))
+    for _ in range(3):
+        wire.poll(0.2)
+    engine = wire.engine
+    assert engine.state_message == (
+        "no answer from test at 115200 baud: wrong baud rate, wrong device, or the board is "
+        "not powered"
+    )
+    assert engine.next_deadline() == pytest.approx(wire.now + 0.5)
+    assert wire.engine.poll(wire.now + 0.49) == []
+    wire.now += 0.5
+    wire.connect()  # it answers now
+    wire.run(engine.lost("x", wire.now))
+    wire.poll()
+    [identify] = wire.run(engine.opened(wire.now))
+    for _ in range(3):
+        wire.poll(0.2)
+    assert engine.state_message == (
+        "board on test stopped answering (it answered before): frozen, overloaded or restarting"
+    )
+    wire.now += 0.5
+    frames = wire.connect() or wire.sent
+    vent = frames[-4]
+    assert vent.kind == "VENT"
+    wire.run(engine.lost("x", wire.now))
+    wire.poll()
+    [identify] = wire.run(engine.opened(wire.now))
+    [vent] = wire.answer(identify)
+    for _ in range(3):
+        wire.poll(0.2)
+    assert engine.state_message == "test: no answer to VENT after 3 tries (0.20 s each)"
+
+
+def test_refusals_are_counted_and_name_the_code_and_the_text() -> None:
+    wire = Wire()
+    wire.connect()
+    answers = [
+        ("RANGE", "too high"),
+        ("FAULT",),
+        (),
+    ]
+    for fields in answers:
+        request = wire.request("INF", "10.0")
+        [frame] = wire.poll(0.001)
+        wire.answer(frame, p.Frame(frame.seq, p.Kind.ERROR, fields))
+        error = request.future.exception(timeout=0)
+        assert isinstance(error, RequestRefused)
+        assert error.code == (fields[0] if fields else "?")
+    assert str(error) == "board on test refused INF: ?"
+    assert wire.engine.stats.refused == 3
+
+
+def test_a_reboot_in_the_middle_of_a_read_closes_the_link_and_reopens_it() -> None:
+    wire = Wire()
+    wire.connect()
+    engine = wire.engine
+    pending = wire.request("CLR")
+    wire.poll(0.001)
+    data = b"".join(tel(seq, 5000 + 10 * seq) for seq in range(1, 5))
+    events = engine.feed(data, wire.now)
+    received = [e for e in events if isinstance(e, TelemetryReceived)]
+    assert [e.telemetry.seq for e in received] == [1, 2, 3, 4]
+    assert all(e.host_time == wire.now for e in received)
+    for restart in (1, 2):
+        # The board's clock restarts; the next frames in the same read follow the reboot.
+        events = engine.feed(tel(0, 3) + tel(1, 13) + tel(2, 23), wire.now)
+        assert Close("board on test restarted: re-identifying") in events
+        assert not [e for e in events if isinstance(e, TelemetryReceived)]
+        assert engine.stats.restarts == restart
+        assert engine.poll(wire.now) == [Open()]  # at once
+        wire.connect(asked=True)
+        engine.feed(b"".join(tel(seq, 5000 + 10 * seq) for seq in range(1, 3)), wire.now)
+    assert str(pending.future.exception(timeout=0)) == "board on test restarted: re-identifying"
+
+
+def test_a_request_resent_after_a_vent_gets_all_its_tries_again() -> None:
+    wire = Wire()
+    wire.connect()
+    clear = wire.request("CLR")
+    wire.poll(0.001)
+    wire.poll(0.2)  # its second try
+    wire.request("VENT", urgent=True)
+    [vent] = wire.poll(0.0)
+    [again] = wire.answer(vent)
+    assert again.kind == "CLR"
+    assert [f.kind for f in wire.poll(0.2)] == ["CLR"]
+    assert [f.kind for f in wire.poll(0.2)] == ["CLR"]  # three tries after the vent
+    assert not clear.future.done()
+    assert wire.poll(0.2) == [] and isinstance(clear.future.exception(timeout=0), NoAnswer)
+
+
+def test_a_vent_drops_setpoints_it_cannot_read_and_keeps_zero_ones() -> None:
+    wire = Wire()
+    wire.connect()
+    wire.request("CLR")
+    wire.poll(0.001)  # outstanding: the rest waits in the queue
+    odd, empty = wire.request("INF", "abc"), wire.request("VAC")
+    zero, negative_zero = wire.request("INF", "0.0"), wire.request("VAC", "-0.0")
+    wire.request("VENT", urgent=True)
+    for request in (odd, empty):
+        assert isinstance(request.future.exception(timeout=0), Superseded)
+    assert not zero.future.done() and not negative_zero.future.done()
+
+
+def test_a_heartbeat_is_due_exactly_one_period_after_the_last_frame() -> None:
+    settings = LinkSettings(heartbeat_period_s=0.125, ack_timeout_s=0.25)
+    wire = Wire(LinkEngine("test", settings, LIMITS, BOTH))
+    wire.now = 1.0
+    wire.connect()
+    assert wire.poll(0.0625) == []
+    [heartbeat] = wire.poll(0.0625)  # now - last sent == 0.125 exactly
+    assert heartbeat.kind == "HB"
+    wire.request("VENT", urgent=True)
+    [vent] = wire.poll(0.0)
+    assert vent.kind == "VENT" and wire.answer(vent) == []  # the HB is not sent again

@@ -89,3 +89,44 @@ def test_ramp_reset_starts_again_from_zero() -> None:
     assert ramp.value == 0.0
     assert ramp.step(50.0, 5.0) == 0.0  # no time has passed since the reset
     assert ramp.step(50.0, 5.1) == pytest.approx(10.0)
+
+
+@pytest.mark.parametrize(
+    "field, ok, bad",
+    [
+        ("max_inflation_kpa", [0.5, HARD_CAP_INFLATION_KPA], [0.0, HARD_CAP_INFLATION_KPA + 1e-9]),
+        ("min_vacuum_kpa", [-90.0, -0.5], [-90.0 - 1e-9, 0.0]),
+        ("ramp_kpa_per_s", [0.5, 1e5], [0.0, 1e5 + 1e-6]),
+        ("max_dwell_s", [0.5, 3600.0], [0.0, 3600.0 + 1e-6]),
+        ("dwell_threshold_kpa", [0.0, 249.5], [-1e-9, 250.0]),
+    ],
+)
+def test_envelope_bounds_are_exact(field: str, ok: list[float], bad: list[float]) -> None:
+    extra = {"dwell_threshold_kpa": 0.0} if field == "max_inflation_kpa" else {}
+    for value in ok:
+        assert getattr(SafetyEnvelope(**extra, **{field: value}), field) == value
+    for value in bad:
+        with pytest.raises(EnvelopeError, match=field):
+            SafetyEnvelope(**extra, **{field: value})
+
+
+def test_vacuum_messages_and_the_zero_boundary() -> None:
+    env = SafetyEnvelope()
+    assert env.check_vacuum(0.0) == 0.0 and env.check_vacuum(-80.0) == -80.0
+    with pytest.raises(EnvelopeError, match=r"^vacuum setpoint 0\.5 kPa is above 0 \(gauge\)$"):
+        env.check_vacuum(0.5)
+    with pytest.raises(EnvelopeError, match=r"^vacuum setpoint nan is not a finite number$"):
+        env.check_vacuum(math.nan)
+    floor = r"^vacuum setpoint -80\.5 kPa is below the floor -80\.0 kPa$"
+    with pytest.raises(EnvelopeError, match=floor):
+        env.check_vacuum(-80.5)
+
+
+def test_a_new_ramp_starts_at_zero_and_dwell_counts_only_above_its_threshold() -> None:
+    assert RampLimiter(100.0).value == 0.0
+    mon = DwellMonitor(SafetyEnvelope(max_dwell_s=2.0, dwell_threshold_kpa=20.0))
+    assert not mon.exceeded(20.0, 0.0)  # at the threshold: not dwelling
+    assert not mon.exceeded(20.0, 5.0)
+    assert not mon.exceeded(21.0, 10.0)
+    assert not mon.exceeded(21.0, 12.0)  # exactly max_dwell_s: not over it yet
+    assert mon.exceeded(21.0, 12.001)
