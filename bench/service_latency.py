@@ -97,12 +97,9 @@ def vent_arrival(runner: PtyBoardRunner, after: float) -> float:
 
 
 def handshakes(runner: PtyBoardRunner) -> int:
-    decoder = p.FrameDecoder()
-    return sum(
-        frame.kind == p.Kind.SET_RATE
-        for _t, d in list(runner.wire_log or [])
-        for frame in decoder.feed(d)
-    )
+    """RATE requests the board has handled: one per completed handshake (cheap to ask, so the
+    waiting loop does not starve the board threads of this process)."""
+    return sum(kind == p.Kind.SET_RATE for _t, kind in list(runner.board.request_times or []))
 
 
 def start_driver(ports: dict[str, str], log: Path) -> subprocess.Popen:
@@ -136,6 +133,7 @@ def scenario(name: str, client: Client, tmp: Path, rounds: int) -> dict:
         ports = {"port": str(runners[0].link_path)}
     for runner in runners:
         runner.wire_log = []
+        runner.board.request_times = []
     target = runners[-1]  # the board the waiting service talks to
     driver = start_driver(ports, tmp / f"{name}.log")
     rows: list[dict] = []
@@ -189,7 +187,7 @@ def summary(result: dict) -> list[str]:
     rows = result["rows"]
     wait_ms = np.array([r["waiting_s"] for r in rows]) * 1e3
     vent_ms = np.array([r["vent_s"] for r in rows]) * 1e3
-    wire_ms = np.array([max(r["vent_wire_s"]) for r in rows]) * 1e3
+    wire_ms = np.array([r["vent_wire_s"][-1] for r in rows]) * 1e3  # the busy board
     gaps = result["gaps_ms"]
     ok = sum(r["vent_ok"] for r in rows)
     return [
@@ -198,7 +196,7 @@ def summary(result: dict) -> list[str]:
         f"{'':>8} {'vent latency':>22} p50 {np.median(vent_ms):7.1f} max {vent_ms.max():7.1f} ms"
         f" ({ok}/{len(rows)} ok)",
         f"{'':>8} {'vent call -> on wire':>22} p50 {np.median(wire_ms):7.2f} max"
-        f" {wire_ms.max():7.2f} ms (slowest board of the round)",
+        f" {wire_ms.max():7.2f} ms (at the board the other request waits on)",
         f"{'':>8} {'inflation msg gaps':>22} p50 {np.median(gaps):7.1f} p99"
         f" {np.percentile(gaps, 99):7.1f} max {gaps.max():7.1f} ms",
     ]
