@@ -18,8 +18,9 @@
     board_model_prefix: octoboard
     ambient_pressure_pa: 101325.0
     pressure_variance_pa2: 90000.0
-    frame_id: octogripper
-    autostart: true
+    frame_id: ""              # '' = <namespace>/octogripper
+    autostart: true           # configure (retried until the port opens) and activate at start
+    log_reminder_s: 60.0      # a lasting cause is logged once, then reminded this often
     arm_taper_deg: 4.5        # for the arm_shape marker (RViz), computed from the model
     shape_rate_hz: 10.0
     sim_scene: sheet

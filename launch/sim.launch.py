@@ -11,7 +11,7 @@ from ament_index_python.packages import get_package_share_directory
 from launch import LaunchDescription
 from launch.actions import DeclareLaunchArgument
 from launch.substitutions import LaunchConfiguration, PythonExpression
-from launch_ros.actions import Node
+from launch_ros.actions import LifecycleNode, Node
 
 
 def generate_launch_description() -> LaunchDescription:
@@ -39,7 +39,7 @@ def generate_launch_description() -> LaunchDescription:
                     {"scene": LaunchConfiguration("scene"), "gripper": gripper, "link_path": link}
                 ],
             ),
-            Node(
+            LifecycleNode(  # configures and activates itself (autostart)
                 package="octogripper_ros",
                 executable="driver_node",
                 name="octogripper_driver",

@@ -12,7 +12,7 @@ from __future__ import annotations
 import math
 import threading
 from collections.abc import Callable
-from dataclasses import dataclass, field
+from dataclasses import dataclass, field, replace
 from enum import StrEnum
 
 from . import protocol as p
@@ -68,6 +68,7 @@ class HardwareSettings:
 
 SampleCallback = Callable[[Sample], None]
 EventCallback = Callable[[str, str], None]  # (severity 'info'|'warn'|'error', message)
+LinkCallback = Callable[[str, LinkState, str], None]  # (port, state, message) on each change
 
 
 class GripperHardware:
@@ -76,11 +77,13 @@ class GripperHardware:
         settings: HardwareSettings,
         on_sample: SampleCallback | None = None,
         on_event: EventCallback | None = None,
+        on_link: LinkCallback | None = None,
     ) -> None:
         settings.envelope.check_vacuum(settings.vacuum_level_kpa)
         self.settings = settings
         self.on_sample = on_sample
         self.on_event = on_event
+        self.on_link = on_link  # if set, link changes go here instead of to on_event
         self.envelope = settings.envelope
         self._lock = threading.Lock()
         self.inflation_target_kpa = 0.0
@@ -195,9 +198,34 @@ class GripperHardware:
             self.inflation_target_kpa = kpa
 
     def refuse(self, message: str) -> None:
+        """Count a refused setpoint (the caller tells the user: it knows how loudly)."""
         self.refused_setpoints += 1
         self.last_refusal = message
-        self._event("warn", f"setpoint refused: {message}")
+
+    def lower_max_inflation(self, kpa: float) -> None:
+        """Tighten max inflation now (loosening it takes a new configure); raise EnvelopeError."""
+        if kpa > self.envelope.max_inflation_kpa:
+            raise EnvelopeError(
+                f"max_inflation_kpa can only be lowered while configured "
+                f"({self.envelope.max_inflation_kpa!r} -> {kpa!r})"
+            )
+        envelope = replace(self.envelope, max_inflation_kpa=kpa)
+        with self._lock:
+            self.envelope = self.dwell.envelope = envelope
+            self._wire_max_kpa = wire_max = math.floor(kpa * 10 + 1e-9) / 10
+            self.inflation_target_kpa = min(self.inflation_target_kpa, kpa)
+            resend = self._sent_inflation_kpa > wire_max
+        client = self.clients[Line.INFLATION]
+        limits = (kpa, *client.settings.board_limits[1:])
+        client.settings = replace(client.settings, board_limits=limits)  # for a reconnect
+        try:  # the board enforces it too from now on (it refuses a LIM below its setpoint)
+            if resend:
+                client.set_inflation(wire_max)
+                with self._lock:
+                    self._sent_inflation_kpa = wire_max
+            client.request(p.Kind.SET_LIMITS, *(f"{v:g}" for v in limits))
+        except DeviceError as exc:
+            self._event("warn", f"board keeps its old limit until it reconnects: {exc}")
 
     def set_vacuum(self, on: bool) -> None:
         level = self.settings.vacuum_level_kpa if on else 0.0
@@ -242,9 +270,12 @@ class GripperHardware:
             self.forget_setpoints()
             self._event("error", f"inflation held over {self.envelope.max_dwell_s:.0f} s: vented")
         with self._lock:
+            goal = min(self.inflation_target_kpa, self._wire_max_kpa)
             value = min(self.ramp.step(self.inflation_target_kpa, now), self._wire_max_kpa)
-            if abs(value - self._sent_inflation_kpa) < SETPOINT_RESEND_KPA and not (
-                value == 0.0 and self._sent_inflation_kpa != 0.0
+            # Small steps are not worth a frame, but a ramp's last one is: else a ramp ending
+            # 0.05 kPa short (timer jitter) would leave the board 0.1 kPa off for good.
+            if value == self._sent_inflation_kpa or (
+                abs(value - self._sent_inflation_kpa) < SETPOINT_RESEND_KPA and value != goal
             ):
                 return
         client = self.clients[Line.INFLATION]
@@ -285,6 +316,9 @@ class GripperHardware:
         if state is LinkState.DISCONNECTED:
             self.forget_setpoints()  # whatever was asked before the loss is void
             self.last.clear()
+        if self.on_link is not None:
+            self.on_link(port, state, message)
+        elif state is LinkState.DISCONNECTED:
             self._event("error", message)
         elif state is LinkState.CONNECTED:
             self._event("info", message)

@@ -1,14 +1,20 @@
-"""What every node of the package shares: environment, parameter declaration, start-up."""
+"""What every node of the package shares: environment, parameters, clocks, start-up."""
 
 from __future__ import annotations
 
+import difflib
 import os
 import sys
+import time
 from collections.abc import Callable, Sequence
 from dataclasses import dataclass
+from enum import StrEnum
+from pathlib import Path
 from typing import Any
 
+import yaml
 from rcl_interfaces.msg import FloatingPointRange, IntegerRange, ParameterDescriptor
+from rclpy.clock import Clock, ClockType
 from rclpy.exceptions import (
     InvalidParameterTypeException,
     InvalidParameterValueException,
@@ -16,14 +22,35 @@ from rclpy.exceptions import (
 )
 from rclpy.node import Node
 
+# Declared by rclpy itself on every node; a parameter file may set them.
+RCLPY_PARAMETERS = frozenset({"use_sim_time", "start_type_description_service"})
+
 
 def confine_dds_to_localhost() -> None:
     """Keep discovery on this machine unless the caller chose otherwise (before rclpy.init)."""
     os.environ.setdefault("ROS_AUTOMATIC_DISCOVERY_RANGE", "LOCALHOST")
 
 
+def steady_clock() -> Clock:
+    """The clock hardware timing runs on: never paused or rewound by a simulator's /clock."""
+    return Clock(clock_type=ClockType.STEADY_TIME)
+
+
+def steady_now() -> float:
+    """Seconds on the same steady clock as `steady_clock()` timers (CLOCK_MONOTONIC)."""
+    return time.monotonic()
+
+
 class ParameterError(ValueError):
     """A parameter value the node cannot start with; the message names the parameter."""
+
+
+class Change(StrEnum):
+    """When a new value of a parameter takes effect."""
+
+    STARTUP = "read at start-up"  # read-only afterwards
+    CONFIGURE = "read at configure"  # lifecycle nodes: set it while unconfigured
+    LIVE = "applied at once"
 
 
 @dataclass(frozen=True)
@@ -34,12 +61,13 @@ class Param:
     low: float | None = None
     high: float | None = None
     choices: Sequence[str] = ()
+    change: Change = Change.STARTUP
 
     def descriptor(self) -> ParameterDescriptor:
-        text = self.description
+        text = f"{self.description} [{self.change.value}]"
         if self.choices:
             text += f" (one of: {', '.join(self.choices)})"
-        d = ParameterDescriptor(description=text, read_only=True)
+        d = ParameterDescriptor(description=text, read_only=self.change is Change.STARTUP)
         if self.low is not None and self.high is not None:
             if isinstance(self.default, float):
                 d.floating_point_range = [
@@ -50,7 +78,7 @@ class Param:
         return d
 
 
-def _coerce(spec: Param, value: Any) -> Any:
+def coerce(spec: Param, value: Any) -> Any:
     """Check a parameter's value against its spec; ints are fine where floats are expected
     (`-p publish_rate_hz:=100` is what people type)."""
     kind = type(spec.default)
@@ -72,12 +100,20 @@ def _coerce(spec: Param, value: Any) -> Any:
 
 
 def declare_all(node: Node, params: Sequence[Param]) -> dict[str, Any]:
-    """Declare each parameter with its descriptor; return the values, or raise ParameterError."""
+    """Declare each parameter with its descriptor; return the values, or raise ParameterError.
+
+    The node must be built with `automatically_declare_parameters_from_overrides=True`: every
+    key a parameter file or `-p` sets is then visible, so a key no parameter matches (a typo)
+    stops the node instead of being ignored. Those auto-declared entries are re-declared here
+    with the real descriptor; the override's value stays.
+    """
     values: dict[str, Any] = {}
     for spec in params:
         descriptor = spec.descriptor()
-        descriptor.dynamic_typing = True  # so a wrong type reaches _coerce and its message
+        descriptor.dynamic_typing = True  # so a wrong type reaches coerce() and its message
         try:
+            if node.has_parameter(spec.name):
+                node.undeclare_parameter(spec.name)
             value = node.declare_parameter(spec.name, spec.default, descriptor).value
         except (
             InvalidParameterValueException,
@@ -85,8 +121,25 @@ def declare_all(node: Node, params: Sequence[Param]) -> dict[str, Any]:
             ParameterException,
         ) as exc:
             raise ParameterError(f"parameter '{spec.name}': {exc}") from exc
-        values[spec.name] = _coerce(spec, value)
+        values[spec.name] = coerce(spec, value)
+    check_no_unknown_parameters(node, params)
     return values
+
+
+def check_no_unknown_parameters(node: Node, params: Sequence[Param]) -> None:
+    """Raise ParameterError naming the first key set for this node that it does not declare."""
+    declared = {spec.name for spec in params}
+    for name in sorted(node.list_parameters([], 0).names):
+        if name in declared or name in RCLPY_PARAMETERS or name.startswith("qos_overrides."):
+            continue
+        close = difflib.get_close_matches(name, sorted(declared), n=1, cutoff=0.6)
+        hint = f"; did you mean '{close[0]}'?" if close else ""
+        raise ParameterError(f"parameter '{name}' is not a parameter of {node.get_name()}{hint}")
+
+
+def read_all(node: Node, params: Sequence[Param]) -> dict[str, Any]:
+    """The parameters' present values (as checked when they were set)."""
+    return {spec.name: coerce(spec, node.get_parameter(spec.name).value) for spec in params}
 
 
 def make_executor(context: Any = None) -> Any:
@@ -102,27 +155,76 @@ def make_executor(context: Any = None) -> Any:
     return SingleThreadedExecutor(context=context)
 
 
+def params_files(argv: Sequence[str]) -> list[str]:
+    """The `--params-file` paths among the ROS arguments of a command line."""
+    files, in_ros_args = [], False
+    for i, arg in enumerate(argv):
+        if arg == "--ros-args":
+            in_ros_args = True
+        elif arg == "--":
+            in_ros_args = False
+        elif in_ros_args and arg == "--params-file" and i + 1 < len(argv):
+            files.append(argv[i + 1])
+    return files
+
+
+def params_file_problem(path: str) -> str:
+    """Why rcl could not read this parameter file, in one line ('' if it looks readable)."""
+    try:
+        text = Path(path).read_bytes().decode("utf-8")
+    except OSError as exc:
+        return f"parameter file {path}: cannot read it: {exc.strerror or exc}"
+    except UnicodeDecodeError:
+        return f"parameter file {path}: not a text file (not UTF-8)"
+    try:
+        data = yaml.safe_load(text)
+    except yaml.YAMLError as exc:
+        mark = getattr(exc, "problem_mark", None)
+        where = f" at line {mark.line + 1}, column {mark.column + 1}" if mark else ""
+        problem = getattr(exc, "problem", None) or str(exc).splitlines()[0]
+        return f"parameter file {path}: not valid YAML{where}: {problem}"
+    if not isinstance(data, dict):
+        return (
+            f"parameter file {path}: expected node names mapping to 'ros__parameters', "
+            f"got {type(data).__name__}"
+        )
+    return ""
+
+
 def run_node(make: Callable[[], Node]) -> int:
-    """Start rclpy, build the node, spin it; a bad parameter ends it with one clear line."""
+    """Start rclpy, build the node, spin it until it is shut down (a lifecycle `shutdown` too).
+
+    A bad parameter or parameter file ends it with one clear line and exit status 2.
+    """
     import rclpy
     from rclpy.executors import ExternalShutdownException
 
+    name = getattr(make, "__name__", "node")
     confine_dds_to_localhost()
+    for path in params_files(sys.argv):
+        if problem := params_file_problem(path):
+            print(f"[{name}] error: {problem}", file=sys.stderr)
+            return 2
     # A thread woken by serial data waits for the GIL up to the switch interval (5 ms by
     # default), which alone would blow the telemetry latency budget; 0.5 ms keeps it small.
     sys.setswitchinterval(float(os.environ.get("OCTOGRIPPER_SWITCH_INTERVAL_S", "0.0005")))
-    rclpy.init(args=sys.argv)
+    try:
+        rclpy.init(args=sys.argv)
+    except RuntimeError as exc:  # rcl's RCLError: a parameter file rcl could not use
+        print(f"[{name}] error: {str(exc).split(', at ')[0]}", file=sys.stderr)
+        return 2
     node: Node | None = None
     try:
         node = make()
         executor = make_executor()
         executor.add_node(node)
-        executor.spin()
+        finished = getattr(node, "finished", None)  # a lifecycle node's shutdown
+        if finished is not None:
+            executor.spin_until_future_complete(finished)
+        else:
+            executor.spin()
     except ParameterError as exc:
-        print(
-            f"[{make.__name__ if hasattr(make, '__name__') else 'node'}] error: {exc}",
-            file=sys.stderr,
-        )
+        print(f"[{name}] error: {exc}", file=sys.stderr)
         return 2
     except (KeyboardInterrupt, ExternalShutdownException):
         pass

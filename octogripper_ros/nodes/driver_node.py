@@ -4,202 +4,263 @@ Wiring only: GripperHardware (octogripper_ros.hardware) does the work.
 
 Interface (names relative, so a namespace separates two grippers):
   publishes  inflation_pressure, vacuum_pressure  sensor_msgs/FluidPressure, Pa absolute
+             arm_shape                            visualization_msgs/Marker
              /diagnostics                         diagnostic_msgs/DiagnosticArray, 1 Hz
   subscribes inflation_setpoint                   std_msgs/Float64, Pa gauge (0 .. max)
   services   set_vacuum (std_srvs/SetBool), vent, clear_faults (std_srvs/Trigger)
-Lifecycle: configure opens the port(s), activate starts commanding and publishing, deactivate
-vents. With autostart (default) the node configures and activates itself.
+
+Lifecycle (docs/ROS_NODES.md): configure reads the parameters and opens the port(s) (FAILURE,
+with the reason, if a port cannot be opened), activate starts commanding and publishing,
+deactivate vents, cleanup closes the port(s), shutdown ends the process. An error in a
+transition vents, closes the port(s) and reports. Services always exist and say why they refuse
+while the driver is not active. With autostart (default) the node configures (retrying until
+the port can be opened) and activates itself.
+
+Time: hardware timing (control loop, ramp, dwell, diagnostics period) runs on the steady clock,
+so `use_sim_time` cannot freeze the hardware; message stamps use the node's clock.
 """
 
 from __future__ import annotations
 
 import threading
 from collections.abc import Callable
+from functools import wraps
+from typing import Any
 
-from diagnostic_msgs.msg import DiagnosticArray, DiagnosticStatus, KeyValue
-from geometry_msgs.msg import Point
+from diagnostic_msgs.msg import DiagnosticArray
+from rcl_interfaces.msg import SetParametersResult
 from rclpy.lifecycle import LifecycleNode, LifecycleState, TransitionCallbackReturn
+from rclpy.parameter import Parameter
 from rclpy.qos import qos_profile_sensor_data
+from rclpy.task import Future
 from sensor_msgs.msg import FluidPressure
 from std_msgs.msg import Float64
 from std_srvs.srv import SetBool, Trigger
 from visualization_msgs.msg import Marker
 
-from .. import protocol as p
-from ..device import DeviceError, LinkSettings
-from ..hardware import GripperHardware, HardwareSettings, Line, Sample, SimSettings
+from ..hardware import GripperHardware, Line, Sample
+from ..link import DeviceError, LinkState
 from ..model.errors import ModelError
 from ..model.geometry import Design
-from ..model.tables import bend, max_pressure_kpa
-from ..safety import HARD_CAP_INFLATION_KPA, EnvelopeError, SafetyEnvelope
-from ..sim.grippers import FILL_TIME_S, gripper_params
-from ..sim.scene import SceneError, load_scene
-from .common import Param, ParameterError, declare_all, run_node
+from ..reporting import CauseLog, LogLine
+from ..safety import EnvelopeError
+from .arm_marker import arm_marker
+from .common import (
+    ParameterError,
+    coerce,
+    declare_all,
+    read_all,
+    run_node,
+    steady_clock,
+    steady_now,
+)
+from .driver_diagnostics import SampleWindow, link_status, pressures_status, unconfigured_status
+from .driver_params import (
+    PARAMS,
+    SPECS,
+    frame_id,
+    hardware_settings,
+    parameter_refusal,
+    port_problem,
+)
 
-PARAMS = [
-    Param("port", "sim", "serial port of the board with the regulator ('sim' = simulated)"),
-    Param("vacuum_port", "", "serial port of a separate vacuum board ('' = same as port)"),
-    Param("baud", 115200, "serial baud rate", 1200, 4_000_000),
-    Param("publish_rate_hz", 100.0, "pressure telemetry and publish rate", 1.0, 2000.0),
-    Param("control_rate_hz", 50.0, "rate of the setpoint ramp and dwell check", 5.0, 500.0),
-    Param(
-        "max_inflation_kpa",
-        250.0,
-        "largest inflation setpoint accepted, kPa gauge",
-        1.0,
-        HARD_CAP_INFLATION_KPA,
-    ),
-    # Ranges end at the reference firmware's own ceilings: a board refuses a looser LIM.
-    Param("ramp_kpa_per_s", 2000.0, "fastest rise of the inflation setpoint", 1.0, 5000.0),
-    Param("max_dwell_s", 120.0, "longest time the arm may stay inflated", 1.0, 120.0),
-    Param("vacuum_level_kpa", -80.0, "vacuum commanded by set_vacuum true, kPa gauge", -90.0, -5.0),
-    Param(
-        "watchdog_timeout_ms", 500.0, "board vents if the host is silent this long", 50.0, 10000.0
-    ),
-    Param("heartbeat_period_s", 0.1, "host heartbeat period", 0.01, 2.0),
-    Param("ack_timeout_s", 0.2, "time to wait for each answer", 0.005, 5.0),
-    Param("retries", 2, "resends of an unanswered request", 0, 10),
-    Param("reconnect_period_s", 0.5, "pause between attempts to re-open a lost port", 0.05, 30.0),
-    Param("board_model_prefix", "octoboard", "expected start of the board's identify answer"),
-    Param(
-        "ambient_pressure_pa",
-        101325.0,
-        "added to gauge readings to publish absolute Pa",
-        50000.0,
-        120000.0,
-    ),
-    Param("pressure_variance_pa2", 9.0e4, "variance reported with each reading", 0.0, 1.0e8),
-    Param("frame_id", "octogripper", "frame_id of published messages"),
-    Param("autostart", True, "configure and activate at start-up"),
-    Param("sim_scene", "sheet", "scene of the simulated board (name in config/scenes or path)"),
-    Param(
-        "sim_gripper", "alpha_4_5", "gripper the simulated board plays", choices=tuple(FILL_TIME_S)
-    ),
-    Param("sim_noise_kpa", 0.3, "simulated sensor noise (standard deviation)", 0.0, 10.0),
-    Param("sim_link_path", "", "where the simulated board's pty appears ('' = temporary path)"),
-    Param("arm_taper_deg", 4.5, "taper angle of the arm, for the bend shape marker", 0.5, 20.0),
-    Param("shape_rate_hz", 10.0, "rate of the arm_shape marker (0 = off)", 0.0, 50.0),
-    Param("sim_seed", -1, "seed of the simulated sensor noise (-1 = random)", -1, 2**31 - 1),
-    Param(
-        "sim_leak_per_s", 0.0, "simulated inflation leak, share of pressure lost per s", 0.0, 10.0
-    ),
-]
+__all__ = ["PARAMS", "DriverNode", "hardware_settings", "main"]
+
+SUCCESS, FAILURE, ERROR = (
+    TransitionCallbackReturn.SUCCESS,
+    TransitionCallbackReturn.FAILURE,
+    TransitionCallbackReturn.ERROR,
+)
 
 
-def hardware_settings(v: dict) -> HardwareSettings:
-    """Build and cross-check the hardware settings; raise ParameterError naming the culprit."""
-    try:
-        envelope = SafetyEnvelope(
-            max_inflation_kpa=v["max_inflation_kpa"],
-            min_vacuum_kpa=min(-80.0, v["vacuum_level_kpa"]),
-            ramp_kpa_per_s=v["ramp_kpa_per_s"],
-            max_dwell_s=v["max_dwell_s"],
-        )
-    except EnvelopeError as exc:
-        raise ParameterError(f"parameter {exc}") from exc
-    if v["heartbeat_period_s"] * 1000.0 >= v["watchdog_timeout_ms"] / 2:
-        raise ParameterError(
-            "parameter 'heartbeat_period_s' must be under half of 'watchdog_timeout_ms'"
-        )
-    if v["vacuum_port"] and v["vacuum_port"] == v["port"] and v["port"] != "sim":
-        raise ParameterError("parameter 'vacuum_port' names the same port as 'port'; leave it ''")
-    sim = None
-    if "sim" in (v["port"], v["vacuum_port"]):
+def transition(body: Callable[[DriverNode, LifecycleState], TransitionCallbackReturn]):
+    """A lifecycle callback whose unexpected exception is logged with its cause, then ERROR
+    (rclpy would turn it into ERROR silently); on_error then vents and reports it."""
+
+    @wraps(body)
+    def run(self: DriverNode, state: LifecycleState) -> TransitionCallbackReturn:
         try:
-            scene = load_scene(v["sim_scene"])
-        except SceneError as exc:
-            raise ParameterError(f"parameter 'sim_scene': {exc}") from exc
-        sim = SimSettings(
-            scene, gripper_params(v["sim_gripper"]), v["sim_noise_kpa"], v["sim_link_path"]
-        )
-    link = LinkSettings(
-        port=v["port"],
-        baud=v["baud"],
-        ack_timeout_s=v["ack_timeout_s"],
-        retries=v["retries"],
-        heartbeat_period_s=v["heartbeat_period_s"],
-        reconnect_period_s=v["reconnect_period_s"],
-        telemetry_hz=v["publish_rate_hz"],
-        expected_model_prefix=v["board_model_prefix"],
-    )
-    return HardwareSettings(
-        port=v["port"],
-        vacuum_port=v["vacuum_port"],
-        link=link,
-        envelope=envelope,
-        vacuum_level_kpa=v["vacuum_level_kpa"],
-        watchdog_ms=v["watchdog_timeout_ms"],
-        sim=sim,
-    )
+            return body(self, state)
+        except Exception as exc:
+            self._error_cause = f"{body.__name__.removeprefix('on_')}: {type(exc).__name__}: {exc}"
+            self.get_logger().error(f"lifecycle transition failed: {self._error_cause}")
+            return ERROR
+
+    return run
 
 
 class DriverNode(LifecycleNode):
-    def __init__(self, name: str = "octogripper_driver", **kwargs: object) -> None:
+    def __init__(self, name: str = "octogripper_driver", **kwargs: Any) -> None:
+        kwargs.setdefault("automatically_declare_parameters_from_overrides", True)
         super().__init__(name, **kwargs)
         self.values = declare_all(self, PARAMS)
-        self.settings = hardware_settings(self.values)  # fail before touching any port
+        hardware_settings(self.values)  # a bad start-up configuration stops the node here
+        self.finished = Future()  # done at shutdown: run_node then ends the process
         self.hardware: GripperHardware | None = None
         self._active = False
-        self._timers: list = []
-        self._samples_since_diag = {Line.INFLATION: 0, Line.VACUUM: 0}
-        self._last_diag_time = self.get_clock().now()
-        self._count_lock = threading.Lock()
-        self._pubs = {
-            Line.INFLATION: self.create_lifecycle_publisher(
-                FluidPressure, "inflation_pressure", qos_profile_sensor_data
-            ),
-            Line.VACUUM: self.create_lifecycle_publisher(
-                FluidPressure, "vacuum_pressure", qos_profile_sensor_data
-            ),
-        }
+        self._error_cause = ""
+        self._configure_problem = ""
+        self._activity_timers: list = []  # not `_timers`: rclpy's Node owns that name
+        self._causes = CauseLog(self.values["log_reminder_s"])
+        self._log_lock = threading.Lock()
+        self._window = SampleWindow(steady_now())
+        self._pubs: dict[Line, Any] = {}
+        self._shape_pub: Any = None
+        self._design = Design(alpha_deg=self.values["arm_taper_deg"])
         self._diag_pub = self.create_publisher(DiagnosticArray, "/diagnostics", 10)
         self.create_subscription(Float64, "inflation_setpoint", self._on_setpoint, 10)
         self.create_service(SetBool, "set_vacuum", self._on_set_vacuum)
         self.create_service(Trigger, "vent", self._on_vent)
         self.create_service(Trigger, "clear_faults", self._on_clear_faults)
-        self.create_timer(1.0, self._publish_diagnostics)
-        self._design = Design(alpha_deg=self.values["arm_taper_deg"])
-        self._shape_pub = self.create_publisher(Marker, "arm_shape", 1)
-        if self.values["shape_rate_hz"] > 0:
-            self.create_timer(1.0 / self.values["shape_rate_hz"], self._publish_shape)
+        self.add_on_set_parameters_callback(self._check_parameters)
+        self.add_post_set_parameters_callback(self._apply_parameters)
+        self.create_timer(1.0, self._tick_diagnostics, clock=steady_clock())
+        self._autostart_timer = None
         if self.values["autostart"]:
-            self.trigger_configure()
-            self.trigger_activate()
+            self._autostart()
 
     # --- lifecycle ---------------------------------------------------------------------------
 
+    @property
+    def state_label(self) -> str:
+        """'unconfigured', 'inactive' or 'active' (what `ros2 lifecycle get` says)."""
+        if self.hardware is None:
+            return "unconfigured"
+        return "active" if self._active else "inactive"
+
+    def _autostart(self) -> None:
+        """Configure (retrying while a port cannot be opened), then activate."""
+        if self.hardware is None and self.trigger_configure() != SUCCESS:
+            if self._autostart_timer is None:
+                self._autostart_timer = self.create_timer(
+                    self.values["reconnect_period_s"], self._autostart_retry, clock=steady_clock()
+                )
+            return
+        self._stop_autostart()
+        self.trigger_activate()
+
+    def _autostart_retry(self) -> None:
+        if self.state_label != "unconfigured" or self.finished.done():
+            self._stop_autostart()  # someone else drives the lifecycle now
+            return
+        self._autostart()
+
+    def _stop_autostart(self) -> None:
+        if self._autostart_timer is not None:
+            self.destroy_timer(self._autostart_timer)
+            self._autostart_timer = None
+
+    @transition
     def on_configure(self, state: LifecycleState) -> TransitionCallbackReturn:
         try:
-            self.hardware = GripperHardware(self.settings, self._on_sample, self._on_event)
+            self.values = read_all(self, PARAMS)
+            settings = hardware_settings(self.values)
+        except ParameterError as exc:
+            return self._configure_failed(str(exc))
+        ports = [port for port in (settings.port, settings.vacuum_port) if port]
+        for port in ports:
+            if problem := port_problem(port):
+                return self._configure_failed(problem)
+        self._log(self._causes.clear("configure", steady_now(), "configure succeeded"))
+        self._configure_problem = ""
+        self._causes.reminder_s = self.values["log_reminder_s"]
+        self._design = Design(alpha_deg=self.values["arm_taper_deg"])
+        self.get_logger().info(f"opening {', '.join(ports)}")
+        try:
+            hardware = GripperHardware(settings, self._on_sample, self._on_event, self._on_link)
         except (ValueError, OSError) as exc:
-            self.get_logger().error(f"configure failed: {exc}")
-            return TransitionCallbackReturn.FAILURE
+            return self._configure_failed(str(exc))
+        self.hardware = hardware
+        self._restart_window(steady_now())
+        self._pubs = {
+            line: self.create_lifecycle_publisher(
+                FluidPressure, f"{line.value}_pressure", qos_profile_sensor_data
+            )
+            for line in Line
+        }
+        self._shape_pub = self.create_lifecycle_publisher(Marker, "arm_shape", 1)
         self.hardware.start()
-        ports = ", ".join(c.settings.port for c in self.hardware.unique_clients)
-        self.get_logger().info(f"opening {ports}")
-        return TransitionCallbackReturn.SUCCESS
+        return SUCCESS
 
+    def _configure_failed(self, why: str) -> TransitionCallbackReturn:
+        self._configure_problem = f"configure failed: {why}"
+        self._log(self._causes.report("configure", f"configure failed: {why}", steady_now()))
+        return FAILURE
+
+    @transition
     def on_activate(self, state: LifecycleState) -> TransitionCallbackReturn:
         self._active = True
-        period = 1.0 / self.values["control_rate_hz"]
-        self._timers.append(self.create_timer(period, self._control_step))
+        self._start_activity_timers()
+        self.get_logger().info("active: commanding and publishing")
         return super().on_activate(state)
 
+    @transition
     def on_deactivate(self, state: LifecycleState) -> TransitionCallbackReturn:
         self._active = False
-        for timer in self._timers:
-            self.destroy_timer(timer)
-        self._timers.clear()
-        self._vent_quietly("deactivated")
-        return super().on_deactivate(state)
+        self._stop_activity_timers()
+        super().on_deactivate(state)
+        if self.hardware is not None:
+            try:
+                self.hardware.vent()
+            except DeviceError as exc:
+                # Not sure the arm is vented: on_error closes the port, and a board that no
+                # longer hears the host vents by its own watchdog.
+                self._error_cause = f"deactivate could not vent: {exc}"
+                return ERROR
+        self.get_logger().info("inactive: vented, port open")
+        return SUCCESS
 
+    @transition
     def on_cleanup(self, state: LifecycleState) -> TransitionCallbackReturn:
-        self.close()
-        return TransitionCallbackReturn.SUCCESS
+        self._release()
+        self.get_logger().info("unconfigured: port closed")
+        return SUCCESS
 
+    @transition
     def on_shutdown(self, state: LifecycleState) -> TransitionCallbackReturn:
+        self._release()
+        self._stop_autostart()
+        if not self.finished.done():
+            self.finished.set_result(True)
+        self.get_logger().info("shut down: vented, port closed")
+        return SUCCESS
+
+    def on_error(self, state: LifecycleState) -> TransitionCallbackReturn:
+        cause, self._error_cause = self._error_cause or f"error in state {state.label}", ""
+        vented = self._vent_for_error()
+        self._release()
+        self._configure_problem = f"{cause}; {vented}"
+        self.get_logger().error(f"{self._configure_problem}; port closed: configure to start again")
+        self._publish_diagnostics()
+        return SUCCESS  # to unconfigured: a new configure may recover
+
+    def _vent_for_error(self) -> str:
+        if self.hardware is None:
+            return "no port was open"
+        try:
+            self.hardware.vent()
+        except DeviceError:
+            return "not vented: the board vents by its own watchdog once the port closes"
+        return "vented"
+
+    def _release(self) -> None:
+        """Stop commanding, vent, close the port(s), drop the lifecycle publishers."""
+        self._active = False
+        self._stop_activity_timers()
         self.close()
-        return TransitionCallbackReturn.SUCCESS
+        for pub in [*self._pubs.values(), self._shape_pub]:
+            if pub is not None:
+                self.destroy_lifecycle_publisher(pub)
+        self._pubs, self._shape_pub = {}, None
+
+    def destroy_node(self) -> None:
+        """Also free the lifecycle state machine: rclpy leaves it holding the node's handle
+        until garbage collection, so a destroyed driver lingered in the graph, services and
+        all, for the next driver of that name to collide with."""
+        super().destroy_node()
+        machine = getattr(self, "_state_machine", None)
+        if machine is not None:
+            machine.destroy_when_not_in_use()
 
     def close(self) -> None:
         """Vent and release the port(s); safe to call more than once."""
@@ -208,25 +269,65 @@ class DriverNode(LifecycleNode):
         if hardware is not None:
             hardware.stop()
 
-    # --- ROS callbacks ----------------------------------------------------------------------
+    def _start_activity_timers(self) -> None:
+        self._stop_activity_timers()
+        clock = steady_clock()
+        period = 1.0 / self.values["control_rate_hz"]
+        self._activity_timers.append(self.create_timer(period, self._control_step, clock=clock))
+        if self.values["shape_rate_hz"] > 0:
+            period = 1.0 / self.values["shape_rate_hz"]
+            self._activity_timers.append(
+                self.create_timer(period, self._publish_shape, clock=clock)
+            )
 
-    def _now_s(self) -> float:
-        return self.get_clock().now().nanoseconds * 1e-9
+    def _stop_activity_timers(self) -> None:
+        for timer in self._activity_timers:
+            self.destroy_timer(timer)
+        self._activity_timers.clear()
+
+    # --- parameters ---------------------------------------------------------------------------
+
+    def _check_parameters(self, params: list[Parameter]) -> SetParametersResult:
+        """Refuse, with the reason, a value out of range or one that cannot apply now."""
+        configured_as = "" if self.hardware is None else self.state_label
+        why = parameter_refusal(self.values, {p.name: p.value for p in params}, configured_as)
+        return SetParametersResult(successful=not why, reason=why)
+
+    def _apply_parameters(self, params: list[Parameter]) -> None:
+        changed = {p.name for p in params if p.name in SPECS}
+        for name in changed:
+            self.values[name] = coerce(SPECS[name], self.get_parameter(name).value)
+        self._causes.reminder_s = self.values["log_reminder_s"]
+        hw = self.hardware
+        if hw is not None and "max_inflation_kpa" in changed:
+            hw.lower_max_inflation(self.values["max_inflation_kpa"])
+        if self._active and changed & {"control_rate_hz", "shape_rate_hz"}:
+            self._start_activity_timers()
+
+    # --- ROS callbacks ----------------------------------------------------------------------
 
     def _control_step(self) -> None:
         if self.hardware is not None:
-            self.hardware.control_step(self._now_s())
+            self.hardware.control_step(steady_now())
 
     def _on_setpoint(self, msg: Float64) -> None:
         hw = self.hardware
-        kpa = msg.data / 1000.0
+        now = steady_now()
+        received = f"inflation_setpoint {msg.data!r} Pa"
         if hw is None or not self._active:
-            self.get_logger().warning("inflation setpoint ignored: driver is not active")
+            why = f"{received} ignored: the driver is {self.state_label}"
+            self._log(self._causes.report("setpoint", "inactive", now, "warn", why))
             return
         try:
-            hw.set_inflation_target(kpa)
+            hw.set_inflation_target(msg.data / 1000.0)
         except (EnvelopeError, DeviceError) as exc:
-            hw.refuse(str(exc))
+            hw.refuse(f"{received}: {exc}")
+            kind = type(exc).__name__
+            self._log(
+                self._causes.report("setpoint", kind, now, "warn", f"refused {received}: {exc}")
+            )
+            return
+        self._log(self._causes.clear("setpoint", now, "setpoints accepted again"))
 
     def _on_set_vacuum(self, request: SetBool.Request, response: SetBool.Response):
         def switch(hw: GripperHardware) -> str:
@@ -240,136 +341,129 @@ class DriverNode(LifecycleNode):
             hw.vent()
             return "both lines vented"
 
-        return self._serve(response, vent)
+        # Venting is always safe: allowed while inactive too, as long as the port is open.
+        return self._serve(response, vent, needs_active=False)
 
     def _on_clear_faults(self, _request: Trigger.Request, response: Trigger.Response):
         return self._serve(response, lambda hw: f"cleared: {hw.clear_faults()}")
 
-    def _serve(self, response, action: Callable[[GripperHardware], str]):
-        """Answer a service: refused while inactive, else the action's text or its error."""
-        if self.hardware is None or not self._active:
-            response.success, response.message = False, "driver is not active"
+    def _serve(self, response, action: Callable[[GripperHardware], str], needs_active=True):
+        """Answer a service: refused (saying the state) unless active, else the action's text
+        or its error."""
+        hw = self.hardware
+        if hw is None or (needs_active and not self._active):
+            response.success = False
+            response.message = (
+                f"driver is {self.state_label}: "
+                f"{'configure and ' if hw is None else ''}activate it first"
+            )
             return response
         try:
-            response.success, response.message = True, action(self.hardware)
+            response.success, response.message = True, action(hw)
         except DeviceError as exc:
             response.success, response.message = False, str(exc)
         return response
 
-    def _vent_quietly(self, why: str) -> None:
-        if self.hardware is not None:
-            try:
-                self.hardware.vent()
-            except DeviceError as exc:
-                self.get_logger().warning(f"vent on {why} failed: {exc}")
-
     # --- from the I/O threads ---------------------------------------------------------------
 
     def _on_sample(self, sample: Sample) -> None:
-        if not self._active or not self.context.ok():
+        self._window.count(sample.line)  # what the board sends, active or not
+        pub = self._pubs.get(sample.line)
+        if not self._active or pub is None or not self.context.ok():
             return  # inactive, or rclpy is shutting down under the I/O thread
         msg = FluidPressure()
         msg.header.stamp = self.get_clock().now().to_msg()
-        msg.header.frame_id = self.values["frame_id"]
+        msg.header.frame_id = frame_id(self.values["frame_id"], self.get_namespace())
         msg.fluid_pressure = self.values["ambient_pressure_pa"] + sample.kpa * 1000.0
         msg.variance = self.values["pressure_variance_pa2"]
-        self._pubs[sample.line].publish(msg)
-        with self._count_lock:
-            self._samples_since_diag[sample.line] += 1
+        pub.publish(msg)
 
     def _on_event(self, severity: str, message: str) -> None:
+        # Identical repeats (a setpoint not sent at the control rate) are counted, not logged.
+        self._log(self._causes.report(f"event {severity}", message, steady_now(), severity))
+
+    def _on_link(self, port: str, state: LinkState, message: str) -> None:
+        key, now = f"link {port}", steady_now()
+        if state is LinkState.DISCONNECTED:
+            self._log(self._causes.report(key, message, now))
+        elif state is LinkState.CONNECTED:
+            cleared = self._causes.clear(key, now, message)
+            self._log(cleared or LogLine("info", message))
+            self._restart_window(now)
+        if state is not LinkState.CONNECTING and self.context.ok():
+            self._publish_diagnostics()  # a lost link is news now, not at the next 1 Hz tick
+
+    def _log(self, line: LogLine | None) -> None:
+        if line is None:
+            return
         # rclpy fixes a call site's severity at its first call: one call site per severity.
         log = self.get_logger()
-        if severity == "info":
-            log.info(message)
-        elif severity == "warn":
-            log.warning(message)
-        else:
-            log.error(message)
-        if severity == "error" and self.context.ok():
-            self._publish_diagnostics()  # a lost link is news now, not at the next 1 Hz tick
+        with self._log_lock:
+            if line.level == "info":
+                log.info(line.text)
+            elif line.level == "warn":
+                log.warning(line.text)
+            else:
+                log.error(line.text)
 
     def _publish_shape(self) -> None:
         """The arm's bent inner line for RViz, from the measured inflation (model level 3)."""
-        hw = self.hardware
+        hw, pub = self.hardware, self._shape_pub
         sample = hw.last.get(Line.INFLATION) if hw is not None and self._active else None
-        if sample is None:
+        if sample is None or pub is None:
             return
-        kpa = min(max(sample.kpa, 0.0), max_pressure_kpa(self._design))
         try:
-            shape = bend(self._design, kpa)
+            marker = arm_marker(self._design, sample.kpa)
         except ModelError as exc:
-            self.get_logger().warning(f"no bend shape at {kpa:.1f} kPa: {exc}")
+            self._log(self._causes.report("shape", f"no bend shape: {exc}", steady_now(), "warn"))
             return
-        marker = Marker()
         marker.header.stamp = self.get_clock().now().to_msg()
-        marker.header.frame_id = self.values["frame_id"]
-        marker.ns, marker.id = "arm", 0
-        marker.type, marker.action = Marker.LINE_STRIP, Marker.ADD
-        marker.scale.x = 0.004
-        marker.color.r, marker.color.g, marker.color.b, marker.color.a = 0.9, 0.4, 0.3, 1.0
-        marker.pose.orientation.w = 1.0
-        marker.points = [
-            Point(x=x / 1000.0, y=y / 1000.0, z=0.0) for x, y in shape.inner_line_xy_mm.tolist()
-        ]
-        self._shape_pub.publish(marker)
+        marker.header.frame_id = frame_id(self.values["frame_id"], self.get_namespace())
+        pub.publish(marker)
 
     # --- diagnostics ------------------------------------------------------------------------
 
-    def _publish_diagnostics(self) -> None:
-        now = self.get_clock().now()
-        elapsed = max(1e-3, (now - self._last_diag_time).nanoseconds * 1e-9)
-        self._last_diag_time = now
-        with self._count_lock:
-            rates = {line: n / elapsed for line, n in self._samples_since_diag.items()}
-            self._samples_since_diag = dict.fromkeys(self._samples_since_diag, 0)
-        array = DiagnosticArray()
-        array.header.stamp = now.to_msg()
+    def _restart_window(self, now: float) -> None:
         hw = self.hardware
+        self._window.restart(now, hw.refused_setpoints if hw is not None else 0)
+
+    def _tick_diagnostics(self) -> None:
+        """1 Hz: close the counting window and report."""
+        now = steady_now()
+        self._warn_if_no_clock(now)
+        hw = self.hardware
+        self._window.close(now, hw.refused_setpoints if hw is not None else 0)
+        self._publish_diagnostics()
+
+    def _publish_diagnostics(self) -> None:
+        array = DiagnosticArray()
+        array.header.stamp = self.get_clock().now().to_msg()
+        name, values, hw = self.get_fully_qualified_name(), self.values, self.hardware
         if hw is None:
-            array.status.append(
-                self._status(DiagnosticStatus.WARN, "link", "", "not configured", {})
-            )
+            retry = values["reconnect_period_s"] if self._autostart_timer else None
+            failed = self._causes.count("configure")
+            problem = self._configure_problem
+            array.status = [unconfigured_status(name, values["port"], problem, failed, retry)]
         else:
-            for link in hw.link_report():
-                ok = link["state"] == "connected"
-                level = DiagnosticStatus.OK if ok else DiagnosticStatus.ERROR
-                message = link["message"] if ok else f"{link['state']}: {link['message']}"
-                array.status.append(self._status(level, "link", link["port"], message, link))
-            array.status.append(self._envelope_status(hw, rates))
+            array.status = [
+                link_status(name, link, self._causes, values["reconnect_period_s"])
+                for link in hw.link_report()
+            ]
+            array.status.append(
+                pressures_status(
+                    name, values["port"], hw, self._window.period, values["publish_rate_hz"]
+                )
+            )
         self._diag_pub.publish(array)
 
-    def _envelope_status(self, hw: GripperHardware, rates: dict[Line, float]) -> DiagnosticStatus:
-        faults = p.Fault(0)
-        for sample in list(hw.last.values()):
-            faults |= sample.faults
-        level = DiagnosticStatus.ERROR if faults else DiagnosticStatus.OK
-        message = "ok" if not faults else f"board faults: {p.flag_names(faults)}"
-        if level == DiagnosticStatus.OK and hw.refused_setpoints:
-            level, message = DiagnosticStatus.WARN, f"last refused: {hw.last_refusal}"
-        values = {
-            "board_faults": p.flag_names(faults),
-            "inflation_target_kpa": f"{hw.inflation_target_kpa:.1f}",
-            "vacuum_on": str(hw.vacuum_on),
-            "refused_setpoints": str(hw.refused_setpoints),
-            "last_refusal": hw.last_refusal,
-            "dwell_trips": str(hw.dwell_trips),
-            "inflation_rate_hz": f"{rates[Line.INFLATION]:.1f}",
-            "vacuum_rate_hz": f"{rates[Line.VACUUM]:.1f}",
-            "max_inflation_kpa": f"{hw.envelope.max_inflation_kpa:.1f}",
-        }
-        return self._status(level, "pressures", self.values["port"], message, values)
-
-    def _status(
-        self, level: bytes, part: str, hardware_id: str, message: str, values: dict[str, str]
-    ) -> DiagnosticStatus:
-        status = DiagnosticStatus()
-        status.level = level
-        status.name = f"{self.get_fully_qualified_name()}: {part}"
-        status.hardware_id = hardware_id
-        status.message = message
-        status.values = [KeyValue(key=k, value=str(v)) for k, v in values.items()]
-        return status
+    def _warn_if_no_clock(self, now: float) -> None:
+        """use_sim_time with no /clock yet: stamps are 0 (the hardware runs on regardless)."""
+        clock = self.get_clock()
+        if clock.ros_time_is_active and clock.now().nanoseconds == 0:
+            text = "use_sim_time is true and no /clock has arrived: message stamps are 0"
+            self._log(self._causes.report("clock", text, now, "warn"))
+        else:
+            self._log(self._causes.clear("clock", now, "/clock arrived"))
 
 
 def main() -> int:

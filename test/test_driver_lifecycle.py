@@ -1,0 +1,292 @@
+"""driver_node's lifecycle by the book, driven as `ros2 lifecycle` and `ros2 param` drive it."""
+
+from __future__ import annotations
+
+import os
+import subprocess
+import sys
+import time
+from collections.abc import Iterator
+from pathlib import Path
+
+import pytest
+from diagnostic_msgs.msg import DiagnosticStatus
+from helpers import sim_runner, wait_until
+from lifecycle_helpers import RosoutLog, change_state, get_state, set_parameter
+from rclpy.node import Node
+from ros_helpers import call, overrides, ros_context, spinning
+from std_msgs.msg import Float64
+from std_srvs.srv import SetBool, Trigger
+from test_driver_node import Probe
+from visualization_msgs.msg import Marker
+
+from octogripper_ros.nodes.driver_node import DriverNode
+
+pytestmark = pytest.mark.ros
+ROOT = Path(__file__).resolve().parents[1]
+DRIVER = "/octogripper_driver"
+
+
+class Rig:
+    def __init__(self, driver: DriverNode, probe: Probe) -> None:
+        self.driver, self.probe, self.user = driver, probe, probe.node
+        self.shapes: list[Marker] = []
+        self.user.create_subscription(Marker, "arm_shape", self.shapes.append, 10)
+        self.log = RosoutLog(self.user, "octogripper_driver")
+
+    @property
+    def board(self):
+        return self.driver.hardware.runners[0].board
+
+    def transition(self, name: str) -> bool:
+        return change_state(self.user, DRIVER, name)
+
+    def set(self, name: str, value: object) -> tuple[bool, str]:
+        return set_parameter(self.user, DRIVER, name, value)
+
+    def trigger(self, name: str) -> Trigger.Response:
+        return call(self.user, Trigger, name, Trigger.Request())
+
+    def counts(self) -> dict[str, int]:
+        p = self.probe
+        with p.lock:
+            diags = sum(
+                1 for a in p.diagnostics if any(s.name.startswith(f"{DRIVER}:") for s in a.status)
+            )
+            return {
+                "inflation": len(p.inflation),
+                "vacuum": len(p.vacuum),
+                "diagnostics": diags,
+                "arm_shape": len(self.shapes),
+            }
+
+
+@pytest.fixture
+def rig() -> Iterator[Rig]:
+    with ros_context() as context:
+        driver = DriverNode(
+            context=context,
+            parameter_overrides=overrides(publish_rate_hz=100.0, reconnect_period_s=0.1),
+        )
+        probe = Probe(Node("probe", context=context))
+        try:
+            with spinning(context, driver, probe.node):
+                assert driver.hardware is not None and driver.hardware.wait_connected(5.0)
+                yield Rig(driver, probe)
+        finally:
+            driver.close()
+            driver.destroy_node()
+            probe.node.destroy_node()
+
+
+def values(status: DiagnosticStatus) -> dict[str, str]:
+    return {kv.key: kv.value for kv in status.values}
+
+
+def rates_over(rig: Rig, seconds: float) -> dict[str, float]:
+    before = rig.counts()
+    time.sleep(seconds)  # measuring a rate: the window is the measurement, not a wait
+    after = rig.counts()
+    return {k: (after[k] - before[k]) / seconds for k in before}
+
+
+def test_deactivate_then_activate_brings_every_stream_and_service_back(rig: Rig) -> None:
+    wait_until(lambda: rig.counts()["arm_shape"] > 0, 3.0, "the first arm_shape")
+    assert rig.transition("deactivate")
+    assert get_state(rig.user, DRIVER) == "inactive"
+    quiet = rates_over(rig, 1.0)
+    assert quiet["inflation"] == 0 and quiet["arm_shape"] == 0  # lifecycle publishers inactive
+    assert rig.transition("activate")
+    rates = rates_over(rig, 2.5)
+    assert rates["inflation"] > 50 and rates["vacuum"] > 50  # 100 Hz asked
+    assert rates["arm_shape"] > 5  # 10 Hz
+    assert rates["diagnostics"] >= 0.7  # 1 Hz
+    assert call(rig.user, SetBool, "set_vacuum", SetBool.Request(data=True)).success
+    rig.probe.setpoint.publish(Float64(data=80_000.0))
+    wait_until(lambda: rig.board.inflation_setpoint_kpa == pytest.approx(80.0), 3.0, "80 kPa")
+
+
+def test_services_say_the_state_while_inactive_and_vent_still_works(rig: Rig) -> None:
+    rig.probe.setpoint.publish(Float64(data=60_000.0))
+    wait_until(lambda: rig.board.inflation_setpoint_kpa == pytest.approx(60.0), 3.0, "60 kPa")
+    assert rig.transition("deactivate")
+    assert rig.board.inflation_setpoint_kpa == 0.0  # deactivate vents
+    answer = call(rig.user, SetBool, "set_vacuum", SetBool.Request(data=True))
+    assert not answer.success and answer.message == "driver is inactive: activate it first"
+    assert not rig.trigger("clear_faults").success
+    assert rig.trigger("vent").success  # always safe: allowed while the port is open
+    rig.probe.setpoint.publish(Float64(data=50_000.0))
+    wait_until(lambda: rig.log.matching("ignored: the driver is inactive"), 3.0, "the refusal")
+    assert rig.board.inflation_setpoint_kpa == 0.0
+    assert rig.transition("cleanup")
+    answer = rig.trigger("vent")
+    assert not answer.success and "unconfigured: configure and activate" in answer.message
+
+
+def test_cleanup_set_configure_applies_the_new_value(rig: Rig) -> None:
+    assert rig.board.telemetry_hz == 100.0
+    ok, why = rig.set("publish_rate_hz", 40.0)
+    assert not ok and "read at configure" in why and "active" in why
+    assert rig.transition("deactivate") and rig.transition("cleanup")
+    assert rig.driver.hardware is None
+    assert rig.set("publish_rate_hz", 40.0) == (True, "")
+    assert rig.set("sim_gripper", "alpha_9") == (True, "")
+    assert rig.transition("configure")
+    assert rig.driver.hardware.wait_connected(5.0)
+    assert rig.board.telemetry_hz == 40.0
+    assert rig.board.world.gripper.alpha_deg == 9.0
+    assert rig.transition("activate")
+    n = rig.counts()["inflation"]
+    wait_until(lambda: rig.counts()["inflation"] > n + 20, 3.0, "publishing again")
+
+
+def test_live_parameters_apply_at_once_and_unsafe_changes_are_refused(rig: Rig) -> None:
+    ok, why = rig.set("max_inflation_kpa", 400.0)
+    assert not ok and "out of range" in why
+    ok, why = rig.set("control_rate_hz", "fast")
+    assert not ok and "control_rate_hz" in why and "float" in why
+    assert rig.set("control_rate_hz", 100.0) == (True, "")
+    assert rig.set("frame_id", "left_hand") == (True, "")
+    wait_until(
+        lambda: rig.probe.vacuum and rig.probe.vacuum[-1].header.frame_id == "left_hand",
+        3.0,
+        "the new frame_id",
+    )
+    rig.probe.setpoint.publish(Float64(data=200_000.0))
+    wait_until(lambda: rig.board.inflation_setpoint_kpa == pytest.approx(200.0), 3.0, "200 kPa")
+    assert rig.set("max_inflation_kpa", 150.0) == (True, "")
+    # Lowered at once: the target follows, and the board enforces the new limit itself.
+    wait_until(lambda: rig.board.inflation_setpoint_kpa == pytest.approx(150.0), 3.0, "150 kPa")
+    assert rig.board.envelope.max_inflation_kpa == 150.0
+    rig.probe.setpoint.publish(Float64(data=160_000.0))
+    wait_until(lambda: rig.driver.hardware.refused_setpoints == 1, 3.0, "the refusal")
+    assert "exceeds max_inflation 150.0" in rig.driver.hardware.last_refusal
+    ok, why = rig.set("max_inflation_kpa", 250.0)
+    assert not ok and "raising 'max_inflation_kpa' from 150.0 to 250.0" in why
+    ok, why = rig.set("autostart", False)
+    assert not ok
+
+
+def test_a_failed_vent_on_deactivate_is_an_error_that_closes_the_port(rig: Rig) -> None:
+    rig.probe.setpoint.publish(Float64(data=60_000.0))
+    wait_until(lambda: rig.board.inflation_setpoint_kpa == pytest.approx(60.0), 3.0, "60 kPa")
+    rig.driver.hardware.runners[0].cut_link()
+    wait_until(lambda: not rig.driver.hardware.connected, 3.0, "the link lost")
+    assert not rig.transition("deactivate")  # ERROR -> on_error -> unconfigured
+    assert get_state(rig.user, DRIVER) == "unconfigured"
+    assert rig.driver.hardware is None
+    wait_until(
+        lambda: rig.log.matching("deactivate could not vent", "error"), 3.0, "the error logged"
+    )
+    assert "configure to start again" in rig.log.matching("deactivate could not vent")[0]
+    wait_until(
+        lambda: (
+            (s := rig.probe.latest_status("link")) is not None
+            and s.level == DiagnosticStatus.ERROR
+            and "could not vent" in s.message
+        ),
+        3.0,
+        "the error on /diagnostics",
+    )
+    assert rig.transition("configure") and rig.transition("activate")  # and it recovers
+    assert rig.driver.hardware.wait_connected(5.0)
+
+
+def test_configure_fails_with_the_reason_when_the_port_cannot_be_opened(tmp_path: Path) -> None:
+    link = tmp_path / "board"
+    with ros_context() as context:
+        driver = DriverNode(
+            context=context, parameter_overrides=overrides(port=str(link), autostart=False)
+        )
+        user = Node("user", context=context)
+        try:
+            with spinning(context, driver, user):
+                assert not change_state(user, DRIVER, "configure")
+                assert get_state(user, DRIVER) == "unconfigured"
+                runner = sim_runner(link_path=str(link)).start()
+                try:
+                    assert change_state(user, DRIVER, "configure")
+                    assert driver.hardware.wait_connected(5.0)
+                finally:
+                    driver.close()
+                    runner.stop()
+        finally:
+            driver.destroy_node()
+            user.destroy_node()
+
+
+def test_autostart_retries_configure_until_the_port_appears_logging_the_cause_once(
+    tmp_path: Path,
+) -> None:
+    link = tmp_path / "board"
+    runner = None
+    with ros_context() as context:
+        user = Node("user", context=context)
+        log = RosoutLog(user, "octogripper_driver")
+        probe = Probe(Node("probe", context=context))
+        driver = DriverNode(
+            context=context, parameter_overrides=overrides(port=str(link), reconnect_period_s=0.05)
+        )
+        try:
+            with spinning(context, driver, user, probe.node):
+                wait_until(
+                    lambda: (
+                        (s := probe.latest_status("link")) is not None
+                        and "does not exist" in s.message
+                        and "retrying configure every 0.05 s" in s.message
+                    ),
+                    3.0,
+                    "the cause on /diagnostics",
+                )
+                wait_until(
+                    lambda: int(values(probe.latest_status("link"))["failed_attempts"]) >= 15,
+                    5.0,
+                    "15 failed attempts (that the log must not repeat)",
+                )
+                runner = sim_runner(link_path=str(link)).start()
+                wait_until(lambda: driver.state_label == "active", 5.0, "active by itself")
+                wait_until(lambda: log.matching("connected to "), 5.0, "connected")
+                assert log.matching("configure succeeded")
+                assert len(log.matching("does not exist")) == 2  # the cause, then its clearing
+                with log.lock:
+                    texts = [m for _, m in log.lines]
+                opening = [i for i, m in enumerate(texts) if m.startswith("opening ")]
+                connected = [i for i, m in enumerate(texts) if m.startswith("connected to ")]
+                assert opening[0] < connected[0]
+        finally:
+            driver.close()
+            for node in (driver, user, probe.node):
+                node.destroy_node()
+            if runner is not None:
+                runner.stop()
+
+
+def test_bare_run_is_active_and_shutdown_ends_the_process(tmp_path: Path) -> None:
+    env = dict(os.environ, PYTHONPATH=f"{ROOT}{os.pathsep}{os.environ.get('PYTHONPATH', '')}")
+    process = subprocess.Popen(
+        [sys.executable, "-m", "octogripper_ros.nodes.driver_node"],
+        env=env,
+        stdout=subprocess.DEVNULL,
+        stderr=subprocess.PIPE,
+        text=True,
+    )
+    try:
+        with ros_context() as context:
+            user = Node("user", context=context)
+            try:
+                with spinning(context, user):
+                    wait_until(
+                        lambda: user.count_publishers(f"{DRIVER}/transition_event") > 0,
+                        20.0,
+                        "the driver process",
+                    )
+                    wait_until(lambda: get_state(user, DRIVER) == "active", 10.0, "active")
+                    assert change_state(user, DRIVER, "shutdown")
+                    assert process.wait(timeout=10.0) == 0
+            finally:
+                user.destroy_node()
+    finally:
+        if process.poll() is None:
+            process.kill()
+        _out, err = process.communicate(timeout=5)
+    assert "Traceback" not in err

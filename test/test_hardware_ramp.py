@@ -1,0 +1,29 @@
+"""The ramp's last step reaches the board even when it is smaller than the resend threshold."""
+
+from __future__ import annotations
+
+import pytest
+from helpers import wait_until
+
+from octogripper_ros.hardware import GripperHardware, HardwareSettings, SimSettings
+from octogripper_ros.safety import SafetyEnvelope
+from octogripper_ros.sim.scene import load_scene
+
+
+def test_a_ramp_ending_a_hair_short_still_sends_the_exact_target() -> None:
+    settings = HardwareSettings(
+        envelope=SafetyEnvelope(ramp_kpa_per_s=2000.0), sim=SimSettings(load_scene("empty"))
+    )
+    hw = GripperHardware(settings)
+    hw.start()
+    try:
+        assert hw.wait_connected(5.0)
+        board = hw.runners[0].board
+        hw.set_inflation_target(200.0)
+        hw.control_step(0.0)  # the ramp starts here
+        hw.control_step(0.09997)  # 199.94 kPa: on the wire as 199.9
+        wait_until(lambda: board.inflation_setpoint_kpa == pytest.approx(199.9), 3.0, "199.9")
+        hw.control_step(0.2)  # 200.0: only 0.06 kPa more, but the ramp's end
+        wait_until(lambda: board.inflation_setpoint_kpa == pytest.approx(200.0), 3.0, "200")
+    finally:
+        hw.stop()
