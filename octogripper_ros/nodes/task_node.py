@@ -14,6 +14,7 @@ from __future__ import annotations
 
 import threading
 from dataclasses import replace
+from typing import Any
 
 from diagnostic_msgs.msg import DiagnosticArray, DiagnosticStatus, KeyValue
 from rclpy.callback_groups import MutuallyExclusiveCallbackGroup, ReentrantCallbackGroup
@@ -27,6 +28,7 @@ from std_srvs.srv import SetBool, Trigger
 from ..model.errors import ModelError
 from ..model.geometry import Design
 from ..model.tables import wrap_pressure_kpa
+from ..reporting import CauseLog
 from ..resources import config_file
 from ..task import (
     Action,
@@ -48,7 +50,14 @@ from ..task import (
     Vent,
     load_profile,
 )
-from .common import Param, ParameterError, declare_all, run_node
+from .common import (
+    Param,
+    ParameterError,
+    declare_all,
+    run_node,
+    steady_clock,
+    steady_now,
+)
 
 PARAMS = [
     Param("profile", "alpha_4_5", "gripper profile: name in config/profiles or a YAML path"),
@@ -91,7 +100,8 @@ ARM_MOTIONS = ("lift", "transport", "deliver")
 
 
 class TaskNode(Node):
-    def __init__(self, name: str = "octogripper_task", **kwargs: object) -> None:
+    def __init__(self, name: str = "octogripper_task", **kwargs: Any) -> None:
+        kwargs.setdefault("automatically_declare_parameters_from_overrides", True)
         super().__init__(name, **kwargs)
         self.values = v = declare_all(self, PARAMS)
         try:
@@ -100,6 +110,10 @@ class TaskNode(Node):
             )
         except (ProfileError, OSError) as exc:
             raise ParameterError(f"parameter 'profile': {exc}") from exc
+        except UnicodeDecodeError:
+            raise ParameterError(
+                f"parameter 'profile': {v['profile']} is not a text file (not UTF-8)"
+            ) from None
         if v["object_radius_mm"] > 0:
             self.task_config = wrap_for_object(
                 self.task_config, v["object_radius_mm"], v["arm_taper_deg"]
@@ -111,6 +125,7 @@ class TaskNode(Node):
         self._link_lost = False
         self._joy_buttons: tuple[bool, bool] = (False, False)
         self._diag_fault = ""
+        self._causes = CauseLog()  # a Joy stream at 50 Hz must not log 50 lines a second
 
         # Reentrant, for callers who compose these nodes in a multi-threaded executor; the
         # package itself spins them single-threaded (a waiting grip is a coroutine).
@@ -149,23 +164,30 @@ class TaskNode(Node):
                 self._handler(request),
                 callback_group=services,
             )
-        self.create_timer(1.0 / v["tick_rate_hz"], self._tick, callback_group=self._ticks)
-        self.create_timer(1.0, self._publish_diagnostics)
+        # Phase timeouts and the detector's debounce are hardware timing: the steady clock,
+        # which a simulator's /clock (use_sim_time) can neither pause nor rewind.
+        clock = steady_clock()
+        self.create_timer(
+            1.0 / v["tick_rate_hz"], self._tick, callback_group=self._ticks, clock=clock
+        )
+        self.create_timer(1.0, self._publish_diagnostics, clock=clock)
         self._publish_phase(Phase.IDLE)
 
     # --- time ---------------------------------------------------------------------------
 
     def _now(self) -> float:
-        return self.get_clock().now().nanoseconds * 1e-9
+        """Steady seconds: what the machine's timeouts and the detector run on."""
+        return steady_now()
 
     # --- inputs -------------------------------------------------------------------------
 
     def _on_pressure(self, msg: FluidPressure, inflation: bool) -> None:
         kpa = (msg.fluid_pressure - self.values["ambient_pressure_pa"]) / 1000.0
-        stamp = msg.header.stamp.sec + msg.header.stamp.nanosec * 1e-9
-        t = stamp if stamp > 0 else self._now()
+        # Arrival on the steady clock, not the stamp: stamps follow the node clock (a
+        # simulator's /clock with use_sim_time), the detector's debounce must not.
+        t = self._now()
         with self._lock:
-            self._last_sample = self._now()
+            self._last_sample = t
             actions = []
             if self._link_lost:
                 self._link_lost = False
@@ -238,7 +260,9 @@ class TaskNode(Node):
             response.success, response.message = True, decision.text
             return response
         timer = self.create_timer(
-            self.values["grip_timeout_s"], lambda: outcome.done() or outcome.set_result(None)
+            self.values["grip_timeout_s"],
+            lambda: outcome.done() or outcome.set_result(None),
+            clock=steady_clock(),
         )
         finished = await outcome
         self.destroy_timer(timer)
@@ -277,8 +301,12 @@ class TaskNode(Node):
         with self._lock:
             phase = self.core.machine.phase
         if phase not in (Phase.IDLE, Phase.FAULT):
-            self.get_logger().warning(f"joy ignored: task is in phase {phase}")
+            text = f"joy ignored: task is in phase {phase}"
+            if line := self._causes.report("joy", str(phase), self._now(), "warn", text):
+                self.get_logger().warning(line.text)
             return
+        if line := self._causes.clear("joy", self._now(), "joy accepted again"):
+            self.get_logger().info(line.text)
         bend, suction = buttons
         if bend != self._joy_buttons[0]:
             kpa = self.task_config.wrap_kpa if bend else 0.0
