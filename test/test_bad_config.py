@@ -8,6 +8,8 @@ import sys
 from pathlib import Path
 
 import pytest
+import rclpy
+from rclpy.context import Context
 from ros_helpers import overrides, ros_context
 
 from octogripper_ros.nodes import driver_node, sim_board_node, task_node
@@ -70,12 +72,64 @@ def test_bad_value_in_a_parameter_file_names_the_parameter_in_one_line(tmp_path:
     assert len(errors) == 1 and "max_inflation_kpa" in errors[0]
 
 
-def test_malformed_yaml_parameter_file_is_refused_naming_the_file(tmp_path: Path) -> None:
+def test_malformed_yaml_parameter_file_is_refused_in_one_line_naming_the_file(
+    tmp_path: Path,
+) -> None:
     params = tmp_path / "broken.yaml"
     params.write_text("/**:\n  ros__parameters:\n    port: [unclosed\n")
     result = run_driver("--params-file", str(params))
-    assert result.returncode != 0
-    assert "broken.yaml" in result.stderr
+    assert result.returncode == 2
+    assert result.stderr.strip().count("\n") == 0, result.stderr  # one line, no traceback
+    assert "broken.yaml" in result.stderr and "line 4" in result.stderr
+
+
+def test_a_key_in_a_parameter_file_that_matches_no_parameter_stops_the_node(
+    tmp_path: Path,
+) -> None:
+    params = tmp_path / "typo.yaml"
+    params.write_text("/**:\n  ros__parameters:\n    max_inflaton_kpa: 100.0\n")
+    result = run_driver("--params-file", str(params))
+    assert result.returncode == 2
+    assert result.stderr.strip().count("\n") == 0, result.stderr
+    assert "'max_inflaton_kpa'" in result.stderr and "'max_inflation_kpa'" in result.stderr
+
+
+@pytest.mark.parametrize(
+    "node, typo, closest",
+    [
+        ("driver", "max_inflaton_kpa", "max_inflation_kpa"),
+        ("task", "grip_timeout", "grip_timeout_s"),
+        ("sim_board", "scnee", "scene"),
+    ],
+)
+def test_an_unknown_parameter_is_refused_naming_the_closest_declared_one(
+    node: str, typo: str, closest: str
+) -> None:
+    cls = NODES[node][0]
+    with ros_context() as context, pytest.raises(ParameterError) as caught:
+        cls(context=context, parameter_overrides=overrides(**{typo: 1.0}))
+    assert f"'{typo}'" in str(caught.value) and f"did you mean '{closest}'" in str(caught.value)
+
+
+@pytest.mark.parametrize("node, file", [("driver", "driver.yaml"), ("task", "task.yaml")])
+def test_the_shipped_parameter_files_set_only_declared_parameters(node: str, file: str) -> None:
+    args = ["node", "--ros-args", "--params-file", str(ROOT / "config" / file)]
+    context = Context()
+    rclpy.init(context=context, args=args)
+    try:
+        extra = overrides(autostart=False) if node == "driver" else []
+        NODES[node][0](context=context, parameter_overrides=extra).destroy_node()
+    finally:
+        context.try_shutdown()
+
+
+def test_a_binary_scene_or_profile_file_is_refused_in_one_line(tmp_path: Path) -> None:
+    blob = tmp_path / "blob.yaml"
+    blob.write_bytes(b"\x89PNG\r\n\x1a\n\x00\xff\xfe")
+    with ros_context() as context, pytest.raises(ParameterError, match="not a text file"):
+        driver_node.DriverNode(context=context, parameter_overrides=overrides(sim_scene=str(blob)))
+    with ros_context() as context, pytest.raises(ParameterError, match="not a text file"):
+        task_node.TaskNode(context=context, parameter_overrides=overrides(profile=str(blob)))
 
 
 def test_malformed_scene_file_is_refused_naming_the_file(tmp_path: Path) -> None:

@@ -8,6 +8,8 @@ Fault injection for tests and demos (std_srvs/SetBool, private names):
 
 from __future__ import annotations
 
+from typing import Any
+
 from rclpy.node import Node
 from std_srvs.srv import SetBool
 
@@ -27,7 +29,8 @@ PARAMS = [
 
 
 class SimBoardNode(Node):
-    def __init__(self, name: str = "octogripper_sim_board", **kwargs: object) -> None:
+    def __init__(self, name: str = "octogripper_sim_board", **kwargs: Any) -> None:
+        kwargs.setdefault("automatically_declare_parameters_from_overrides", True)
         super().__init__(name, **kwargs)
         v = declare_all(self, PARAMS)
         try:
@@ -36,6 +39,10 @@ class SimBoardNode(Node):
             )
         except SceneError as exc:
             raise ParameterError(f"parameter 'scene': {exc}") from exc
+        except UnicodeDecodeError:
+            raise ParameterError(
+                f"parameter 'scene': {v['scene']} is not a text file (not UTF-8)"
+            ) from None
         self.runner.start()
         self.create_service(SetBool, "~/cut_link", self._on_cut_link)
         self.create_service(SetBool, "~/freeze", self._on_freeze)
