@@ -16,6 +16,12 @@ class EnvelopeError(ValueError):
     """A setpoint or limit outside the safety envelope. Nothing was changed."""
 
 
+def shown(kpa: float) -> str:
+    """A value as received, without float noise: -0.04 stays '-0.04' (not '-0.0'), 250.04
+    stays '250.04' (not '250.0'), 1e308 stays '1e+308' (not 309 digits)."""
+    return repr(round(kpa, 9)) if math.isfinite(kpa) else repr(kpa)
+
+
 @dataclass(frozen=True)
 class SafetyEnvelope:
     max_inflation_kpa: float = 250.0
@@ -42,16 +48,16 @@ class SafetyEnvelope:
         if not math.isfinite(kpa):
             raise EnvelopeError(f"inflation setpoint {kpa!r} is not a finite number")
         if kpa < 0.0:
-            raise EnvelopeError(f"inflation setpoint {kpa:.1f} kPa is below 0 (gauge)")
+            raise EnvelopeError(f"inflation setpoint {shown(kpa)} kPa is below 0 (gauge)")
         if kpa > HARD_CAP_INFLATION_KPA:
             raise EnvelopeError(
-                f"inflation setpoint {kpa:.1f} kPa exceeds the hard cap "
+                f"inflation setpoint {shown(kpa)} kPa exceeds the hard cap "
                 f"{HARD_CAP_INFLATION_KPA:.0f} kPa"
             )
         if kpa > self.max_inflation_kpa:
             raise EnvelopeError(
-                f"inflation setpoint {kpa:.1f} kPa exceeds max_inflation "
-                f"{self.max_inflation_kpa:.1f} kPa"
+                f"inflation setpoint {shown(kpa)} kPa exceeds max_inflation "
+                f"{shown(self.max_inflation_kpa)} kPa"
             )
         return kpa
 
@@ -59,11 +65,11 @@ class SafetyEnvelope:
         if not math.isfinite(kpa):
             raise EnvelopeError(f"vacuum setpoint {kpa!r} is not a finite number")
         if kpa > 0.0:
-            raise EnvelopeError(f"vacuum setpoint {kpa:.1f} kPa is above 0 (gauge)")
+            raise EnvelopeError(f"vacuum setpoint {shown(kpa)} kPa is above 0 (gauge)")
         if kpa < self.min_vacuum_kpa:
             raise EnvelopeError(
-                f"vacuum setpoint {kpa:.1f} kPa is deeper than min_vacuum "
-                f"{self.min_vacuum_kpa:.1f} kPa"
+                f"vacuum setpoint {shown(kpa)} kPa is deeper than min_vacuum "
+                f"{shown(self.min_vacuum_kpa)} kPa"
             )
         return kpa
 

@@ -11,76 +11,25 @@ from pathlib import Path
 
 import pytest
 from diagnostic_msgs.msg import DiagnosticStatus
+from driver_rig import DRIVER, Rig, driver_rig, values
 from helpers import sim_runner, wait_until
-from lifecycle_helpers import RosoutLog, change_state, get_state, set_parameter
+from lifecycle_helpers import RosoutLog, change_state, get_state
 from rclpy.node import Node
 from ros_helpers import call, overrides, ros_context, spinning
 from std_msgs.msg import Float64
-from std_srvs.srv import SetBool, Trigger
+from std_srvs.srv import SetBool
 from test_driver_node import Probe
-from visualization_msgs.msg import Marker
 
 from octogripper_ros.nodes.driver_node import DriverNode
 
 pytestmark = pytest.mark.ros
 ROOT = Path(__file__).resolve().parents[1]
-DRIVER = "/octogripper_driver"
-
-
-class Rig:
-    def __init__(self, driver: DriverNode, probe: Probe) -> None:
-        self.driver, self.probe, self.user = driver, probe, probe.node
-        self.shapes: list[Marker] = []
-        self.user.create_subscription(Marker, "arm_shape", self.shapes.append, 10)
-        self.log = RosoutLog(self.user, "octogripper_driver")
-
-    @property
-    def board(self):
-        return self.driver.hardware.runners[0].board
-
-    def transition(self, name: str) -> bool:
-        return change_state(self.user, DRIVER, name)
-
-    def set(self, name: str, value: object) -> tuple[bool, str]:
-        return set_parameter(self.user, DRIVER, name, value)
-
-    def trigger(self, name: str) -> Trigger.Response:
-        return call(self.user, Trigger, name, Trigger.Request())
-
-    def counts(self) -> dict[str, int]:
-        p = self.probe
-        with p.lock:
-            diags = sum(
-                1 for a in p.diagnostics if any(s.name.startswith(f"{DRIVER}:") for s in a.status)
-            )
-            return {
-                "inflation": len(p.inflation),
-                "vacuum": len(p.vacuum),
-                "diagnostics": diags,
-                "arm_shape": len(self.shapes),
-            }
 
 
 @pytest.fixture
 def rig() -> Iterator[Rig]:
-    with ros_context() as context:
-        driver = DriverNode(
-            context=context,
-            parameter_overrides=overrides(publish_rate_hz=100.0, reconnect_period_s=0.1),
-        )
-        probe = Probe(Node("probe", context=context))
-        try:
-            with spinning(context, driver, probe.node):
-                assert driver.hardware is not None and driver.hardware.wait_connected(5.0)
-                yield Rig(driver, probe)
-        finally:
-            driver.close()
-            driver.destroy_node()
-            probe.node.destroy_node()
-
-
-def values(status: DiagnosticStatus) -> dict[str, str]:
-    return {kv.key: kv.value for kv in status.values}
+    with driver_rig() as made:
+        yield made
 
 
 def rates_over(rig: Rig, seconds: float) -> dict[str, float]:

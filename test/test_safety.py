@@ -78,3 +78,14 @@ def test_dwell_trips_only_after_the_limit_and_resets_when_vented() -> None:
     assert mon.exceeded(100.0, 2.1)
     assert not mon.exceeded(0.0, 2.2)
     assert not mon.exceeded(100.0, 3.0)
+
+
+@pytest.mark.parametrize(
+    "kpa, shown",
+    [(-0.04, "-0.04"), (250.04, "250.04"), (1e308, "1e+308"), (250.00001000000003, "250.00001")],
+)
+def test_a_refusal_prints_the_value_as_received(kpa: float, shown: str) -> None:
+    with pytest.raises(EnvelopeError) as caught:
+        SafetyEnvelope(max_inflation_kpa=250.0).check_inflation(kpa)
+    message = str(caught.value)
+    assert f"setpoint {shown} kPa" in message and len(message) < 120
