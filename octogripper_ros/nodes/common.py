@@ -103,9 +103,10 @@ def declare_all(node: Node, params: Sequence[Param]) -> dict[str, Any]:
     """Declare each parameter with its descriptor; return the values, or raise ParameterError.
 
     The node must be built with `automatically_declare_parameters_from_overrides=True`: every
-    key a parameter file or `-p` sets is then visible, so a key no parameter matches (a typo)
-    stops the node instead of being ignored. Those auto-declared entries are re-declared here
-    with the real descriptor; the override's value stays.
+    key a parameter file or `-p` sets is then visible, so once the node has declared all its
+    parameters, `check_no_unknown_parameters` stops it on a key none matches (a typo) instead
+    of ignoring it. Those auto-declared entries are re-declared here with the real
+    descriptor; the override's value stays.
     """
     values: dict[str, Any] = {}
     for spec in params:
@@ -122,12 +123,12 @@ def declare_all(node: Node, params: Sequence[Param]) -> dict[str, Any]:
         ) as exc:
             raise ParameterError(f"parameter '{spec.name}': {exc}") from exc
         values[spec.name] = coerce(spec, value)
-    check_no_unknown_parameters(node, params)
     return values
 
 
 def check_no_unknown_parameters(node: Node, params: Sequence[Param]) -> None:
-    """Raise ParameterError naming the first key set for this node that it does not declare."""
+    """Raise ParameterError naming the first key set for this node that is none of `params`
+    (all the node declares: call it once everything is declared)."""
     declared = {spec.name for spec in params}
     for name in sorted(node.list_parameters([], 0).names):
         if name in declared or name in RCLPY_PARAMETERS or name.startswith("qos_overrides."):

@@ -47,6 +47,7 @@ from ..safety import EnvelopeError
 from .arm_marker import arm_marker
 from .common import (
     ParameterError,
+    check_no_unknown_parameters,
     coerce,
     declare_all,
     read_all,
@@ -94,6 +95,7 @@ class DriverNode(LifecycleNode):
         kwargs.setdefault("automatically_declare_parameters_from_overrides", True)
         super().__init__(name, **kwargs)
         self.values = declare_all(self, PARAMS)
+        check_no_unknown_parameters(self, PARAMS)
         hardware_settings(self.values)  # a bad start-up configuration stops the node here
         self.finished = Future()  # done at shutdown: run_node then ends the process
         self.hardware: GripperHardware | None = None

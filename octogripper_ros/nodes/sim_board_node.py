@@ -17,7 +17,7 @@ from ..sim.__main__ import build_runner
 from ..sim.factory import LINE_CHOICES
 from ..sim.grippers import FILL_TIME_S
 from ..sim.scene import SceneError
-from .common import Param, ParameterError, declare_all, run_node
+from .common import Param, ParameterError, check_no_unknown_parameters, declare_all, run_node
 
 PARAMS = [
     Param("link_path", "/tmp/octogripper_sim/board", "symlink to the simulated board's pty"),
@@ -33,6 +33,7 @@ class SimBoardNode(Node):
         kwargs.setdefault("automatically_declare_parameters_from_overrides", True)
         super().__init__(name, **kwargs)
         v = declare_all(self, PARAMS)
+        check_no_unknown_parameters(self, PARAMS)
         try:
             self.runner = build_runner(
                 v["link_path"], v["scene"], v["gripper"], v["noise_kpa"], v["lines"]
