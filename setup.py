@@ -20,6 +20,9 @@ setup(
         (f"share/{PACKAGE}/config/profiles", glob("config/profiles/*.yaml")),
     ],
     install_requires=["setuptools"],
+    # colcon picks its pytest test step only for packages that name pytest as a test
+    # dependency; without it `colcon test` ran unittest and found 0 tests.
+    extras_require={"test": ["pytest"]},
     zip_safe=True,
     maintainer="octogripper_ros maintainers",
     maintainer_email="octogripper@example.com",

@@ -17,32 +17,55 @@ PKG = "octogripper_ros"
 EXECUTABLES = ("driver_node", "sim_board_node")
 
 
-@pytest.fixture(scope="module")
-def install(tmp_path_factory: pytest.TempPathFactory) -> Path:
-    colcon = Path(sys.executable).with_name("colcon")
-    if not colcon.exists():
-        colcon = Path(shutil.which("colcon") or "colcon")
-    work = tmp_path_factory.mktemp("colcon")
-    result = subprocess.run(
-        [
-            str(colcon),
-            "--log-base",
-            str(work / "log"),
-            "build",
-            "--base-paths",
-            str(ROOT),
-            "--build-base",
-            str(work / "build"),
-            "--install-base",
-            str(work / "install"),
-        ],
+def colcon(work: Path, *args: str, env: dict[str, str] | None = None):
+    exe = Path(sys.executable).with_name("colcon")
+    if not exe.exists():
+        exe = Path(shutil.which("colcon") or "colcon")
+    return subprocess.run(
+        [str(exe), "--log-base", str(work / "log"), *args],
         cwd=work,
         capture_output=True,
         text=True,
         timeout=300,
+        env=env,
     )
+
+
+def bases(work: Path) -> list[str]:
+    return [
+        "--base-paths",
+        str(ROOT),
+        "--build-base",
+        str(work / "build"),
+        "--install-base",
+        str(work / "install"),
+    ]
+
+
+@pytest.fixture(scope="module")
+def workspace(tmp_path_factory: pytest.TempPathFactory) -> Path:
+    work = tmp_path_factory.mktemp("colcon")
+    result = colcon(work, "build", *bases(work))
     assert result.returncode == 0, result.stdout + result.stderr
-    return work / "install" / PKG
+    return work
+
+
+@pytest.fixture(scope="module")
+def install(workspace: Path) -> Path:
+    return workspace / "install" / PKG
+
+
+def test_colcon_test_runs_pytest_and_test_result_counts_what_ran(workspace: Path) -> None:
+    # One quick test, from a shell that would let DDS out: the run confines itself anyway.
+    env = dict(os.environ, ROS_AUTOMATIC_DISCOVERY_RANGE="SUBNET")
+    only = "test/test_reporting.py::test_keys_are_independent"
+    result = colcon(workspace, "test", *bases(workspace), "--pytest-args", only, env=env)
+    assert result.returncode == 0, result.stdout + result.stderr
+    summary = colcon(workspace, "test-result", "--test-result-base", str(workspace / "build"))
+    assert "Summary: 1 test, 0 errors, 0 failures, 0 skipped" in summary.stdout, summary.stdout
+    log = (workspace / "log" / "latest_test" / PKG / "stdout_stderr.log").read_text()
+    assert "-m pytest" in log or "passed" in log
+    assert "confined to localhost" in log and "SUBNET ignored" in log
 
 
 def test_executables_are_where_ros2_run_looks(install: Path) -> None:
