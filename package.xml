@@ -8,12 +8,14 @@
   <maintainer email="octogripper@example.com">octogripper_ros maintainers</maintainer>
   <license>Apache-2.0</license>
 
+  <!-- Exactly what the code imports (test/test_package_layout.py checks it). -->
   <exec_depend>rclpy</exec_depend>
+  <exec_depend>rcl_interfaces</exec_depend>
+  <exec_depend>ament_index_python</exec_depend>
   <exec_depend>std_msgs</exec_depend>
   <exec_depend>std_srvs</exec_depend>
   <exec_depend>sensor_msgs</exec_depend>
   <exec_depend>diagnostic_msgs</exec_depend>
-  <exec_depend>lifecycle_msgs</exec_depend>
   <exec_depend>visualization_msgs</exec_depend>
   <exec_depend>geometry_msgs</exec_depend>
   <exec_depend>control_msgs</exec_depend>
@@ -27,6 +29,11 @@
 
   <test_depend>python3-pytest</test_depend>
   <test_depend>python3-hypothesis</test_depend>
+  <test_depend>python3-colcon-common-extensions</test_depend>
+  <test_depend>lifecycle_msgs</test_depend>
+  <test_depend>action_msgs</test_depend>
+  <test_depend>builtin_interfaces</test_depend>
+  <test_depend>rosgraph_msgs</test_depend>
   <test_depend>test_msgs</test_depend>
 
   <export>

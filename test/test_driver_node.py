@@ -247,6 +247,7 @@ def test_two_namespaced_grippers_do_not_see_each_other() -> None:
                     3.0,
                     "left vacuum",
                 )
+                assert left_probe.vacuum[-1].header.frame_id == "left/octogripper"  # its own
                 assert right.hardware.runners[0].board.vacuum_setpoint_kpa == 0.0
                 right.hardware.runners[0].cut_link()
                 wait_until(

@@ -2,6 +2,7 @@
 
 from __future__ import annotations
 
+import ast
 import os
 import py_compile
 import shutil
@@ -105,8 +106,43 @@ def test_package_xml_is_format_3_ament_python() -> None:
     assert root.get("format") == "3"
     assert root.findtext("name") == PKG
     assert root.find("export/build_type").text == "ament_python"
-    deps = {e.text for e in root.iter("exec_depend")}
-    assert {"rclpy", "python3-serial", "sensor_msgs", "std_srvs", "diagnostic_msgs"} <= deps
+
+
+# rosdep keys of the Python libraries the code imports (the ROS packages keep their names).
+PYTHON_KEYS = {
+    "serial": "python3-serial",
+    "numpy": "python3-numpy",
+    "scipy": "python3-scipy",
+    "yaml": "python3-yaml",
+    "matplotlib": "python3-matplotlib",
+    "pytest": "python3-pytest",
+    "hypothesis": "python3-hypothesis",
+}
+
+
+def imported(*folders: str) -> set[str]:
+    """rosdep keys of every module imported under these folders (not stdlib, not our own)."""
+    ours = {PKG} | {p.stem for p in (ROOT / "test").glob("*.py")}
+    names: set[str] = set()
+    for folder in folders:
+        for path in (ROOT / folder).rglob("*.py"):
+            for node in ast.walk(ast.parse(path.read_text())):
+                if isinstance(node, ast.Import):
+                    names |= {a.name.split(".")[0] for a in node.names}
+                elif isinstance(node, ast.ImportFrom) and node.level == 0 and node.module:
+                    names.add(node.module.split(".")[0])
+    names -= set(sys.stdlib_module_names) | ours
+    return {PYTHON_KEYS.get(n, n) for n in names}
+
+
+def test_package_xml_declares_exactly_what_the_code_imports() -> None:
+    root = ET.parse(ROOT / "package.xml").getroot()
+    run = {e.text for e in root.iter("exec_depend")}
+    test = {e.text for e in root.iter("test_depend")}
+    assert run == imported(PKG, "launch"), "exec_depend must match the run-time imports"
+    # colcon runs test_package_layout's builds; nothing imports it.
+    assert test | run >= imported("test") and "python3-colcon-common-extensions" in test
+    assert test - {"python3-colcon-common-extensions"} <= imported("test") - run
 
 
 def test_launch_files_compile() -> None:
