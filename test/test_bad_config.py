@@ -111,6 +111,13 @@ def test_an_unknown_parameter_is_refused_naming_the_closest_declared_one(
     assert f"'{typo}'" in str(caught.value) and f"did you mean '{closest}'" in str(caught.value)
 
 
+def test_the_gripper_action_parameters_are_known_to_the_task_node() -> None:
+    with ros_context() as context:
+        task_node.TaskNode(
+            context=context, parameter_overrides=overrides(feedback_rate_hz=30.0)
+        ).destroy_node()
+
+
 @pytest.mark.parametrize("node, file", [("driver", "driver.yaml"), ("task", "task.yaml")])
 def test_the_shipped_parameter_files_set_only_declared_parameters(node: str, file: str) -> None:
     args = ["node", "--ros-args", "--params-file", str(ROOT / "config" / file)]
