@@ -9,7 +9,6 @@ thread with the caller's clock, for drivers that run in simulated time (tests, b
 
 from __future__ import annotations
 
-import contextlib
 import threading
 import time
 from collections import deque
@@ -105,15 +104,16 @@ class DeviceClient:
         self._thread.start()
 
     def stop(self, vent: bool = True) -> None:
-        """Vent the board if it is reachable (waiting briefly for its answer), close the port."""
+        """Close the port; with `vent`, a VENT goes on the wire first if the link is up (its
+        answer is not awaited: the board's watchdog vents anyway once the host is gone)."""
         if vent and self.state is LinkState.CONNECTED:
-            s = self.settings
-            with contextlib.suppress(DeviceError, TimeoutError):
-                self.vent().result(timeout=min(1.0, s.ack_timeout_s * (s.retries + 1)))
+            self.vent()
         self._stop.set()
         self._wake()
         if self._thread is not None:
             self._thread.join(timeout=2.0)
+        elif self._port_open:
+            self._iterate(wait=False)  # stepped by hand: write what is queued now
         self._perform(self.engine.shutdown("stopped"))
         while self._inbox:  # submitted as it stopped: fails now rather than never
             self.engine.submit(self._inbox.popleft())
@@ -167,6 +167,8 @@ class DeviceClient:
     def _run(self) -> None:
         while not self._stop.is_set():
             self._iterate(wait=True)
+        if self._port_open:
+            self._iterate(wait=False)  # a last VENT asked for by stop() goes on the wire
 
     def _wake(self) -> None:
         self._wakeup.set()

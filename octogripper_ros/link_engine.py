@@ -166,7 +166,8 @@ class LinkEngine:
     def open_failed(self, message: str, now: float) -> list[Event]:
         events: list[Event] = []
         self._reopen_at = now + self.settings.reconnect_period_s
-        self._set_state(LinkState.DISCONNECTED, message, events)
+        # Every failed attempt is reported, the same cause again included: users count them.
+        self._set_state(LinkState.DISCONNECTED, message, events, always=True)
         return events
 
     def lost(self, reason: str, now: float) -> list[Event]:
@@ -261,8 +262,10 @@ class LinkEngine:
 
     # --- internals -----------------------------------------------------------------------------
 
-    def _set_state(self, state: LinkState, message: str, events: list[Event]) -> None:
-        if state is self.state and message == self.state_message:
+    def _set_state(
+        self, state: LinkState, message: str, events: list[Event], always: bool = False
+    ) -> None:
+        if state is self.state and message == self.state_message and not always:
             return
         self.state, self.state_message = state, message
         self.connected_generation = self.generation if state is LinkState.CONNECTED else None

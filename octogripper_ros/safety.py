@@ -16,6 +16,12 @@ class EnvelopeError(ValueError):
     """A setpoint or limit outside the safety envelope. Nothing was changed."""
 
 
+def shown(kpa: float) -> str:
+    """A value as received, without float noise: -0.04 stays '-0.04' (not '-0.0'), 250.04
+    stays '250.04' (not '250.0'), 1e308 stays '1e+308' (not 309 digits)."""
+    return repr(round(kpa, 9)) if math.isfinite(kpa) else repr(kpa)
+
+
 @dataclass(frozen=True)
 class SafetyEnvelope:
     max_inflation_kpa: float = 250.0
@@ -40,19 +46,20 @@ class SafetyEnvelope:
     def check_inflation(self, kpa: float) -> float:
         """Return the setpoint if it is inside the envelope, else raise EnvelopeError.
 
-        Messages show the value as received (repr), never rounded into looking legal."""
+        Messages show the value as received, never rounded into looking legal."""
         if not math.isfinite(kpa):
             raise EnvelopeError(f"inflation setpoint {kpa!r} is not a finite number")
         if kpa < 0.0:
-            raise EnvelopeError(f"inflation setpoint {kpa!r} kPa is below 0 (gauge)")
+            raise EnvelopeError(f"inflation setpoint {shown(kpa)} kPa is below 0 (gauge)")
         if kpa > HARD_CAP_INFLATION_KPA:
             raise EnvelopeError(
-                f"inflation setpoint {kpa!r} kPa exceeds the hard cap "
-                f"{HARD_CAP_INFLATION_KPA:g} kPa"
+                f"inflation setpoint {shown(kpa)} kPa exceeds the hard cap "
+                f"{HARD_CAP_INFLATION_KPA:.0f} kPa"
             )
         if kpa > self.max_inflation_kpa:
             raise EnvelopeError(
-                f"inflation setpoint {kpa!r} kPa exceeds max_inflation {self.max_inflation_kpa!r}"
+                f"inflation setpoint {shown(kpa)} kPa exceeds max_inflation "
+                f"{shown(self.max_inflation_kpa)} kPa"
             )
         return kpa
 
@@ -60,10 +67,11 @@ class SafetyEnvelope:
         if not math.isfinite(kpa):
             raise EnvelopeError(f"vacuum setpoint {kpa!r} is not a finite number")
         if kpa > 0.0:
-            raise EnvelopeError(f"vacuum setpoint {kpa!r} kPa is above 0 (gauge)")
+            raise EnvelopeError(f"vacuum setpoint {shown(kpa)} kPa is above 0 (gauge)")
         if kpa < self.min_vacuum_kpa:
             raise EnvelopeError(
-                f"vacuum setpoint {kpa!r} kPa is below the floor {self.min_vacuum_kpa!r} kPa"
+                f"vacuum setpoint {shown(kpa)} kPa is below the floor "
+                f"{shown(self.min_vacuum_kpa)} kPa"
             )
         return kpa
 

@@ -17,7 +17,7 @@ from octogripper_ros import protocol as p
 from octogripper_ros.driver_settings import DriverSettings, SettingsError, driver_settings
 from octogripper_ros.hardware import HardwareSettings
 from octogripper_ros.nodes.common import Param
-from octogripper_ros.nodes.driver_node import PARAMS
+from octogripper_ros.nodes.driver_params import PARAMS
 from octogripper_ros.sim.board import MAX_ERROR_TEXT, SimBoard, fit_text
 from octogripper_ros.sim.factory import SimSettings
 
@@ -33,6 +33,7 @@ NODE_ONLY = {
     "autostart",
     "arm_taper_deg",
     "shape_rate_hz",
+    "log_reminder_s",
 }
 OTHER_STRINGS = {"sim_scene": "empty", "sim_link_path": "/tmp/elsewhere", "port": "/dev/ttyX"}
 

@@ -429,3 +429,12 @@ def test_a_heartbeat_is_due_exactly_one_period_after_the_last_frame() -> None:
     wire.request("VENT", urgent=True)
     [vent] = wire.poll(0.0)
     assert vent.kind == "VENT" and wire.answer(vent) == []  # the HB is not sent again
+
+
+def test_every_failed_attempt_to_open_is_reported_even_for_the_same_cause() -> None:
+    engine = LinkEngine("test", SETTINGS, LIMITS, BOTH)
+    reports = []
+    for attempt in range(3):
+        assert engine.poll(attempt * 1.0) == [Open()]
+        reports += engine.open_failed("serial port test does not exist", attempt * 1.0)
+    assert len(reports) == 3

@@ -130,3 +130,14 @@ def test_a_new_ramp_starts_at_zero_and_dwell_counts_only_above_its_threshold() -
     assert not mon.exceeded(21.0, 10.0)
     assert not mon.exceeded(21.0, 12.0)  # exactly max_dwell_s: not over it yet
     assert mon.exceeded(21.0, 12.001)
+
+
+@pytest.mark.parametrize(
+    "kpa, shown",
+    [(-0.04, "-0.04"), (250.04, "250.04"), (1e308, "1e+308"), (250.00001000000003, "250.00001")],
+)
+def test_a_refusal_prints_the_value_as_received(kpa: float, shown: str) -> None:
+    with pytest.raises(EnvelopeError) as caught:
+        SafetyEnvelope(max_inflation_kpa=250.0).check_inflation(kpa)
+    message = str(caught.value)
+    assert f"setpoint {shown} kPa" in message and len(message) < 120
