@@ -266,13 +266,15 @@ class GripperHardware:
         with self._lock:
             goal = min(self.inflation_target_kpa, self._wire_max_kpa)
             value = min(self.ramp.step(self.inflation_target_kpa, now), self._wire_max_kpa)
-            sent = self._sent_inflation_kpa
+            inflight = self._inflight
+            # Compared with what the board was last told: acknowledged, or still on its way.
+            told = inflight[1] if inflight is not None else self._sent_inflation_kpa
             # Small steps are not worth a frame, but a ramp's last one is: else a ramp ending
             # 0.05 kPa short (timer jitter) would leave the board 0.1 kPa off for good.
-            if value == sent or (abs(value - sent) < SETPOINT_RESEND_KPA and value != goal):
+            if value == told or (abs(value - told) < SETPOINT_RESEND_KPA and value != goal):
                 return
-            if self._inflight is not None and value >= self._inflight[1]:
-                return  # wait for the board's answer before the next rise
+            if inflight is not None and value > inflight[1]:
+                return  # a rise waits for the board's answer; a fall goes at once
         self._send_inflation(value)
 
     def _send_inflation(self, value: float) -> None:

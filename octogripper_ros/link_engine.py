@@ -147,7 +147,7 @@ class LinkEngine:
         self._current: Request | None = None
         self._seq = seq % p.SEQ_MODULO
         self._last_sent: float  # set by every _send; read only once the link is up
-        self._connected_text = ""
+        self._connected_text: str  # set when the board has identified itself
         self._telemetry = TelemetryOrder()
 
     # --- what the port did --------------------------------------------------------------------

@@ -11,9 +11,10 @@ from sim_rig import Rig
 from test_safety_property import user_setpoint
 
 from octogripper_ros import protocol as p
-from octogripper_ros.hardware import FaultLatched, Line
-from octogripper_ros.link import DeviceError, LinkSettings, Superseded
+from octogripper_ros.hardware import FaultLatched, GripperHardware, HardwareSettings, Line
+from octogripper_ros.link import DeviceError, LinkLost, LinkSettings, LinkState, Superseded
 from octogripper_ros.safety import EnvelopeError, SafetyEnvelope
+from octogripper_ros.transport import SerialPorts
 
 
 def trip_watchdog(rig: Rig) -> None:
@@ -273,7 +274,7 @@ def test_the_ramps_last_step_goes_out_though_smaller_than_the_resend_step() -> N
     hw.control_step(t0)  # the ramp starts here
     rig.wait(0.09997)
     hw.control_step(t0 + 0.09997)  # 199.94 kPa: on the wire as 199.9
-    rig.wait(0.00001)
+    rig.wait(0.01)  # answered
     hw.control_step(t0 + 0.09999)  # 199.98: 0.08 more, not the end: not worth a frame
     rig.wait(0.05)
     assert rig.host_inf == [199.9] and rig.board.inflation_setpoint_kpa == 199.9
@@ -291,9 +292,9 @@ def test_a_lower_setpoint_overtakes_a_rise_to_a_slow_board_once() -> None:
     user_setpoint(rig, 50.0)  # one step of the ramp at 50 Hz
     rig.wait(0.05)
     assert rig.host_inf == [50.0]  # outstanding
-    user_setpoint(rig, 0.0)
+    user_setpoint(rig, 0.0)  # queued behind it at once: a fall does not wait for the answer
     rig.wait(0.6)
-    assert rig.host_inf == [50.0, 0.0]
+    assert rig.host_inf == [50.0, 0.0]  # and goes out once
     assert rig.board.inflation_setpoint_kpa == 0.0
 
 
@@ -373,3 +374,37 @@ def test_lowering_the_max_to_where_the_board_already_is_sends_no_setpoint() -> N
     rig.hw.lower_max_inflation(200.0)
     rig.wait(0.1)
     assert rig.host_inf[sent:] == [] and rig.board.envelope.max_inflation_kpa == 200.0
+
+
+def test_before_the_link_is_up_nothing_is_latched_and_commands_fail_as_not_connected(
+    tmp_path,
+) -> None:
+    hw = GripperHardware(HardwareSettings(port=str(tmp_path / "none")), SerialPorts(115200))
+    assert hw.latched_faults == p.Fault(0)
+    state = hw.state()
+    assert (state.link, state.faults, state.refused_setpoints) == (
+        LinkState.DISCONNECTED,
+        p.Fault(0),
+        0,
+    )
+    assert state.link_message == "not started" and not state.healthy
+    [report] = hw.link_report()
+    assert report["lines"] == "inflation+vacuum" and report["board"] == ""
+    assert report["reconnects"] == "0" and report["faults"] == "none"
+    with pytest.raises(LinkLost):
+        hw.set_vacuum(True).result(0)
+
+
+def test_the_state_users_act_on_names_the_worst_link_and_every_fault() -> None:
+    rig = Rig(SafetyEnvelope(max_dwell_s=1.0), split=True)
+    assert rig.hw.state().healthy and rig.hw.state().link is LinkState.CONNECTED
+    trip_dwell(rig)
+    state = rig.hw.state()
+    assert state.faults == p.Fault.DWELL and not state.healthy
+    user_setpoint(rig, 10.0)
+    assert rig.hw.state().refused_setpoints == 1 and "DWELL" in rig.hw.state().last_refusal
+    rig.plugged = False
+    rig.wait(0.05)
+    state = rig.hw.state()
+    assert state.link is LinkState.DISCONNECTED and "inf" in state.link_message
+    assert state.dwell_trips == rig.hw.dwell_trips

@@ -438,3 +438,30 @@ def test_every_failed_attempt_to_open_is_reported_even_for_the_same_cause() -> N
         assert engine.poll(attempt * 1.0) == [Open()]
         reports += engine.open_failed("serial port test does not exist", attempt * 1.0)
     assert len(reports) == 3
+
+
+def test_a_state_repeated_is_not_reported_twice() -> None:
+    wire = Wire()
+    wire.connect()
+    assert any(isinstance(e, StateChanged) for e in wire.engine.shutdown())
+    assert wire.engine.shutdown() == []  # stopped already, for the same reason
+
+
+def test_a_wrong_device_is_named_with_its_port() -> None:
+    wire = Wire()
+    wire.poll()
+    [identify] = wire.run(wire.engine.opened(0.0))
+    other = p.Identity("gps-receiver", "2", "1", frozenset()).to_fields()
+    wire.answer(identify, p.Frame(identify.seq, p.Kind.OK, other))
+    assert wire.engine.state_message == (
+        "device on test identifies as 'gps-receiver' with lines none; expected 'octoboard*' "
+        "with INF+VAC: check the 'port' parameter"
+    )
+
+
+def test_telemetry_drops_add_up() -> None:
+    wire = Wire()
+    wire.connect()
+    for seq in (1, 3, 7):  # one dropped, then three
+        wire.engine.feed(tel(seq, 5000 + 10 * seq), wire.now)
+    assert wire.engine.stats.telemetry_dropped == 4

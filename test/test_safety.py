@@ -141,3 +141,7 @@ def test_a_refusal_prints_the_value_as_received(kpa: float, shown: str) -> None:
         SafetyEnvelope(max_inflation_kpa=250.0).check_inflation(kpa)
     message = str(caught.value)
     assert f"setpoint {shown} kPa" in message and len(message) < 120
+
+
+def test_the_hard_cap_itself_is_allowed() -> None:
+    assert SafetyEnvelope(max_inflation_kpa=300.0).check_inflation(300.0) == 300.0
