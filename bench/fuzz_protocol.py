@@ -148,14 +148,10 @@ def client_totals(harness: ClientHarness, totals: Counter[str]) -> None:
     dec, st = engine.decoder.stats, engine.stats
     totals["client: rejected_checksum"] += dec.rejected_checksum
     totals["client: rejected_malformed (decoder + broken TEL fields)"] += dec.rejected_malformed
-    totals["client: stale_frames (late/future/mismatched answers, replayed TEL)"] += (
-        st.stale_frames
-    )
+    totals["client: stale_frames (late/future/mismatched answers, replayed TEL)"] += st.stale_frames
     totals["client: telemetry accepted"] += st.telemetry_frames
     totals["client: telemetry drops counted"] += st.telemetry_dropped
-    totals["client: requests completed by their own answer (handshakes included)"] += (
-        st.completed
-    )
+    totals["client: requests completed by their own answer (handshakes included)"] += st.completed
     totals["client: timeouts / resends"] += st.timeouts
     totals["client: links lost to 3 unanswered tries"] += e.lost_by_timeout
     totals["client: reboots detected (re-identify)"] += st.restarts

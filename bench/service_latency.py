@@ -195,8 +195,9 @@ def summary(result: dict) -> list[str]:
         f" max {wait_ms.max():7.1f} ms ({sum(r['waiting_ok'] for r in rows)}/{len(rows)} ok)",
         f"{'':>8} {'vent latency':>22} p50 {np.median(vent_ms):7.1f} max {vent_ms.max():7.1f} ms"
         f" ({ok}/{len(rows)} ok)",
-        f"{'':>8} {'vent call -> on wire':>22} p50 {np.median(wire_ms):7.2f} max"
-        f" {wire_ms.max():7.2f} ms (at the board the other request waits on)",
+        f"{'':>8} {'vent call -> on wire':>22} p50 {np.median(wire_ms):7.2f} p95"
+        f" {np.percentile(wire_ms, 95):7.2f} max {wire_ms.max():7.2f} ms"
+        f" (at the board the other request waits on; {np.mean(wire_ms <= 20):.0%} within 20 ms)",
         f"{'':>8} {'inflation msg gaps':>22} p50 {np.median(gaps):7.1f} p99"
         f" {np.percentile(gaps, 99):7.1f} max {gaps.max():7.1f} ms",
     ]

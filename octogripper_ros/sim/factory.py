@@ -35,7 +35,6 @@ class SimSettings:
         """The scene and gripper these names stand for (SceneError / ValueError if none)."""
         return load_scene(self.scene), gripper_params(self.gripper)
 
-
     def world(self) -> SimWorld:
         scene, gripper = self.load()
         seed = None if self.seed < 0 else self.seed
