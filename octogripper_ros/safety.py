@@ -19,7 +19,7 @@ class EnvelopeError(ValueError):
 def shown(kpa: float) -> str:
     """A value as received, without float noise: -0.04 stays '-0.04' (not '-0.0'), 250.04
     stays '250.04' (not '250.0'), 1e308 stays '1e+308' (not 309 digits)."""
-    return repr(round(kpa, 9)) if math.isfinite(kpa) else repr(kpa)
+    return repr(round(kpa, 9))  # round() leaves inf and nan as they are
 
 
 @dataclass(frozen=True)

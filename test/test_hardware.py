@@ -408,3 +408,27 @@ def test_the_state_users_act_on_names_the_worst_link_and_every_fault() -> None:
     state = rig.hw.state()
     assert state.link is LinkState.DISCONNECTED and "inf" in state.link_message
     assert state.dwell_trips == rig.hw.dwell_trips
+
+
+def test_a_first_ramp_step_of_exactly_the_resend_step_is_sent() -> None:
+    rig = Rig(SafetyEnvelope(ramp_kpa_per_s=5.0), control=False)
+    t0 = rig.clock.now
+    user_setpoint(rig, 50.0)
+    rig.hw.control_step(t0)
+    rig.hw.control_step(t0 + 0.02)  # 5 kPa/s for 20 ms: 0.1 kPa, the wire's resolution
+    rig.wait(0.05)
+    assert rig.host_inf == [0.1]
+
+
+def test_stopping_vents_the_board_and_says_nothing_more() -> None:
+    rig = Rig()
+    user_setpoint(rig, 100.0)
+    rig.wait(0.3)
+    assert rig.hw.wait_connected(0.0)
+    events = len(rig.events)
+    rig.hw.stop()
+    assert rig.host_frames[-1].kind == "VENT"  # the last word on the wire
+    rig.wait(0.05, check=False)
+    assert rig.board.inflation_setpoint_kpa == 0.0
+    assert rig.events[events:] == [] and not rig.hw.connected
+    assert not rig.hw.wait_connected(0.01)

@@ -145,3 +145,14 @@ def test_a_refusal_prints_the_value_as_received(kpa: float, shown: str) -> None:
 
 def test_the_hard_cap_itself_is_allowed() -> None:
     assert SafetyEnvelope(max_inflation_kpa=300.0).check_inflation(300.0) == 300.0
+
+
+def test_values_are_shown_as_received_even_when_not_finite() -> None:
+    from octogripper_ros.safety import shown
+
+    assert (shown(-0.04), shown(1e308), shown(math.inf), shown(math.nan)) == (
+        "-0.04",
+        "1e+308",
+        "inf",
+        "nan",
+    )
