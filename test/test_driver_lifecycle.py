@@ -59,7 +59,9 @@ def test_services_say_the_state_while_inactive_and_vent_still_works(rig: Rig) ->
     rig.probe.setpoint.publish(Float64(data=60_000.0))
     wait_until(lambda: rig.board.inflation_setpoint_kpa == pytest.approx(60.0), 3.0, "60 kPa")
     assert rig.transition("deactivate")
-    assert rig.board.inflation_setpoint_kpa == 0.0  # deactivate vents
+    # deactivate vents: the VENT is on the wire before the transition answers, the board acts
+    # on it as it arrives
+    wait_until(lambda: rig.board.inflation_setpoint_kpa == 0.0, 1.0, "vented")
     answer = call(rig.user, SetBool, "set_vacuum", SetBool.Request(data=True))
     assert not answer.success and answer.message == "driver is inactive: activate it first"
     assert not rig.trigger("clear_faults").success
@@ -106,7 +108,7 @@ def test_live_parameters_apply_at_once_and_unsafe_changes_are_refused(rig: Rig) 
     assert rig.set("max_inflation_kpa", 150.0) == (True, "")
     # Lowered at once: the target follows, and the board enforces the new limit itself.
     wait_until(lambda: rig.board.inflation_setpoint_kpa == pytest.approx(150.0), 3.0, "150 kPa")
-    assert rig.board.envelope.max_inflation_kpa == 150.0
+    wait_until(lambda: rig.board.envelope.max_inflation_kpa == 150.0, 1.0, "the board's LIM")
     rig.probe.setpoint.publish(Float64(data=160_000.0))
     wait_until(lambda: rig.driver.hardware.refused_setpoints == 1, 3.0, "the refusal")
     assert "exceeds max_inflation 150.0" in rig.driver.hardware.last_refusal

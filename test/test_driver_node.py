@@ -121,15 +121,19 @@ def test_set_vacuum_true_pulls_the_reading_below_ambient(driver_and_probe) -> No
 def test_out_of_envelope_setpoint_is_refused_and_never_reaches_the_board(driver_and_probe) -> None:
     driver, probe = driver_and_probe
     board = driver.sim_boards[0].board
+    seen = len(probe.diagnostics)
     probe.setpoint.publish(Float64(data=270_000.0))  # 270 kPa > max_inflation 250 kPa
     wait_until(lambda: driver.hardware.refused_setpoints == 1, 3.0, "refusal")
     assert "max_inflation" in driver.hardware.last_refusal
     probe.setpoint.publish(Float64(data=100_000.0))
     wait_until(lambda: board.inflation_setpoint_kpa == pytest.approx(100.0), 3.0, "100 kPa")
     assert board.max_inflation_seen_kpa < 110.0
+    # WARN lasts the one period the refusal fell in: look at every report since, not the last.
     wait_until(
-        lambda: (
-            (s := probe.latest_status("pressures")) is not None and s.level == DiagnosticStatus.WARN
+        lambda: any(
+            s.name.endswith(": pressures") and s.level == DiagnosticStatus.WARN
+            for array in list(probe.diagnostics)[seen:]
+            for s in array.status
         ),
         3.0,
         "refusal on /diagnostics",
