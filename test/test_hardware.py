@@ -411,11 +411,10 @@ def test_the_state_users_act_on_names_the_worst_link_and_every_fault() -> None:
 
 
 def test_a_first_ramp_step_of_exactly_the_resend_step_is_sent() -> None:
-    rig = Rig(SafetyEnvelope(ramp_kpa_per_s=5.0), control=False)
-    t0 = rig.clock.now
+    rig = Rig(SafetyEnvelope(ramp_kpa_per_s=0.1), control=False)
     user_setpoint(rig, 50.0)
-    rig.hw.control_step(t0)
-    rig.hw.control_step(t0 + 0.02)  # 5 kPa/s for 20 ms: 0.1 kPa, the wire's resolution
+    rig.hw.control_step(2.0)
+    rig.hw.control_step(3.0)  # 0.1 kPa/s for 1 s: exactly 0.1 kPa, the wire's resolution
     rig.wait(0.05)
     assert rig.host_inf == [0.1]
 

@@ -150,6 +150,7 @@ def test_the_hard_cap_itself_is_allowed() -> None:
 def test_values_are_shown_as_received_even_when_not_finite() -> None:
     from octogripper_ros.safety import shown
 
+    assert shown(250.00000000006) == "250.0"  # float noise past the 9th decimal is not shown
     assert (shown(-0.04), shown(1e308), shown(math.inf), shown(math.nan)) == (
         "-0.04",
         "1e+308",
