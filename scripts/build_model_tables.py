@@ -1,13 +1,18 @@
 #!/usr/bin/env python3
-"""Regenerate the level-3 tables (octogripper_ros/model/data/section_tables.npz) from level 2.
+"""Regenerate the level-3 tables (octogripper_ros/model/data/*.npz) from levels 2 and 4.
 
+section_tables.npz (default):
 Runs the finite-strain section FE (level 2) on the table mesh for a grid of chamber placements K
 and pressures (Mold Star 30 Gent, chamber fraction 0.05, beta 120 deg), each up to the pressure
 where Gent locking ends the model's range, and refits the one calibration constant
 (calibration.CURVATURE_GAIN) to the two published 200 kPa curvatures. Exits 1 if the literal in
 calibration.py is stale. Takes several minutes on two cores.
 
-    python scripts/build_model_tables.py [--h 0.05] [--jobs 2]
+wrap_tables.npz (--wrap): the level-4 wrap pressure (wrap.wrap_pressure_kpa: the arm with its
+suckers on a round object) over a grid of taper angles and object radii, for the task's
+object_radius_mm (tables.wrap_pressure_kpa interpolates it). About five minutes on two cores.
+
+    nice -n 19 python scripts/build_model_tables.py [--h 0.05] [--jobs 2] [--wrap]
 """
 
 from __future__ import annotations
@@ -47,12 +52,61 @@ def _one(args: tuple[float, float]) -> tuple[float, dict, float]:
     return K, {f: getattr(r, f) for f in FIELDS}, time.perf_counter() - t0
 
 
+WRAP_ALPHAS = np.round(np.arange(0.0, 21.01, 1.5), 4)
+WRAP_RADII = np.round(np.geomspace(15.0, 10000.0, 21), 3)
+
+
+def _wrap_one(args: tuple[float, float]) -> tuple[float, float, tuple[float, float, float, int]]:
+    from octogripper_ros.model import wrap
+    from octogripper_ros.model.errors import ModelError
+
+    alpha, r = args
+    try:
+        p, path = wrap.wrap_pressure_kpa(Design(alpha), r)
+        lo, hi, top = path.best_window()
+        return alpha, r, (p, lo, hi, top)
+    except ModelError:
+        return alpha, r, (np.nan, np.nan, np.nan, 0)
+
+
+def build_wrap(a: argparse.Namespace) -> int:
+    from octogripper_ros.model import wrap
+
+    jobs = [(float(al), float(r)) for al in WRAP_ALPHAS for r in WRAP_RADII]
+    t0 = time.perf_counter()
+    with Pool(a.jobs) as pool:
+        res = {(al, r): v for al, r, v in pool.map(_wrap_one, jobs, chunksize=1)}
+    shape = (len(WRAP_ALPHAS), len(WRAP_RADII))
+    best, lo, hi, top = (np.zeros(shape) for _ in range(4))
+    for i, al in enumerate(WRAP_ALPHAS):
+        for j, r in enumerate(WRAP_RADII):
+            best[i, j], lo[i, j], hi[i, j], top[i, j] = res[(float(al), float(r))]
+        row = " ".join("  -  " if np.isnan(b) else f"{b:5.1f}" for b in best[i])
+        print(f"alpha {al:4.1f}: {row}")
+    out = a.out.parent / "wrap_tables.npz"
+    np.savez_compressed(
+        out,
+        alpha=WRAP_ALPHAS,
+        radius=WRAP_RADII,
+        best=best,
+        low=lo,
+        high=hi,
+        top=top,
+        **wrap.model_constants(),
+    )
+    print(f"wrote {out} ({out.stat().st_size / 1024:.1f} KiB, {time.perf_counter() - t0:.0f} s)")
+    return 0
+
+
 def main(argv: list[str] | None = None) -> int:
     ap = argparse.ArgumentParser(description=__doc__.splitlines()[0])
     ap.add_argument("--h", type=float, default=calibration.TABLE_H)
     ap.add_argument("--jobs", type=int, default=2)
     ap.add_argument("--out", type=Path, default=OUT / "section_tables.npz")
+    ap.add_argument("--wrap", action="store_true", help="build wrap_tables.npz instead")
     a = ap.parse_args(argv)
+    if a.wrap:
+        return build_wrap(a)
     with Pool(a.jobs) as pool:
         results = pool.map(_one, [(float(k), a.h) for k in K_GRID])
     nk, npr = len(K_GRID), len(P_GRID)

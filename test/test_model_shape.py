@@ -6,11 +6,13 @@ import numpy as np
 import pytest
 
 from octogripper_ros.model import beam
+from octogripper_ros.model.errors import ModelError
 from octogripper_ros.model.geometry import Design
 from octogripper_ros.model.shape import (
     bend_from_section,
     fit_circle_curvatures,
     line_strip_points_m,
+    self_contact_clearance_mm,
 )
 
 
@@ -29,12 +31,21 @@ def test_circle_fit_recovers_radius_and_sign_and_is_stable_when_straight() -> No
 
 def test_uniform_curvature_gives_a_circle_and_the_right_average() -> None:
     d = Design(alpha_deg=0.0)  # R_o constant = 4.2, so kappa is uniform
-    b = bend_from_section(d, 100.0, 0.21, 1.0, 5.0, level=2)
-    assert b.kappa_min == pytest.approx(0.05, rel=1e-9)
-    assert b.kappa_max == pytest.approx(0.05, rel=1e-9)
-    # 200 mm at radius 20 mm: the tip has turned 10 rad; tip on the circle about (0, 4.2+20)
+    b = bend_from_section(d, 100.0, 0.042, 1.0, 5.0, level=2)
+    assert b.kappa_min == pytest.approx(0.01, rel=1e-9)
+    assert b.kappa_max == pytest.approx(0.01, rel=1e-9)
+    # 200 mm at radius 100 mm: the tip has turned 2 rad; on the circle about (0, 4.2 + 100)
     tip = np.array(b.tip_xy_mm)
-    assert np.linalg.norm(tip - [0.0, 24.2]) == pytest.approx(20.0, rel=1e-9)
+    assert np.linalg.norm(tip - [0.0, 104.2]) == pytest.approx(100.0, rel=1e-9)
+
+
+def test_a_shape_through_itself_is_refused() -> None:
+    # radius 20 mm: 10 rad, one and a half turns of a 4.2 mm arm around a 20 mm circle
+    with pytest.raises(ModelError) as err:
+        bend_from_section(Design(alpha_deg=0.0), 100.0, 0.21, 1.0, 5.0, level=2)
+    assert err.value.parameter == "pressure_kpa" and "curls into itself" in err.value.reason
+    b = bend_from_section(Design(alpha_deg=0.0), 100.0, 0.042, 1.0, 5.0, level=2)
+    assert self_contact_clearance_mm(Design(alpha_deg=0.0), b.inner_line_xy_mm) > 0
 
 
 def test_tapered_arm_curls_tighter_at_the_tip() -> None:

@@ -77,14 +77,15 @@ def test_bend_outside_the_tables_raises_naming_the_input(
     assert err.value.parameter == name
 
 
-def test_wrap_pressure_matches_object_curvature() -> None:
+def test_curvature_fit_matches_object_curvature() -> None:
     d = Design(4.5)
-    p_small, p_big = tables.wrap_pressure_kpa(d, 30.0), tables.wrap_pressure_kpa(d, 80.0)
+    p_small = tables.curvature_fit_pressure_kpa(d, 30.0)
+    p_big = tables.curvature_fit_pressure_kpa(d, 80.0)
     assert 0 < p_big < p_small <= tables.max_pressure_kpa(d)
     b = tables.bend(d, p_small)
     assert 1 / b.kappa_max < 30.0 < 1 / b.kappa_min  # the object's curvature is inside the range
     with pytest.raises(ModelError) as err:
-        tables.wrap_pressure_kpa(d, 1.0)
+        tables.curvature_fit_pressure_kpa(d, 1.0)
     assert err.value.parameter == "object_radius_mm"
 
 
@@ -108,6 +109,10 @@ def test_shipped_table_is_small_and_matches_the_calibration_literal() -> None:
             assert float(z["h"]) == pytest.approx(0.05)
     t = tables.load_table()
     assert np.all(np.isfinite(t.data["g"])) and np.all(t.p_max >= 195.0)
+    with resources.as_file(
+        resources.files("octogripper_ros.model") / "data" / tables.WRAP_TABLE_FILE
+    ) as f:
+        assert f.stat().st_size < 64 * 1024
 
 
 def test_table_builder_worker_runs_on_a_coarse_mesh() -> None:

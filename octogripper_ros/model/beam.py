@@ -12,6 +12,7 @@ import math
 import numpy as np
 
 from octogripper_ros.model.geometry import Design, unit_section
+from octogripper_ros.model.limits import check_pressure
 from octogripper_ros.model.shape import BendResult, SectionResult, bend_from_section
 
 
@@ -57,10 +58,12 @@ def beam_section(pressures_kpa: np.ndarray | list[float], design: Design) -> Sec
 
 
 def bend(design: Design, pressure_kpa: float) -> BendResult:
-    r = beam_section([pressure_kpa], design)
+    """Level 1 on the same pressure range as every other level (limits.check_pressure)."""
+    p = check_pressure(design, pressure_kpa)
+    r = beam_section([p], design)
     return bend_from_section(
         design,
-        pressure_kpa,
+        p,
         float(r.g[0]),
         float(r.lambda_inner[0]),
         float(r.cavity_volume_ratio[0]),

@@ -1,4 +1,8 @@
-"""The ``octogripper-model`` command: curvature, blocked force, wrap pressure, Fig.-3 maps."""
+"""The ``octogripper-model`` command: curvature, tip force, wrap pressure, the paper's charts.
+
+Every command passes its inputs through the model's one shared check (limits.check_pressure
+and the scenes' own geometry checks), so a bad input fails the same way at every level:
+exit 2 and one line naming the input and the reason."""
 
 from __future__ import annotations
 
@@ -7,17 +11,17 @@ import json
 import sys
 import time
 
-import numpy as np
-
+from octogripper_ros.model.calibration import TABLE_H
 from octogripper_ros.model.errors import ModelError
 from octogripper_ros.model.geometry import Design
 from octogripper_ros.model.shape import BendResult
 
-ALPHAS = np.arange(3.0, 13.51, 1.5)  # the seed's study grid
 
-
-def bend_at_level(design: Design, pressure_kpa: float, level: int) -> BendResult:
-    """The bent arm from the chosen fidelity level (1 beam, 2 section FE, 3 tables, 4 rod)."""
+def bend_at_level(
+    design: Design, pressure_kpa: float, level: int, mesh_h: float = TABLE_H
+) -> BendResult:
+    """The bent arm from the chosen fidelity level (1 beam, 2 section FE at mesh_h, 3 tables,
+    4 rod)."""
     if level == 1:
         from octogripper_ros.model import beam
 
@@ -25,7 +29,7 @@ def bend_at_level(design: Design, pressure_kpa: float, level: int) -> BendResult
     if level == 2:
         from octogripper_ros.model import section_fe
 
-        return section_fe.bend(design, pressure_kpa)
+        return section_fe.bend(design, pressure_kpa, h=mesh_h)
     if level == 3:
         from octogripper_ros.model import tables
 
@@ -47,7 +51,7 @@ def _emit(a: argparse.Namespace, data: dict, text: str) -> None:
 
 def cmd_curvature(a: argparse.Namespace) -> None:
     t0 = time.perf_counter()
-    b = bend_at_level(_design(a), a.pressure, a.level)
+    b = bend_at_level(_design(a), a.pressure, a.level, a.mesh_h)
     sec = time.perf_counter() - t0
     data = {
         "kappa_min": b.kappa_min,
@@ -70,91 +74,77 @@ def cmd_curvature(a: argparse.Namespace) -> None:
 
 
 def cmd_force(a: argparse.Namespace) -> None:
-    from octogripper_ros.model import rod
+    from octogripper_ros.model import force
 
     t0 = time.perf_counter()
-    r = rod.wall_force(_design(a), a.pressure, a.distance)[-1]
+    r = force.tip_force(_design(a), a.pressure, a.distance, friction=a.friction)[-1]
     sec = time.perf_counter() - t0
     data = {
         "force_n": r.force_n,
+        "tip_force_n": r.tip_force_n,
+        "body_force_n": r.body_force_n,
+        "carried_by": r.carried_by,
         "friction_n": r.friction_n,
         "level": 4,
         "seconds": sec,
         "alpha_deg": a.alpha,
         "pressure_kpa": a.pressure,
         "distance_mm": a.distance,
+        "body_contact_mm": r.body_contact_mm,
         "contact_nodes": int(r.contact.sum()),
     }
     _emit(
         a,
         data,
-        f"blocked force {r.force_n:.3f} N  (wall at {a.distance:g} mm, "
-        f"{int(r.contact.sum())} nodes in contact, {sec:.2f} s)",
+        f"force on the surface {r.force_n:.3f} N: tip {r.tip_force_n:.3f} N, body "
+        f"{r.body_force_n:.3f} N (carried by the {r.carried_by}; surface {a.distance:g} mm "
+        f"from the base skin, {sec:.2f} s)",
     )
 
 
 def cmd_wrap(a: argparse.Namespace) -> None:
+    from octogripper_ros.model import tables
+
     t0 = time.perf_counter()
+    d = _design(a)
     data: dict = {"alpha_deg": a.alpha, "object_radius_mm": a.object_radius, "level": a.level}
     if a.level == 3:
-        from octogripper_ros.model import tables
-
-        p = tables.wrap_pressure_kpa(_design(a), a.object_radius)
-        how = "curvature fit"
+        p = tables.wrap_pressure_kpa(d, a.object_radius)
+        how = "level 4's answer, tabulated"
     elif a.level == 4:
         from octogripper_ros.model import wrap
 
-        p, path = wrap.wrap_pressure_kpa(_design(a), a.object_radius)
-        w = next(x for x in path if x.pressure_kpa == p)
-        data |= {
-            "contact_fraction": w.contact_fraction,
-            "contact_length_mm": w.contact_length_mm,
-            "wrap_angle_deg": w.wrap_angle_deg,
-            "normal_force_n": w.normal_force_n,
-        }
-        how = f"rod contact: {w.contact_fraction:.0%} of the arm on it, {w.wrap_angle_deg:.0f} deg"
+        p, path = wrap.wrap_pressure_kpa(d, a.object_radius)
+        lo, hi, top = path.best_window()
+        data |= {"window_kpa": [lo, hi], "touching": top, "connected": path.connected}
+        how = f"rod with suckers: {top} of {path.connected} suckers touch over {lo:g}-{hi:g} kPa"
     else:
         raise ModelError("level", a.level, "wrap pressure comes from level 3 or 4")
     data |= {"pressure_kpa": p, "seconds": time.perf_counter() - t0}
+    try:
+        data["curvature_fit_kpa"] = tables.curvature_fit_pressure_kpa(d, a.object_radius)
+    except ModelError:
+        data["curvature_fit_kpa"] = None
+    fit = data["curvature_fit_kpa"]
     _emit(
         a,
         data,
         f"wrap pressure {p:.1f} kPa for an object of radius {a.object_radius:g} mm "
-        f"(level {a.level}, {how})",
+        f"(level {a.level}, {how}; a curvature fit of the free arm would say "
+        f"{'no answer' if fit is None else f'{fit:.1f} kPa'})",
     )
 
 
 def cmd_map(a: argparse.Namespace) -> None:
-    import matplotlib
+    from pathlib import Path
 
-    matplotlib.use("Agg")
-    import matplotlib.pyplot as plt
+    from octogripper_ros.model import charts
 
-    from octogripper_ros.model import rod, tables
-
-    pressures = np.arange(0.0, a.max_pressure + 0.1, a.step)
-    kap = np.full((len(ALPHAS), len(pressures)), np.nan)
-    force = np.full_like(kap, np.nan)
-    for i, al in enumerate(ALPHAS):
-        d = Design(alpha_deg=float(al))
-        ok = pressures <= tables.max_pressure_kpa(d)
-        kap[i, ok] = [tables.bend(d, float(p)).kappa_avg for p in pressures[ok]]
-        if not a.no_force:
-            force[i, ok] = [r.force_n for r in rod.wall_force(d, pressures[ok], a.distance)]
-    panels = [(kap, "average curvature (1/mm)")]
-    if not a.no_force:
-        panels.append((force, f"blocked force at d = {a.distance:g} mm (N)"))
-    fig, axes = plt.subplots(1, len(panels), figsize=(6 * len(panels), 4.5), squeeze=False)
-    for ax, (z, title) in zip(axes[0], panels, strict=True):
-        im = ax.pcolormesh(pressures, ALPHAS, z, shading="nearest", cmap="viridis")
-        fig.colorbar(im, ax=ax)
-        ax.set_xlabel("pressure (kPa)")
-        ax.set_ylabel("taper angle alpha (deg)")
-        ax.set_title(title)
-    fig.suptitle("Tapered arm, K = 2 (model levels 3 and 4)")
-    fig.tight_layout()
-    fig.savefig(a.out, dpi=120)
+    charts.plot_fig3(Path(a.out), a.max_pressure, a.step, None if a.no_force else float(a.distance))
     print(f"wrote {a.out}")
+    if a.force_out:
+        charts.plot_fig_s11(charts.force_grid(), Path(a.force_out))
+        print(f"wrote {a.force_out}")
 
 
 def build_parser() -> argparse.ArgumentParser:
@@ -173,21 +163,40 @@ def build_parser() -> argparse.ArgumentParser:
     design_args(p)
     p.add_argument("--pressure", type=float, required=True, help="inflation pressure (kPa)")
     p.add_argument("--level", type=int, default=3, help="1 beam, 2 section FE, 3 tables, 4 rod")
+    p.add_argument(
+        "--mesh-h",
+        type=float,
+        default=TABLE_H,
+        help=f"level 2 mesh size in R_o (default {TABLE_H}, the tables' mesh)",
+    )
     p.set_defaults(func=cmd_curvature)
-    p = sub.add_parser("force", help="blocked force on a rigid wall (N)")
+    p = sub.add_parser("force", help="tip force on a rigid flat surface (N)")
     design_args(p)
     p.add_argument("--pressure", type=float, required=True, help="inflation pressure (kPa)")
-    p.add_argument("--distance", type=float, default=30.0, help="wall distance from the axis")
+    p.add_argument(
+        "--distance",
+        type=float,
+        default=30.0,
+        help="gap (mm) between the surface and the arm's sucker-side skin at its base",
+    )
+    p.add_argument("--friction", type=float, default=0.5, help="Coulomb coefficient")
     p.set_defaults(func=cmd_force)
     p = sub.add_parser("wrap-pressure", help="pressure that wraps a round object")
     design_args(p)
     p.add_argument("--object-radius", type=float, required=True, help="object radius (mm)")
     p.add_argument(
-        "--level", type=int, default=3, help="3 curvature fit (tables), 4 rod contact on a disc"
+        "--level",
+        type=int,
+        default=3,
+        help="3 tables (level 4 tabulated), 4 rod with suckers on the object (~1 s)",
     )
     p.set_defaults(func=cmd_wrap)
-    p = sub.add_parser("map", help="heat maps of curvature and force over alpha x P")
-    p.add_argument("--out", required=True, help="PNG file to write")
+    p = sub.add_parser("map", help="heat maps over alpha x P, and the Fig. S11 force chart")
+    p.add_argument("--out", required=True, help="PNG file to write (Fig. 3 layout)")
+    p.add_argument(
+        "--force-out",
+        help="also write force vs pressure per alpha, a panel per d = 10..40 mm (Fig. S11)",
+    )
     p.add_argument("--max-pressure", type=float, default=250.0)
     p.add_argument("--step", type=float, default=10.0)
     p.add_argument("--distance", type=float, default=30.0)

@@ -1,28 +1,30 @@
-"""Level 4: planar rod with the level-2 law, quasi-static, with contact along the body.
+"""Level 4: planar rod with the level-2 law, quasi-static; the scenes add contact to it.
 
 The rod line is the arm's inner (sucker) side, the side that meets walls and objects. Its
 constitutive law comes from the section model (through the level-3 tables): at pressure P the
 rest rotation rate is k0(z) = gain * g * lambda_in / R_o(z) (per reference length) and the
 bending stiffness B(z) = mu * s(P) * R_o(z)^4 (s = dM/db of the section at fixed P); each
-segment stretches by lambda_in. Free of contact it reproduces level 3 exactly.
+segment stretches by lambda_in. Free of contact it reproduces level 3.
 
-Wall scene (the seed's blocked-force setup): base clamped, a rigid wall parallel to the unbent
-axis at distance d from it, on the sucker side, Coulomb friction 0.5. Contact is a stiff
-penalty at every node of the body; friction is a smoothed Coulomb law on each load step's slip
-with the normal force lagged and iterated (incremental-potential style); pressure is applied in
-steps because friction makes the answer path-dependent.
+Unknowns are the segment headings theta (base clamped at the taper heading). Every contact
+point of the scenes (a node of the line, the tip cap's nearest point, a sucker face) is a sum
+of per-segment terms, so its Hessian in theta is diagonal: a scene gives the points' values,
+gradients and diagonal second derivatives, and the rod's damped Newton does the rest
+(force.py: the tip pressing on a flat surface; wrap.py: the arm on a round object).
 """
 
 from __future__ import annotations
 
 import math
-from dataclasses import dataclass, replace
+from collections.abc import Callable
+from dataclasses import replace
 
 import numpy as np
 
 from octogripper_ros.model.calibration import CURVATURE_GAIN
-from octogripper_ros.model.errors import ConvergenceError, ModelError, require_finite
+from octogripper_ros.model.errors import ConvergenceError
 from octogripper_ros.model.geometry import Design
+from octogripper_ros.model.limits import check_pressure
 from octogripper_ros.model.shape import (
     _SEG_IDX,
     N_SEGMENTS,
@@ -33,96 +35,106 @@ from octogripper_ros.model.shape import (
 )
 from octogripper_ros.model.tables import section_at
 
+SectionLaw = Callable[[float], dict[str, float]]
 N_SEG = 60
-K_N = 2.0e3  # contact penalty (N/mm per node): wall penetration ~1e-3 mm at 1 N
-FRICTION = 0.5
-EPS_SLIP = 1e-3  # mm: slip below this is treated as sticking (smoothed Coulomb law)
-_Fric = tuple[np.ndarray, np.ndarray]  # (node x at the step's start, mu * lagged normal force)
+K_N = 2.0e3  # contact penalty (N/mm): penetration ~1e-3 mm at 1 N
+MAX_NEWTON = 200
+ROUND_OFF = 1e-6  # residual (of the bending scale) accepted once the line search stalls
 
 
-@dataclass(frozen=True)
-class RodResult:
-    pressure_kpa: float
-    force_n: float  # total normal force on the wall
-    friction_n: float  # total tangential force on the wall (indicative, see wall_force)
-    xy_mm: np.ndarray  # (N_SEG + 1, 2) inner line, base to tip (frame of shape.py)
-    contact: np.ndarray  # bool per node: touching the wall
-    tip_xy_mm: tuple[float, float]
+class Rod:
+    """The discretised arm at one pressure's law; scenes subclass it and add ``contact``.
 
+    The unknowns are the n segment headings, then ``n_extra`` scene dofs (an object's
+    position, say), which only the scene's contact energy sees."""
 
-class _Rod:
-    def __init__(self, design: Design, n: int) -> None:
+    n_extra = 0
+
+    def __init__(self, design: Design, n: int, section_law: SectionLaw | None = None) -> None:
+        """section_law(P) gives the section answers (tables.section_at's keys); by default
+        the level-3 tables (another law: a sensitivity study, say)."""
         self.d, self.n = design, n
+        self.section = section_law or (lambda p: section_at(design, p))
         L = design.length_mm
         self.dz = L / n
         self.zj = L - self.dz * np.arange(n)  # joint j at the start (base side) of segment j
+        self.z_nodes = L - self.dz * np.arange(n + 1)  # node k, base (L) to tip (0)
         self.r = design.r_o(self.zj)
         self.th_clamp = -math.radians(design.alpha_deg) / 2 if design.tapered else 0.0
         self.p0 = np.array([0.0, design.base_radius_mm])
         self.A = np.tril(np.ones((n, n)))  # node k+1 depends on segments 0..k
         self.p_now = 0.0  # pressure of the current law (named in errors)
-        self.x_prev = np.zeros(n)  # node x at the start of the last load step (friction)
         self.law(0.0)
 
     def law(self, pressure_kpa: float) -> None:
         self.p_now = float(pressure_kpa)
-        s = section_at(self.d, pressure_kpa)
+        s = self.section(pressure_kpa)
         self.ell = s["lambda_inner"] * self.dz
         mu_nmm2 = self.d.material.mu_kpa * 1e-3  # kPa -> N/mm^2
         self.B = mu_nmm2 * s["bending_stiffness"] * self.r**4
         self.k0 = CURVATURE_GAIN * s["g"] * s["lambda_inner"] / self.r
+        # a penalty at least 10x the base's translational stiffness B/dz^3, so a thick
+        # (large-alpha) base pressing on something still penetrates < 0.01 mm
+        self.k_n = max(K_N, 10.0 * float(np.max(self.B)) / self.dz**3)
 
     def nodes(self, th: np.ndarray) -> np.ndarray:
         step = self.ell * np.column_stack([np.cos(th), np.sin(th)])
         return np.vstack([self.p0, self.p0 + np.cumsum(step, axis=0)])
 
+    def node_jacobians(self, th: np.ndarray) -> tuple[np.ndarray, ...]:
+        """For nodes 1..n: d x / d theta, d y / d theta, and their (diagonal) second
+        derivatives, each (n nodes, n segments)."""
+        sn, cs = self.ell * np.sin(th), self.ell * np.cos(th)
+        return self.A * -sn, self.A * cs, self.A * -cs, self.A * -sn
+
     def rest_angles(self) -> np.ndarray:
         return self.th_clamp + np.cumsum(self.k0 * self.dz)
 
-    def energy(self, th: np.ndarray, wall: float | None, fric: _Fric | None):
+    def turns(self) -> float:
+        """Turns the free arm makes at the current law."""
+        return float(np.sum(self.k0 * self.dz)) / (2 * math.pi)
+
+    def bending(self, th: np.ndarray) -> tuple[float, np.ndarray, np.ndarray]:
         prev = np.concatenate([[self.th_clamp], th[:-1]])
         e = th - prev - self.k0 * self.dz
         c = self.B / self.dz
-        E = 0.5 * float(np.sum(c * e * e))
         g = c * e
         g[:-1] -= (c * e)[1:]
         H = np.diag(c + np.concatenate([c[1:], [0.0]])) - np.diag(c[1:], 1) - np.diag(c[1:], -1)
-        if wall is None:
-            return E, g, H
-        xy = self.nodes(th)[1:]
-        sn, cs = np.sin(th), np.cos(th)
-        pen = np.maximum(xy[:, 1] - wall, 0.0)
-        act = pen > 0
-        Jy = self.A * (self.ell * cs)[None, :]
-        Jx = self.A * (-self.ell * sn)[None, :]
-        E += 0.5 * K_N * float(np.sum(pen**2))
-        g += K_N * Jy.T @ pen
-        H += K_N * (Jy[act].T @ Jy[act]) + np.diag(K_N * (self.A.T @ pen) * (-self.ell * sn))
-        if fric is not None:  # lagged-normal smooth Coulomb friction on this step's slip
-            x_prev, mun = fric
-            d = xy[:, 0] - x_prev
-            root = np.sqrt(d * d + EPS_SLIP**2)
-            E += float(np.sum(mun * (root - EPS_SLIP)))
-            w1 = mun * d / root
-            w2 = mun * EPS_SLIP**2 / root**3
-            g += Jx.T @ w1
-            H += (Jx.T * w2) @ Jx + np.diag((self.A.T @ w1) * (-self.ell * cs))
+        return 0.5 * float(np.sum(c * e * e)), g, H
+
+    def contact(self, th: np.ndarray) -> tuple[float, np.ndarray, np.ndarray] | None:
+        """Contact energy, gradient and Hessian of the scene (None: free rod)."""
+        return None
+
+    def contact_summary(self, th: np.ndarray) -> str:
+        return "free rod"
+
+    def energy(self, th: np.ndarray) -> tuple[float, np.ndarray, np.ndarray]:
+        E, g, H = self.bending(th[: self.n])
+        if self.n_extra:
+            g = np.concatenate([g, np.zeros(self.n_extra)])
+            H = np.pad(H, (0, self.n_extra))
+        c = self.contact(th)
+        if c is not None:
+            E, g, H = E + c[0], g + c[1], H + c[2]
         return E, g, H
 
     def limit_step(self, th: np.ndarray, d: np.ndarray) -> np.ndarray:
-        """Newton step as taken (a subclass may shorten it; the wall takes it whole)."""
+        """Newton step as taken (a scene may shorten it)."""
         return d
 
-    def solve(self, th: np.ndarray, wall: float | None, fric: _Fric | None) -> np.ndarray:
+    def solve(self, th: np.ndarray) -> np.ndarray:
         """Damped Newton on the rod energy: exact Hessian, shifted until positive definite
-        (the contact's geometric term can make it indefinite), Armijo backtracking."""
+        (a contact's geometric term can make it indefinite), Armijo backtracking."""
         scale = float(np.max(self.B / self.dz)) * (1.0 + float(np.max(np.abs(self.k0))) * self.dz)
-        for _ in range(200):
-            E, g, H = self.energy(th, wall, fric)
-            if np.max(np.abs(g)) < 1e-9 * scale:
+        eye = np.eye(len(th))
+        for it in range(MAX_NEWTON):
+            E, g, H = self.energy(th)
+            res = float(np.max(np.abs(g)))
+            if res < 1e-9 * scale:
                 return th
             shift = 0.0
-            eye = np.eye(self.n)
             while True:
                 try:
                     c = np.linalg.cholesky(H + shift * eye)
@@ -133,115 +145,54 @@ class _Rod:
             slope = float(g @ d)
             t = 1.0
             while True:
-                e1 = self.energy(th + t * d, wall, fric)[0]
+                e1 = self.energy(th + t * d)[0]
                 if e1 <= E + 1e-4 * t * slope or abs(E - e1) < 1e-13 * max(1.0, abs(E)):
                     break
                 t *= 0.5
                 if t < 1e-10:
+                    if res < ROUND_OFF * scale:
+                        return th  # converged to round-off: no step can lower the energy
                     raise ConvergenceError(
-                        "pressure_kpa", round(self.p_now, 3), "rod equilibrium: line search failed"
+                        "pressure_kpa", round(self.p_now, 3), self._why(th, it, res / scale)
                     )
             th = th + t * d
+        if res < ROUND_OFF * scale:
+            return th  # converged to round-off
         raise ConvergenceError(
-            "pressure_kpa", round(self.p_now, 3), "rod equilibrium not found in 200 Newton steps"
+            "pressure_kpa", round(self.p_now, 3), self._why(th, MAX_NEWTON, res / scale)
         )
 
-
-def wall_force(
-    design: Design,
-    pressure_kpa: float | list[float],
-    distance_mm: float = 30.0,
-    friction: float = FRICTION,
-    n_seg: int = N_SEG,
-    steps_per_100kpa: int = 50,
-) -> list[RodResult]:
-    """Blocked force on the wall at each pressure (one loading path from 0, ascending).
-
-    steps_per_100kpa sets the load step once the arm touches the wall (friction makes the
-    answer path-dependent): the normal force changes by ~1 % between 20 and 200 steps; the
-    tangential (friction) force is indicative only, it depends on the slip of the last step.
-    """
-    d_w = require_finite("distance_mm", distance_mm)
-    if d_w <= design.base_radius_mm:
-        raise ModelError(
-            "distance_mm",
-            distance_mm,
-            f"the wall cuts the arm (base radius {design.base_radius_mm:.1f} mm)",
+    def _why(self, th: np.ndarray, it: int, rel_res: float) -> str:
+        turns = self.turns()
+        cause = (
+            f"the free arm would turn {turns:.2f} times here; past about one turn it needs "
+            "self-contact, not modelled"
+            if turns > 0.9
+            else "the contact set changes more within this load step than Newton can follow "
+            "(a smaller pressure step, or the arm snapping between two shapes)"
         )
-    if not 0.0 <= require_finite("friction", friction) <= 2.0:
-        raise ModelError("friction", friction, "Coulomb coefficient must be in [0, 2]")
-    if not 10 <= n_seg <= 400:
-        raise ModelError("n_seg", n_seg, "rod segments must be in [10, 400]")
-    targets = np.atleast_1d(np.asarray(pressure_kpa, dtype=float))
-    if np.any(np.diff(targets) < 0) or np.any(targets < 0):
-        raise ModelError("pressure_kpa", pressure_kpa, "pressures must be >= 0 and ascending")
-    rod = _Rod(design, n_seg)
-    th = rod.rest_angles()
-    rod.x_prev = rod.nodes(th)[1:, 0]
-    out, p = [], 0.0
-    mun = np.zeros(n_seg)
-    for target in targets:
-        while p < target - 1e-9:
-            # no contact, no path dependence: coarse steps until the arm first touches; then
-            # friction needs fine ones (the answer converges as the steps shrink)
-            fine = bool(np.any(mun > 0)) and friction > 0
-            p = min(p + 100.0 / (steps_per_100kpa if fine else 10), float(target))
-            rod.law(p)
-            th, mun = _step(rod, th, d_w, friction)
-        p = float(target)
-        out.append(_result(rod, th, d_w, target, mun))
-    return out
-
-
-def _step(rod: _Rod, th: np.ndarray, wall: float, mu_f: float) -> tuple[np.ndarray, np.ndarray]:
-    """One load step: friction opposes this step's slip with the normal force lagged from the
-    last iterate (a smooth Coulomb law); a few passes make the normal force consistent."""
-    x_prev = rod.nodes(th)[1:, 0]
-    mun = mu_f * K_N * np.maximum(rod.nodes(th)[1:, 1] - wall, 0.0)
-    for _ in range(12):
-        th = rod.solve(th, wall, (x_prev, mun) if mu_f > 0 and np.any(mun > 0) else None)
-        new = mu_f * K_N * np.maximum(rod.nodes(th)[1:, 1] - wall, 0.0)
-        done = np.max(np.abs(new - mun)) <= 1e-3 * (1e-3 + float(np.max(new)))
-        mun = new
-        if done or mu_f == 0:
-            break
-    rod.x_prev = x_prev
-    return th, mun
-
-
-def _result(rod: _Rod, th: np.ndarray, wall: float, p: float, mun: np.ndarray) -> RodResult:
-    xy = rod.nodes(th)
-    pen = np.maximum(xy[1:, 1] - wall, 0.0)
-    d = xy[1:, 0] - rod.x_prev
-    ft = float(np.sum(mun * d / np.sqrt(d * d + EPS_SLIP**2)))
-    force = float(K_N * np.sum(pen))
-    if not math.isfinite(force):
-        raise ConvergenceError("pressure_kpa", p, "non-finite wall force")
-    return RodResult(
-        float(p),
-        force,
-        ft,
-        xy,
-        np.concatenate([[False], pen > 0]),
-        (float(xy[-1, 0]), float(xy[-1, 1])),
-    )
+        return (
+            f"no rod equilibrium: Newton stalled after {it} steps with the residual at "
+            f"{rel_res:.1e} of the bending scale ({self.contact_summary(th)}); {cause}"
+        )
 
 
 def free_shape(design: Design, pressure_kpa: float, n_seg: int = N_SEG) -> np.ndarray:
     """Rod solution without contact (equals the level-3 shape; a check of the rod)."""
-    rod = _Rod(design, n_seg)
-    rod.law(float(pressure_kpa))
-    return rod.nodes(rod.solve(rod.rest_angles() * 0.5, None, None))
+    rod = Rod(design, n_seg)
+    rod.law(check_pressure(design, pressure_kpa))
+    return rod.nodes(rod.solve(rod.rest_angles() * 0.5))
 
 
 def bend(design: Design, pressure_kpa: float) -> BendResult:
     """Level 4 without contact: the rod's own free shape, measured like the others (its nodes
     are the measuring stations: 40 segments of SUB rod elements each)."""
-    xy = free_shape(design, pressure_kpa, N_SEGMENTS * SUB)
-    s = section_at(design, pressure_kpa)
+    p = check_pressure(design, pressure_kpa)
+    xy = free_shape(design, p, N_SEGMENTS * SUB)
+    s = section_at(design, p)
     base = bend_from_section(
         design,
-        pressure_kpa,
+        p,
         s["g"],
         s["lambda_inner"],
         s["cavity_volume_ratio"],
@@ -258,3 +209,11 @@ def bend(design: Design, pressure_kpa: float) -> BendResult:
         tip_xy_mm=(float(xy[-1, 0]), float(xy[-1, 1])),
         inner_line_xy_mm=xy,
     )
+
+
+def wall_force(design: Design, pressure_kpa: float | list[float], distance_mm: float = 30.0, **kw):
+    """The old name of force.tip_force (the surface now stands distance_mm from the arm's
+    sucker-side skin at its base, not from its axis); kept for its callers."""
+    from octogripper_ros.model.force import tip_force  # force.py builds on this module
+
+    return tip_force(design, pressure_kpa, distance_mm, **kw)

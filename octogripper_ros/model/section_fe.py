@@ -12,12 +12,14 @@ import numpy as np
 import scipy.sparse as sp
 import scipy.sparse.linalg as spla
 
-from octogripper_ros.model.calibration import CURVATURE_GAIN
-from octogripper_ros.model.errors import ConvergenceError, ModelError, require_finite
+from octogripper_ros.model.calibration import CURVATURE_GAIN, TABLE_H
+from octogripper_ros.model.errors import ConvergenceError, ModelError
 from octogripper_ros.model.geometry import Design
+from octogripper_ros.model.limits import check_pressure, pressure_limit
 from octogripper_ros.model.material import Material
 from octogripper_ros.model.section_assembly import DEFAULT_H, SectionModel
 from octogripper_ros.model.shape import BendResult, SectionResult, bend_from_section
+from octogripper_ros.model.table_data import covers
 
 # Gent locks: once the chamber's outer wall nears I1 - 3 = Jm it cannot stretch further, the
 # curvature g(P) peaks and then falls while the chamber balloons sideways. Past that peak the
@@ -27,6 +29,7 @@ from octogripper_ros.model.shape import BendResult, SectionResult, bend_from_sec
 # On the flat top of the peak the answer is still sound; it raises once g has fallen PEAK_DROP
 # below its peak.
 PEAK_DROP = 0.01
+PEAK_PROBE_KPA = 2.5  # bend() also solves this far below the pressure asked
 
 
 def _newton(
@@ -234,18 +237,34 @@ def _fail(
 
 
 def bend(
-    design: Design, pressure_kpa: float, h: float = DEFAULT_H, calibrated: bool = True
+    design: Design, pressure_kpa: float, h: float = TABLE_H, calibrated: bool = True
 ) -> BendResult:
-    """Level 2 for one design and pressure (continuation from 0; seconds, offline use)."""
-    p = require_finite("pressure_kpa", pressure_kpa)
-    r = solve_section(
-        [0.0, p] if p > 0 else [0.0],
-        design.K,
-        design.material,
-        h,
-        design.chamber_fraction,
-        design.beta_deg,
-    )
+    """Level 2 for one design and pressure (continuation from 0; seconds, offline use).
+
+    The pressure passes the shared check (limits.check_pressure): the range is the
+    mesh-converged one levels 2 and 3 share. A coarse mesh locks earlier than the converged
+    limit; inside the range that raises ConvergenceError saying the mesh is too coarse."""
+    p = check_pressure(design, pressure_kpa)
+    # one point just below p as well: a mesh whose own peak lies below p is past it there
+    path = [0.0, p - PEAK_PROBE_KPA, p] if p > 2 * PEAK_PROBE_KPA else ([0.0, p] if p else [0.0])
+    try:
+        r = solve_section(
+            path, design.K, design.material, h, design.chamber_fraction, design.beta_deg
+        )
+        past_own_peak = len(path) == 3 and r.g[-1] < r.g[-2]
+        why = f"on this mesh the curvature peaks below {p:g} kPa and falls"
+    except ConvergenceError as exc:
+        if not covers(design) or h <= TABLE_H:
+            raise
+        past_own_peak, why = True, f"at {p:g} kPa ({exc.reason})"
+    if past_own_peak and covers(design) and h > TABLE_H:
+        raise ConvergenceError(
+            "mesh_h",
+            h,
+            f"{why}; this pressure is inside the mesh-converged range "
+            f"(<= {pressure_limit(design).kpa:.0f} kPa at h = {TABLE_H}): this mesh is too "
+            f"coarse for it, use h <= {TABLE_H}",
+        )
     gain = CURVATURE_GAIN if calibrated else 1.0
     return bend_from_section(
         design,

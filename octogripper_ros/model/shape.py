@@ -103,6 +103,25 @@ def trace_inner_line(
     return z, kappa, xy
 
 
+def self_contact_clearance_mm(design: Design, xy: np.ndarray) -> float:
+    """Smallest gap (mm) between two sections of the arm whose headings differ by at least
+    half a turn (the arm has curled back toward itself); negative: the body passes through
+    itself. Sections are discs of radius R_o(z) around the centre line, which lies R_o(z)
+    behind the inner line (the ballooning section is not widened: a lower bound on contact).
+    +inf if the arm never turns half a turn."""
+    pts = xy[::SUB]
+    z = np.linspace(design.length_mm, 0.0, len(pts))
+    t = np.gradient(pts, axis=0)
+    th = np.unwrap(np.arctan2(t[:, 1], t[:, 0]))
+    if th[-1] - th[0] < math.pi:
+        return math.inf
+    r = design.r_o(z)
+    c = pts - r[:, None] * np.column_stack([-np.sin(th), np.cos(th)])
+    far = np.abs(th[:, None] - th[None, :]) >= math.pi
+    d = np.hypot(c[:, None, 0] - c[None, :, 0], c[:, None, 1] - c[None, :, 1])
+    return float(np.min((d - r[:, None] - r[None, :])[far]))
+
+
 def bend_from_section(
     design: Design,
     pressure_kpa: float,
@@ -112,8 +131,19 @@ def bend_from_section(
     level: int,
     gain: float = 1.0,
 ) -> BendResult:
-    """BendResult for a design from one pressure's section answers."""
+    """BendResult for a design from one pressure's section answers. Raises ModelError
+    (pressure_kpa) where the shape passes through itself: no model here has self-contact."""
     z, kappa, xy = trace_inner_line(design, g, lambda_inner, gain)
+    gap = self_contact_clearance_mm(design, xy)
+    if gap < 0.0:
+        turn = math.degrees(float(np.sum(kappa[1:] + kappa[:-1])) * 0.5 * lambda_inner)
+        turn *= design.length_mm / (len(kappa) - 1)
+        raise ModelError(
+            "pressure_kpa",
+            pressure_kpa,
+            f"the arm curls into itself here (it turns {turn:.0f} deg and its body overlaps "
+            f"itself by {-gap:.1f} mm); self-contact is not modelled",
+        )
     segs = xy[_SEG_IDX]
     seg_k = fit_circle_curvatures(segs)
     if not np.all(np.isfinite(seg_k)):

@@ -19,102 +19,33 @@ import numpy as np
 from octogripper_ros.model.calibration import CURVATURE_GAIN
 from octogripper_ros.model.errors import ModelError, require_finite
 from octogripper_ros.model.geometry import Design, chamber_volume_mm3
-from octogripper_ros.model.material import GENT_MOLD_STAR_30
+from octogripper_ros.model.limits import check_pressure, pressure_limit
 from octogripper_ros.model.shape import BendResult, bend_from_section
-
-TABLE_FILE = "section_tables.npz"
-FIELDS = (
-    "g",
-    "lambda_inner",
-    "cavity_volume_ratio",
-    "bending_stiffness",
-    "y_inner",
-    "rotation_rate",
+from octogripper_ros.model.table_data import (
+    FIELDS,
+    TABLE_FILE,
+    SectionTable,
+    check_covered,
+    k_weights,
+    load_table,
+    section_raw,
 )
 
-
-@dataclass(frozen=True)
-class SectionTable:
-    K: np.ndarray
-    P: np.ndarray
-    p_max: np.ndarray
-    h: float
-    data: dict[str, np.ndarray]
-
-
-@lru_cache(maxsize=1)
-def load_table() -> SectionTable:
-    path = resources.files("octogripper_ros.model") / "data" / TABLE_FILE
-    with resources.as_file(path) as f, np.load(f) as z:
-        data = {k: np.asarray(z[k], dtype=float) for k in FIELDS}
-        return SectionTable(
-            np.asarray(z["K"], float),
-            np.asarray(z["P"], float),
-            np.asarray(z["p_max"], float),
-            float(z["h"]),
-            data,
-        )
-
-
-def _check_design(design: Design) -> None:
-    if design.material != GENT_MOLD_STAR_30:
-        raise ModelError(
-            "material",
-            design.material.name,
-            "tables cover Mold Star 30 Gent only; use level 2 (section_fe.bend)",
-        )
-    if design.chamber_fraction != 0.05:
-        raise ModelError(
-            "chamber_fraction",
-            design.chamber_fraction,
-            "tables cover 0.05 only; use level 2 (section_fe.bend)",
-        )
-    if design.beta_deg != 120.0:
-        raise ModelError(
-            "beta_deg", design.beta_deg, "tables cover 120 deg only; use level 2 (section_fe.bend)"
-        )
-    t = load_table()
-    if not t.K[0] <= design.K <= t.K[-1]:
-        raise ModelError("K", design.K, f"tables cover K in [{t.K[0]}, {t.K[-1]}]")
-
-
-def _k_weights(K: float) -> tuple[int, float]:
-    t = load_table()
-    i = int(np.clip(np.searchsorted(t.K, K) - 1, 0, len(t.K) - 2))
-    return i, (K - t.K[i]) / (t.K[i + 1] - t.K[i])
+__all__ = ["FIELDS", "TABLE_FILE", "SectionTable", "load_table"]
 
 
 def max_pressure_kpa(design: Design) -> float:
-    """Highest pressure the model answers for this design (where Gent locking ends it)."""
-    _check_design(design)
-    i, _ = _k_weights(design.K)
-    return float(min(load_table().p_max[i], load_table().p_max[i + 1]))
+    """Highest pressure the model answers for this design (limits.pressure_limit: Gent
+    locking, the tables' end, or the arm curling into itself, whichever comes first)."""
+    check_covered(design)
+    return pressure_limit(design).kpa
 
 
 def section_at(design: Design, pressure_kpa: float) -> dict[str, float]:
     """Interpolated section answers (lengths in R_o, stiffness in mu R_o^4) at one pressure."""
-    _check_design(design)
-    p = require_finite("pressure_kpa", pressure_kpa)
-    t = load_table()
-    i, wk = _k_weights(design.K)
-    pmax = min(t.p_max[i], t.p_max[i + 1])
-    if not 0.0 <= p <= pmax:
-        raise ModelError(
-            "pressure_kpa",
-            pressure_kpa,
-            f"must be in [0, {pmax:.0f}] kPa for K={design.K}: beyond it the "
-            "chamber wall is past Gent locking and the model gives no answer",
-        )
-    dp = t.P[1] - t.P[0]
-    j = min(int(p / dp), len(t.P) - 2)
-    wp = (p - t.P[j]) / dp
-    out = {}
-    for f in FIELDS:
-        a = t.data[f]
-        lo = a[i, j] + wp * (a[i, j + 1] - a[i, j])
-        hi = a[i + 1, j] + wp * (a[i + 1, j + 1] - a[i + 1, j])
-        out[f] = float(lo + wk * (hi - lo))
-    return out
+    check_covered(design)
+    p = check_pressure(design, pressure_kpa)
+    return section_raw(design.K, p)
 
 
 def bend(design: Design, pressure_kpa: float, clamp: bool = False) -> BendResult:
@@ -125,6 +56,7 @@ def bend(design: Design, pressure_kpa: float, clamp: bool = False) -> BendResult
     """
     if clamp:
         p = require_finite("pressure_kpa", pressure_kpa)
+        check_covered(design)
         pressure_kpa = min(max(p, 0.0), max_pressure_kpa(design))
     s = section_at(design, pressure_kpa)
     return bend_from_section(
@@ -138,15 +70,88 @@ def bend(design: Design, pressure_kpa: float, clamp: bool = False) -> BendResult
     )
 
 
+WRAP_TABLE_FILE = "wrap_tables.npz"
+
+
+@dataclass(frozen=True)
+class WrapTable:
+    alpha: np.ndarray
+    radius: np.ndarray
+    best: np.ndarray  # (alpha, radius) level-4 wrap pressure, NaN where it cannot be held
+    constants: dict[str, float]
+
+
+@lru_cache(maxsize=1)
+def load_wrap_table() -> WrapTable:
+    path = resources.files("octogripper_ros.model") / "data" / WRAP_TABLE_FILE
+    with resources.as_file(path) as f, np.load(f) as z:
+        keys = set(z.files) - {"alpha", "radius", "best", "low", "high", "top"}
+        return WrapTable(
+            np.asarray(z["alpha"], float),
+            np.asarray(z["radius"], float),
+            np.asarray(z["best"], float),
+            {k: float(z[k]) for k in keys},
+        )
+
+
 def wrap_pressure_kpa(design: Design, object_radius_mm: float) -> float:
-    """Pressure whose curvature best matches an object of this radius (least squares over the
-    seed's 40 segments of the inner line: kappa_i = gain g(P) / R_o(z_i), target 1/r)."""
+    """The wrap pressure for a round object of this radius: level 4's answer (the arm with its
+    suckers on the object, wrap.wrap_pressure_kpa: the middle of the widest pressure window in
+    which the most suckers touch), tabulated over taper angle and radius and interpolated
+    (bilinear in alpha and log r). What the task commands for object_radius_mm.
+    ModelError(object_radius_mm) where level 4 finds too few suckers ever touch it."""
     r = require_finite("object_radius_mm", object_radius_mm)
     if r <= 0:
         raise ModelError("object_radius_mm", object_radius_mm, "must be positive")
-    _check_design(design)
+    check_covered(design)
+    t = load_wrap_table()
+    if design.K != 2.0 or not design.tapered or design.length_mm != 200.0:
+        raise ModelError(
+            "K" if design.K != 2.0 else "tapered",
+            design.K if design.K != 2.0 else design.tapered,
+            "the wrap table covers the paper's tapered arm at K = 2; use wrap.wrap_pressure_kpa",
+        )
+    a = design.alpha_deg
+    if not t.alpha[0] <= a <= t.alpha[-1]:
+        raise ModelError("alpha_deg", a, f"the wrap table covers [{t.alpha[0]}, {t.alpha[-1]}]")
+    if not t.radius[0] <= r <= t.radius[-1]:
+        raise ModelError(
+            "object_radius_mm",
+            object_radius_mm,
+            f"the wrap table covers radii in [{t.radius[0]:g}, {t.radius[-1]:g}] mm",
+        )
+    i = int(np.clip(np.searchsorted(t.alpha, a) - 1, 0, len(t.alpha) - 2))
+    j = int(np.clip(np.searchsorted(t.radius, r) - 1, 0, len(t.radius) - 2))
+    wa = (a - t.alpha[i]) / (t.alpha[i + 1] - t.alpha[i])
+    lr = np.log(t.radius)
+    wr = (math.log(r) - lr[j]) / (lr[j + 1] - lr[j])
+    cell = t.best[i : i + 2, j : j + 2]
+    w = np.array([[(1 - wa) * (1 - wr), (1 - wa) * wr], [wa * (1 - wr), wa * wr]])
+    used = w > 1e-12
+    if np.any(np.isnan(cell[used])):
+        row = t.best[i + int(wa >= 0.5)]
+        ok = t.radius[~np.isnan(row)]
+        smallest = f"objects of radius >= {ok.min():.0f} mm" if ok.size else "no object"
+        raise ModelError(
+            "object_radius_mm",
+            object_radius_mm,
+            f"cannot be held: too few suckers touch it at any pressure (level 4); this arm "
+            f"holds {smallest}",
+        )
+    p = float(np.sum(np.where(used, cell, 0.0) * w))
+    return min(p, max_pressure_kpa(design))
+
+
+def curvature_fit_pressure_kpa(design: Design, object_radius_mm: float) -> float:
+    """Pressure whose curvature best matches an object of this radius (least squares over the
+    seed's 40 segments of the inner line: kappa_i = gain g(P) / R_o(z_i), target 1/r): the
+    cheap estimate the wrap pressure once came from; it ignores where the suckers are."""
+    r = require_finite("object_radius_mm", object_radius_mm)
+    if r <= 0:
+        raise ModelError("object_radius_mm", object_radius_mm, "must be positive")
+    check_covered(design)
     t = load_table()
-    i, wk = _k_weights(design.K)
+    i, wk = k_weights(design.K)
     z = (np.arange(40) + 0.5) * design.length_mm / 40
     f = 1.0 / design.r_o(z)
     g_star = (1.0 / r) * float(np.sum(f) / np.sum(f * f)) / CURVATURE_GAIN

@@ -1,231 +1,438 @@
-"""Level 4 wrap: the rod of rod.py inflating against a rigid circular object.
+"""Level 4 on a round object: the rod of rod.py with its suckers, pressed onto a rigid disc.
 
-Scene (the wall scene's conventions): base clamped at its taper heading, frame of shape.py, the
-rod line is the inner (sucker) side. A rigid disc of radius r touches the unbent inner line at
-arc length ``touch_mm`` from the base (default 20 mm, a tenth of the seed's arm: the object
-pushed against the arm near its root), its centre on the inner-side normal there, so at 0 kPa
-the straight arm is tangent to it and inflation curls the arm around it. (At touch_mm = 0 the
-clamp's moment would be reacted by the first node alone: a force that grows as the segments
-shrink; 20 mm of free arm keeps the forces mesh-converged, ~3 % between 60 and 120 segments.)
+One scene answers both what the task commands for an object of radius r (the wrap pressure)
+and what the simulated board counts (suckers touching at the current inflation pressure).
 
-Contact is the wall's stiff node penalty (K_N, or 10 B_max / dz^3 where the base is stiffer) on
-the circle, frictionless (no slip history), with the rod's own law and damped Newton. Pressure
-is continued in STEP_KPA steps (halved where Newton needs it) and no Newton step may move a node
-more than 2 mm, so the solve follows one branch and cannot jump the arm across the disc (which a
-node penalty would not see). Only the nodes see the disc: a segment's chord may dip into it by
-its sagitta ell^2 / (8 r) (0.05 mm for 3.3 mm segments on r = 30 mm). No self-contact: an arm
-curling past one full turn would pass through itself.
+Scene. Base clamped at its taper heading (frame of shape.py; the rod line is the sucker-side
+skin). The suckers sit on the skin at the paper's stations z_j, their faces on the skin's
+normal at a standoff h_j = x_j - R_o(z_j) (the layout of "Octopus Arm-Inspired Tapered Soft
+Actuators with Suckers for Improved Grasping", sucker section). A rigid disc of radius r is
+laid on the base sucker (at 0 kPa its surface touches sucker 1's face, its centre on the
+unbent skin normal there) and pressed onto the arm along that normal by a light force
+``press_n`` (1 N: set down by hand or by its weight); it is free to move along that line, so
+an arm curled tighter than the object lifts it off its middle suckers, as a real arm does.
+
+Suckers are soft (Dragon Skin FX-Pro, E = 250 kPa): each is a spring of its cup, an annulus
+between its inner and outer diameters f_j and d_j and as tall as its infundibulum e_j,
+k_j = E A_j / e_j (a solid annulus: an upper bound on a real cup's stiffness); past a stroke
+of e_j the cup has bottomed out and a stiff penalty takes over. A sucker touches while its
+rim is pressed on the object (compression > 0) and faces it. The skin's nodes also meet the
+disc (stiff penalty), contact is frictionless, pressure is continued in STEP_KPA steps
+(halved where Newton needs it), and no Newton step moves a node or the disc more than 2 mm.
+
+Best (wrap) pressure: the middle of the widest pressure window in which all but at most one
+of the most suckers touch. No self-contact: the pressure range is limits.pressure_limit's.
 """
 
 from __future__ import annotations
 
 import math
 from dataclasses import dataclass
+from functools import lru_cache
 
 import numpy as np
 
+from octogripper_ros.model.calibration import CURVATURE_GAIN
 from octogripper_ros.model.errors import ConvergenceError, ModelError, require_finite
-from octogripper_ros.model.geometry import Design
-from octogripper_ros.model.rod import K_N, N_SEG, _Rod
-from octogripper_ros.model.tables import max_pressure_kpa
+from octogripper_ros.model.geometry import Design, sucker_layout
+from octogripper_ros.model.limits import check_pressure_path, pressure_limit
+from octogripper_ros.model.rod import N_SEG, Rod
 
-TOUCH_MM = 20.0  # mm from the base where the object touches the unbent inner line
-STEP_KPA = 5.0  # continuation step
-WRAP_SHARE = 0.9  # wrap pressure: where the contact length reaches this share of its max
-MIN_FRACTION = 0.1  # an object the arm lies on over less than this is not wrapped
-_Disc = tuple[float, float, float]  # centre x, centre y, radius (mm)
+SUCKER_E_KPA = 250.0  # Dragon Skin FX-Pro (the paper's flexible suckers)
+PRESS_N = 1.0  # force laying the object on the arm
+STEP_KPA = 2.5  # continuation step (and the grid of wrap_pressure_kpa)
+MIN_TOUCHING = 3  # an object fewer suckers than this ever touch is not held
+MAX_MOVE_MM = 2.0
+R_MAX_MM = 1e4
+MAX_ZIP = 40  # sealing passes per pressure
+SCENE_VERSION = 2  # bump when the scene changes in a way model_constants() does not show
+# Flat, smooth pull-off at -80 kPa of the two published arms (the paper's attachment tests);
+# over their suckers' inner areas it is the suction stress a sealed cup holds with
+PUBLISHED_PULL_OFF_N = {4.5: 1.31, 9.0: 6.59}
+
+
+def model_constants() -> dict[str, float]:
+    """What a table of this scene's answers depends on (stored with it, checked on load)."""
+    return {
+        "press_n": PRESS_N,
+        "sucker_e_kpa": SUCKER_E_KPA,
+        "step_kpa": STEP_KPA,
+        "min_touching": float(MIN_TOUCHING),
+        "n_seg": float(N_SEG),
+        "gain": CURVATURE_GAIN,
+        "version": float(SCENE_VERSION),
+    }
+
+
+def suction_stress_kpa(design: Design) -> float:
+    """Holding stress of a sealed sucker over its inner area, from the published pull-off of
+    the two arms (5.0 kPa at 4.5 deg, 15.0 kPa at 9 deg: far below the line's 80 kPa, as the
+    cups peel one by one), linear in alpha between them and held outside."""
+    stress = []
+    for alpha, force_n in PUBLISHED_PULL_OFF_N.items():
+        lay = sucker_layout(Design(alpha))
+        area = float(np.sum(0.25 * math.pi * lay.inner_diameter_mm[lay.active] ** 2))
+        stress.append(force_n / area * 1e3)
+    return float(np.interp(design.alpha_deg, list(PUBLISHED_PULL_OFF_N), stress))
 
 
 @dataclass(frozen=True)
 class WrapResult:
     pressure_kpa: float
-    contact: np.ndarray  # bool per node (N_SEG + 1), base to tip: touching the object
-    contact_length_mm: float  # deformed length of the segments with both ends touching
-    contact_fraction: float  # contact_length_mm / deformed arm length
-    wrap_angle_deg: float  # angle of the object covered by those segments
-    normal_force_n: float  # sum of the contact forces' magnitudes
-    resultant_n: tuple[float, float]  # resultant force of the arm on the object (x, y)
-    max_penetration_mm: float  # deepest node inside the disc (penalty contact)
+    held: bool  # some connected sucker holds the object (else it has been pushed off)
+    touching: np.ndarray  # bool per sucker (layout order, base first): rim pressed on it
+    compression_mm: np.ndarray  # per sucker (0 where it does not touch)
+    sucker_force_n: np.ndarray  # per sucker
+    touching_connected: int  # touching suckers on the vacuum channel
+    skin_contact: np.ndarray  # bool per node (N_SEG + 1): the skin itself on the object
+    normal_force_n: float  # suckers + skin
+    lift_mm: float  # how far the arm pushed the object off its 0 kPa place (along the press)
     xy_mm: np.ndarray  # (N_SEG + 1, 2) inner line, base to tip
     centre_mm: tuple[float, float]
     object_radius_mm: float
 
 
-class _WrapRod(_Rod):
-    """The rod with a disc instead of a wall (same law, same damped Newton, but no Newton
-    step moves a node further than max_move (mm): a long step could jump the arm across the
-    disc, where the node penalty sees no penetration)."""
+@dataclass(frozen=True)
+class WrapPath:
+    """A loading path and its best pressure."""
 
-    max_move = 2.0  # mm
+    design: Design
+    results: tuple[WrapResult, ...]
+    connected: int  # suckers on the vacuum channel
 
-    def law(self, pressure_kpa: float) -> None:
-        super().law(pressure_kpa)
-        # penalty at least 10x the base's translational bending stiffness B/dz^3, so a thick
-        # (large-alpha) base pressing on the object still penetrates < 0.01 mm
-        self.k_n = max(K_N, 10.0 * float(np.max(self.B)) / self.dz**3)
+    @property
+    def pressures_kpa(self) -> np.ndarray:
+        return np.array([w.pressure_kpa for w in self.results])
 
-    def limit_step(self, th: np.ndarray, d: np.ndarray) -> np.ndarray:
-        step = self.ell * np.column_stack([-np.sin(th), np.cos(th)]) * d[:, None]
-        move = float(np.max(np.hypot(*np.cumsum(step, axis=0).T)))
-        return d if move <= self.max_move else d * (self.max_move / move)
+    @property
+    def counts(self) -> np.ndarray:
+        return np.array([w.touching_connected for w in self.results])
 
-    def energy(self, th: np.ndarray, disc: _Disc | None, fric: None = None):  # type: ignore[override]
-        E, g, H = super().energy(th, None, None)
-        if disc is None:
-            return E, g, H
-        cx, cy, r = disc
-        xy = self.nodes(th)[1:]
-        v = xy - np.array([cx, cy])
+    def best_window(self) -> tuple[float, float, int]:
+        return best_window(self.pressures_kpa, self.counts)
+
+    @property
+    def best_kpa(self) -> float:
+        lo, hi, _ = self.best_window()
+        return 0.5 * (lo + hi)
+
+
+def best_window(pressures: np.ndarray, counts: np.ndarray) -> tuple[float, float, int]:
+    """(low, high, most): the widest run of pressures with at least all but one of the most
+    suckers touching (one sucker more or less is within the model's resolution: a single grid
+    point would make the best pressure jump with it)."""
+    c, p = np.asarray(counts), np.asarray(pressures, dtype=float)
+    top = int(c.max())
+    good = c >= max(top - 1, 1)
+    best = (float(p[0]), float(p[0]), -1.0)
+    i = 0
+    while i < len(c):
+        if good[i]:
+            j = i
+            while j + 1 < len(c) and good[j + 1]:
+                j += 1
+            if p[j] - p[i] > best[2]:
+                best = (float(p[i]), float(p[j]), float(p[j] - p[i]))
+            i = j + 1
+        else:
+            i += 1
+    return best[0], best[1], top
+
+
+class _Suckers:
+    """Stations, standoffs and springs of the suckers along the rod."""
+
+    def __init__(self, design: Design, rod: Rod) -> None:
+        lay = sucker_layout(design)
+        s_ref = design.length_mm - lay.z_mm  # reference arc length from the base
+        self.seg = np.clip((s_ref / rod.dz).astype(int), 0, rod.n - 1)
+        self.frac = s_ref - self.seg * rod.dz  # reference length into the segment
+        self.h = lay.x_mm - design.r_o(lay.z_mm)  # face standoff off the skin
+        self.stroke = lay.infundibulum_height_mm
+        area = 0.25 * math.pi * (lay.outer_diameter_mm**2 - lay.inner_diameter_mm**2)
+        self.k = SUCKER_E_KPA * 1e-3 * area / self.stroke  # N/mm
+        self.active = lay.active
+        inner = 0.25 * math.pi * lay.inner_diameter_mm**2
+        self.suction = np.where(self.active, suction_stress_kpa(design) * 1e-3 * inner, 0.0)
+        self.m = len(self.h)
+        self.mask = np.zeros((self.m, rod.n))  # segments before the sucker's own
+        for j, k in enumerate(self.seg):
+            self.mask[j, :k] = 1.0
+
+
+class _DiscRod(Rod):
+    """Rod + suckers against a disc that slides along one line; unknowns (theta, q)."""
+
+    n_extra = 1
+
+    def __init__(self, design: Design, n: int, r: float, press_n: float, anchor: int = 0) -> None:
+        super().__init__(design, n)
+        self.sk = _Suckers(design, self)
+        self.radius, self.press = r, press_n
+        self.pull = np.zeros(self.sk.m)  # suction of the sealed suckers (N)
+        f = self.faces(np.full(n, self.th_clamp))[0]
+        # the line of the unbent arm's connected sucker faces; the object is laid on it at
+        # the anchor sucker and pressed along its normal (a flat object meets every face)
+        last = int(np.flatnonzero(self.sk.active)[-1])
+        t = (f[last] - f[0]) / np.hypot(*(f[last] - f[0]))
+        self.m_dir = np.array([-t[1], t[0]])  # toward the sucker side
+        self.c0 = f[anchor] + r * self.m_dir
+
+    def centre(self, q: float) -> np.ndarray:
+        return self.c0 + q * self.m_dir
+
+    def faces(self, th: np.ndarray) -> tuple[np.ndarray, ...]:
+        """Sucker faces (m, 2), their normals, and d/dtheta, d2/dtheta2 of x and y (m, n)."""
+        sk, ell = self.sk, self.ell
+        nodes = self.nodes(th)
+        tk = th[sk.seg]
+        a = sk.frac * (ell / self.dz)
+        ct, st = np.cos(tk), np.sin(tk)
+        f = (
+            nodes[sk.seg]
+            + (a * ct - sk.h * st)[:, None] * [1, 0]
+            + (a * st + sk.h * ct)[:, None] * [0, 1]
+        )
+        nrm = np.column_stack([-st, ct])
+        cs, sn = ell * np.cos(th), ell * np.sin(th)
+        jx, jy = sk.mask * -sn, sk.mask * cs
+        hx, hy = sk.mask * -cs, sk.mask * -sn
+        rows = np.arange(sk.m)
+        jx[rows, sk.seg] = -a * st - sk.h * ct
+        jy[rows, sk.seg] = a * ct - sk.h * st
+        hx[rows, sk.seg] = -a * ct + sk.h * st
+        hy[rows, sk.seg] = -a * st - sk.h * ct
+        return f, nrm, jx, jy, hx, hy
+
+    def _points(self, x: np.ndarray) -> tuple[np.ndarray, ...]:
+        """Every contact point: sucker faces then skin nodes 1..n."""
+        th = x[: self.n]
+        f, _, fjx, fjy, fhx, fhy = self.faces(th)
+        nx, ny, nhx, nhy = self.node_jacobians(th)
+        pts = np.vstack([f, self.nodes(th)[1:]])
+        return (
+            pts,
+            np.vstack([fjx, nx]),
+            np.vstack([fjy, ny]),
+            np.vstack([fhx, nhx]),
+            np.vstack([fhy, nhy]),
+        )
+
+    def compressions(self, x: np.ndarray) -> np.ndarray:
+        pts = self._points(x)[0]
+        return self.radius - np.hypot(*(pts - self.centre(float(x[-1]))).T)
+
+    def _spring(self, delta: np.ndarray) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
+        """Energy, dE/ddelta, d2E/ddelta2 of every point at compression delta (> 0)."""
+        m = self.sk.m
+        k = np.concatenate([self.sk.k, np.full(len(delta) - m, self.k_n)])
+        stroke = np.concatenate([self.sk.stroke, np.zeros(len(delta) - m)])
+        soft = np.minimum(delta, stroke)
+        hard = np.maximum(delta - stroke, 0.0)
+        e = 0.5 * k * soft**2 + k * stroke * hard * (soft >= stroke) + 0.5 * self.k_n * hard**2
+        de = k * soft + self.k_n * hard
+        d2 = np.where(delta <= stroke, k, self.k_n)
+        return e, de, d2
+
+    def contact(self, x: np.ndarray) -> tuple[float, np.ndarray, np.ndarray]:
+        """Springs of the points pressed into the disc, the sealed suckers' suction (energy
+        -F_j delta_j, whatever the gap: the cup pulls until it peels) and the press on the
+        disc (energy press * q)."""
+        n = self.n
+        pts, jx, jy, hx, hy = self._points(x)
+        v = pts - self.centre(float(x[-1]))
         rho = np.hypot(v[:, 0], v[:, 1])
-        pen = r - rho
-        act = pen > 0
+        delta = self.radius - rho
+        pull = np.concatenate([self.pull, np.zeros(len(delta) - self.sk.m)])
+        E = self.press * float(x[-1])
+        g = np.zeros(n + 1)
+        g[-1] = self.press
+        H = np.zeros((n + 1, n + 1))
+        act = (delta > 0) | (pull > 0)
         if not np.any(act):
             return E, g, H
-        pen, rho, u = pen[act], rho[act], v[act] / rho[act, None]
-        A = self.A[act]
-        sn, cs = np.sin(th), np.cos(th)
-        Jx = A * (-self.ell * sn)[None, :]
-        Jy = A * (self.ell * cs)[None, :]
-        G = u[:, :1] * Jx + u[:, 1:] * Jy  # d rho_k / d theta_j
-        E += 0.5 * self.k_n * float(np.sum(pen * pen))
-        g -= self.k_n * G.T @ pen
-        w = self.k_n * pen / rho
-        curv = (Jx.T * w) @ Jx + (Jy.T * w) @ Jy - (G.T * w) @ G
-        d2x = A * (-self.ell * (u[:, :1] * cs[None, :] + u[:, 1:] * sn[None, :]))
-        H += self.k_n * (G.T @ G) - curv - np.diag(self.k_n * (pen @ d2x))
+        u = v[act] / rho[act, None]
+        e, de, d2 = (a[act] for a in self._spring(np.maximum(delta, 0.0)))
+        d2 = np.where(delta[act] > 0, d2, 0.0)
+        de = de - pull[act]  # dE/ddelta
+        G = np.zeros((int(act.sum()), n + 1))  # d rho / d x (q moves the centre along m_dir)
+        G[:, :n] = u[:, :1] * jx[act] + u[:, 1:] * jy[act]
+        G[:, n] = -(u @ self.m_dir)
+        jvx = np.hstack([jx[act], -np.full((len(u), 1), self.m_dir[0])])
+        jvy = np.hstack([jy[act], -np.full((len(u), 1), self.m_dir[1])])
+        w = de / rho[act]
+        # E(delta), delta = r - rho: grad = -E' G, Hess = E'' G G^T - E' Hess(rho)
+        hess_rho = (jvx.T * w) @ jvx + (jvy.T * w) @ jvy - (G.T * w) @ G
+        diag = np.concatenate([de @ (u[:, :1] * hx[act] + u[:, 1:] * hy[act]), [0.0]])
+        E += float(e.sum() - pull[act] @ delta[act])
+        g -= G.T @ de
+        H += (G.T * d2) @ G - hess_rho - np.diag(diag)
         return E, g, H
 
+    def limit_step(self, x: np.ndarray, d: np.ndarray) -> np.ndarray:
+        th, dth = x[: self.n], d[: self.n]
+        step = self.ell * np.column_stack([-np.sin(th), np.cos(th)]) * dth[:, None]
+        move = max(float(np.max(np.hypot(*np.cumsum(step, axis=0).T))), abs(float(d[-1])))
+        return d if move <= MAX_MOVE_MM else d * (MAX_MOVE_MM / move)
 
-def _disc(design: Design, r: float, touch_mm: float) -> _Disc:
-    th = -math.radians(design.alpha_deg) / 2 if design.tapered else 0.0
-    px, py = touch_mm * math.cos(th), design.base_radius_mm + touch_mm * math.sin(th)
-    return (px - r * math.sin(th), py + r * math.cos(th), r)
+    def contact_summary(self, x: np.ndarray) -> str:
+        c = self.compressions(x)
+        return (
+            f"{int(np.count_nonzero(c[: self.sk.m] > 0))} suckers and "
+            f"{int(np.count_nonzero(c[self.sk.m :] > 0))} skin nodes on the object"
+        )
+
+    def released(self, p: float) -> WrapResult:
+        """The object pushed off the arm (no sucker holds it): the free arm at p."""
+        self.law(p)
+        xy = self.nodes(self.rest_angles())
+        m = self.sk.m
+        return WrapResult(
+            pressure_kpa=p,
+            held=False,
+            touching=np.zeros(m, dtype=bool),
+            compression_mm=np.zeros(m),
+            sucker_force_n=np.zeros(m),
+            touching_connected=0,
+            skin_contact=np.zeros(self.n + 1, dtype=bool),
+            normal_force_n=0.0,
+            lift_mm=math.inf,
+            xy_mm=xy,
+            centre_mm=(math.nan, math.nan),
+            object_radius_mm=self.radius,
+        )
+
+    def touching(self, x: np.ndarray) -> np.ndarray:
+        """Suckers whose rim is pressed on the object and faces it."""
+        f, nrm = self.faces(x[: self.n])[:2]
+        facing = np.einsum("ij,ij->i", self.centre(float(x[-1])) - f, nrm) > 0
+        return (self.compressions(x)[: self.sk.m] > 0) & facing
+
+    def settle(self, x: np.ndarray) -> np.ndarray:
+        """Equilibrium at the current law with the vacuum on: every connected sucker that
+        touches seals and pulls; a sealed one the arm has pulled off (rim lifted against its
+        suction) lets go; repeated until the sealed set stops changing (zipping)."""
+        for _ in range(MAX_ZIP):
+            x = self.solve(x)
+            sealed = self.touching(x) & self.sk.active
+            if np.array_equal(sealed, self.pull > 0):
+                break
+            self.pull = np.where(sealed, self.sk.suction, 0.0)
+        return x
+
+    def result(self, x: np.ndarray, p: float) -> WrapResult:
+        th, q = x[: self.n], float(x[-1])
+        delta = self.compressions(x)
+        c = self.centre(q)
+        m = self.sk.m
+        d_s = np.maximum(delta[:m], 0.0)
+        touching = self.touching(x)
+        _, de, _ = self._spring(np.maximum(delta, 0.0))
+        force = np.where(delta > 0, de, 0.0)
+        if not np.all(np.isfinite(force)) or not math.isfinite(q):
+            raise ConvergenceError("pressure_kpa", p, "non-finite contact on the object")
+        return WrapResult(
+            pressure_kpa=p,
+            held=bool(np.any(touching & self.sk.active)),
+            touching=touching,
+            compression_mm=np.where(touching, d_s, 0.0),
+            sucker_force_n=force[:m],
+            touching_connected=int(np.count_nonzero(touching & self.sk.active)),
+            skin_contact=np.concatenate([[False], delta[m:] > 0]),
+            normal_force_n=float(force.sum()),
+            lift_mm=q,
+            xy_mm=self.nodes(th),
+            centre_mm=(float(c[0]), float(c[1])),
+            object_radius_mm=self.radius,
+        )
 
 
-def _check(design: Design, object_radius_mm: float, touch_mm: float) -> tuple[float, float]:
+def _check_radius(object_radius_mm: float) -> float:
     r = require_finite("object_radius_mm", object_radius_mm)
     if r <= 0:
         raise ModelError("object_radius_mm", object_radius_mm, "must be positive")
-    if r > 1e4:
-        raise ModelError("object_radius_mm", object_radius_mm, "must be <= 1e4 mm (a wall)")
-    t = require_finite("touch_mm", touch_mm)
-    if not 0.0 <= t <= 0.9 * design.length_mm:
-        raise ModelError(
-            "touch_mm",
-            touch_mm,
-            f"the object must touch the arm within [0, {0.9 * design.length_mm:.0f}] mm "
-            "of its base, or the arm cannot reach around it",
-        )
-    return r, t
+    if r > R_MAX_MM:
+        raise ModelError("object_radius_mm", object_radius_mm, f"must be <= {R_MAX_MM:g} mm")
+    return r
 
 
 def wrap_contact(
     design: Design,
     pressures_kpa: float | list[float],
     object_radius_mm: float,
-    touch_mm: float = TOUCH_MM,
+    press_n: float = PRESS_N,
     n_seg: int = N_SEG,
+    anchor: int = 0,
 ) -> list[WrapResult]:
-    """The arm wrapping a disc at each pressure (one loading path from 0, ascending)."""
-    r, t = _check(design, object_radius_mm, touch_mm)
+    """The arm and its suckers on the object at each pressure (one path from 0, ascending)."""
+    r = _check_radius(object_radius_mm)
+    if not 0.0 < require_finite("press_n", press_n) <= 50.0:
+        raise ModelError("press_n", press_n, "the force laying the object on must be in (0, 50] N")
     if not 10 <= n_seg <= 400:
         raise ModelError("n_seg", n_seg, "rod segments must be in [10, 400]")
-    targets = np.atleast_1d(np.asarray(pressures_kpa, dtype=float))
-    if not np.all(np.isfinite(targets)):
-        raise ModelError("pressure_kpa", pressures_kpa, "must be finite")
-    if np.any(np.diff(targets) < 0) or np.any(targets < 0):
-        raise ModelError("pressure_kpa", pressures_kpa, "pressures must be >= 0 and ascending")
-    pmax = max_pressure_kpa(design)
-    if targets.size and targets[-1] > pmax:
-        raise ModelError("pressure_kpa", float(targets[-1]), f"must be <= {pmax:.0f} kPa")
-    disc = _disc(design, r, t)
-    rod = _WrapRod(design, n_seg)
-    th = rod.rest_angles()
-    out, p = [], 0.0
+    targets = check_pressure_path(design, pressures_kpa)
+    rod = _DiscRod(design, n_seg, r, press_n, anchor)
+    x = np.append(rod.rest_angles(), 0.0)
+    out: list[WrapResult] = []
+    p, first, off = 0.0, True, False
     for target in targets:
         step = STEP_KPA
-        while p < target - 1e-9 or p == 0.0:
-            p_try = min(p + step, float(target))
+        while not off and (p < target - 1e-9 or first):
+            p_try = p if first else min(p + step, float(target))
             rod.law(p_try)
+            pull = rod.pull.copy()
             try:
-                th = rod.solve(th, disc, None)  # type: ignore[arg-type]
-            except ConvergenceError:
-                # a slender arm curling fast needs more capped Newton steps than one step
-                # allows: halve the pressure step (down to STEP_KPA / 64), then grow it back
-                if step <= STEP_KPA / 64:
-                    turns = float(np.sum(rod.k0 * rod.dz)) / (2 * math.pi)
+                x_new = rod.settle(x)
+            except ConvergenceError as exc:
+                rod.pull = pull
+                if step <= STEP_KPA / 64 and not first and x[-1] > 0.0:
+                    # the arm has been pushing the object off its place and the equilibrium
+                    # branch ends (a fold): the object springs off, it is not held past here
+                    off = True
+                    break
+                if first or step <= STEP_KPA / 64:
                     raise ConvergenceError(
                         "pressure_kpa",
                         round(p_try, 3),
-                        f"no rod equilibrium on the object (the free arm would turn {turns:.2f} "
-                        "times here; past about one turn it needs self-contact, not modelled)",
+                        f"on the object, with the pressure step cut to {step:g} kPa: {exc.reason}",
                     ) from None
                 step /= 2.0
                 continue
-            p, step = p_try, min(2.0 * step, STEP_KPA)
-            if p == 0.0:
-                break
-        out.append(_result(rod, th, disc, float(target)))
+            x, p, step, first = x_new, p_try, min(2.0 * step, STEP_KPA), False
+            off = not bool(np.any(rod.touching(x) & rod.sk.active))
+        out.append(rod.result(x, float(target)) if not off else rod.released(float(target)))
     return out
 
 
-def _result(rod: _WrapRod, th: np.ndarray, disc: _Disc, p: float) -> WrapResult:
-    cx, cy, r = disc
-    xy = rod.nodes(th)
-    v = xy - np.array([cx, cy])
-    rho = np.hypot(v[:, 0], v[:, 1])
-    pen = np.maximum(r - rho, 0.0)
-    pen[0] = 0.0  # the clamped base node is not a contact node
-    contact = pen > 0
-    seg = contact[1:] & contact[:-1]
-    phi = np.unwrap(np.arctan2(v[:, 1], v[:, 0]))
-    wrap = float(np.sum(np.abs(np.diff(phi))[seg]))
-    f_vec = (rod.k_n * pen)[:, None] * (-v / np.maximum(rho, 1e-12)[:, None])
-    res = (float(f_vec[:, 0].sum()), float(f_vec[:, 1].sum()))
-    length = float(np.sum(seg)) * rod.ell
-    nf = float(rod.k_n * pen.sum())
-    if not all(math.isfinite(x) for x in (*res, nf, wrap, length)):
-        raise ConvergenceError("pressure_kpa", p, "non-finite wrap contact")
-    return WrapResult(
-        pressure_kpa=p,
-        contact=contact,
-        contact_length_mm=length,
-        contact_fraction=length / (rod.n * rod.ell),
-        wrap_angle_deg=math.degrees(wrap),
-        normal_force_n=nf,
-        resultant_n=res,
-        max_penetration_mm=float(pen.max()),
-        xy_mm=xy,
-        centre_mm=(cx, cy),
-        object_radius_mm=r,
-    )
+@lru_cache(maxsize=32)
+def wrap_path(
+    design: Design, object_radius_mm: float, press_n: float = PRESS_N, step_kpa: float = STEP_KPA
+) -> WrapPath:
+    """The loading path on a step_kpa grid from 0 to the model's pressure limit (cached: the
+    simulated board and the task ask for the same object)."""
+    r = _check_radius(object_radius_mm)
+    if not 0.5 <= require_finite("step_kpa", step_kpa) <= 50.0:
+        raise ModelError("step_kpa", step_kpa, "must be in [0.5, 50] kPa")
+    top = pressure_limit(design).kpa
+    grid = [*np.arange(0.0, top - 1e-9, step_kpa), top]
+    res = wrap_contact(design, grid, r, press_n)
+    return WrapPath(design, tuple(res), int(np.count_nonzero(sucker_layout(design).active)))
 
 
 def wrap_pressure_kpa(
-    design: Design,
-    object_radius_mm: float,
-    touch_mm: float = TOUCH_MM,
-    step_kpa: float = STEP_KPA,
-) -> tuple[float, list[WrapResult]]:
-    """Level-4 wrap pressure and the loading path behind it (a step_kpa grid from 0 to
-    max_pressure_kpa): the lowest pressure at which the arm's length in contact with the object
-    reaches WRAP_SHARE of its maximum over the path. The contact length jumps as the arm snaps
-    onto the object and then saturates (the tip curls on, bridging off the object), so its
-    bare argmax would sit anywhere on the plateau."""
-    r, t = _check(design, object_radius_mm, touch_mm)
-    if not 1.0 <= require_finite("step_kpa", step_kpa) <= 50.0:
-        raise ModelError("step_kpa", step_kpa, "must be in [1, 50] kPa")
-    pmax = max_pressure_kpa(design)
-    grid = [*np.arange(0.0, pmax - 1e-9, step_kpa), pmax]
-    res = wrap_contact(design, grid, r, t)
-    frac = np.array([w.contact_fraction for w in res])
-    if frac.max() < MIN_FRACTION:
+    design: Design, object_radius_mm: float, press_n: float = PRESS_N
+) -> tuple[float, WrapPath]:
+    """Best pressure for this object (middle of the widest window with all but at most one of
+    the most suckers touching) and the path behind it; ModelError(object_radius_mm) if fewer than
+    MIN_TOUCHING suckers ever touch it."""
+    path = wrap_path(design, float(object_radius_mm), float(press_n))
+    lo, hi, top = path.best_window()
+    if top < MIN_TOUCHING:
         raise ModelError(
             "object_radius_mm",
             object_radius_mm,
-            f"cannot be wrapped: at no pressure up to {pmax:.0f} kPa does more than "
-            f"{MIN_FRACTION:.0%} of the arm lie on it (at most {frac.max():.1%}; the base "
-            "is too thick to curl that tightly)",
+            f"cannot be held: at no pressure up to {path.pressures_kpa[-1]:.0f} kPa do more "
+            f"than {top} of the {path.connected} connected suckers touch it (need "
+            f"{MIN_TOUCHING})",
         )
-    i = int(np.argmax(frac >= WRAP_SHARE * frac.max()))
-    return float(grid[i]), res
+    return 0.5 * (lo + hi), path
