@@ -1,16 +1,18 @@
-"""Bend-model scenes: a curved object whose sucker contact follows the arm's bend shape."""
+"""Curved-object scenes: sucker contact from the level-4 rod with suckers; level selection."""
 
 import math
-from itertools import pairwise
+from dataclasses import replace
 from pathlib import Path
 
+import numpy as np
 import pytest
 from hypothesis import given, settings
 from hypothesis import strategies as st
 from test_sim_board import Host
 
+from octogripper_ros.sim import levels
 from octogripper_ros.sim.board import SimBoard
-from octogripper_ros.sim.contact_geometry import touch_table
+from octogripper_ros.sim.contact_geometry import rigid_touch_table, touch_table
 from octogripper_ros.sim.grippers import gripper_params
 from octogripper_ros.sim.pneumatics import VacuumParams
 from octogripper_ros.sim.scene import (
@@ -28,42 +30,52 @@ OPEN, SEALED = VacuumParams().open_level_kpa, VacuumParams().sealed_level_kpa
 
 
 def _bend_scene(**obj: object) -> dict:
-    return {"name": "c", "model": "bend", "object": {"curvature_per_mm": CURVED, **obj}}
+    return {
+        "name": "c",
+        "needs": ["sucker_contact_count"],
+        "object": {"curvature_per_mm": CURVED, **obj},
+    }
 
 
 @pytest.mark.parametrize(
     ("data", "field"),
     [
-        ({"model": "finite_element", "object": {}}, "'model'"),
-        ({"model": "bend", "object": {}}, "'object.curvature_per_mm'"),
-        ({"model": "bend", "object": None}, "'model: bend'"),
+        ({"model": "bend", "object": {}}, "'model' is replaced by 'needs'"),
+        ({"needs": "sucker_contact_count", "object": {}}, "'needs'"),
+        ({"needs": ["finite_element"], "object": {}}, "'needs'"),
+        ({"needs": ["sucker_contact_count"], "object": {}}, "'object.curvature_per_mm'"),
+        ({"needs": ["wrap_pressure"], "object": {}}, "'object.curvature_per_mm'"),
+        ({"needs": ["sucker_contact_count"], "object": None}, "need an 'object'"),
         (_bend_scene(curvature_per_mm=-0.01), "'object.curvature_per_mm'"),
         (_bend_scene(curvature_per_mm=0.0), "'object.curvature_per_mm'"),
         (_bend_scene(curvature_per_mm=1.0), "'object.curvature_per_mm'"),
+        (_bend_scene(curvature_per_mm=1e-6), "'object.curvature_per_mm'"),
         (_bend_scene(curvature_per_mm="1/260"), "'object.curvature_per_mm'"),
         (_bend_scene(curvature_per_mm=True), "'object.curvature_per_mm'"),
         (_bend_scene(curvature_per_mm=math.nan), "'object.curvature_per_mm'"),
         ({"object": {"curvature_per_mm": CURVED}}, "'object.curvature_per_mm'"),
-        ({"model": "lumped", "object": {"curvature_per_mm": CURVED}}, "'model: bend'"),
+        ({"needs": ["tip_force"], "object": {}}, "'object.surface_distance_mm'"),
+        ({"object": {"surface_distance_mm": 30.0}}, "'object.surface_distance_mm'"),
+        ({"needs": ["tip_force"], "object": {"surface_distance_mm": -1}}, "surface_distance"),
     ],
 )
-def test_bad_bend_schema_is_refused_naming_file_and_field(data: dict, field: str) -> None:
+def test_bad_needs_schema_is_refused_naming_file_and_field(data: dict, field: str) -> None:
     with pytest.raises(SceneError, match=r"^bad\.yaml: ") as err:
         scene_from_dict(data, "bad.yaml")
     assert field in str(err.value)
 
 
-def test_bad_bend_scene_file_names_the_file(tmp_path: Path) -> None:
+def test_bad_needs_scene_file_names_the_file(tmp_path: Path) -> None:
     path = tmp_path / "wobbly.yaml"
-    path.write_text("model: bend\nobject:\n  weight_n: 0.1\n")
-    with pytest.raises(SceneError, match=r"wobbly\.yaml: 'model: bend' needs 'object\."):
+    path.write_text("needs: [sucker_contact_count]\nobject:\n  weight_n: 0.1\n")
+    with pytest.raises(SceneError, match=r"wobbly\.yaml: the needs .* need 'object\."):
         load_scene(str(path))
 
 
 @pytest.mark.parametrize("name", ["empty", "sheet", "slip"])
 def test_lumped_scenes_are_unchanged_and_ignore_the_inflation(name: str) -> None:
     scene = load_scene(name)
-    assert scene.model == "lumped" and scene.curvature_per_mm == 0.0
+    assert scene.needs == ("gas_volume",) and scene.curvature_per_mm == 0.0
     runs = []
     for inflation in (0.0, 250.0):
         contact = SceneContact(scene, 4.5)
@@ -78,22 +90,76 @@ def test_lumped_scenes_are_unchanged_and_ignore_the_inflation(name: str) -> None
 
 def test_curved_scene_touching_count_rises_to_an_optimum_then_falls() -> None:
     scene = load_scene("curved")
-    assert scene.model == "bend" and scene.curvature_per_mm == pytest.approx(CURVED)
-    for alpha, lo, hi in ((4.5, 110.0, 160.0), (9.0, 120.0, 190.0)):
+    assert scene.counts_suckers and scene.curvature_per_mm == pytest.approx(CURVED)
+    # model (level 4) vs the paper's best pressures: 130 kPa (4.5 deg), 170 kPa (9 deg)
+    for alpha, lo, hi in ((4.5, 150.0, 200.0), (9.0, 155.0, 185.0)):
         table = touch_table(alpha, scene.curvature_per_mm)
         best_p, best = table.peak()
-        print(f"alpha {alpha}: peak {best}/{table.connected} suckers at {best_p:.0f} kPa")
-        counts, pressures = table.counts, table.pressures_kpa
-        i = pressures.index(best_p)
-        assert lo <= best_p <= hi  # published best: 130 kPa (4.5 deg), 170 kPa (9 deg)
+        print(f"alpha {alpha}: {best}/{table.connected} suckers, window {table.window_kpa}")
+        counts, pressures = np.array(table.counts), np.array(table.pressures_kpa)
+        assert table.level == 4 and lo <= best_p <= hi
+        assert table.window_kpa[0] <= best_p <= table.window_kpa[1]
         assert 0 < counts[0] < best <= table.connected  # a straight arm touches only a part
-        # Rising (never falling) up to the optimum, then well below it once curled tighter.
-        assert all(a <= b for a, b in pairwise(counts[: i + 1]))
-        assert max(counts[i + 30 :]) < best / 2
+        assert np.sum(counts >= best - 1) * table.step_kpa >= 10.0  # a window, not a point
+        assert np.all(counts[pressures >= best_p + 40.0] < best / 2)  # curled past it: off
         contact = SceneContact(scene, alpha)
         # Calibrated: the published best pull-off at -80 kPa, at the model's best pressure.
         assert contact.pull_off_n(-80.0, best_p) == pytest.approx(CURVED_PULL_OFF_N[alpha])
         assert contact.pull_off_n(-80.0, 0.0) < contact.pull_off_n(-80.0, best_p)
+        # the cheaper rigid level-3 estimate is narrower and sits elsewhere (what the rule
+        # weighs: its best pressure is off by more than the tolerance)
+        rigid = rigid_touch_table(alpha, scene.curvature_per_mm)
+        width = table.window_kpa[1] - table.window_kpa[0]
+        assert width >= 5.0 and rigid.window_kpa[1] - rigid.window_kpa[0] < width
+        assert abs(rigid.best_kpa - best_p) > levels.CARDS["sucker_contact_count"].tolerance
+
+
+def test_the_rule_picks_the_cheapest_level_within_tolerance() -> None:
+    cands = (
+        levels.Candidate(4, "c", "reference", 0.0, 1.0),
+        levels.Candidate(1, "a", "cheapest", 9.0, 1e-6),
+        levels.Candidate(3, "b", "middle", 2.0, 1e-4),
+    )  # listed in any order: the rule sorts by cost
+
+    def pick(tol: float) -> levels.Choice:
+        return levels.choose(levels.Need("x", "quantity", "%", tol, "ref", cands))
+
+    assert pick(2.0).chosen is cands[2] and pick(2.0).passed_over == (cands[1],)  # 2.0 <= 2.0
+    assert pick(1.9).chosen is cands[0] and pick(1.9).passed_over == cands[1:]
+    assert pick(9.0).chosen is cands[1] and pick(9.0).passed_over == ()
+    for card in levels.CARDS.values():  # every card has its reference, so always an answer
+        assert any(c.error == 0.0 for c in card.candidates)
+        assert levels.choose(card).chosen.error <= card.tolerance
+
+
+def test_the_curved_scene_says_which_level_answers_what() -> None:
+    contact = SceneContact(load_scene("curved"), 9.0)
+    text = contact.describe()
+    lines = text.splitlines()
+    assert len(lines) == 3  # gas volume, contact count, wrap pressure
+    assert lines[0].startswith("chamber gas volume: level 3") and "per evaluation" in lines[0]
+    for line, card in zip(
+        lines, ("gas_volume", "sucker_contact_count", "wrap_pressure"), strict=True
+    ):
+        for passed in levels.choose(levels.CARDS[card]).passed_over:
+            assert f"not level {passed.level} ({passed.method})" in line
+    assert lines[1].startswith("best pressure of the touching count: level 4")
+    assert "not level 3" in lines[1] and "computed at start-up in" in lines[1]
+    assert lines[2].startswith("wrap pressure for the object: level 3")
+    assert f"{contact.models.wrap_kpa:.1f} kPa" in lines[2]
+    lo, hi = contact.touch.window_kpa
+    assert lo <= contact.models.wrap_kpa <= hi  # the task's pressure is the board's best
+    lumped = SceneContact(load_scene("sheet"), 4.5)
+    assert lumped.describe().splitlines()[0].startswith("chamber gas volume: level 3")
+    assert len(lumped.describe().splitlines()) == 1
+
+
+def test_a_tip_force_scene_answers_from_level_4() -> None:
+    data = {"needs": ["tip_force"], "object": {"surface_distance_mm": 30.0}}
+    contact = SceneContact(scene_from_dict(data, "force.yaml"), 9.0)
+    assert "tip force on a flat surface: level 4" in contact.describe()
+    f = [contact.models.tip_force_n(p) for p in (0.0, 150.0, 200.0)]
+    assert f[0] == 0.0 < f[1] < f[2]
 
 
 @given(
@@ -109,10 +175,11 @@ def test_any_pressure_gives_a_finite_count_and_fraction(inflation: float, vacuum
     assert math.isfinite(contact.pull_off_n(vacuum, inflation))
 
 
-def _curved_host(alpha_name: str = "alpha_4_5") -> Host:
+def _curved_host(alpha_name: str = "alpha_4_5", weight_n: float | None = None) -> Host:
+    scene = load_scene("curved")
     world = SimWorld(
         gripper_params(alpha_name),
-        load_scene("curved"),
+        scene if weight_n is None else replace(scene, weight_n=weight_n),
         inflation_sensor=SensorParams(noise_kpa=0.0),
         vacuum_sensor=SensorParams(noise_kpa=0.0),
     )
@@ -128,7 +195,8 @@ def test_board_on_the_curved_scene_seals_at_the_optimum_and_partly_when_straight
     best_p, best = table.peak()
     levels, counts = {}, {}
     for inflation in (best_p, 0.0):
-        host = _curved_host()
+        # light enough for the one base sucker a straight arm lays on the object to hold it
+        host = _curved_host(weight_n=0.1)
         host.send("INF", f"{inflation:.1f}")
         host.send("VAC", "-80.0")
         host.run(3.0)  # the object is reached 2 s after the vacuum comes on
@@ -141,11 +209,20 @@ def test_board_on_the_curved_scene_seals_at_the_optimum_and_partly_when_straight
         )
         levels[inflation], counts[inflation] = tel.vacuum_kpa, count
     # At the optimum the line reaches (nearly) the sealed level: only the suckers that miss
-    # the object still leak (the regulator may sit a fraction of a kPa off the table's peak).
+    # the object still leak (the best pressure is the middle of a window one sucker deep).
     assert counts[best_p] >= best - 1
-    assert levels[best_p] < SEALED + 4.0
-    # Straight arm on a curved object: a part of the suckers touch, between open and sealed.
-    assert OPEN - 3.0 > levels[0.0] > levels[best_p] + 3.0
+    assert levels[best_p] <= _level(best - 1, table.connected) + 0.5
+    # Straight arm on a curved object: its base sucker only, just below the open level.
+    assert counts[0.0] == table.counts[0] < best
+    assert OPEN - 1.0 > levels[0.0] > levels[best_p] + 10.0
+
+
+def test_a_straight_arm_drops_the_shipped_object() -> None:
+    # 0.5 N on the one base sucker a straight arm lays on the 260 mm object: too heavy
+    host = _curved_host()
+    host.send("VAC", "-80.0")
+    host.run(3.5)
+    assert host.board.world.contact.state is ContactState.DETACHED
 
 
 def test_curling_past_the_object_peels_the_suckers_off() -> None:

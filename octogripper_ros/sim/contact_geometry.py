@@ -1,42 +1,36 @@
-"""Which suckers touch a curved object, from the arm's level-3 bend shape.
+"""Which suckers touch a curved object: level 4 (what the board counts) and a rigid level-3
+estimate (the cheaper candidate sim.levels weighs against it).
 
-Contact geometry (2-D, in the bend plane; frame of model.shape: x along the unbent arm, y toward
-the sucker side):
+Level 4 (``touch_table``): model.wrap's scene, the arm with its soft suckers laid on the object
+at its base sucker and pressed on lightly, suckers that touch sealing and pulling (zipping),
+solved along the pressure path from 0 to the model's limit. The same scene gives the task its
+wrap pressure (model.tables.wrap_pressure_kpa), so what the task commands and what the board
+counts come from one model. Tabulated once per arm and object (about a second), then each
+0.5 ms sub-step is one look-up.
 
-* The object is a convex circle of radius R = 1 / curvature, on the arm's sucker side.
-* Each sucker's face sits on the normal of the bent inner line at its station z_j, at x_j from
-  the arm's axis (PAPER_FACTS sucker layout), i.e. ``x_j - R_o(z_j)`` off the skin. The faces
-  stand off the skin by 4.2 mm at the base and less toward the tip, so this matters at the
-  scale of the infundibulum height.
-* Placement ("laid against it from the base"): the object is pressed onto the face of sucker 1
-  (nearest the base, where the arm is held) and the arm is rolled onto it about that face until
-  it meets a second point of the arm (another sucker face or the skin toward the tip). This is
-  the rest position of a rigid arm shape on the object, anchored at the base sucker, and it never
-  interpenetrates. An arm straighter than the object rests on its first suckers and lifts away
-  toward the tip; an arm curled tighter rests on sucker 1 and a point farther out, and the
-  suckers in between lift off.
-* A connected sucker touches (and so can seal) when its face lies within its infundibulum height
-  e_j = d_j / 4 of the object's surface and faces it (sucker normal toward the object).
-
-The base skin behind sucker 1 is not checked: it lies below sucker 1's face (which stands off
-4 mm), so it cannot reach the object first.
+Level 3 (``rigid_touch_counts``): the free level-3 bend shape, rigid, laid against the object
+from the base (the object pressed onto the face of sucker 1 and the arm rolled onto it until it
+meets a second point: the rest position of a rigid arm shape, anchored at the base sucker); a
+connected sucker counts when its face lies within its infundibulum height e_j = d_j / 4 of the
+surface and faces it. No compliance and no suction: its touching window is only a few kPa wide.
+Frame of model.shape: x along the unbent arm, y toward the sucker side.
 """
 
 from __future__ import annotations
 
 import math
+import time
 from dataclasses import dataclass
 from functools import lru_cache
 
 import numpy as np
 
+from ..model import wrap
 from ..model.geometry import Design, sucker_layout
 from ..model.shape import BendResult
 from ..model.tables import bend, max_pressure_kpa
 
-# The peak of the touching count is only ~10 kPa wide (the tip curls past the object quickly),
-# so a 5 kPa grid can miss it; 1 kPa costs ~0.25 s once per arm and object.
-TABLE_STEP_KPA = 1.0
+RIGID_STEP_KPA = 1.0  # the rigid estimate's window is a few kPa wide: a fine grid
 
 
 def _on_line(bend_result: BendResult, design: Design, z_mm: np.ndarray) -> tuple[np.ndarray, ...]:
@@ -90,39 +84,73 @@ def touching_suckers(
 
 @dataclass(frozen=True)
 class TouchTable:
-    """Touching count of the connected suckers vs inflation pressure, for one arm and object."""
+    """Touching count of the connected suckers vs inflation pressure, for one arm and object
+    (a regular grid from 0 kPa: counts[i] at i * step_kpa)."""
 
     alpha_deg: float
     curvature_per_mm: float
     pressures_kpa: tuple[float, ...]
     counts: tuple[int, ...]
     connected: int
-    step_kpa: float = TABLE_STEP_KPA
+    step_kpa: float
+    best_kpa: float  # the middle of the widest window with the most suckers touching
+    window_kpa: tuple[float, float]
+    level: int
+    build_seconds: float
 
     def count_at(self, pressure_kpa: float) -> int:
         """Nearest tabulated count: a few float operations, cheap enough for every sub-step.
-        Pressures past the table's end (Gent locking) keep its last shape."""
+        Pressures past the table's end (the model's limit) keep its last count."""
         i = int(pressure_kpa / self.step_kpa + 0.5) if pressure_kpa > 0.0 else 0
         return self.counts[min(i, len(self.counts) - 1)]
 
     def peak(self) -> tuple[float, int]:
-        """(pressure, count) of the most suckers touching; the lowest such pressure."""
-        best = max(self.counts)
-        return self.pressures_kpa[self.counts.index(best)], best
+        """(pressure, count): the best pressure and the most suckers touching."""
+        return self.best_kpa, max(self.counts)
 
 
 @lru_cache(maxsize=16)
 def touch_table(alpha_deg: float, curvature_per_mm: float) -> TouchTable:
-    """Tabulate the touching count every TABLE_STEP_KPA from 0 to the model's max pressure
-    (once per arm and object: ~280 level-3 shapes, about a millisecond each)."""
+    """Level 4: the touching count along model.wrap's loading path (STEP_KPA grid)."""
+    t0 = time.perf_counter()
+    path = wrap.wrap_path(Design(alpha_deg=alpha_deg), 1.0 / curvature_per_mm)
+    lo, hi, _ = path.best_window()
+    return TouchTable(
+        alpha_deg,
+        curvature_per_mm,
+        tuple(float(p) for p in path.pressures_kpa),
+        tuple(int(c) for c in path.counts),
+        path.connected,
+        wrap.STEP_KPA,
+        0.5 * (lo + hi),
+        (lo, hi),
+        4,
+        time.perf_counter() - t0,
+    )
+
+
+@lru_cache(maxsize=16)
+def rigid_touch_table(alpha_deg: float, curvature_per_mm: float) -> TouchTable:
+    """Level 3: the rigid estimate every RIGID_STEP_KPA from 0 to the model's limit (~280
+    level-3 shapes, about a millisecond each)."""
+    t0 = time.perf_counter()
     design = Design(alpha_deg=alpha_deg)
     top = max_pressure_kpa(design)
-    pressures = np.arange(0.0, top + 1e-9, TABLE_STEP_KPA)
+    pressures = np.arange(0.0, top + 1e-9, RIGID_STEP_KPA)
     counts = [
         int(np.count_nonzero(touching_suckers(design, bend(design, float(p)), curvature_per_mm)))
         for p in pressures
     ]
-    connected = int(np.count_nonzero(sucker_layout(design).active))
+    lo, hi, _ = wrap.best_window(pressures, np.array(counts))
     return TouchTable(
-        alpha_deg, curvature_per_mm, tuple(float(p) for p in pressures), tuple(counts), connected
+        alpha_deg,
+        curvature_per_mm,
+        tuple(float(p) for p in pressures),
+        tuple(counts),
+        int(np.count_nonzero(sucker_layout(design).active)),
+        RIGID_STEP_KPA,
+        0.5 * (float(lo) + float(hi)),
+        (float(lo), float(hi)),
+        3,
+        time.perf_counter() - t0,
     )

@@ -6,11 +6,17 @@ seal over `seal_duration_s`. While sealed, the object stays attached as long as 
 holding force (pull-off force scaled by the vacuum depth) exceeds its weight plus any
 disturbance load. Switching the vacuum off releases it.
 
-``model`` says how much of the arm a scene needs. ``lumped`` (default): all connected suckers
-meet the object together. ``bend``: the object is curved (``object.curvature_per_mm``) and how
-many suckers touch it depends on the arm's bend shape at the current inflation pressure
-(sim.contact_geometry); only those seal, and the holding force is a per-sucker share times
-their count.
+``needs`` says what the scene needs of the actuator model (sim.levels picks the cheapest level
+answering each within its tolerance, and says so at start-up):
+
+* ``gas_volume`` (always): the chamber's pressure-dependent gas volume, for the inflation line;
+* ``sucker_contact_count``: the object is curved (``object.curvature_per_mm``) and how many
+  suckers touch it follows the arm at the current inflation pressure (sim.contact_geometry);
+  only those seal, and the holding force is a per-sucker share times their count. Without it
+  all connected suckers meet the object together (a flat object);
+* ``wrap_pressure``: the pressure the task would wrap this curved object at (reported);
+* ``tip_force``: the force the tip presses on a flat surface ``object.surface_distance_mm``
+  from the arm's base skin (reported, as a function of pressure).
 """
 
 from __future__ import annotations
@@ -23,8 +29,10 @@ from typing import Any
 
 import yaml
 
+from ..model.errors import ModelError
 from ..resources import config_file
-from .contact_geometry import TouchTable, touch_table
+from . import levels
+from .contact_geometry import TouchTable
 
 # Pull-off force at -80 kPa on a flat surface, by gripper and surface (PAPER_FACTS, Attachment).
 # The alpha=9 deg rough-surface values are not published: scaled by the alpha=4.5 deg ratios.
@@ -34,7 +42,7 @@ PULL_OFF_N = {
 }
 SURFACES = ("smooth", "rough_20um", "rough_200um")
 REFERENCE_VACUUM_KPA = -80.0
-MODELS = ("lumped", "bend")
+CURVED_NEEDS = ("sucker_contact_count", "wrap_pressure")  # need object.curvature_per_mm
 
 # Best pull-off on the seed's curved surface and its curvature (PAPER_FACTS, Attachment). The
 # bend model's per-sucker share is this force over the touching count at the model's own best
@@ -42,6 +50,7 @@ MODELS = ("lumped", "bend")
 CURVED_REFERENCE_PER_MM = 1.0 / 260.0
 CURVED_PULL_OFF_N = {4.5: 1.85, 9.0: 6.55}
 MAX_CURVATURE_PER_MM = 0.4  # a 5 mm object, the smallest the seed gripped
+MIN_CURVATURE_PER_MM = 1e-4  # a 20 m object: the model's flattest (wrap.R_MAX_MM)
 
 
 class SceneError(ValueError):
@@ -64,8 +73,13 @@ class Scene:
     contact_delay_s: float = 2.0
     seal_duration_s: float = 0.02
     disturbance: Disturbance | None = None
-    model: str = "lumped"
-    curvature_per_mm: float = 0.0  # object surface curvature, used by model "bend" only
+    needs: tuple[str, ...] = ("gas_volume",)
+    curvature_per_mm: float = 0.0  # object surface curvature (curved needs only)
+    surface_distance_mm: float = 0.0  # flat surface for the tip_force need
+
+    @property
+    def counts_suckers(self) -> bool:
+        return "sucker_contact_count" in self.needs
 
     def pull_off_n(self, alpha_deg: float, vacuum_kpa: float) -> float:
         """Holding force of the fully sealed suckers at the given vacuum level."""
@@ -82,21 +96,34 @@ def _number(source: str, data: dict[str, Any], key: str, default: float, lo: flo
     return float(value)
 
 
+def _needs(source: str, data: dict[str, Any]) -> tuple[str, ...]:
+    if "model" in data:
+        raise SceneError(
+            f"{source}: 'model' is replaced by 'needs' (a list of {list(levels.NEEDS)}); "
+            "'model: bend' is 'needs: [sucker_contact_count]'"
+        )
+    raw = data.get("needs", [])
+    if not isinstance(raw, list) or not all(isinstance(n, str) for n in raw):
+        raise SceneError(f"{source}: 'needs' must be a list of names, got {raw!r}")
+    unknown = sorted(set(raw) - set(levels.NEEDS))
+    if unknown:
+        raise SceneError(f"{source}: 'needs' has unknown {unknown}; expected {list(levels.NEEDS)}")
+    return tuple(n for n in levels.NEEDS if n in raw or n == "gas_volume")
+
+
 def scene_from_dict(data: Any, source: str = "scene") -> Scene:
     if not isinstance(data, dict):
         raise SceneError(f"{source}: a scene must be a mapping")
-    known = {"name", "description", "model", "object"}
-    unknown = set(data) - known
+    known = {"name", "description", "needs", "object"}
+    unknown = set(data) - known - {"model"}
     if unknown:
         raise SceneError(f"{source}: unknown key(s) {sorted(unknown)}; expected {sorted(known)}")
     name = data.get("name", Path(source).stem)
-    model = data.get("model", "lumped")
-    if model not in MODELS:
-        raise SceneError(f"{source}: 'model' must be one of {MODELS}, got {model!r}")
+    needs = _needs(source, data)
     obj = data.get("object")
     if obj is None:
-        if model == "bend":
-            raise SceneError(f"{source}: 'model: bend' needs an 'object' with curvature_per_mm")
+        if set(needs) - {"gas_volume"}:
+            raise SceneError(f"{source}: 'needs' {list(needs)} need an 'object'")
         return Scene(
             name=str(name), description=str(data.get("description", "")), object_present=False
         )
@@ -109,6 +136,7 @@ def scene_from_dict(data: Any, source: str = "scene") -> Scene:
         "seal_duration_s",
         "disturbance",
         "curvature_per_mm",
+        "surface_distance_mm",
     }
     unknown = set(obj) - obj_keys
     if unknown:
@@ -124,13 +152,13 @@ def scene_from_dict(data: Any, source: str = "scene") -> Scene:
         disturbance = Disturbance(
             _number(source, dist, "after_seal_s", 0.0, 0.0), _number(source, dist, "load_n", 0, 0)
         )
-    curvature = _curvature(source, model, obj)
     return Scene(
         name=str(name),
         description=str(data.get("description", "")),
         object_present=True,
-        model=model,
-        curvature_per_mm=curvature,
+        needs=needs,
+        curvature_per_mm=_curvature(source, needs, obj),
+        surface_distance_mm=_surface_distance(source, needs, obj),
         surface=surface,
         weight_n=_number(source, obj, "weight_n", 0.05, 0.0),
         contact_delay_s=_number(source, obj, "contact_delay_s", 2.0, 0.0),
@@ -139,32 +167,47 @@ def scene_from_dict(data: Any, source: str = "scene") -> Scene:
     )
 
 
-def _curvature(source: str, model: str, obj: dict[str, Any]) -> float:
-    """object.curvature_per_mm: required and > 0 for 'bend', refused for 'lumped' (where it
-    would be silently ignored)."""
-    if model == "lumped":
+def _curvature(source: str, needs: tuple[str, ...], obj: dict[str, Any]) -> float:
+    """object.curvature_per_mm: required and > 0 for the curved needs, refused otherwise
+    (where it would be silently ignored)."""
+    key = "'object.curvature_per_mm'"
+    if not set(CURVED_NEEDS) & set(needs):
         if "curvature_per_mm" in obj:
             raise SceneError(
-                f"{source}: 'object.curvature_per_mm' is only used with 'model: bend' "
-                "(a lumped scene ignores the arm's shape)"
+                f"{source}: {key} is only used with the needs {list(CURVED_NEEDS)} "
+                "(without them all suckers meet the object together)"
             )
         return 0.0
     if "curvature_per_mm" not in obj:
-        raise SceneError(f"{source}: 'model: bend' needs 'object.curvature_per_mm' (> 0, 1/mm)")
+        raise SceneError(f"{source}: the needs {list(CURVED_NEEDS)} need {key} (> 0, 1/mm)")
     value = obj["curvature_per_mm"]
     if isinstance(value, bool) or not isinstance(value, int | float) or not math.isfinite(value):
-        raise SceneError(f"{source}: 'object.curvature_per_mm' must be a number, got {value!r}")
+        raise SceneError(f"{source}: {key} must be a number, got {value!r}")
     if value <= 0.0:
         raise SceneError(
-            f"{source}: 'object.curvature_per_mm' must be > 0 (1/radius in 1/mm), got {value!r}; "
-            "a flat object is 'model: lumped'"
+            f"{source}: {key} must be > 0 (1/radius in 1/mm), got {value!r}; "
+            "a flat object needs no sucker_contact_count"
         )
-    if value > MAX_CURVATURE_PER_MM:
+    if not MIN_CURVATURE_PER_MM <= value <= MAX_CURVATURE_PER_MM:
         raise SceneError(
-            f"{source}: 'object.curvature_per_mm' must be <= {MAX_CURVATURE_PER_MM} "
-            f"(objects down to 5 mm across were gripped), got {value!r}"
+            f"{source}: {key} must be in [{MIN_CURVATURE_PER_MM}, {MAX_CURVATURE_PER_MM}] "
+            f"(objects from 5 mm to 20 m across), got {value!r}"
         )
     return float(value)
+
+
+def _surface_distance(source: str, needs: tuple[str, ...], obj: dict[str, Any]) -> float:
+    key = "object.surface_distance_mm"
+    if "tip_force" not in needs:
+        if "surface_distance_mm" in obj:
+            raise SceneError(f"{source}: '{key}' is only used with the need 'tip_force'")
+        return 0.0
+    if "surface_distance_mm" not in obj:
+        raise SceneError(f"{source}: the need 'tip_force' needs '{key}' (mm from the base skin)")
+    value = _number(source, obj, "surface_distance_mm", 0.0, 0.0)
+    if value > 400.0:
+        raise SceneError(f"{source}: '{key}' must be <= 400 mm, got {value!r}")
+    return value
 
 
 def load_scene(name_or_path: str) -> Scene:
@@ -194,8 +237,10 @@ def _nearest(table: dict[float, Any], alpha_deg: float) -> Any:
 class SceneContact:
     """Sucker contact over time for one scene: the sealed fraction the vacuum line sees.
 
-    For a ``bend`` scene the touching count vs inflation pressure is tabulated here, once
-    (sim.contact_geometry), so each 0.5 ms sub-step costs one table look-up.
+    What the scene needs of the actuator model is answered once, here, by the levels
+    sim.levels picks (``models``; ``describe`` says which, at what cost): for a scene that
+    counts suckers, the touching count vs inflation pressure is tabulated, so each 0.5 ms
+    sub-step costs one table look-up.
     """
 
     def __init__(self, scene: Scene, alpha_deg: float) -> None:
@@ -207,9 +252,22 @@ class SceneContact:
         self.detached_at: float | None = None
         self.touch: TouchTable | None = None
         self.per_sucker_n = 0.0
-        if scene.model == "bend" and scene.object_present:
-            self.touch = touch_table(alpha_deg, scene.curvature_per_mm)
-            _, best = touch_table(alpha_deg, CURVED_REFERENCE_PER_MM).peak()
+        try:
+            self.models = levels.SceneModels(
+                scene.needs if scene.object_present else ("gas_volume",),
+                alpha_deg,
+                scene.curvature_per_mm,
+                scene.surface_distance_mm,
+            )
+            if scene.counts_suckers and scene.object_present:
+                self.touch = self.models.touch
+                ref = self.models.reference_touch(CURVED_REFERENCE_PER_MM)
+                best = ref.count_at(ref.peak()[0])  # touching at the model's best pressure
+        except ModelError as exc:
+            raise SceneError(
+                f"scene {scene.name!r}: the actuator model cannot answer: {exc}"
+            ) from None
+        if self.touch is not None:
             # Calibrated on the seed's curved surface (treated as smooth); other finishes
             # scale it as they scale the flat pull-off.
             surface = _nearest(PULL_OFF_N, alpha_deg)
@@ -219,6 +277,10 @@ class SceneContact:
                 * surface[scene.surface]
                 / surface["smooth"]
             )
+
+    def describe(self) -> str:
+        """Which model level answers each of the scene's needs (printed at start-up)."""
+        return self.models.describe()
 
     def pull_off_n(self, vacuum_kpa: float, inflation_kpa: float) -> float:
         """Holding force now: the lumped scene's full pull-off, or per-sucker share x touching
