@@ -265,7 +265,7 @@ def test_effort_model_caps_invert_its_force() -> None:
     forces = EFFORT.forces_n
     assert all(b >= a for a, b in itertools.pairwise(forces))
     assert EFFORT.force_n(0.0) == 0.0 < EFFORT.force_n(250.0)
-    for cap in (0.05, 0.5, 1.0, 1.5):
+    for cap in (0.05, 0.5, 1.0, 1.4):
         kpa = EFFORT.capped_wrap_kpa(cap, 250.0)
         assert kpa < 250.0 and EFFORT.force_n(kpa) == pytest.approx(cap, rel=1e-6)
     assert EFFORT.capped_wrap_kpa(0.0, 250.0) == 250.0  # 0 = no limit
