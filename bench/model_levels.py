@@ -146,7 +146,7 @@ def count_and_wrap_errors(jobs: int) -> dict:
     table_err = []
     for a, r, p4, _ in direct:
         try:
-            p3 = tables.wrap_pressure_kpa(Design(a), r)
+            p3 = tables.wrap_table_pressure_kpa(Design(a), r)
         except ModelError:
             p3 = None
         if p4 is None or p3 is None:
@@ -173,7 +173,7 @@ def costs() -> dict:
         "rigid": _timeit(lambda: rigid_touch_table.__wrapped__(9.0, 1 / 260.0), 0.0),
         "rod_wrap": _timeit(lambda: wrap.wrap_path.__wrapped__(d, 260.0), 0.0),
         "fit": _timeit(lambda: tables.curvature_fit_pressure_kpa(d, 260.0)),
-        "wrap_table": _timeit(lambda: tables.wrap_pressure_kpa(d, 260.0)),
+        "wrap_table": _timeit(lambda: tables.wrap_table_pressure_kpa(d, 260.0)),
     }
 
 

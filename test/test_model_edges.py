@@ -125,7 +125,7 @@ def test_tables_never_return_nan(alpha: float, K: float, p: float, tapered: bool
 def test_wrap_pressure_is_in_range_or_raises(alpha: float, r: float) -> None:
     d = Design(alpha)
     try:
-        p = tables.wrap_pressure_kpa(d, r)
+        p = tables.wrap_table_pressure_kpa(d, r)
     except ModelError as exc:
         assert exc.parameter in ("object_radius_mm", "alpha_deg")
         return

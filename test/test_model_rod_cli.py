@@ -109,7 +109,8 @@ def test_cli_force_and_wrap_json_keys(capsys) -> None:
     )
     assert out["force_n"] > 0 and out["carried_by"] in ("tip", "body")
     assert out["force_n"] == pytest.approx(out["tip_force_n"] + out["body_force_n"])
-    out = _json(["wrap-pressure", "--alpha", "9", "--object-radius", "260", "--json"], capsys)
+    argv = ["wrap-pressure", "--alpha", "9", "--object-radius", "260", "--level", "3", "--json"]
+    out = _json(argv, capsys)
     assert 0 < out["pressure_kpa"] < 300 and out["level"] == 3
     assert out["curvature_fit_kpa"] < out["pressure_kpa"]
 

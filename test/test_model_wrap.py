@@ -58,7 +58,8 @@ def test_the_task_and_the_board_ask_the_same_model() -> None:
     assert t.constants == pytest.approx(wrap.model_constants())  # the table is not stale
     i, j = int(np.argmin(np.abs(t.alpha - 9.0))), int(np.argmin(np.abs(t.radius - CURVED)))
     direct, _ = wrap.wrap_pressure_kpa(Design(9.0), float(t.radius[j]))
-    assert tables.wrap_pressure_kpa(Design(9.0), float(t.radius[j])) == pytest.approx(
+    assert tables.wrap_pressure_kpa(Design(9.0), float(t.radius[j])) == direct  # the task's
+    assert tables.wrap_table_pressure_kpa(Design(9.0), float(t.radius[j])) == pytest.approx(
         direct, abs=1e-6
     )
     assert t.best[i, j] == pytest.approx(direct, abs=1e-6)
@@ -67,9 +68,10 @@ def test_the_task_and_the_board_ask_the_same_model() -> None:
 def test_smaller_objects_need_more_pressure_and_too_small_ones_are_refused() -> None:
     for alpha in (4.5, 9.0):
         d = Design(alpha)
-        assert tables.wrap_pressure_kpa(d, 40.0) > tables.wrap_pressure_kpa(d, 1000.0)
+        # (the table of level 4's answers: the trend over the grid, fast)
+        assert tables.wrap_table_pressure_kpa(d, 40.0) > tables.wrap_table_pressure_kpa(d, 1e3)
         with pytest.raises(ModelError) as err:
-            tables.wrap_pressure_kpa(d, 16.0)
+            tables.wrap_table_pressure_kpa(d, 16.0)
         assert err.value.parameter == "object_radius_mm" and "cannot be held" in str(err.value)
     with pytest.raises(ModelError) as err:
         wrap.wrap_pressure_kpa(Design(4.5), 20.0)
@@ -81,9 +83,18 @@ def test_impossible_radius_raises(r: float) -> None:
     with pytest.raises(ModelError) as err:
         wrap.wrap_contact(Design(9.0), [100.0], r)
     assert err.value.parameter == "object_radius_mm"
+    for fn in (tables.wrap_pressure_kpa, tables.wrap_table_pressure_kpa):
+        with pytest.raises(ModelError) as err:
+            fn(Design(9.0), r)
+        assert err.value.parameter == "object_radius_mm"
+
+
+def test_an_object_smaller_than_the_suckers_is_refused_at_once() -> None:
     with pytest.raises(ModelError) as err:
-        tables.wrap_pressure_kpa(Design(9.0), r)
-    assert err.value.parameter == "object_radius_mm"
+        tables.wrap_pressure_kpa(Design(4.5), 1.0)  # what the task node asks at start-up
+    assert err.value.parameter == "object_radius_mm" and "smallest connected sucker" in str(
+        err.value
+    )
 
 
 def test_bad_pressures_and_press_raise() -> None:
@@ -100,7 +111,7 @@ def test_bad_pressures_and_press_raise() -> None:
 
 def test_cli_wrap_pressure_level4(capsys) -> None:
     base = ["wrap-pressure", "--alpha", "9", "--object-radius", "260", "--json"]
-    assert main([*base, "--level", "4"]) == 0
+    assert main(base) == 0  # level 4 by default: the task's answer
     out4 = json.loads(capsys.readouterr().out)
     assert {"pressure_kpa", "level", "seconds", "window_kpa", "touching"} <= set(out4)
     lo, hi = out4["window_kpa"]

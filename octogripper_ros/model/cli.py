@@ -109,8 +109,8 @@ def cmd_wrap(a: argparse.Namespace) -> None:
     d = _design(a)
     data: dict = {"alpha_deg": a.alpha, "object_radius_mm": a.object_radius, "level": a.level}
     if a.level == 3:
-        p = tables.wrap_pressure_kpa(d, a.object_radius)
-        how = "level 4's answer, tabulated"
+        p = tables.wrap_table_pressure_kpa(d, a.object_radius)
+        how = "level 4's answer, tabulated: off by up to tens of kPa between grid points"
     elif a.level == 4:
         from octogripper_ros.model import wrap
 
@@ -187,8 +187,8 @@ def build_parser() -> argparse.ArgumentParser:
     p.add_argument(
         "--level",
         type=int,
-        default=3,
-        help="3 tables (level 4 tabulated), 4 rod with suckers on the object (~1 s)",
+        default=4,
+        help="4 rod with suckers on the object (~1 s, the task's answer), 3 its table",
     )
     p.set_defaults(func=cmd_wrap)
     p = sub.add_parser("map", help="heat maps over alpha x P, and the Fig. S11 force chart")

@@ -95,11 +95,22 @@ def load_wrap_table() -> WrapTable:
 
 
 def wrap_pressure_kpa(design: Design, object_radius_mm: float) -> float:
-    """The wrap pressure for a round object of this radius: level 4's answer (the arm with its
-    suckers on the object, wrap.wrap_pressure_kpa: the middle of the widest pressure window in
-    which the most suckers touch), tabulated over taper angle and radius and interpolated
-    (bilinear in alpha and log r). What the task commands for object_radius_mm.
-    ModelError(object_radius_mm) where level 4 finds too few suckers ever touch it."""
+    """The wrap pressure for a round object of this radius, what the task commands for
+    object_radius_mm: level 4's answer (the arm with its soft suckers on the object,
+    wrap.wrap_pressure_kpa), the same scene the simulated board counts suckers with. Solved
+    once per arm and object (0.4-3 s, cached): its tabulated form (wrap_table_pressure_kpa)
+    is off by more than the wrap-pressure tolerance between its grid points (sim.levels).
+    ModelError(object_radius_mm) where too few suckers ever touch the object."""
+    from octogripper_ros.model import wrap  # level 4 builds on this module
+
+    return wrap.wrap_pressure_kpa(design, object_radius_mm)[0]
+
+
+def wrap_table_pressure_kpa(design: Design, object_radius_mm: float) -> float:
+    """Level 4's wrap pressure tabulated over taper angle and radius (data/wrap_tables.npz),
+    interpolated bilinearly in alpha and log r: microseconds, but off by up to tens of kPa
+    between grid points where the best window jumps (bench/model_levels.py).
+    ModelError(object_radius_mm) where level 4 found too few suckers touch it."""
     r = require_finite("object_radius_mm", object_radius_mm)
     if r <= 0:
         raise ModelError("object_radius_mm", object_radius_mm, "must be positive")

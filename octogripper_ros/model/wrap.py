@@ -425,7 +425,17 @@ def wrap_pressure_kpa(
     """Best pressure for this object (middle of the widest window with all but at most one of
     the most suckers touching) and the path behind it; ModelError(object_radius_mm) if fewer than
     MIN_TOUCHING suckers ever touch it."""
-    path = wrap_path(design, float(object_radius_mm), float(press_n))
+    r = _check_radius(object_radius_mm)
+    lay = sucker_layout(design)
+    smallest = float(np.min(lay.outer_diameter_mm[lay.active])) / 2
+    if r < smallest:
+        raise ModelError(
+            "object_radius_mm",
+            object_radius_mm,
+            f"cannot be held: smaller than the arm's smallest connected sucker (radius "
+            f"{smallest:.1f} mm)",
+        )
+    path = wrap_path(design, r, float(press_n))
     lo, hi, top = path.best_window()
     if top < MIN_TOUCHING:
         raise ModelError(

@@ -78,8 +78,8 @@ PARAMS = [
     Param(
         "object_radius_mm",
         0.0,
-        "wrap at the pressure whose bend best fits an object of "
-        "this radius (model level 3); 0 = the profile's wrap_kpa",
+        "wrap at the pressure where most suckers touch an object of "
+        "this radius (model level 4); 0 = the profile's wrap_kpa",
         0.0,
         10000.0,
     ),

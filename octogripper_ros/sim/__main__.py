@@ -47,7 +47,8 @@ def main(argv: list[str] | None = None) -> int:
     signal.signal(signal.SIGINT, lambda *_: done.set())
     with runner:
         print(
-            f"simulated board ({args.gripper}, scene {args.scene}) at {runner.link_path}",
+            f"simulated board ({args.gripper}, scene {args.scene}) at {runner.link_path}\n"
+            f"{runner.board.world.contact.describe()}",
             flush=True,
         )
         done.wait()

@@ -185,7 +185,7 @@ class SceneModels:
         key = self.choices["wrap_pressure"].chosen.key
         r = 1.0 / self.curvature_per_mm
         if key == "wrap_table":
-            return tables.wrap_pressure_kpa(self.design, r)
+            return tables.wrap_table_pressure_kpa(self.design, r)
         if key == "fit":
             return tables.curvature_fit_pressure_kpa(self.design, r)
         return wrap.wrap_pressure_kpa(self.design, r)[0]
