@@ -171,7 +171,7 @@ def costs() -> dict:
         "tables": _timeit(lambda: tables.chamber_gas_volume_mm3(d, 200.0)),
         "section_fe": _timeit(lambda: solve_section([0.0, 200.0], h=TABLE_H), 0.0),
         "rigid": _timeit(lambda: rigid_touch_table.__wrapped__(9.0, 1 / 260.0), 0.0),
-        "rod_wrap": _timeit(lambda: wrap.wrap_path.__wrapped__(d, 260.0), 0.0),
+        "rod_wrap": _timeit(lambda: wrap._wrap_path.__wrapped__(d, 260.0, 1.0, 2.5), 0.0),
         "fit": _timeit(lambda: tables.curvature_fit_pressure_kpa(d, 260.0)),
         "wrap_table": _timeit(lambda: tables.wrap_table_pressure_kpa(d, 260.0)),
     }

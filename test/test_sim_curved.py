@@ -145,7 +145,7 @@ def test_the_curved_scene_says_which_level_answers_what() -> None:
             assert f"not level {passed.level} ({passed.method})" in line
     assert lines[1].startswith("best pressure of the touching count: level 4")
     assert "not level 3" in lines[1] and "computed at start-up in" in lines[1]
-    assert lines[2].startswith("wrap pressure for the object: level 3")
+    assert lines[2].startswith("wrap pressure for the object: level 4")
     assert f"{contact.models.wrap_kpa:.1f} kPa" in lines[2]
     lo, hi = contact.touch.window_kpa
     assert lo <= contact.models.wrap_kpa <= hi  # the task's pressure is the board's best

@@ -404,7 +404,6 @@ def wrap_contact(
     return out
 
 
-@lru_cache(maxsize=32)
 def wrap_path(
     design: Design, object_radius_mm: float, press_n: float = PRESS_N, step_kpa: float = STEP_KPA
 ) -> WrapPath:
@@ -413,6 +412,11 @@ def wrap_path(
     r = _check_radius(object_radius_mm)
     if not 0.5 <= require_finite("step_kpa", step_kpa) <= 50.0:
         raise ModelError("step_kpa", step_kpa, "must be in [0.5, 50] kPa")
+    return _wrap_path(design, r, float(press_n), float(step_kpa))
+
+
+@lru_cache(maxsize=32)
+def _wrap_path(design: Design, r: float, press_n: float, step_kpa: float) -> WrapPath:
     top = pressure_limit(design).kpa
     grid = [*np.arange(0.0, top - 1e-9, step_kpa), top]
     res = wrap_contact(design, grid, r, press_n)

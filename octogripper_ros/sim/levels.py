@@ -13,6 +13,7 @@ which level answers what, at what cost, and which cheaper candidates were passed
 
 from __future__ import annotations
 
+import math
 import time
 from dataclasses import dataclass
 
@@ -44,7 +45,9 @@ class Need:
     candidates: tuple[Candidate, ...]  # the last one is the reference (error 0)
 
 
-# Measured by bench/model_levels.py (alpha 3-13.5 deg; objects r = 40-1000 mm; see the bench).
+# Measured by bench/model_levels.py (alpha 3-13.5 deg, objects r = 40-1000 mm; the wrap table
+# off its grid, alpha 2.25-12.75 deg: it refuses objects level 4 holds (error inf) and is off by
+# up to 48 kPa elsewhere). Costs on this 2-core machine, shared.
 CARDS: dict[str, Need] = {
     "gas_volume": Need(
         "gas_volume",
@@ -53,9 +56,9 @@ CARDS: dict[str, Need] = {
         2.0,
         "level 2 section FE at the tables' mesh (h = 0.05 R_o)",
         (
-            Candidate(1, "beam", "small-strain beam (end-cap stretch only)", 92.9, 1.5e-5),
-            Candidate(3, "tables", "level-2 tables, bilinear in (K, P)", 0.27, 4.0e-6),
-            Candidate(2, "section_fe", "section FE, h = 0.05 R_o", 0.0, 12.0),
+            Candidate(1, "beam", "small-strain beam (end-cap stretch only)", 95.9, 1.2e-5),
+            Candidate(3, "tables", "level-2 tables, bilinear in (K, P)", 1.56, 1.5e-5),
+            Candidate(2, "section_fe", "section FE, h = 0.05 R_o", 0.0, 23.0),
         ),
     ),
     "sucker_contact_count": Need(
@@ -69,10 +72,10 @@ CARDS: dict[str, Need] = {
                 3,
                 "rigid",
                 "rigid level-3 shape laid on the object, suckers within their cup height",
-                44.0,
-                0.25,
+                146.0,
+                0.12,
             ),
-            Candidate(4, "rod", "rod with soft suckers on the object (one path)", 0.0, 1.5),
+            Candidate(4, "rod", "rod with soft suckers on the object (one path)", 0.0, 0.36),
         ),
     ),
     "wrap_pressure": Need(
@@ -82,9 +85,9 @@ CARDS: dict[str, Need] = {
         5.0,
         "level 4: rod with soft suckers on the object (wrap.wrap_pressure_kpa)",
         (
-            Candidate(3, "wrap_table", "level 4 tabulated over (alpha, log r)", 4.0, 2.0e-5),
-            Candidate(3, "fit", "curvature fit of the free level-3 arm", 63.0, 1.0e-4),
-            Candidate(4, "rod", "rod with soft suckers on the object (one path)", 0.0, 1.5),
+            Candidate(3, "wrap_table", "level 4 tabulated over (alpha, log r)", math.inf, 2.6e-5),
+            Candidate(3, "fit", "curvature fit of the free level-3 arm", 110.0, 2.4e-5),
+            Candidate(4, "rod", "rod with soft suckers on the object (one path)", 0.0, 0.36),
         ),
     ),
     "tip_force": Need(
@@ -93,7 +96,7 @@ CARDS: dict[str, Need] = {
         "%",
         3.0,
         "level 4: rod pressing on the surface, tip cap and body contact, friction 0.5",
-        (Candidate(4, "rod", "rod on the surface (one loading path, 0-200 kPa)", 0.0, 1.0),),
+        (Candidate(4, "rod", "rod on the surface (one loading path, 0-200 kPa)", 0.0, 0.83),),
     ),
 }
 
@@ -139,8 +142,8 @@ def _seconds(s: float) -> str:
     if s >= 1.0:
         return f"{s:.1f} s"
     if s >= 1e-3:
-        return f"{s * 1e3:.2g} ms"
-    return f"{s * 1e6:.2g} us"
+        return f"{s * 1e3:.3g} ms"
+    return f"{s * 1e6:.3g} us"
 
 
 class SceneModels:
@@ -212,9 +215,10 @@ class SceneModels:
                 line += f": {self.wrap_kpa:.1f} kPa"
             if name == "sucker_contact_count" and self.touch is not None:
                 lo, hi = self.touch.window_kpa
+                top = max(self.touch.counts)
                 line += (
-                    f": most suckers ({max(self.touch.counts)} of {self.touch.connected}) "
-                    f"touch over {lo:g}-{hi:g} kPa"
+                    f": {max(top - 1, 1)}-{top} of {self.touch.connected} suckers touch over "
+                    f"{lo:g}-{hi:g} kPa"
                 )
             lines.append(line)
         return "\n".join(lines)
