@@ -17,12 +17,13 @@ bench/out/model_speed_accuracy.png:
 PyElastica (a Cosserat-rod simulator, requirements-bench.txt) is given our level-2 curvature
 and stiffness as its rest curvature and bending stiffness, twice: as first run (damped,
 settling for a fixed 1 s of simulated time) and at its best (damping and time step tuned on
-the hardest case, the rest curvature ramped in over one period of the first bending mode, and
-stopped once the average curvature changes by < 1e-4 over a tenth of a period); the speed
-ratio against our levels is stated at equal error. Two more panels: the sensitivity band of
-the average curvature and of the tip force for mu +- 10 % and Jm 10-14 (level 2 on h = 0.1,
-as ratios to the nominal there, on the level-3 curves). Without PyElastica installed its rows
-are skipped with a note. Takes 10-20 minutes (run it under nice -n 19).
+the extreme cases, the rest curvature ramped in over 1/omega1 of the first bending mode,
+stopped once the average curvature has changed by < 1e-5 over each of three
+tenths of that in a row; accepted only if each case ends within 0.1 % of what the discrete rod
+settles to); the speed ratio against our levels is stated at equal error. Two more panels:
+the sensitivity band of the average curvature and of the tip force for mu +- 10 % and
+Jm 10-14 (level 2 on h = 0.1, as ratios to the nominal there, on the level-3 curves). Without
+PyElastica installed its rows are skipped with a note. Takes 10-20 minutes.
 
     nice -n 19 python bench/model_speed_accuracy.py [--quick]
 """
@@ -162,6 +163,12 @@ class _Elastica:
         # the inner line turns at the same rate per reference length, stretched by lambda_in
         return avg_from_discrete(self.design, self.z_v, np.abs(k) / self.s["lambda_inner"])
 
+    def static_kappa(self) -> float:
+        """What the discrete rod settles to: with no load its curvature is its rest curvature
+        (a check on how far a run got, not something the peer would know)."""
+        k = np.abs(self.k_rest) * 1e-3 / self.s["lambda_inner"]
+        return avg_from_discrete(self.design, self.z_v, k)
+
     def finite(self) -> bool:
         return bool(np.all(np.isfinite(self.arm.position_collection)))
 
@@ -191,7 +198,7 @@ class _Elastica:
         return (self.kappa_avg() if self.finite() else math.nan), sec
 
     def run_tuned(
-        self, nu_factor: float, dt_factor: float, tol: float = 1e-4, t_max: float = 5.0
+        self, nu_factor: float, dt_factor: float, tol: float = 1e-5, t_max: float = 5.0
     ) -> tuple[float, float, float]:
         """At its best: damping nu_factor * omega1, step dt_factor * dt_est, the rest curvature
         ramped in over 1/omega1, stopped when kappa_avg changes < tol over 0.1/omega1.
@@ -206,7 +213,7 @@ class _Elastica:
         self.sim.finalize()
         stepper, t = ea.PositionVerlet(), 0.0
         t_ramp, n_chunk = 1.0 / self.omega1, max(1, int(0.1 / self.omega1 / dt))
-        prev = math.inf
+        hist: list[float] = []
         t0 = time.perf_counter()
         while t < t_max:
             for _ in range(n_chunk):
@@ -215,10 +222,13 @@ class _Elastica:
                 t = stepper.step(self.sim, t, dt)
             if not self.finite():
                 return math.nan, time.perf_counter() - t0, t
-            k = self.kappa_avg()
-            if t >= t_ramp and abs(k - prev) < tol * abs(k):
-                break
-            prev = k
+            hist.append(self.kappa_avg())
+            # settled: three chunks in a row each changed it by < tol (a single chunk can sit
+            # on an oscillation's turning point)
+            if t >= t_ramp and len(hist) >= 4:
+                steps = np.abs(np.diff(hist[-4:]))
+                if np.all(steps < tol * abs(hist[-1])):
+                    break
         return self.kappa_avg(), time.perf_counter() - t0, t
 
 
@@ -228,18 +238,22 @@ def elastica_kappa(design: Design, p: float, n_elem: int, dt_factor: float = 1.0
 
 
 def tune_elastica(n_elem: int) -> tuple[float, float]:
-    """Damping and step factors that settle the hardest case (alpha 4.5, 250 kPa: the most
-    curl) fastest while staying within 0.05 % of a cautious run (small step, tight stop)."""
-    d, p = Design(4.5), 250.0
-    ref, _, _ = _Elastica(d, p, n_elem).run_tuned(2.0, 0.5, tol=1e-6)
-    best = (math.inf, 2.0, 1.0)
-    for nu in (1.0, 2.0, 4.0):
+    """Damping and step factors that settle the extreme cases (alpha 3 and 13.5 deg at 100 and
+    250 kPa) fastest while each ends within 0.1 % of what the discrete rod settles to."""
+    cases = [(Design(a), p) for a in (3.0, 13.5) for p in (100.0, 250.0)]
+    best = (math.inf, 2.0, 0.8)
+    for nu in (1.0, 2.0, 4.0, 8.0):
         for f in (0.8, 1.0, 1.2, 1.4):
-            k, sec, _ = _Elastica(d, p, n_elem).run_tuned(nu, f)
-            ok = math.isfinite(k) and abs(k / ref - 1) < 5e-4
+            worst, sec = 0.0, 0.0
+            for d, p in cases:
+                e = _Elastica(d, p, n_elem)
+                k, wall, _ = e.run_tuned(nu, f)
+                worst = max(worst, abs(k / e.static_kappa() - 1) if math.isfinite(k) else math.inf)
+                sec += wall
+            ok = worst < 1e-3
             print(
-                f"    tune {n_elem} el.: nu {nu:g} w1, dt {f:g} x: {sec:6.2f} s, "
-                f"kappa {k:.5f} vs {ref:.5f} {'ok' if ok else 'REJECTED'}",
+                f"    tune {n_elem} el.: nu {nu:g} w1, dt {f:g} x: {sec:6.2f} s for 4 cases, "
+                f"worst {100 * worst:.3f} % off settled {'ok' if ok else 'REJECTED'}",
                 flush=True,
             )
             if ok and sec < best[0]:
@@ -583,8 +597,8 @@ def _report(results, ref, h_ref, uncal, wrap_pub, sens) -> None:
     axp.axvline(0, color="k", lw=0.8)
     axp.set_xlabel("error against the paper's published points (%)")
     axp.set_title(
-        "(b) against the paper: 200 kPa average curvature (the calibration gain was "
-        "fitted to these two)\nand the best pressure on the 1/260 mm^-1 surface",
+        "(b) against the paper's published points (200 kPa curvatures: the one\n"
+        "calibration gain was fitted to these two; best pressures on the 1/260 surface)",
         fontsize=9,
     )
     axp.legend(fontsize=7)
