@@ -37,8 +37,8 @@ from octogripper_ros.model.errors import ConvergenceError, ModelError, require_f
 from octogripper_ros.model.geometry import Design, sucker_layout
 from octogripper_ros.model.limits import check_pressure_path, pressure_limit
 from octogripper_ros.model.rod import N_SEG, Rod
+from octogripper_ros.model.suckers import SUCKER_E_KPA, Suckers
 
-SUCKER_E_KPA = 250.0  # Dragon Skin FX-Pro (the paper's flexible suckers)
 PRESS_N = 1.0  # force laying the object on the arm
 STEP_KPA = 2.5  # continuation step (and the grid of wrap_pressure_kpa)
 MIN_TOUCHING = 3  # an object fewer suckers than this ever touch is not held
@@ -46,9 +46,6 @@ MAX_MOVE_MM = 2.0
 R_MAX_MM = 1e4
 MAX_ZIP = 40  # sealing passes per pressure
 SCENE_VERSION = 2  # bump when the scene changes in a way model_constants() does not show
-# Flat, smooth pull-off at -80 kPa of the two published arms (the paper's attachment tests);
-# over their suckers' inner areas it is the suction stress a sealed cup holds with
-PUBLISHED_PULL_OFF_N = {4.5: 1.31, 9.0: 6.59}
 
 
 def model_constants() -> dict[str, float]:
@@ -62,18 +59,6 @@ def model_constants() -> dict[str, float]:
         "gain": CURVATURE_GAIN,
         "version": float(SCENE_VERSION),
     }
-
-
-def suction_stress_kpa(design: Design) -> float:
-    """Holding stress of a sealed sucker over its inner area, from the published pull-off of
-    the two arms (5.0 kPa at 4.5 deg, 15.0 kPa at 9 deg: far below the line's 80 kPa, as the
-    cups peel one by one), linear in alpha between them and held outside."""
-    stress = []
-    for alpha, force_n in PUBLISHED_PULL_OFF_N.items():
-        lay = sucker_layout(Design(alpha))
-        area = float(np.sum(0.25 * math.pi * lay.inner_diameter_mm[lay.active] ** 2))
-        stress.append(force_n / area * 1e3)
-    return float(np.interp(design.alpha_deg, list(PUBLISHED_PULL_OFF_N), stress))
 
 
 @dataclass(frozen=True)
@@ -139,27 +124,6 @@ def best_window(pressures: np.ndarray, counts: np.ndarray) -> tuple[float, float
     return best[0], best[1], top
 
 
-class _Suckers:
-    """Stations, standoffs and springs of the suckers along the rod."""
-
-    def __init__(self, design: Design, rod: Rod) -> None:
-        lay = sucker_layout(design)
-        s_ref = design.length_mm - lay.z_mm  # reference arc length from the base
-        self.seg = np.clip((s_ref / rod.dz).astype(int), 0, rod.n - 1)
-        self.frac = s_ref - self.seg * rod.dz  # reference length into the segment
-        self.h = lay.x_mm - design.r_o(lay.z_mm)  # face standoff off the skin
-        self.stroke = lay.infundibulum_height_mm
-        area = 0.25 * math.pi * (lay.outer_diameter_mm**2 - lay.inner_diameter_mm**2)
-        self.k = SUCKER_E_KPA * 1e-3 * area / self.stroke  # N/mm
-        self.active = lay.active
-        inner = 0.25 * math.pi * lay.inner_diameter_mm**2
-        self.suction = np.where(self.active, suction_stress_kpa(design) * 1e-3 * inner, 0.0)
-        self.m = len(self.h)
-        self.mask = np.zeros((self.m, rod.n))  # segments before the sucker's own
-        for j, k in enumerate(self.seg):
-            self.mask[j, :k] = 1.0
-
-
 class _DiscRod(Rod):
     """Rod + suckers against a disc that slides along one line; unknowns (theta, q)."""
 
@@ -167,7 +131,7 @@ class _DiscRod(Rod):
 
     def __init__(self, design: Design, n: int, r: float, press_n: float, anchor: int = 0) -> None:
         super().__init__(design, n)
-        self.sk = _Suckers(design, self)
+        self.sk = Suckers(design, self.dz, self.n)
         self.radius, self.press = r, press_n
         self.pull = np.zeros(self.sk.m)  # suction of the sealed suckers (N)
         f = self.faces(np.full(n, self.th_clamp))[0]
