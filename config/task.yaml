@@ -7,7 +7,6 @@
     tick_rate_hz: 50.0
     link_timeout_s: 1.0       # the driver reports a lost serial link at once; this catches a silent driver
     ambient_pressure_pa: 101325.0
-    driver_node: octogripper_driver
     joy_bend_button: 0
     joy_suction_button: 1
     object_radius_mm: 0.0     # > 0: wrap pressure from the model for this object size

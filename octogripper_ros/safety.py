@@ -19,14 +19,14 @@ class EnvelopeError(ValueError):
 def shown(kpa: float) -> str:
     """A value as received, without float noise: -0.04 stays '-0.04' (not '-0.0'), 250.04
     stays '250.04' (not '250.0'), 1e308 stays '1e+308' (not 309 digits)."""
-    return repr(round(kpa, 9)) if math.isfinite(kpa) else repr(kpa)
+    return repr(round(kpa, 9))  # round() leaves inf and nan as they are
 
 
 @dataclass(frozen=True)
 class SafetyEnvelope:
     max_inflation_kpa: float = 250.0
     min_vacuum_kpa: float = -80.0  # deepest vacuum that may be commanded
-    ramp_kpa_per_s: float = 1000.0  # fastest allowed change of the inflation setpoint
+    ramp_kpa_per_s: float = 2000.0  # fastest allowed change of the inflation setpoint
     max_dwell_s: float = 120.0  # longest the arm may stay inflated before it is vented
     dwell_threshold_kpa: float = 20.0  # inflation above this counts as dwelling
 
@@ -44,7 +44,9 @@ class SafetyEnvelope:
                 raise EnvelopeError(f"{name}={value!r} is outside its allowed range")
 
     def check_inflation(self, kpa: float) -> float:
-        """Return the setpoint if it is inside the envelope, else raise EnvelopeError."""
+        """Return the setpoint if it is inside the envelope, else raise EnvelopeError.
+
+        Messages show the value as received, never rounded into looking legal."""
         if not math.isfinite(kpa):
             raise EnvelopeError(f"inflation setpoint {kpa!r} is not a finite number")
         if kpa < 0.0:
@@ -68,7 +70,7 @@ class SafetyEnvelope:
             raise EnvelopeError(f"vacuum setpoint {shown(kpa)} kPa is above 0 (gauge)")
         if kpa < self.min_vacuum_kpa:
             raise EnvelopeError(
-                f"vacuum setpoint {shown(kpa)} kPa is deeper than min_vacuum "
+                f"vacuum setpoint {shown(kpa)} kPa is below the floor "
                 f"{shown(self.min_vacuum_kpa)} kPa"
             )
         return kpa

@@ -31,7 +31,7 @@ class Rig:
 
     @property
     def board(self):
-        return self.driver.hardware.runners[0].board
+        return self.driver.sim_boards[0].board
 
     def transition(self, name: str) -> bool:
         return change_state(self.user, DRIVER, name)

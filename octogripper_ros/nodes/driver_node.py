@@ -7,7 +7,10 @@ Interface (names relative, so a namespace separates two grippers):
              arm_shape                            visualization_msgs/Marker
              /diagnostics                         diagnostic_msgs/DiagnosticArray, 1 Hz
   subscribes inflation_setpoint                   std_msgs/Float64, Pa gauge (0 .. max)
-  services   set_vacuum (std_srvs/SetBool), vent, clear_faults (std_srvs/Trigger)
+             driver_state                         diagnostic_msgs/DiagnosticStatus, latched:
+                                                  link, faults, refusals (nodes/driver_state.py)
+  services   set_vacuum (std_srvs/SetBool), vent, clear_faults (std_srvs/Trigger): they
+             answer asynchronously, so no callback ever waits on the wire
 
 Lifecycle (docs/ROS_NODES.md): configure reads the parameters and opens the port(s) (FAILURE,
 with the reason, if a port cannot be opened), activate starts commanding and publishing,
@@ -22,13 +25,16 @@ so `use_sim_time` cannot freeze the hardware; message stamps use the node's cloc
 
 from __future__ import annotations
 
+import contextlib
 import threading
 from collections.abc import Callable
+from concurrent.futures import Future as ConcurrentFuture
 from functools import wraps
 from typing import Any
 
-from diagnostic_msgs.msg import DiagnosticArray
+from diagnostic_msgs.msg import DiagnosticArray, DiagnosticStatus
 from rcl_interfaces.msg import SetParametersResult
+from rclpy.callback_groups import ReentrantCallbackGroup
 from rclpy.lifecycle import LifecycleNode, LifecycleState, TransitionCallbackReturn
 from rclpy.parameter import Parameter
 from rclpy.qos import qos_profile_sensor_data
@@ -38,12 +44,18 @@ from std_msgs.msg import Float64
 from std_srvs.srv import SetBool, Trigger
 from visualization_msgs.msg import Marker
 
+from ..driver_settings import transports_for
+from ..futures import then
 from ..hardware import GripperHardware, Line, Sample
 from ..link import DeviceError, LinkState
 from ..model.errors import ModelError
 from ..model.geometry import Design
 from ..reporting import CauseLog, LogLine
 from ..safety import EnvelopeError
+from ..sim.factory import SimBoards
+from ..sim.pty_runner import PtyBoardRunner
+from ..transport import PortRouter
+from . import driver_state
 from .arm_marker import arm_marker
 from .common import (
     ParameterError,
@@ -60,12 +72,12 @@ from .driver_params import (
     PARAMS,
     SPECS,
     frame_id,
-    hardware_settings,
     parameter_refusal,
     port_problem,
+    settings_from,
 )
 
-__all__ = ["PARAMS", "DriverNode", "hardware_settings", "main"]
+__all__ = ["PARAMS", "DriverNode", "main", "settings_from"]
 
 SUCCESS, FAILURE, ERROR = (
     TransitionCallbackReturn.SUCCESS,
@@ -96,7 +108,7 @@ class DriverNode(LifecycleNode):
         super().__init__(name, **kwargs)
         self.values = declare_all(self, PARAMS)
         check_no_unknown_parameters(self, PARAMS)
-        hardware_settings(self.values)  # a bad start-up configuration stops the node here
+        settings_from(self.values)  # a bad start-up configuration stops the node here
         self.finished = Future()  # done at shutdown: run_node then ends the process
         self.hardware: GripperHardware | None = None
         self._active = False
@@ -110,10 +122,20 @@ class DriverNode(LifecycleNode):
         self._shape_pub: Any = None
         self._design = Design(alpha_deg=self.values["arm_taper_deg"])
         self._diag_pub = self.create_publisher(DiagnosticArray, "/diagnostics", 10)
+        self._state_pub = self.create_publisher(
+            DiagnosticStatus, driver_state.TOPIC, driver_state.QOS
+        )
+        self._state_lock = threading.Lock()
+        self._last_state: object = None
         self.create_subscription(Float64, "inflation_setpoint", self._on_setpoint, 10)
-        self.create_service(SetBool, "set_vacuum", self._on_set_vacuum)
-        self.create_service(Trigger, "vent", self._on_vent)
-        self.create_service(Trigger, "clear_faults", self._on_clear_faults)
+        # A service that awaits the board must not hold the node's default (mutually exclusive)
+        # callback group: timers and subscriptions run meanwhile. The guard condition wakes the
+        # executor when an answer arrives on an I/O thread, so the awaiting service resumes.
+        services = ReentrantCallbackGroup()
+        self.create_service(SetBool, "set_vacuum", self._on_set_vacuum, callback_group=services)
+        self.create_service(Trigger, "vent", self._on_vent, callback_group=services)
+        self.create_service(Trigger, "clear_faults", self._on_clear_faults, callback_group=services)
+        self._wake = self.create_guard_condition(lambda: None, callback_group=services)
         self.add_on_set_parameters_callback(self._check_parameters)
         self.add_post_set_parameters_callback(self._apply_parameters)
         self.create_timer(1.0, self._tick_diagnostics, clock=steady_clock())
@@ -156,10 +178,10 @@ class DriverNode(LifecycleNode):
     def on_configure(self, state: LifecycleState) -> TransitionCallbackReturn:
         try:
             self.values = read_all(self, PARAMS)
-            settings = hardware_settings(self.values)
+            settings = settings_from(self.values)
         except ParameterError as exc:
             return self._configure_failed(str(exc))
-        ports = [port for port in (settings.port, settings.vacuum_port) if port]
+        ports = [port for port in (settings.hardware.port, settings.hardware.vacuum_port) if port]
         for port in ports:
             if problem := port_problem(port):
                 return self._configure_failed(problem)
@@ -169,8 +191,15 @@ class DriverNode(LifecycleNode):
         self._design = Design(alpha_deg=self.values["arm_taper_deg"])
         self.get_logger().info(f"opening {', '.join(ports)}")
         try:
-            hardware = GripperHardware(settings, self._on_sample, self._on_event, self._on_link)
-        except (ValueError, OSError) as exc:
+            hardware = GripperHardware(
+                settings.hardware,
+                transports_for(settings),
+                self._on_sample,
+                self._on_event,
+                self._on_link,
+                steady_now,
+            )
+        except (ValueError, OSError, RuntimeError) as exc:
             return self._configure_failed(str(exc))
         self.hardware = hardware
         self._restart_window(steady_now())
@@ -202,15 +231,22 @@ class DriverNode(LifecycleNode):
         self._stop_activity_timers()
         super().on_deactivate(state)
         if self.hardware is not None:
-            try:
-                self.hardware.vent()
-            except DeviceError as exc:
-                # Not sure the arm is vented: on_error closes the port, and a board that no
-                # longer hears the host vents by its own watchdog.
+            vent = self.hardware.vent()  # on the wire at once; its answer is not awaited here
+            if vent.done() and (exc := vent.exception()) is not None:
+                # The link is down, nothing went out: on_error closes the port, and a board
+                # that no longer hears the host vents by its own watchdog.
                 self._error_cause = f"deactivate could not vent: {exc}"
                 return ERROR
-        self.get_logger().info("inactive: vented, port open")
+            vent.add_done_callback(self._report_vent("deactivate"))
+        self.get_logger().info("inactive: vent sent, port open")
         return SUCCESS
+
+    def _report_vent(self, why: str) -> Callable[[ConcurrentFuture[str]], None]:
+        def report(future: ConcurrentFuture[str]) -> None:
+            if (error := future.exception()) is not None:
+                self._log(LogLine("error", f"the vent at {why} was not confirmed: {error}"))
+
+        return report
 
     @transition
     def on_cleanup(self, state: LifecycleState) -> TransitionCallbackReturn:
@@ -239,11 +275,10 @@ class DriverNode(LifecycleNode):
     def _vent_for_error(self) -> str:
         if self.hardware is None:
             return "no port was open"
-        try:
-            self.hardware.vent()
-        except DeviceError:
+        vent = self.hardware.vent()
+        if vent.done() and vent.exception() is not None:
             return "not vented: the board vents by its own watchdog once the port closes"
-        return "vented"
+        return "vent sent"
 
     def _release(self) -> None:
         """Stop commanding, vent, close the port(s), drop the lifecycle publishers."""
@@ -263,6 +298,13 @@ class DriverNode(LifecycleNode):
         machine = getattr(self, "_state_machine", None)
         if machine is not None:
             machine.destroy_when_not_in_use()
+
+    @property
+    def sim_boards(self) -> list[PtyBoardRunner]:
+        """The simulated boards this driver started (port 'sim'), for tests and demos."""
+        transports = self.hardware.transports if self.hardware is not None else None
+        sims = transports.find(SimBoards) if isinstance(transports, PortRouter) else None
+        return sims.runners if isinstance(sims, SimBoards) else []
 
     def close(self) -> None:
         """Vent and release the port(s); safe to call more than once."""
@@ -328,30 +370,33 @@ class DriverNode(LifecycleNode):
             self._log(
                 self._causes.report("setpoint", kind, now, "warn", f"refused {received}: {exc}")
             )
+            self._publish_state()
             return
         self._log(self._causes.clear("setpoint", now, "setpoints accepted again"))
 
-    def _on_set_vacuum(self, request: SetBool.Request, response: SetBool.Response):
-        def switch(hw: GripperHardware) -> str:
-            hw.set_vacuum(request.data)
-            return f"vacuum {'on' if request.data else 'off'}"
+    # Services answer asynchronously: the callback awaits the board's answer as a coroutine,
+    # so the single-threaded executor keeps publishing and serving meanwhile.
 
-        return self._serve(response, switch)
+    async def _on_set_vacuum(self, request: SetBool.Request, response: SetBool.Response):
+        return await self._serve(response, lambda hw: hw.set_vacuum(request.data))
 
-    def _on_vent(self, _request: Trigger.Request, response: Trigger.Response):
-        def vent(hw: GripperHardware) -> str:
-            hw.vent()
-            return "both lines vented"
-
+    async def _on_vent(self, _request: Trigger.Request, response: Trigger.Response):
         # Venting is always safe: allowed while inactive too, as long as the port is open.
-        return self._serve(response, vent, needs_active=False)
+        return await self._serve(response, lambda hw: hw.vent(), needs_active=False)
 
-    def _on_clear_faults(self, _request: Trigger.Request, response: Trigger.Response):
-        return self._serve(response, lambda hw: f"cleared: {hw.clear_faults()}")
+    async def _on_clear_faults(self, _request: Trigger.Request, response: Trigger.Response):
+        return await self._serve(
+            response, lambda hw: then(hw.clear_faults(), lambda names: f"cleared: {names}")
+        )
 
-    def _serve(self, response, action: Callable[[GripperHardware], str], needs_active=True):
+    async def _serve(
+        self,
+        response,
+        action: Callable[[GripperHardware], ConcurrentFuture[str]],
+        needs_active: bool = True,
+    ):
         """Answer a service: refused (saying the state) unless active, else the action's text
-        or its error."""
+        or its error, once the board has answered."""
         hw = self.hardware
         if hw is None or (needs_active and not self._active):
             response.success = False
@@ -361,10 +406,24 @@ class DriverNode(LifecycleNode):
             )
             return response
         try:
-            response.success, response.message = True, action(hw)
+            response.message = await self._answer(action(hw))
+            response.success = True
         except DeviceError as exc:
             response.success, response.message = False, str(exc)
         return response
+
+    async def _answer(self, future: ConcurrentFuture[str]) -> str:
+        """Await a future completed on an I/O thread, waking the executor when it is."""
+        done: Future[None] = Future()
+
+        def finished(_f: ConcurrentFuture[str]) -> None:
+            done.set_result(None)
+            with contextlib.suppress(Exception):  # the node may be gone by then
+                self._wake.trigger()
+
+        future.add_done_callback(finished)
+        await done
+        return future.result()
 
     # --- from the I/O threads ---------------------------------------------------------------
 
@@ -379,10 +438,13 @@ class DriverNode(LifecycleNode):
         msg.fluid_pressure = self.values["ambient_pressure_pa"] + sample.kpa * 1000.0
         msg.variance = self.values["pressure_variance_pa2"]
         pub.publish(msg)
+        self._publish_state()  # a fault appears or clears with a frame
 
     def _on_event(self, severity: str, message: str) -> None:
         # Identical repeats (a setpoint not sent at the control rate) are counted, not logged.
         self._log(self._causes.report(f"event {severity}", message, steady_now(), severity))
+        if self.context.ok():
+            self._publish_state()
 
     def _on_link(self, port: str, state: LinkState, message: str) -> None:
         key, now = f"link {port}", steady_now()
@@ -437,7 +499,20 @@ class DriverNode(LifecycleNode):
         self._window.close(now, hw.refused_setpoints if hw is not None else 0)
         self._publish_diagnostics()
 
+    def _publish_state(self, force: bool = False) -> None:
+        """driver_state (nodes/driver_state.py): on every change, and when forced (1 Hz)."""
+        hw = self.hardware
+        state = hw.state() if hw is not None else None
+        key = (state, self._active)
+        with self._state_lock:
+            if key == self._last_state and not force:
+                return
+            self._last_state = key
+            ports = ", ".join(c.port for c in hw.unique_clients) if hw is not None else ""
+            self._state_pub.publish(driver_state.state_message(state, ports, self._active))
+
     def _publish_diagnostics(self) -> None:
+        self._publish_state(force=True)
         array = DiagnosticArray()
         array.header.stamp = self.get_clock().now().to_msg()
         name, values, hw = self.get_fully_qualified_name(), self.values, self.hardware
