@@ -8,7 +8,7 @@ STAMP := $(VENV)/.installed
 # DDS stays on this machine unless the caller asked otherwise.
 export ROS_AUTOMATIC_DISCOVERY_RANGE ?= LOCALHOST
 
-.PHONY: venv demo test lint bench mutants clean
+.PHONY: venv demo lint test bench mutants clean
 
 venv: $(STAMP)
 
@@ -31,13 +31,15 @@ $(STAMP): requirements-interfaces.txt $(wildcard venv_interfaces/build.sh venv_i
 demo: $(STAMP)
 	$(PY) -m octogripper_ros.nodes.demo
 
-test: $(STAMP)
-	$(PY) -m ruff check .
-	$(PY) -m pytest
-
+# Static checks: ruff, its format, mypy (strict on the ROS-free core; pyproject.toml). About
+# 8 s the first time, under a second after (mypy's cache lives in the venv).
 lint: $(STAMP)
 	$(PY) -m ruff check .
 	$(PY) -m ruff format --check .
+	$(PY) -m mypy
+
+test: lint
+	$(PY) -m pytest
 
 BENCH_STAMP := $(VENV)/.bench-installed
 

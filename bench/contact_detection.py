@@ -372,7 +372,7 @@ def plot(lat: dict, noise: dict, out: Path) -> None:
     idx = np.arange(len(SETTINGS))
     for i_noise, sigma in enumerate(NOISES):
         fr = []
-        for i_set in idx:
+        for i_set in range(len(SETTINGS)):
             lp = lat[(1000, i_noise, i_set)]
             fr.append(100 * lp.early / (len(lp.latencies_s) + lp.missed + lp.early))
         c = colors[i_noise]

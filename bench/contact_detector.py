@@ -28,6 +28,7 @@ def latencies(rate_hz: float, sigma: float, scenes: int) -> tuple[np.ndarray, in
             tau_pull_s=rng.uniform(0.2, 0.4), tau_seal_s=rng.uniform(0.003, 0.015),
             offset_kpa=rng.uniform(-1, 1),
         )  # fmt: skip
+        assert tr.vacuum_on_t is not None and tr.seal_t is not None  # vacuum on, then a seal
         det = ContactDetector()
         det.start(tr.vacuum_on_t)
         keep = tr.t >= tr.vacuum_on_t

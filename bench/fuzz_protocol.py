@@ -188,6 +188,7 @@ def main() -> int:
                     harness = ClientHarness(rng.randrange(p.SEQ_MODULO), rng.randrange(1 << 16))
                     stream, left = [], rng.randrange(1, STREAM_MAX + 1)
                     harness.apply(("request", "none", 0, 0, b""))
+                assert harness is not None  # made when the first stream starts
                 op = random_op(rng)
                 stream.append(op)
                 harness.apply(op, rng.randrange(0, 40))

@@ -27,6 +27,7 @@ import tempfile
 import threading
 import time
 from pathlib import Path
+from typing import TypedDict
 
 import numpy as np
 
@@ -48,7 +49,16 @@ def wait(predicate, timeout: float, what: str) -> None:
         time.sleep(0.001)
 
 
-def one_run(g, client, GripperCommand) -> dict[str, object]:
+class Run(TypedDict):
+    accepted_ms: float
+    first_feedback_ms: float
+    vent_ms: float
+    result_ms: float
+    gaps_ms: list[float]
+    status: int
+
+
+def one_run(g, client, GripperCommand) -> Run:
     board = g.board
     marks: dict[str, float] = {}
     feedback: list[float] = []
@@ -70,7 +80,12 @@ def one_run(g, client, GripperCommand) -> dict[str, object]:
     t_cancel = time.monotonic()
     canceled = handle.cancel_goal_async()
     result = handle.get_result_async()
-    result.add_done_callback(lambda _f: (marks.setdefault("result", time.monotonic()), done.set()))
+
+    def on_result(_f: object) -> None:
+        marks.setdefault("result", time.monotonic())
+        done.set()
+
+    result.add_done_callback(on_result)
     if not done.wait(5.0):
         raise RuntimeError("no result after cancel")
     wait(lambda: canceled.done(), 5.0, "cancel answer")

@@ -76,7 +76,8 @@ def interpolation_error(jobs: int) -> dict:
     rows = [1.875, 2.0, *mids]
     with Pool(jobs) as pool:
         res = dict(pool.map(_l2_row, rows))
-    worst = {f: (0.0, None) for f in INTERP_FIELDS}
+    nowhere = (math.nan, math.nan)  # (K, P) of the worst point, once one is seen
+    worst = {f: (0.0, nowhere) for f in INTERP_FIELDS}
     for K, row in res.items():
         d = Design(9.0, K=K)
         top = tables.max_pressure_kpa(d)
@@ -119,7 +120,7 @@ def count_and_wrap_errors(jobs: int) -> dict:
         res = pool.map(_count_case, cases)
     rigid_err, fit_err = [], []
     for a, r, p4, rigid in res:
-        if p4 is None:
+        if p4 is None or rigid is None:  # both or neither
             print(f"  alpha {a:4.1f} r {r:6.0f}: level 4 cannot hold it")
             continue
         try:
@@ -223,8 +224,8 @@ def main(argv: list[str] | None = None) -> int:
             f"{need:22s} {key:11s} {c.error:13.3g} {e:>9s} {c.seconds:9.2g} {sec:9.2g}"
             f"{'  <- stale' if bad_err or bad_sec else ''}"
         )
-    for need in levels.CARDS.values():
-        print(f"  {levels.choose(need).describe()}")
+    for card in levels.CARDS.values():
+        print(f"  {levels.choose(card).describe()}")
     if stale:
         print("sim.levels.CARDS is stale: update it from the measured column")
         return 1

@@ -353,13 +353,13 @@ def sensitivity(jobs: int = 2) -> dict:
         nom_h = np.array(
             [r.force_n for r in force.tip_force(d, fp, 30.0, section_law=lambda p: nominal(p))]
         )
-        runs = np.array(runs)
+        spread = np.array(runs)
         scale = np.divide(nom, nom_h, out=np.ones_like(nom), where=nom_h > 0)
         out["force"][alpha] = (
             np.array(fp),
             nom,
-            runs.min(axis=0) * scale,
-            runs.max(axis=0) * scale,
+            spread.min(axis=0) * scale,
+            spread.max(axis=0) * scale,
         )
     return out
 

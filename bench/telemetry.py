@@ -120,7 +120,8 @@ def measure(rate: float, seconds: float, sub: Subscriber, link: str) -> dict[str
                 + Path(f"{link}.log").read_text()[-2000:]
             )
         time.sleep(0.5)
-        runner.board.telemetry_times = sent = []
+        sent: list[float] = []
+        runner.board.telemetry_times = sent
         with sub.lock:
             sub.arrivals.clear()
         cpu0, t0 = cpu_seconds(driver.pid), time.monotonic()

@@ -9,7 +9,7 @@ from __future__ import annotations
 
 from collections.abc import Mapping
 from dataclasses import dataclass, fields
-from typing import Any, TypeVar
+from typing import TYPE_CHECKING, Any, TypeVar
 
 from .hardware import HardwareSettings
 from .link import LinkSettings
@@ -20,7 +20,10 @@ from .transport import PortRouter, SerialPorts, TransportFactory
 
 SIM_PORT = "sim"
 SIM_PREFIX = "sim_"
-T = TypeVar("T")
+if TYPE_CHECKING:
+    from _typeshed import DataclassInstance
+
+T = TypeVar("T", bound="DataclassInstance")
 
 
 class SettingsError(ValueError):
@@ -41,7 +44,7 @@ def _by_name(cls: type[T], values: Mapping[str, Any], prefix: str = "", **nested
     """`cls` built from the values named like its fields; fields not given keep defaults."""
     given = {
         f.name: values[prefix + f.name]
-        for f in fields(cls)  # type: ignore[arg-type]
+        for f in fields(cls)
         if prefix + f.name in values and f.name not in nested
     }
     return cls(**given, **nested)

@@ -92,7 +92,8 @@ def build_wrap(a: argparse.Namespace) -> int:
         low=lo,
         high=hi,
         top=top,
-        **wrap.model_constants(),
+        # numpy's stub types every **mapping against allow_pickle: bool as well
+        **wrap.model_constants(),  # type: ignore[arg-type]
     )
     print(f"wrote {out} ({out.stat().st_size / 1024:.1f} KiB, {time.perf_counter() - t0:.0f} s)")
     return 0
@@ -145,7 +146,8 @@ def main(argv: list[str] | None = None) -> int:
         mu_kpa=195.0,
         jm=12.0,
         gain=gain,
-        **{f: table[f].astype(np.float32) for f in FIELDS},
+        # numpy's stub types every **mapping against allow_pickle: bool as well
+        **{f: table[f].astype(np.float32) for f in FIELDS},  # type: ignore[arg-type]
     )
     print(f"wrote {a.out} ({a.out.stat().st_size / 1024:.1f} KiB)")
     if abs(gain - calibration.CURVATURE_GAIN) > 5e-5:

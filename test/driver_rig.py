@@ -8,7 +8,7 @@ from contextlib import contextmanager
 from diagnostic_msgs.msg import DiagnosticStatus
 from lifecycle_helpers import RosoutLog, change_state, set_parameter
 from rclpy.node import Node
-from ros_helpers import call, overrides, ros_context, spinning
+from ros_helpers import call, hardware_of, overrides, ros_context, spinning
 from std_srvs.srv import Trigger
 from test_driver_node import Probe
 from visualization_msgs.msg import Marker
@@ -68,7 +68,7 @@ def driver_rig(**params: object) -> Iterator[Rig]:
         probe = Probe(Node("probe", context=context))
         try:
             with spinning(context, driver, probe.node):
-                assert driver.hardware is not None and driver.hardware.wait_connected(5.0)
+                assert hardware_of(driver).wait_connected(5.0)
                 yield Rig(driver, probe)
         finally:
             driver.close()

@@ -214,11 +214,13 @@ class ClientHarness:
         written = self._run(self.engine.poll(self.now))
         e = self.expected
         if expect == "retry":
+            assert pending is not None
             e.timeouts += 1
             e.retries += 1
             assert [f.kind for f in written] == [pending.kind], f"no resend of {pending.kind}"
             self._tried(pending, written[0])
         elif expect == "lost":
+            assert pending is not None
             e.timeouts += 1
             e.lost_by_timeout += 1
             assert written == [] and self.engine.state is LinkState.DISCONNECTED

@@ -4,7 +4,7 @@ from __future__ import annotations
 
 import time
 from collections.abc import Callable
-from typing import Any
+from typing import Any, TypeVar
 
 from octogripper_ros.device import DeviceClient, StateCallback, TelemetryCallback
 from octogripper_ros.link import BoardLimits, LinkSettings
@@ -12,9 +12,19 @@ from octogripper_ros.sim.factory import BOTH_LINES, SimSettings, board_runner
 from octogripper_ros.sim.pty_runner import PtyBoardRunner
 from octogripper_ros.transport import SerialTransport
 
+T = TypeVar("T")
 
-def wait_until(predicate: Callable[[], bool], timeout: float, what: str = "condition") -> None:
-    """Poll a condition; fail with its name if it does not come true in time."""
+
+def known(value: T | None) -> T:
+    """`value`, which the test knows is there by now (the test fails here if it is None)."""
+    assert value is not None
+    return value
+
+
+def wait_until(predicate: Callable[..., object], timeout: float, what: str = "condition") -> None:
+    """Poll a condition until it is truthy; fail with its name if it does not come true in time.
+
+    Called without arguments: a lambda may bind loop variables as defaults."""
     deadline = time.monotonic() + timeout
     while not predicate():
         if time.monotonic() > deadline:

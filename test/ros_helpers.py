@@ -5,7 +5,7 @@ from __future__ import annotations
 import threading
 from collections.abc import Iterator
 from contextlib import contextmanager
-from typing import Any
+from typing import TYPE_CHECKING, Any
 
 import rclpy
 from rclpy.context import Context
@@ -14,6 +14,10 @@ from rclpy.node import Node
 from rclpy.parameter import Parameter
 
 from octogripper_ros.nodes.common import make_executor
+
+if TYPE_CHECKING:
+    from octogripper_ros.hardware import GripperHardware
+    from octogripper_ros.nodes.driver_node import DriverNode
 
 
 def overrides(**values: Any) -> list[Parameter]:
@@ -56,3 +60,9 @@ def call(node: Node, srv_type: Any, name: str, request: Any, timeout: float = 5.
         raise AssertionError(f"service {name} did not answer within {timeout} s")
     node.destroy_client(client)
     return future.result()
+
+
+def hardware_of(driver: DriverNode) -> GripperHardware:
+    """The driver's hardware as it is now (a fresh one after each configure)."""
+    assert driver.hardware is not None, "the driver is not configured"
+    return driver.hardware

@@ -95,7 +95,6 @@ class Rig:
     events: list[tuple[str, str]] = field(default_factory=list)
     links: list[tuple[str, str, str]] = field(default_factory=list)  # on_link: port, state, text
     samples: list = field(default_factory=list)  # every Sample handed on
-    peak_kpa: float = 0.0
     peak_setpoint_kpa: float = 0.0
     faults_seen: p.Fault = field(default_factory=lambda: p.Fault(0))
 
@@ -109,16 +108,8 @@ class Rig:
         self.world = world
         self.boards: dict[str, SimBoard] = {}
         self.transports: dict[str, MemTransport] = {}
-        line = world.inflation
-        step = line.step
-
-        def traced_step(dt: float) -> None:  # the board's own pressure, every physics sub-step
-            step(dt)
-            self.peak_kpa = max(self.peak_kpa, line.pressure_kpa)
-
-        line.step = traced_step  # type: ignore[method-assign]
-        ports = {"port": "inf", "vacuum_port": "vac"} if self.split else {"port": "mem"}
-        settings = HardwareSettings(**ports, link=self.link, envelope=self.envelope)
+        port, vacuum_port = ("inf", "vac") if self.split else ("mem", "")
+        settings = HardwareSettings(port, vacuum_port, link=self.link, envelope=self.envelope)
         self.hw = GripperHardware(
             settings,
             self,  # the rig is the transport factory
@@ -147,6 +138,11 @@ class Rig:
 
     def close(self) -> None:
         pass
+
+    @property
+    def peak_kpa(self) -> float:
+        """The board's own inflation pressure at its highest, over every physics sub-step."""
+        return self.world.inflation.peak_kpa
 
     @property
     def board(self) -> SimBoard:

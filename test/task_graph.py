@@ -3,7 +3,7 @@
 from __future__ import annotations
 
 import threading
-from collections.abc import Iterator
+from collections.abc import Callable, Iterable, Iterator
 from contextlib import contextmanager
 from pathlib import Path
 
@@ -11,7 +11,7 @@ import yaml
 from helpers import wait_until
 from rclpy.node import Node
 from rclpy.qos import DurabilityPolicy, QoSProfile
-from ros_helpers import call, overrides, ros_context, spinning
+from ros_helpers import call, hardware_of, overrides, ros_context, spinning
 from std_msgs.msg import String
 from std_srvs.srv import Trigger
 
@@ -49,6 +49,8 @@ def scene_file(tmp_path: Path, name: str, **obj: object) -> str:
 
 
 class Graph:
+    executor_add: Callable[[Iterable[Node]], object]  # set while the graph spins
+
     def __init__(self, driver: DriverNode, task: TaskNode, user: Node) -> None:
         self.driver, self.task, self.user = driver, task, user
         self.phases: list[str] = []
@@ -89,7 +91,7 @@ def graph(scene: str, profile: str, **driver_params: object) -> Iterator[Graph]:
         try:
             with spinning(context, driver, task, user) as executor:
                 g.executor_add = lambda nodes: [executor.add_node(n) for n in nodes]
-                assert driver.hardware.wait_connected(5.0)
+                assert hardware_of(driver).wait_connected(5.0)
                 wait_until(lambda: task._last_sample is not None, 5.0, "task sees pressures")
                 wait_until(lambda: g.phase() == "idle", 5.0, "the latched phase")
                 yield g

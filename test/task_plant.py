@@ -104,8 +104,9 @@ class Plant:
         vac = 0.0 if self.vent_works else -60.0
         if self.vac_on:
             vac = -80.0 if self.sealed else -60.0
-            due = self.seal_at is not None and self.t - self.vac_on_at >= self.seal_at
-            if due and not self.sealed:
+            assert self.vac_on_at is not None  # set when the vacuum went on
+            seal_due = self.seal_at is not None and self.t - self.vac_on_at >= self.seal_at
+            if seal_due and not self.sealed:
                 self.sealed = True
                 self.event(contact(ContactEventKind.SEALED, self.t))
         for due, call in list(self.arm_calls):

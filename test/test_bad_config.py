@@ -10,13 +10,14 @@ from pathlib import Path
 import pytest
 import rclpy
 from rclpy.context import Context
+from rclpy.node import Node
 from ros_helpers import overrides, ros_context
 
 from octogripper_ros.nodes import driver_node, sim_board_node, task_node
 from octogripper_ros.nodes.common import Param, ParameterError
 
 ROOT = Path(__file__).resolve().parents[1]
-NODES = {
+NODES: dict[str, tuple[type[Node], list[Param]]] = {
     "driver": (driver_node.DriverNode, driver_node.PARAMS),
     "task": (task_node.TaskNode, task_node.PARAMS),
     "sim_board": (sim_board_node.SimBoardNode, sim_board_node.PARAMS),

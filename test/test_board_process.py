@@ -13,7 +13,7 @@ import pytest
 from diagnostic_msgs.msg import DiagnosticStatus
 from helpers import sim_runner, wait_until
 from rclpy.node import Node
-from ros_helpers import overrides, ros_context, spinning
+from ros_helpers import hardware_of, overrides, ros_context, spinning
 from std_msgs.msg import Float64
 from test_driver_node import AMBIENT, Probe
 
@@ -49,7 +49,7 @@ def setup(tmp_path: Path) -> Iterator[tuple[DriverNode, Probe, Path, list[subpro
         probe = Probe(Node("probe", context=context))
         try:
             with spinning(context, driver, probe.node):
-                assert driver.hardware.wait_connected(5.0)
+                assert hardware_of(driver).wait_connected(5.0)
                 yield driver, probe, link, boards
         finally:
             driver.close()
@@ -77,8 +77,8 @@ def test_frozen_board_is_reported_then_recovered_without_replay(setup) -> None:
     )
     os.kill(boards[0].pid, signal.SIGSTOP)
     wait_until(lambda: link_level(probe) == DiagnosticStatus.ERROR, 5.0, "link error")
-    assert "stopped answering" in driver.hardware.unique_clients[0].stats.last_error
-    assert driver.hardware.inflation_target_kpa == 0.0  # forgotten, never to be replayed
+    assert "stopped answering" in hardware_of(driver).unique_clients[0].stats.last_error
+    assert hardware_of(driver).inflation_target_kpa == 0.0  # forgotten, never to be replayed
     os.kill(boards[0].pid, signal.SIGCONT)
     wait_until(lambda: link_level(probe) == DiagnosticStatus.OK, 8.0, "link recovered")
     # Re-identified, vented: the inflation line falls to ambient and stays there.
@@ -94,7 +94,7 @@ def test_killed_board_is_reported_and_a_restarted_one_is_picked_up(setup) -> Non
     assert str(link) in message
     boards.append(start_board(link))
     wait_until(lambda: link_level(probe) == DiagnosticStatus.OK, 8.0, "new board picked up")
-    assert driver.hardware.unique_clients[0].stats.connects == 2
+    assert hardware_of(driver).unique_clients[0].stats.connects == 2
 
 
 @pytest.mark.parametrize("case", ["missing", "wrong_device"])
@@ -121,7 +121,8 @@ def test_unusable_port_at_start_is_reported_on_diagnostics(tmp_path: Path, case:
                     5.0,
                     f"'{expected}' on /diagnostics",
                 )
-                assert str(link) in probe.latest_status("link").message
+                status = probe.latest_status("link")
+                assert status is not None and str(link) in status.message
         finally:
             driver.close()
             driver.destroy_node()

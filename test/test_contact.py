@@ -6,6 +6,7 @@ import math
 
 import numpy as np
 import pytest
+from helpers import known
 from hypothesis import given, settings
 from hypothesis import strategies as st
 
@@ -57,7 +58,7 @@ def seal_latencies(rate_hz: float, n: int, noise_kpa: float = 0.3) -> list[float
         _, events = run(tr)
         kinds = [e.kind for e in events]
         assert kinds == [READY, SEALED], (seed, [e.evidence for e in events])
-        out.append(events[1].t - tr.seal_t)
+        out.append(events[1].t - known(tr.seal_t))
     return out
 
 
@@ -87,7 +88,7 @@ def test_onset_estimate_close_to_truth():
     _, events = run(tr)
     seal = events[-1]
     assert seal.kind is SEALED
-    assert abs(seal.onset_t - tr.seal_t) <= 0.003
+    assert abs(seal.onset_t - known(tr.seal_t)) <= 0.003
     assert seal.latency_s == pytest.approx(seal.t - seal.onset_t)
     assert seal.delta_kpa < -4.0
     assert seal.samples >= 2
@@ -132,7 +133,7 @@ def test_lost_after_slip(rate_hz, bound_s):
     # The rise criterion fires before the line is back: it then relearns the open level.
     assert [e.kind for e in events] == [READY, SEALED, LOST, READY]
     lost = events[2]
-    assert 0 < lost.t - tr.lost_t <= bound_s
+    assert 0 < lost.t - known(tr.lost_t) <= bound_s
     assert events[3].baseline_kpa == pytest.approx(-60.0, abs=0.5)
     assert lost.delta_kpa > 0  # rose above the sealed level
     assert det.state is ContactState.OPEN
@@ -158,7 +159,7 @@ def test_hysteresis_no_chatter_at_seal_threshold():
     t, v = noise_trace(1000.0, 2000, level_kpa=-60.0, seed=20)
     events = feed(det, t, v)
     assert [e.kind for e in events] == [READY]
-    thr = det.baseline_kpa - det.seal_threshold_kpa
+    thr = known(det.baseline_kpa) - det.seal_threshold_kpa
     t2 = 2.0 + np.arange(20_000) / 1000.0
     events = feed(det, t2, thr + rng.normal(0.0, 0.3, t2.size))
     assert [e.kind for e in events] == [SEALED]  # once, then it stays sealed
@@ -171,7 +172,7 @@ def test_hysteresis_no_chatter_at_lost_threshold():
     # Rise to just short of "back at the open level" and sit there, noisy, for 20 s: lost once
     # (rise criterion), the new level is learned, no re-seal.
     rng = np.random.default_rng(23)
-    level = det.baseline_kpa - 1.0
+    level = known(det.baseline_kpa) - 1.0
     t2 = 5.0 + np.arange(20_000) / 1000.0
     events = feed(det, t2, level + rng.normal(0.0, 0.3, t2.size))
     assert [e.kind for e in events] == [LOST, READY]
@@ -184,7 +185,7 @@ def test_hysteresis_no_chatter_between_thresholds():
     det.start(0.0)
     t, v = noise_trace(1000.0, 2000, level_kpa=-60.0, seed=26)
     feed(det, t, v)
-    base = det.baseline_kpa
+    base = known(det.baseline_kpa)
     rng = np.random.default_rng(27)
     t2 = 2.0 + np.arange(30_000) / 1000.0
     v2 = np.where(t2 < 3.0, base - 3.0, base - 1.5) + rng.normal(0.0, 0.3, t2.size)
@@ -195,7 +196,7 @@ def test_hysteresis_no_chatter_between_thresholds():
 def test_partial_rise_below_threshold_is_not_lost():
     tr = vacuum_trace(1000.0, end_t=5.0, seal_t=4.0, seed=24)
     det, _ = run(tr)
-    level = det.sealed_level_kpa
+    level = known(det.sealed_level_kpa)
     t2 = 5.0 + np.arange(5000) / 1000.0
     events = feed(det, t2, level + 3.0 + np.random.default_rng(25).normal(0, 0.3, t2.size))
     assert events == []
@@ -210,7 +211,7 @@ def test_sealed_at_vacuum_on_is_reported():
     assert [e.kind for e in events] == [SEALED, LOST, READY]
     assert events[0].baseline_kpa is None
     assert "sealed during pull-down" in events[0].evidence
-    assert events[0].t - tr.seal_t < 0.2  # no waiting for the pull-down to settle
+    assert events[0].t - known(tr.seal_t) < 0.2  # no waiting for the pull-down to settle
     # After the lost it learns the open level it never saw.
     assert events[2].t > 3.5 and det.baseline_kpa == pytest.approx(-60.0, abs=0.5)
     assert det.state is ContactState.OPEN
@@ -270,7 +271,7 @@ def test_unsettled_line_is_accepted_after_learn_timeout():
 def test_bad_samples_ignored_and_counted():
     tr = vacuum_trace(1000.0, end_t=5.0, seal_t=4.0, seed=40)
     det = ContactDetector()
-    det.start(tr.vacuum_on_t)
+    det.start(known(tr.vacuum_on_t))
     events = []
     bad = 0
     for i, (ti, vi) in enumerate(zip(tr.t.tolist(), tr.kpa.tolist(), strict=True)):
@@ -306,7 +307,7 @@ def test_off_ignores_samples():
 def test_start_resets_after_clock_jump_back():
     det = ContactDetector()
     tr = vacuum_trace(100.0, end_t=5.0, seal_t=4.0, seed=41)
-    det.start(tr.vacuum_on_t)
+    det.start(known(tr.vacuum_on_t))
     feed(det, tr.t[tr.t >= 2.0], tr.kpa[tr.t >= 2.0])
     det.stop()
     # Sim time restarted from 0: start() accepts the new clock.
@@ -339,7 +340,7 @@ def test_defaults_valid_and_from_dict_roundtrip():
     ],
 )
 def test_config_validation_names_field(field, value):
-    with pytest.raises(ValueError, match=field) as info:
+    with pytest.raises(ConfigError, match=field) as info:
         ContactConfig(**{field: value})
     assert info.value.field == f"ContactConfig.{field}"
 
@@ -379,7 +380,8 @@ def test_any_input_keeps_events_consistent(segments, seed, noise):
     rng = np.random.default_rng(seed)
     det = ContactDetector()
     det.start(0.0)
-    t, kinds = 0.0, []
+    t = 0.0
+    kinds: list[ContactEventKind | None] = []  # None: a restart
     for level, n, period, trouble in segments:
         if trouble == "restart":
             det.start(t)

@@ -16,6 +16,7 @@ import subprocess
 import sys
 import xml.etree.ElementTree as ET
 from pathlib import Path
+from types import ModuleType
 
 import pytest
 from helpers import wait_until
@@ -45,13 +46,14 @@ def upstream_control_msgs() -> Registry:
     return registry
 
 
-def share_of(module: object) -> Path:
+def share_of(module: ModuleType) -> Path:
     """<prefix>/share/<package> of an imported interface package (venv or ROS install)."""
+    assert module.__file__ is not None
     package = Path(module.__file__).resolve().parent  # <prefix>/lib/pythonX.Y/site-packages/<pkg>
     return package.parents[3] / "share" / package.name
 
 
-def generated_hashes(module: object, relative: str) -> dict[str, str]:
+def generated_hashes(module: ModuleType, relative: str) -> dict[str, str]:
     data = json.loads((share_of(module) / relative).read_text())
     return {entry["type_name"]: entry["hash_string"] for entry in data["type_hashes"]}
 

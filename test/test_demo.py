@@ -34,6 +34,8 @@ def test_demo_runs_the_sheet_task_and_draws_the_chart(tmp_path: Path) -> None:
         "transport",
     ]
     assert order[-1] == "idle"
-    peak = float(re.search(r"peak inflation ([\d.]+) kPa", result.stdout).group(1))
+    found = re.search(r"peak inflation ([\d.]+) kPa", result.stdout)
+    assert found is not None, result.stdout
+    peak = float(found.group(1))
     assert 240.0 <= peak <= 250.0  # it wrapped at 250 kPa and never passed the envelope
     assert out.read_bytes()[:4] == b"\x89PNG"

@@ -3,6 +3,7 @@
 import errno
 import os
 from collections.abc import Iterator
+from typing import Any
 
 import pytest
 from helpers import serial_client, sim_runner, wait_until
@@ -19,7 +20,7 @@ def runner() -> Iterator[PtyBoardRunner]:
         yield r
 
 
-def connect(port: str, **kwargs: object) -> DeviceClient:
+def connect(port: str, **kwargs: Any) -> DeviceClient:
     client = serial_client(port, **kwargs)
     client.start()
     return client
@@ -34,7 +35,11 @@ def test_connects_identifies_and_streams_telemetry(runner: PtyBoardRunner) -> No
         assert client.identity is not None and client.identity.lines == {"INF", "VAC"}
         wait_until(lambda: len(received) >= 20, 2.0, "telemetry")
         assert client.set_vacuum(-80.0).result(2.0) == -80.0
-        wait_until(lambda: received[-1].vacuum_kpa < -40.0, 2.0, "vacuum pull-down")
+        wait_until(
+            lambda: (v := received[-1].vacuum_kpa) is not None and v < -40.0,
+            2.0,
+            "vacuum pull-down",
+        )
     finally:
         client.stop()
 

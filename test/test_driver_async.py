@@ -9,11 +9,12 @@ from __future__ import annotations
 import threading
 from collections.abc import Iterator
 from contextlib import ExitStack
+from typing import Any
 
 import pytest
 from helpers import wait_until
 from rclpy.node import Node
-from ros_helpers import overrides, ros_context, spinning
+from ros_helpers import hardware_of, overrides, ros_context, spinning
 from std_msgs.msg import Float64
 from std_srvs.srv import SetBool, Trigger
 from test_driver_node import Probe
@@ -34,7 +35,7 @@ class Call:
         self.future = client.call_async(request)
         self.future.add_done_callback(lambda _f: self.done.set())
 
-    def result(self, timeout: float) -> object:
+    def result(self, timeout: float) -> Any:  # the service's Response (rclpy is untyped)
         assert self.done.wait(timeout), "no answer"
         return self.future.result()
 
@@ -56,7 +57,7 @@ def start_driver(stack: ExitStack, **params: object) -> DriverNode:
     stack.callback(driver.destroy_node)
     stack.callback(driver.close)
     stack.enter_context(spinning(context, driver))
-    assert driver.hardware is not None and driver.hardware.wait_connected(5.0)
+    assert hardware_of(driver).wait_connected(5.0)
     return driver
 
 
@@ -77,7 +78,8 @@ def test_while_a_service_waits_on_a_frozen_board_the_driver_goes_on(apart) -> No
     # The figure: ack_timeout_s 2, retries 4 kept every callback waiting ~10 s.
     driver = start_driver(stack, vacuum_port="sim", ack_timeout_s=2.0, retries=1)
     regulator, generator = driver.sim_boards
-    generator.wire_log = []
+    wire_log: list[tuple[float, bytes]] = []
+    generator.wire_log = wire_log
     generator.board.faults_injected.frozen = True
     pending = Call(probe.node, SetBool, "set_vacuum", SetBool.Request(data=True))
     # Meanwhile the control loop ramps a setpoint to the other board,
@@ -99,7 +101,7 @@ def test_while_a_service_waits_on_a_frozen_board_the_driver_goes_on(apart) -> No
 
     def vent_on_the_wire() -> bool:
         decoder = p.FrameDecoder()
-        frames = [f for _t, data in list(generator.wire_log) for f in decoder.feed(data)]
+        frames = [f for _t, data in list(wire_log) for f in decoder.feed(data)]
         return any(f.kind == p.Kind.VENT for f in frames)
 
     wait_until(vent_on_the_wire, 1.0, "VENT at the frozen board")

@@ -15,7 +15,7 @@ from driver_rig import DRIVER, Rig, driver_rig, values
 from helpers import sim_runner, wait_until
 from lifecycle_helpers import RosoutLog, change_state, get_state
 from rclpy.node import Node
-from ros_helpers import call, overrides, ros_context, spinning
+from ros_helpers import call, hardware_of, overrides, ros_context, spinning
 from std_msgs.msg import Float64
 from std_srvs.srv import SetBool
 from test_driver_node import Probe
@@ -83,7 +83,7 @@ def test_cleanup_set_configure_applies_the_new_value(rig: Rig) -> None:
     assert rig.set("publish_rate_hz", 40.0) == (True, "")
     assert rig.set("sim_gripper", "alpha_9") == (True, "")
     assert rig.transition("configure")
-    assert rig.driver.hardware.wait_connected(5.0)
+    assert hardware_of(rig.driver).wait_connected(5.0)
     assert rig.board.publish_rate_hz == 40.0
     assert rig.board.world.gripper.alpha_deg == 9.0
     assert rig.transition("activate")
@@ -110,8 +110,8 @@ def test_live_parameters_apply_at_once_and_unsafe_changes_are_refused(rig: Rig) 
     wait_until(lambda: rig.board.inflation_setpoint_kpa == pytest.approx(150.0), 3.0, "150 kPa")
     wait_until(lambda: rig.board.envelope.max_inflation_kpa == 150.0, 1.0, "the board's LIM")
     rig.probe.setpoint.publish(Float64(data=160_000.0))
-    wait_until(lambda: rig.driver.hardware.refused_setpoints == 1, 3.0, "the refusal")
-    assert "exceeds max_inflation 150.0" in rig.driver.hardware.last_refusal
+    wait_until(lambda: hardware_of(rig.driver).refused_setpoints == 1, 3.0, "the refusal")
+    assert "exceeds max_inflation 150.0" in hardware_of(rig.driver).last_refusal
     ok, why = rig.set("max_inflation_kpa", 250.0)
     assert not ok and "raising 'max_inflation_kpa' from 150.0 to 250.0" in why
     ok, why = rig.set("autostart", False)
@@ -122,7 +122,7 @@ def test_a_failed_vent_on_deactivate_is_an_error_that_closes_the_port(rig: Rig) 
     rig.probe.setpoint.publish(Float64(data=60_000.0))
     wait_until(lambda: rig.board.inflation_setpoint_kpa == pytest.approx(60.0), 3.0, "60 kPa")
     rig.driver.sim_boards[0].cut_link()
-    wait_until(lambda: not rig.driver.hardware.connected, 3.0, "the link lost")
+    wait_until(lambda: not hardware_of(rig.driver).connected, 3.0, "the link lost")
     assert not rig.transition("deactivate")  # ERROR -> on_error -> unconfigured
     assert get_state(rig.user, DRIVER) == "unconfigured"
     assert rig.driver.hardware is None
@@ -140,7 +140,7 @@ def test_a_failed_vent_on_deactivate_is_an_error_that_closes_the_port(rig: Rig) 
         "the error on /diagnostics",
     )
     assert rig.transition("configure") and rig.transition("activate")  # and it recovers
-    assert rig.driver.hardware.wait_connected(5.0)
+    assert hardware_of(rig.driver).wait_connected(5.0)
 
 
 def test_configure_fails_with_the_reason_when_the_port_cannot_be_opened(tmp_path: Path) -> None:
@@ -157,7 +157,7 @@ def test_configure_fails_with_the_reason_when_the_port_cannot_be_opened(tmp_path
                 runner = sim_runner(link_path=str(link)).start()
                 try:
                     assert change_state(user, DRIVER, "configure")
-                    assert driver.hardware.wait_connected(5.0)
+                    assert hardware_of(driver).wait_connected(5.0)
                 finally:
                     driver.close()
                     runner.stop()

@@ -8,6 +8,7 @@ import pytest
 from diagnostic_msgs.msg import DiagnosticStatus
 from driver_rig import Rig, driver_rig, values
 from helpers import wait_until
+from ros_helpers import hardware_of
 from std_msgs.msg import Float64
 
 pytestmark = pytest.mark.ros
@@ -31,7 +32,7 @@ def level_is(rig: Rig, part: str, level: bytes, text: str = "") -> bool:
 
 
 def test_a_flood_of_bad_setpoints_logs_one_line_and_the_status_clears_after(rig: Rig) -> None:
-    hw = rig.driver.hardware
+    hw = hardware_of(rig.driver)
     for batch in range(60):  # 300 bad setpoints, as fast as the driver takes them
         for i in range(5):
             rig.probe.setpoint.publish(Float64(data=260_000.0 + 5 * batch + i))

@@ -11,7 +11,7 @@ from diagnostic_msgs.msg import DiagnosticArray, DiagnosticStatus
 from helpers import wait_until
 from rclpy.node import Node
 from rclpy.qos import qos_profile_sensor_data
-from ros_helpers import call, overrides, ros_context, spinning
+from ros_helpers import call, hardware_of, overrides, ros_context, spinning
 from sensor_msgs.msg import FluidPressure
 from std_msgs.msg import Float64
 from std_srvs.srv import SetBool, Trigger
@@ -76,7 +76,7 @@ def driver_and_probe() -> Iterator[tuple[DriverNode, Probe]]:
         probe = Probe(Node("probe", context=context))
         try:
             with spinning(context, driver, probe.node):
-                assert driver.hardware is not None and driver.hardware.wait_connected(5.0)
+                assert hardware_of(driver).wait_connected(5.0)
                 yield driver, probe
         finally:
             driver.close()  # stop the I/O threads before their publishers go away
@@ -86,7 +86,7 @@ def driver_and_probe() -> Iterator[tuple[DriverNode, Probe]]:
 
 def test_pressures_arrive_at_the_configured_rate_in_pascals(driver_and_probe) -> None:
     driver, probe = driver_and_probe
-    client = driver.hardware.unique_clients[0]
+    client = hardware_of(driver).unique_clients[0]
     # The board streams at the configured rate; every frame it sends reaches the topics.
     assert driver.sim_boards[0].board.publish_rate_hz == 200.0
     wait_until(lambda: len(probe.vacuum) > 20, 5.0, "first pressures")
@@ -123,8 +123,8 @@ def test_out_of_envelope_setpoint_is_refused_and_never_reaches_the_board(driver_
     board = driver.sim_boards[0].board
     seen = len(probe.diagnostics)
     probe.setpoint.publish(Float64(data=270_000.0))  # 270 kPa > max_inflation 250 kPa
-    wait_until(lambda: driver.hardware.refused_setpoints == 1, 3.0, "refusal")
-    assert "max_inflation" in driver.hardware.last_refusal
+    wait_until(lambda: hardware_of(driver).refused_setpoints == 1, 3.0, "refusal")
+    assert "max_inflation" in hardware_of(driver).last_refusal
     probe.setpoint.publish(Float64(data=100_000.0))
     wait_until(lambda: board.inflation_setpoint_kpa == pytest.approx(100.0), 3.0, "100 kPa")
     assert board.max_inflation_seen_kpa < 110.0
@@ -213,7 +213,7 @@ def test_regulator_and_vacuum_generator_on_separate_ports() -> None:
         probe = Probe(Node("probe", context=context))
         try:
             with spinning(context, driver, probe.node):
-                hw = driver.hardware
+                hw = hardware_of(driver)
                 assert hw.wait_connected(5.0)
                 assert len(hw.unique_clients) == 2 and len(driver.sim_boards) == 2
                 inf_board, vac_board = (r.board for r in driver.sim_boards)
@@ -241,7 +241,9 @@ def test_two_namespaced_grippers_do_not_see_each_other() -> None:
         left_probe = Probe(Node("probe", namespace="left", context=context))
         try:
             with spinning(context, left, right, user, left_probe.node):
-                assert left.hardware.wait_connected(5.0) and right.hardware.wait_connected(5.0)
+                assert hardware_of(left).wait_connected(5.0) and hardware_of(right).wait_connected(
+                    5.0
+                )
                 ok = call(user, SetBool, "/left/set_vacuum", SetBool.Request(data=True))
                 assert ok.success
                 wait_until(
@@ -269,7 +271,7 @@ def test_two_namespaced_grippers_do_not_see_each_other() -> None:
                     "right's link error",
                 )
                 # The fault on the right gripper leaves the left one connected and publishing.
-                assert left.hardware.connected
+                assert hardware_of(left).connected
                 n = len(left_probe.vacuum)
                 wait_until(lambda: len(left_probe.vacuum) > n + 20, 3.0, "left still streams")
         finally:
@@ -343,7 +345,7 @@ def test_a_watchdog_trip_on_the_board_voids_the_hosts_setpoints(driver_and_probe
     # As if the host had gone quiet past the watchdog: the board vents and latches WATCHDOG.
     board.inflation_setpoint_kpa = 0.0
     board.faults |= Fault.WATCHDOG
-    wait_until(lambda: driver.hardware.inflation_target_kpa == 0.0, 3.0, "setpoint forgotten")
+    wait_until(lambda: hardware_of(driver).inflation_target_kpa == 0.0, 3.0, "setpoint forgotten")
     assert call(probe.node, Trigger, "clear_faults", Trigger.Request()).success
     wait_until(lambda: probe.inflation[-1].fluid_pressure < AMBIENT + 5000, 3.0, "stays vented")
     assert board.inflation_setpoint_kpa == 0.0  # nothing stale was sent after the clear

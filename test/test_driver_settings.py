@@ -109,6 +109,7 @@ def test_sim_leak_reaches_the_simulated_chamber() -> None:
 def test_the_vacuum_level_range_is_what_the_board_accepts(end: str) -> None:
     spec = SPECS["vacuum_level_kpa"]
     host = Host(SimBoard(SimSettings(noise_kpa=0.0).world()))
+    assert spec.low is not None and spec.high is not None
     level = spec.low if end == "low" else spec.high
     assert host.send("VAC", p.format_kpa(level)).kind == p.Kind.OK
     if end == "low":  # just past the declared range the board refuses: so does the node

@@ -50,7 +50,9 @@ def test_the_model_sees_timeouts_end_in_a_lost_link_and_a_reconnect() -> None:
     # The fuzzer must reach the paths it claims to check: three unanswered tries lose the link.
     harness = ClientHarness()
     harness.apply(("request", "none", 0, 0, b""))
-    request = harness.m_pending.request
+    pending = harness.m_pending
+    assert pending is not None and pending.request is not None
+    request = pending.request
     for _ in range(3):
         harness.apply(("timeout", "none", 0, 0, b""))
     assert harness.engine.state is LinkState.DISCONNECTED
@@ -64,6 +66,7 @@ def test_the_model_sees_timeouts_end_in_a_lost_link_and_a_reconnect() -> None:
 
 def sent_request(harness: ClientHarness, kind: str, *fields: str) -> tuple[Request, int]:
     engine = harness.engine
+    assert engine.connected_generation is not None
     request = Request(kind, fields, generation=engine.connected_generation)
     engine.submit(request)
     [write] = [e for e in engine.poll(harness.now) if isinstance(e, Write)]

@@ -11,6 +11,7 @@ import pytest
 from action_client import GripperClient
 from diagnostic_msgs.msg import DiagnosticArray
 from helpers import wait_until
+from ros_helpers import hardware_of
 from task_graph import Graph, assert_safe, fast_profile, graph, scene_file
 
 from octogripper_ros.hardware import Line
@@ -177,7 +178,7 @@ def test_no_contact_aborts_with_the_reason(tmp_path: Path) -> None:
 
 
 def vacuum_seen_by_driver(g: Graph) -> float:
-    sample = g.driver.hardware.last.get(Line.VACUUM)
+    sample = hardware_of(g.driver).last.get(Line.VACUUM)
     return sample.kpa if sample is not None else 0.0
 
 

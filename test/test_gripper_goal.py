@@ -13,10 +13,12 @@ from octogripper_ros.task.contact import ContactConfig
 from octogripper_ros.task.core import TaskCore
 from octogripper_ros.task.effort import EffortModel
 from octogripper_ros.task.events import (
+    ArmResult,
     Decision,
     DriverFault,
     Finished,
     LinkLost,
+    LinkRestored,
     Phase,
     Reason,
     Request,
@@ -75,23 +77,20 @@ class Plant:
     def start(self, goal: str, position: float, max_effort: float = 0.0) -> None:
         self.ends += self.goals.start(goal, position, max_effort, self.t)
 
-    def event(self, event: object) -> None:
+    def event(self, event: ArmResult | DriverFault | LinkLost | LinkRestored) -> None:
         self.apply(self.core.on_event(event, self.t))
 
     def run(self, seconds: float, until: str | None = None) -> None:
         """Step the lines; stop early once goal `until` has ended."""
         for _ in range(round(seconds / DT)):
             self.t += DT
-            on = self.vacuum_on_at is not None
+            since = None if self.vacuum_on_at is None else self.t - self.vacuum_on_at
+            on = since is not None
             sealed = (
-                on
-                and self.seal_after_s is not None
-                and self.t - self.vacuum_on_at >= self.seal_after_s
+                since is not None and self.seal_after_s is not None and since >= self.seal_after_s
             )
             slipped = (
-                on
-                and self.slip_after_s is not None
-                and self.t - self.vacuum_on_at >= self.slip_after_s
+                since is not None and self.slip_after_s is not None and since >= self.slip_after_s
             )
             target = -80.0 if sealed and not slipped else (-60.0 if on else 0.0)
             self.vac += (target - self.vac) * (1 - math.exp(-DT / 0.05))
@@ -99,11 +98,17 @@ class Plant:
             self.apply(self.core.on_pressures(self.t, self.infl, self.vac))
             self.apply(self.core.tick(self.t))
             self.ends += self.goals.poll(self.t)
-            if until and self.end_of(until):
+            if until and self.ended(until):
                 return
 
-    def end_of(self, goal: str) -> GoalEnd | None:
+    def ended(self, goal: str) -> GoalEnd | None:
         return next((e for e in self.ends if e.goal_id == goal), None)
+
+    def end_of(self, goal: str) -> GoalEnd:
+        """How `goal` ended (the test fails here if it has not)."""
+        end = self.ended(goal)
+        assert end is not None, f"goal {goal} has not ended"
+        return end
 
 
 def test_check_rejects_bad_numbers_and_grips_during_the_task_sequence() -> None:
@@ -200,7 +205,9 @@ def test_a_release_goal_preempts_a_grip_and_lets_go() -> None:
     ("event", "reason"),
     [(LinkLost("cable pulled"), Reason.LINK_LOST), (DriverFault("overpressure"), "driver_fault")],
 )
-def test_a_failure_mid_goal_aborts_it_with_the_reason(event: object, reason: str) -> None:
+def test_a_failure_mid_goal_aborts_it_with_the_reason(
+    event: LinkLost | DriverFault, reason: str
+) -> None:
     p = Plant(seal_after_s=None)
     p.start("a", 1.0)
     p.run(0.3)

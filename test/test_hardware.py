@@ -257,7 +257,7 @@ def test_link_report_tells_each_link_apart() -> None:
     assert "DWELL" in inf["message"]  # latched when the link dropped: cleared by the handshake
     assert inf["reconnects"] == "1" and inf["board"] == "octoboard-sim"
     assert inf["faults"] == "none" and "inf does not exist" in inf["last_error"]
-    client = rig.hw.clients["inflation"]
+    client = rig.hw.clients[Line.INFLATION]
     stats, dec = client.stats, client.decoder_stats
     assert inf["frames_ok"] == str(dec.frames_ok) and int(inf["frames_ok"]) > 100
     assert inf["telemetry_frames"] == str(stats.telemetry_frames)

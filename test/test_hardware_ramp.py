@@ -22,12 +22,13 @@ def test_a_ramp_ending_a_hair_short_still_sends_the_exact_target() -> None:
         hw.control_step(0.0)  # the ramp starts here
         hw.control_step(0.09997)  # 199.94 kPa: on the wire as 199.9
         wait_until(lambda: board.inflation_setpoint_kpa == pytest.approx(199.9), 3.0, "199.9")
+
         # 200.0: only 0.06 kPa more, but the ramp's end (sent once 199.9 is answered: one rise
         # at a time, so the step is tried until then)
-        wait_until(
-            lambda: (hw.control_step(0.2), board.inflation_setpoint_kpa == pytest.approx(200.0))[1],
-            3.0,
-            "200",
-        )
+        def stepped_to_200() -> bool:
+            hw.control_step(0.2)
+            return bool(board.inflation_setpoint_kpa == pytest.approx(200.0))
+
+        wait_until(stepped_to_200, 3.0, "200")
     finally:
         hw.stop()

@@ -135,6 +135,7 @@ def test_a_request_from_an_earlier_connection_is_never_sent_on_a_later_one() -> 
     wire.connect()
     engine = wire.engine
     earlier = engine.connected_generation
+    assert earlier is not None
     wire.run(engine.lost("cable pulled", wire.now))
     wire.connect()  # re-opened at once, a new generation
     sent = len(wire.sent)

@@ -38,7 +38,7 @@ def test_chamber_volume_is_the_integral_of_the_chamber_area() -> None:
 
 def test_cylindrical_counterpart_has_the_base_radius() -> None:
     d = Design(alpha_deg=9.0, tapered=False)
-    np.testing.assert_allclose(d.r_o([0.0, 100.0, 200.0]), Design(9.0).base_radius_mm)
+    np.testing.assert_allclose(d.r_o(np.array([0.0, 100.0, 200.0])), Design(9.0).base_radius_mm)
 
 
 def test_sucker_formulas() -> None:

@@ -121,6 +121,7 @@ def test_table_builder_worker_runs_on_a_coarse_mesh() -> None:
 
     path = Path(__file__).resolve().parents[1] / "scripts" / "build_model_tables.py"
     spec = importlib.util.spec_from_file_location("build_model_tables", path)
+    assert spec is not None and spec.loader is not None
     mod = importlib.util.module_from_spec(spec)
     spec.loader.exec_module(mod)
     K, rows, _ = mod._one((2.0, 0.3))

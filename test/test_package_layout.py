@@ -105,7 +105,7 @@ def test_package_xml_is_format_3_ament_python() -> None:
     root = ET.parse(ROOT / "package.xml").getroot()
     assert root.get("format") == "3"
     assert root.findtext("name") == PKG
-    assert root.find("export/build_type").text == "ament_python"
+    assert root.findtext("export/build_type") == "ament_python"
 
 
 # rosdep keys of the Python libraries the code imports (the ROS packages keep their names).
@@ -120,13 +120,29 @@ PYTHON_KEYS = {
 }
 
 
+def type_checking_only(tree: ast.AST) -> set[ast.AST]:
+    """The nodes under `if TYPE_CHECKING:`: imported by a type checker, never at run time."""
+    return {
+        inner
+        for node in ast.walk(tree)
+        if isinstance(node, ast.If) and ast.unparse(node.test).endswith("TYPE_CHECKING")
+        for stmt in node.body
+        for inner in ast.walk(stmt)
+    }
+
+
 def imported(*folders: str) -> set[str]:
-    """rosdep keys of every module imported under these folders (not stdlib, not our own)."""
+    """rosdep keys of every module imported under these folders at run time (not stdlib, not
+    our own)."""
     ours = {PKG} | {p.stem for p in (ROOT / "test").glob("*.py")}
     names: set[str] = set()
     for folder in folders:
         for path in (ROOT / folder).rglob("*.py"):
-            for node in ast.walk(ast.parse(path.read_text())):
+            tree = ast.parse(path.read_text())
+            typing_only = type_checking_only(tree)
+            for node in ast.walk(tree):
+                if node in typing_only:
+                    continue
                 if isinstance(node, ast.Import):
                     names |= {a.name.split(".")[0] for a in node.names}
                 elif isinstance(node, ast.ImportFrom) and node.level == 0 and node.module:

@@ -16,7 +16,7 @@ from hypothesis import strategies as st
 from hypothesis_profiles import examples
 from sim_rig import Rig
 
-from octogripper_ros.hardware import FaultLatched
+from octogripper_ros.hardware import FaultLatched, Line
 from octogripper_ros.link import DeviceError, LinkState
 from octogripper_ros.safety import EnvelopeError, SafetyEnvelope
 
@@ -33,7 +33,7 @@ def user_setpoint(rig: Rig, kpa: float) -> None:
         assert rig.hw.latched_faults, "refused for a fault the host has not seen"
         rig.hw.refuse(str(exc))
     except DeviceError:
-        assert rig.hw.clients["inflation"].state is not LinkState.CONNECTED
+        assert rig.hw.clients[Line.INFLATION].state is not LinkState.CONNECTED
     else:
         assert inside, f"setpoint {kpa} accepted"
 

@@ -1,5 +1,7 @@
 """The simulated board's firmware and physics, driven directly (no pty, no threads)."""
 
+from __future__ import annotations
+
 import pytest
 
 from octogripper_ros import protocol as p
@@ -9,9 +11,9 @@ from octogripper_ros.sim.scene import SceneError, load_scene, scene_from_dict
 from octogripper_ros.sim.world import GripperParams, SensorParams, SimWorld
 
 
-def make_board(scene: str = "sheet", **gripper: float) -> SimBoard:
+def make_board(scene: str = "sheet", gripper: GripperParams | None = None) -> SimBoard:
     world = SimWorld(
-        GripperParams(**gripper),
+        gripper or GripperParams(),
         load_scene(scene),
         inflation_sensor=SensorParams(noise_kpa=0.0),
         vacuum_sensor=SensorParams(noise_kpa=0.0),
@@ -26,6 +28,19 @@ class Host:
         self.board, self.now, self.seq = board, 0.0, 0
         self.decoder = p.FrameDecoder()
         self.telemetry: list[p.Telemetry] = []
+
+    @property
+    def inflation_kpa(self) -> float:
+        """The latest telemetry's inflation reading (this board has both lines)."""
+        kpa = self.telemetry[-1].inflation_kpa
+        assert kpa is not None
+        return kpa
+
+    @property
+    def vacuum_kpa(self) -> float:
+        kpa = self.telemetry[-1].vacuum_kpa
+        assert kpa is not None
+        return kpa
 
     def send(self, kind: str, *fields: str) -> p.Frame:
         self.seq += 1
@@ -59,37 +74,37 @@ def test_identify_reports_model_and_lines() -> None:
 
 def test_inflation_reaches_250_kpa_in_the_published_time() -> None:
     for alpha, fill in ((4.5, 0.3), (9.0, 1.2)):
-        host = Host(make_board(alpha_deg=alpha, fill_time_s=fill, chamber_volume_mm3=3000.0))
+        host = Host(make_board(gripper=GripperParams(alpha, 3000.0, fill)))
         host.send("INF", "250.0")
         host.run(fill * 0.8)
-        assert host.telemetry[-1].inflation_kpa < 240.0  # not there yet
+        assert host.inflation_kpa < 240.0  # not there yet
         host.run(fill * 0.5)
-        assert host.telemetry[-1].inflation_kpa == pytest.approx(250.0, abs=3.0)
+        assert host.inflation_kpa == pytest.approx(250.0, abs=3.0)
 
 
 def test_vacuum_open_level_then_seal_on_the_sheet() -> None:
     host = Host(make_board("sheet"))
     host.send("VAC", "-80.0")
     host.run(1.9)
-    assert host.telemetry[-1].vacuum_kpa == pytest.approx(-60.0, abs=2.0)
+    assert host.vacuum_kpa == pytest.approx(-60.0, abs=2.0)
     host.run(0.3)
-    assert host.telemetry[-1].vacuum_kpa == pytest.approx(-80.0, abs=2.0)
+    assert host.vacuum_kpa == pytest.approx(-80.0, abs=2.0)
 
 
 def test_vacuum_stays_open_with_nothing_to_seal_on() -> None:
     host = Host(make_board("empty"))
     host.send("VAC", "-80.0")
     host.run(4.0)
-    assert host.telemetry[-1].vacuum_kpa == pytest.approx(-60.0, abs=2.0)
+    assert host.vacuum_kpa == pytest.approx(-60.0, abs=2.0)
 
 
 def test_slip_scene_loses_the_object_and_the_vacuum_falls_back() -> None:
     host = Host(make_board("slip"))
     host.send("VAC", "-80.0")
     host.run(2.0)
-    assert host.telemetry[-1].vacuum_kpa < -75.0
+    assert host.vacuum_kpa < -75.0
     host.run(5.0)
-    assert host.telemetry[-1].vacuum_kpa > -65.0
+    assert host.vacuum_kpa > -65.0
     assert host.board.world.contact.state == "detached"
 
 
@@ -117,9 +132,8 @@ def test_watchdog_vents_both_lines_and_latches_until_cleared() -> None:
     host.send("VAC", "-80.0")
     host.run(0.5)
     host.run(1.0, heartbeat=False)
-    tel = host.telemetry[-1]
-    assert p.Fault.WATCHDOG in tel.faults
-    assert tel.inflation_kpa < 5.0 and tel.vacuum_kpa > -5.0
+    assert p.Fault.WATCHDOG in host.telemetry[-1].faults
+    assert host.inflation_kpa < 5.0 and host.vacuum_kpa > -5.0
     assert host.send("INF", "100.0").fields[0] == "FAULT"
     assert host.send("CLR").fields == ("CLR", "02")
     assert host.send("INF", "100.0").kind == "OK"
@@ -139,7 +153,8 @@ def test_board_without_a_line_refuses_it_and_leaves_its_field_empty() -> None:
     host = Host(SimBoard(world, BoardConfig(lines=frozenset({"VAC"}))))
     assert host.send("INF", "10.0").fields[0] == "NOLINE"
     host.run(0.05)
-    assert host.telemetry[-1].inflation_kpa is None and host.telemetry[-1].vacuum_kpa is not None
+    tel = host.telemetry[-1]
+    assert tel.inflation_kpa is None and tel.vacuum_kpa is not None
 
 
 def test_telemetry_rate_is_what_was_asked() -> None:
@@ -179,10 +194,10 @@ def test_ballooning_chamber_fills_in_the_published_time_fast_first_slow_last(
     host = Host(SimBoard(world))
     host.send("INF", "250.0")
     host.run(fill / 2)
-    half = host.telemetry[-1].inflation_kpa
+    half = host.inflation_kpa
     host.run(fill * 0.45)
-    assert host.telemetry[-1].inflation_kpa < 245.0
+    assert host.inflation_kpa < 245.0
     host.run(fill * 0.2)
-    assert host.telemetry[-1].inflation_kpa == pytest.approx(250.0, abs=3.0)
+    assert host.inflation_kpa == pytest.approx(250.0, abs=3.0)
     # The gas needed per kPa grows as the chamber balloons: well past half way at half time.
     assert half > 160.0

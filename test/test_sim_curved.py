@@ -6,6 +6,7 @@ from pathlib import Path
 
 import numpy as np
 import pytest
+from helpers import known
 from hypothesis import given, settings
 from hypothesis import strategies as st
 from test_sim_board import Host
@@ -147,8 +148,8 @@ def test_the_curved_scene_says_which_level_answers_what() -> None:
     assert "not level 3" in lines[1] and "computed at start-up in" in lines[1]
     assert lines[2].startswith("wrap pressure for the object: level 4")
     assert f"{contact.models.wrap_kpa:.1f} kPa" in lines[2]
-    lo, hi = contact.touch.window_kpa
-    assert lo <= contact.models.wrap_kpa <= hi  # the task's pressure is the board's best
+    lo, hi = known(contact.touch).window_kpa
+    assert lo <= known(contact.models.wrap_kpa) <= hi  # the task's pressure is the board's best
     lumped = SceneContact(load_scene("sheet"), 4.5)
     assert lumped.describe().splitlines()[0].startswith("chamber gas volume: level 3")
     assert len(lumped.describe().splitlines()) == 1
@@ -169,7 +170,8 @@ def test_a_tip_force_scene_answers_from_level_4() -> None:
 @settings(max_examples=200, deadline=None)
 def test_any_pressure_gives_a_finite_count_and_fraction(inflation: float, vacuum: float) -> None:
     contact = SceneContact(load_scene("curved"), 4.5)
-    assert 0 <= contact.touch.count_at(inflation) <= contact.touch.connected
+    touch = known(contact.touch)
+    assert 0 <= touch.count_at(inflation) <= touch.connected
     fractions = [contact.update(t * 0.01, True, vacuum, inflation) for t in range(260)]
     assert all(0.0 <= f <= 1.0 for f in fractions)
     assert math.isfinite(contact.pull_off_n(vacuum, inflation))
@@ -200,14 +202,19 @@ def test_board_on_the_curved_scene_seals_at_the_optimum_and_partly_when_straight
         host.send("INF", f"{inflation:.1f}")
         host.send("VAC", "-80.0")
         host.run(3.0)  # the object is reached 2 s after the vacuum comes on
-        tel = host.telemetry[-1]
-        count = host.board.world.contact.touch.count_at(host.board.world.inflation.pressure_kpa)
-        assert host.board.world.contact.state is ContactState.SEALED
-        assert tel.vacuum_kpa == pytest.approx(_level(count, table.connected), abs=0.5)
-        assert all(
-            math.isfinite(t.vacuum_kpa) and math.isfinite(t.inflation_kpa) for t in host.telemetry
+        count = known(host.board.world.contact.touch).count_at(
+            host.board.world.inflation.pressure_kpa
         )
-        levels[inflation], counts[inflation] = tel.vacuum_kpa, count
+        assert host.board.world.contact.state is ContactState.SEALED
+        assert host.vacuum_kpa == pytest.approx(_level(count, table.connected), abs=0.5)
+        assert all(
+            t.vacuum_kpa is not None
+            and t.inflation_kpa is not None
+            and math.isfinite(t.vacuum_kpa)
+            and math.isfinite(t.inflation_kpa)
+            for t in host.telemetry
+        )
+        levels[inflation], counts[inflation] = host.vacuum_kpa, count
     # At the optimum the line reaches (nearly) the sealed level: only the suckers that miss
     # the object still leak (the best pressure is the middle of a window one sucker deep).
     assert counts[best_p] >= best - 1
@@ -231,9 +238,9 @@ def test_curling_past_the_object_peels_the_suckers_off() -> None:
     host.send("INF", f"{best_p:.1f}")
     host.send("VAC", "-80.0")
     host.run(3.0)
-    held = host.telemetry[-1].vacuum_kpa
+    held = host.vacuum_kpa
     host.send("INF", "250.0")  # the sheet task's wrap: far tighter than a 260 mm object
     host.run(1.0)
     assert host.board.world.contact.state is ContactState.DETACHED
-    assert host.telemetry[-1].vacuum_kpa > held + 10.0
-    assert all(math.isfinite(t.vacuum_kpa) for t in host.telemetry)
+    assert host.vacuum_kpa > held + 10.0
+    assert all(t.vacuum_kpa is not None and math.isfinite(t.vacuum_kpa) for t in host.telemetry)

@@ -14,7 +14,7 @@ from diagnostic_msgs.msg import DiagnosticArray
 from helpers import wait_until
 from lifecycle_helpers import RosoutLog
 from rclpy.node import Node
-from ros_helpers import overrides, ros_context, spinning
+from ros_helpers import hardware_of, overrides, ros_context, spinning
 from rosgraph_msgs.msg import Clock
 from task_graph import Graph, assert_safe, fast_profile, scene_file
 from test_driver_node import Probe
@@ -43,7 +43,7 @@ def sim_time_graph(scene: str, profile: str) -> Iterator[tuple[Graph, Probe, Ros
         g, log = Graph(driver, task, user), RosoutLog(user, "octogripper_driver")
         try:
             with spinning(context, driver, task, user, probe.node):
-                assert driver.hardware.wait_connected(5.0)
+                assert hardware_of(driver).wait_connected(5.0)
                 wait_until(lambda: g.phase() == "idle", 5.0, "the latched phase")
                 yield g, probe, log
         finally:

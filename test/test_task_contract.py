@@ -10,7 +10,7 @@ from diagnostic_msgs.msg import DiagnosticStatus
 from helpers import wait_until
 from rclpy.node import Node
 from rclpy.qos import DurabilityPolicy, QoSProfile
-from ros_helpers import call, overrides, ros_context, spinning
+from ros_helpers import call, hardware_of, overrides, ros_context, spinning
 from std_msgs.msg import String
 from std_srvs.srv import Trigger
 from task_graph import fast_profile, scene_file
@@ -43,13 +43,13 @@ def test_a_renamed_driver_still_has_its_faults_handled(tmp_path: Path, trouble: 
         phases: list[str] = []
         latched = QoSProfile(depth=1, durability=DurabilityPolicy.TRANSIENT_LOCAL)
         user.create_subscription(String, "task_phase", lambda m: phases.append(m.data), latched)
-        states = []
+        states: list[DiagnosticStatus] = []
         user.create_subscription(
             DiagnosticStatus, driver_state.TOPIC, states.append, driver_state.QOS
         )
         try:
             with spinning(context, driver, task, user):
-                assert driver.hardware is not None and driver.hardware.wait_connected(5.0)
+                assert hardware_of(driver).wait_connected(5.0)
                 wait_until(lambda: task._last_sample is not None, 5.0, "task sees pressures")
                 wait_until(lambda: bool(states), 5.0, "the driver's state")
                 assert driver_state.read(states[-1])["link"] == "connected"
@@ -62,6 +62,7 @@ def test_a_renamed_driver_still_has_its_faults_handled(tmp_path: Path, trouble: 
                     board.board.faults |= p.Fault.OVERPRESSURE  # as its telemetry reports
                 wait_until(lambda: phases[-1:] == ["fault"], 3.0, "the task's fault")
                 finished = task.core.machine.last_finished
+                assert finished is not None
                 expected = "link_lost" if trouble == "link_cut" else "driver_fault"
                 assert finished.reason == expected and "driver reports" in finished.text
                 last = driver_state.read(states[-1])

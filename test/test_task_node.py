@@ -30,7 +30,8 @@ def test_whole_sequence_on_the_sheet_in_order(tmp_path: Path) -> None:
         assert seen == [p for p in TASK_ORDER if p in seen], g.phases
         assert {"attach", "lift", "wrap", "transport", "release", "idle"} <= set(seen)
         assert g.board.max_inflation_seen_kpa == pytest.approx(250.0, abs=6.0)  # it did wrap
-        assert g.task.core.machine.last_finished.outcome == "delivered"
+        finished = g.task.core.machine.last_finished
+        assert finished is not None and finished.outcome == "delivered"
         assert_safe(g)
         assert g.board.world.vacuum.level_kpa == 0.0
 
@@ -68,7 +69,7 @@ def test_slip_in_transport_is_detected_and_ends_safe(tmp_path: Path) -> None:
         assert g.trigger("start_task").success
         g.wait_phase("fault", 20.0)
         finished = g.task.core.machine.last_finished
-        assert finished.reason == "object_lost"
+        assert finished is not None and finished.reason == "object_lost"
         assert "transport" in g.phases
         assert g.board.world.contact.detached_at is not None  # the scene really let go
         assert_safe(g)
@@ -82,7 +83,8 @@ def test_link_cut_mid_task_aborts_safe_with_the_reason(tmp_path: Path) -> None:
         g.wait_phase("transport", 15.0)
         g.driver.sim_boards[0].cut_link()
         g.wait_phase("fault", 5.0)
-        assert g.task.core.machine.last_finished.reason == "link_lost"
+        finished = g.task.core.machine.last_finished
+        assert finished is not None and finished.reason == "link_lost"
         # The board, alone, vents on its watchdog.
         wait_until(lambda: g.board.world.inflation.pressure_kpa < 5.0, 3.0, "board vented")
         assert g.board.world.vacuum.level_kpa == 0.0
@@ -155,6 +157,7 @@ def test_lift_by_an_arm_service_waits_for_its_answer(tmp_path: Path, arm_succeed
         assert calls == [1.0]
         if not arm_succeeds:
             finished = g.task.core.machine.last_finished
+            assert finished is not None
             assert finished.reason == "arm_failed" and "joint limit" in finished.text
 
 

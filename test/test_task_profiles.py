@@ -3,6 +3,7 @@
 from __future__ import annotations
 
 from pathlib import Path
+from typing import Any
 
 import pytest
 
@@ -101,14 +102,15 @@ def test_flat_dotted_keys_as_from_ros_parameters():
 
 
 def test_task_config_validation_names_field():
-    for kwargs, field in [
+    cases: list[tuple[dict[str, Any], str]] = [  # wrong on purpose: any type
         ({"attach_timeout_s": 0.0}, "attach_timeout_s"),
         ({"lift_s": -1.0}, "lift_s"),
         ({"wrap_reached_fraction": 1.5}, "wrap_reached_fraction"),
         ({"lift_service": "arm lift"}, "lift_service"),
         ({"release_s": float("nan")}, "release_s"),
-    ]:
-        with pytest.raises(ValueError, match=field) as info:
+    ]
+    for kwargs, field in cases:
+        with pytest.raises(ConfigError, match=field) as info:
             TaskConfig(**kwargs)
         assert info.value.field == f"TaskConfig.{field}"
 

@@ -9,7 +9,7 @@ import pytest
 from helpers import wait_until
 from rclpy.node import Node
 from rclpy.qos import DurabilityPolicy, QoSProfile
-from ros_helpers import call, overrides, ros_context, spinning
+from ros_helpers import call, hardware_of, overrides, ros_context, spinning
 from std_msgs.msg import String
 from std_srvs.srv import Trigger
 from task_graph import fast_profile, scene_file
@@ -50,7 +50,7 @@ def test_link_cut_on_the_right_leaves_the_left_task_to_finish(tmp_path: Path) ->
         try:
             with spinning(context, *all_nodes):
                 for driver, task in nodes.values():
-                    assert driver.hardware.wait_connected(5.0)
+                    assert hardware_of(driver).wait_connected(5.0)
                     wait_until(lambda task=task: not task.not_ready(), 5.0, "task ready")
                 for side in phases:
                     response = call(user, Trigger, f"/{side}/start_task", Trigger.Request())
@@ -58,14 +58,16 @@ def test_link_cut_on_the_right_leaves_the_left_task_to_finish(tmp_path: Path) ->
                 wait_until(lambda: phases["right"][-1:] == ["transport"], 15.0, "right transport")
                 nodes["right"][0].sim_boards[0].cut_link()
                 wait_until(lambda: phases["right"][-1:] == ["fault"], 5.0, "right fault")
-                assert nodes["right"][1].core.machine.last_finished.reason == "link_lost"
+                finished = nodes["right"][1].core.machine.last_finished
+                assert finished is not None and finished.reason == "link_lost"
                 wait_until(
                     lambda: phases["left"][-1:] == ["idle"] and "transport" in phases["left"],
                     15.0,
                     "left delivered",
                 )
-                assert nodes["left"][1].core.machine.last_finished.outcome == "delivered"
-                assert nodes["left"][0].hardware.connected
+                finished = nodes["left"][1].core.machine.last_finished
+                assert finished is not None and finished.outcome == "delivered"
+                assert hardware_of(nodes["left"][0]).connected
         finally:
             for driver, _task in nodes.values():
                 driver.close()

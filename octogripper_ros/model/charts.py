@@ -5,6 +5,7 @@ and Fig. S11's tip force against pressure, one panel per surface distance, one c
 from __future__ import annotations
 
 from pathlib import Path
+from types import ModuleType
 
 import numpy as np
 
@@ -15,7 +16,7 @@ ALPHAS = np.arange(3.0, 13.51, 1.5)  # the paper's study grid
 S11_PRESSURES = np.arange(0.0, 200.01, 10.0)
 
 
-def _pyplot():
+def _pyplot() -> ModuleType:
     import matplotlib
 
     matplotlib.use("Agg")

@@ -45,7 +45,7 @@ def _design(a: argparse.Namespace) -> Design:
     return Design(alpha_deg=a.alpha, K=a.K, tapered=not a.cylindrical)
 
 
-def _emit(a: argparse.Namespace, data: dict, text: str) -> None:
+def _emit(a: argparse.Namespace, data: dict[str, object], text: str) -> None:
     print(json.dumps(data) if a.json else text)
 
 
@@ -107,7 +107,11 @@ def cmd_wrap(a: argparse.Namespace) -> None:
 
     t0 = time.perf_counter()
     d = _design(a)
-    data: dict = {"alpha_deg": a.alpha, "object_radius_mm": a.object_radius, "level": a.level}
+    data: dict[str, object] = {
+        "alpha_deg": a.alpha,
+        "object_radius_mm": a.object_radius,
+        "level": a.level,
+    }
     if a.level == 3:
         p = tables.wrap_table_pressure_kpa(d, a.object_radius)
         how = "level 4's answer, tabulated: off by up to tens of kPa between grid points"

@@ -5,6 +5,11 @@ The model never returns NaN or a silently wrong shape; at an edge it raises one 
 
 from __future__ import annotations
 
+from typing import TYPE_CHECKING
+
+if TYPE_CHECKING:
+    from _typeshed import ConvertibleToFloat
+
 
 class ModelError(ValueError):
     """An input outside what the model can represent (bad design or material parameter)."""
@@ -20,7 +25,7 @@ class ConvergenceError(ModelError):
     """A solver failed at a given input (limit point, locking, unstable step, ...)."""
 
 
-def require_finite(name: str, value: float) -> float:
+def require_finite(name: str, value: ConvertibleToFloat) -> float:
     """Return value as float, or raise ModelError if it is NaN/inf."""
     v = float(value)
     if v != v or v in (float("inf"), float("-inf")):

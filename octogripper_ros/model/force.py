@@ -29,6 +29,7 @@ much the body (the arm laid along the surface behind the tip).
 from __future__ import annotations
 
 import math
+from collections.abc import Sequence
 from dataclasses import dataclass
 
 import numpy as np
@@ -151,7 +152,7 @@ class _WallRod(Rod):
 
 def tip_force(
     design: Design,
-    pressure_kpa: float | list[float],
+    pressure_kpa: float | Sequence[float] | np.ndarray,
     distance_mm: float = 30.0,
     friction: float = FRICTION,
     n_seg: int = N_SEG,

@@ -11,6 +11,7 @@ import math
 from dataclasses import dataclass, field
 
 import numpy as np
+import numpy.typing as npt
 
 from octogripper_ros.model.errors import ModelError, require_finite
 from octogripper_ros.model.material import GENT_MOLD_STAR_30, Material
@@ -82,9 +83,9 @@ class Design:
         """R_o(L): the tapered arm's base radius, also the cylindrical counterpart's radius."""
         return self.tip_radius_mm + self.length_mm * self.half_tan
 
-    def r_o(self, z_mm: np.ndarray | float) -> np.ndarray:
+    def r_o(self, z_mm: np.ndarray | float) -> npt.NDArray[np.float64]:
         """Outer radius R_o(z) in mm (z from the tip)."""
-        z = np.asarray(z_mm, dtype=float)
+        z = np.asarray(z_mm, dtype=np.float64)
         if not self.tapered:
             return np.full_like(z, self.base_radius_mm)
         return self.tip_radius_mm + z * self.half_tan
@@ -93,16 +94,16 @@ class Design:
         """(R_m, R_i) / R_o, the same at every z."""
         return unit_section(self.K, self.chamber_fraction, self.beta_deg)
 
-    def r_i(self, z_mm: np.ndarray | float) -> np.ndarray:
+    def r_i(self, z_mm: np.ndarray | float) -> npt.NDArray[np.float64]:
         return self.unit_chamber()[1] * self.r_o(z_mm)
 
-    def r_m(self, z_mm: np.ndarray | float) -> np.ndarray:
+    def r_m(self, z_mm: np.ndarray | float) -> npt.NDArray[np.float64]:
         return self.unit_chamber()[0] * self.r_o(z_mm)
 
-    def outer_area_mm2(self, z_mm: np.ndarray | float) -> np.ndarray:
+    def outer_area_mm2(self, z_mm: np.ndarray | float) -> npt.NDArray[np.float64]:
         return math.pi * self.r_o(z_mm) ** 2
 
-    def chamber_area_mm2(self, z_mm: np.ndarray | float) -> np.ndarray:
+    def chamber_area_mm2(self, z_mm: np.ndarray | float) -> npt.NDArray[np.float64]:
         r_m, r_i = self.r_m(z_mm), self.r_i(z_mm)
         return 0.5 * math.radians(self.beta_deg) * (r_i**2 - r_m**2)
 

@@ -25,6 +25,7 @@ from __future__ import annotations
 import math
 from dataclasses import dataclass
 from functools import lru_cache
+from typing import TYPE_CHECKING
 
 import numpy as np
 
@@ -33,6 +34,9 @@ from octogripper_ros.model.errors import ModelError, require_finite
 from octogripper_ros.model.geometry import Design
 from octogripper_ros.model.shape import self_contact_clearance_mm, trace_inner_line
 from octogripper_ros.model.table_data import covers, load_table, locking_limit_kpa, section_raw
+
+if TYPE_CHECKING:
+    from _typeshed import ConvertibleToFloat
 
 UNTABULATED_LIMIT_MU = 1.5  # P / mu: upper bound for designs the tables do not cover
 
@@ -94,10 +98,12 @@ def _self_contact_kpa(design: Design, p_top: float) -> float:
     return lo
 
 
-def check_pressure(design: Design, pressure_kpa: object, name: str = "pressure_kpa") -> float:
+def check_pressure(
+    design: Design, pressure_kpa: ConvertibleToFloat, name: str = "pressure_kpa"
+) -> float:
     """The pressure as a float, or ModelError(name) saying why the model gives no answer."""
     try:
-        p = require_finite(name, pressure_kpa)  # type: ignore[arg-type]
+        p = require_finite(name, pressure_kpa)
     except (TypeError, ValueError) as exc:
         if isinstance(exc, ModelError):
             raise

@@ -9,6 +9,7 @@ from __future__ import annotations
 from dataclasses import dataclass
 
 import numpy as np
+import numpy.typing as npt
 
 from octogripper_ros.model.errors import ModelError, require_finite
 
@@ -47,9 +48,9 @@ class Material:
         roots = np.roots([1.0, 0.0, -(3.0 + self.jm), 2.0])
         return float(np.max(roots.real))
 
-    def uniaxial_nominal_stress_kpa(self, stretch: np.ndarray | float) -> np.ndarray:
+    def uniaxial_nominal_stress_kpa(self, stretch: np.ndarray | float) -> npt.NDArray[np.float64]:
         """Uniaxial nominal stress s(lambda) as in PAPER_FACTS (for checks and plots)."""
-        lam = np.asarray(stretch, dtype=float)
+        lam = np.asarray(stretch, dtype=np.float64)
         if np.any(lam <= 0):
             raise ModelError("stretch", stretch, "must be positive")
         if self.jm is None:

@@ -12,6 +12,7 @@ import math
 from dataclasses import dataclass
 
 import numpy as np
+import numpy.typing as npt
 from scipy.spatial import Delaunay, cKDTree
 
 from octogripper_ros.model.errors import ModelError
@@ -39,13 +40,17 @@ def _arc(r: float, phi0: float, phi1: float, h: float) -> np.ndarray:
     return np.column_stack([r * np.sin(phi), r * np.cos(phi)])  # phi measured from +y
 
 
-def _line(p0: np.ndarray, p1: np.ndarray, h: float) -> np.ndarray:
+def _line(
+    p0: npt.NDArray[np.float64], p1: npt.NDArray[np.float64], h: float
+) -> npt.NDArray[np.float64]:
     n = max(2, math.ceil(float(np.linalg.norm(p1 - p0)) / h))
     t = np.linspace(0.0, 1.0, n + 1)[:, None]
     return p0 + t * (p1 - p0)
 
 
-def _in_hole(p: np.ndarray, r_m: float, r_i: float, hb: float, tol: float = 0.0) -> np.ndarray:
+def _in_hole(
+    p: npt.NDArray[np.float64], r_m: float, r_i: float, hb: float, tol: float = 0.0
+) -> npt.NDArray[np.bool_]:
     r = np.hypot(p[:, 0], p[:, 1])
     phi = np.abs(np.arctan2(p[:, 0], p[:, 1]))
     return (r > r_m + tol) & (r < r_i - tol) & (phi < hb - tol / max(r_m, 1e-9))

@@ -209,11 +209,3 @@ def bend(design: Design, pressure_kpa: float) -> BendResult:
         tip_xy_mm=(float(xy[-1, 0]), float(xy[-1, 1])),
         inner_line_xy_mm=xy,
     )
-
-
-def wall_force(design: Design, pressure_kpa: float | list[float], distance_mm: float = 30.0, **kw):
-    """The old name of force.tip_force (the surface now stands distance_mm from the arm's
-    sucker-side skin at its base, not from its axis); kept for its callers."""
-    from octogripper_ros.model.force import tip_force  # force.py builds on this module
-
-    return tip_force(design, pressure_kpa, distance_mm, **kw)

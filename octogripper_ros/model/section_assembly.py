@@ -65,6 +65,9 @@ def _p2_shape(xi: np.ndarray, eta: np.ndarray) -> tuple[np.ndarray, np.ndarray, 
     return n, dxi, deta
 
 
+# The point law's derivatives: gradient and Hessian of W and of J in q.
+_Derivatives = tuple[np.ndarray, np.ndarray, np.ndarray, np.ndarray]
+
 _N, _DXI, _DETA = _p2_shape(_QP[:, 0], _QP[:, 1])  # (6 points, 6 nodes)
 _EN = np.stack([_GT * (_GT - 1) / 2, _GT * (_GT + 1) / 2, 1 - _GT**2], axis=-1)  # (3, 3)
 _EDN = np.stack([_GT - 0.5, _GT + 0.5, -2 * _GT], axis=-1)
@@ -137,7 +140,9 @@ class SectionModel:
         return u
 
     # --- point-wise material law in q = (F11, F12, F21, F22, lambda) ------------------------
-    def _point(self, q: np.ndarray, hess: bool):
+    def _point(
+        self, q: np.ndarray, hess: bool
+    ) -> tuple[np.ndarray, np.ndarray, _Derivatives | None]:
         f1, f2, f3, f4, lam = (q[..., i] for i in range(5))
         det2 = f1 * f4 - f2 * f3
         J = det2 * lam
@@ -214,6 +219,7 @@ class SectionModel:
         nn, ne = self.nn, len(self.mesh.tris)
         q, yq = self._kinematics(u)
         w, J, extra = self._point(q, hess=True)
+        assert extra is not None  # asked for with hess=True
         gW, HW, gJ, HJ = extra
         nq = _N.shape[0]
         D = np.zeros((ne, nq, 5, 14))

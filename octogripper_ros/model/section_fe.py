@@ -8,6 +8,8 @@ moduli in mu, kappa * R_o = g(P/mu; K, chamber fraction, beta, Jm), so one solve
 
 from __future__ import annotations
 
+from collections.abc import Sequence
+
 import numpy as np
 import scipy.sparse as sp
 import scipy.sparse.linalg as spla
@@ -82,7 +84,9 @@ class _StepFailed(Exception):
     pass
 
 
-def _read_out(model: SectionModel, u: np.ndarray, Hff: sp.csc_matrix, p_kpa: float) -> dict:
+def _read_out(
+    model: SectionModel, u: np.ndarray, Hff: sp.csc_matrix, p_kpa: float
+) -> dict[str, float]:
     nn, m = model.nn, model.mesh
     a, b = u[2 * nn], u[2 * nn + 1]
     y_in = u[nn + m.inner_node] - u[nn + m.centre_node]
@@ -99,7 +103,7 @@ def _read_out(model: SectionModel, u: np.ndarray, Hff: sp.csc_matrix, p_kpa: flo
     # singular and grows with mesh refinement; the element mean converges
     lock_e = np.sum(model.wd * (ibar - 3.0), axis=1) / model.area_e
     lock = float(np.max(lock_e) / jm) if jm is not None else 0.0
-    out = {
+    out: dict[str, float] = {
         "pressure_kpa": p_kpa,
         "locking_fraction": lock,
         "g": b / lam_in,
@@ -115,7 +119,7 @@ def _read_out(model: SectionModel, u: np.ndarray, Hff: sp.csc_matrix, p_kpa: flo
 
 
 def solve_section(
-    pressures_kpa: np.ndarray | list[float],
+    pressures_kpa: np.ndarray | Sequence[float],
     K: float = 2.0,
     material: Material | None = None,
     h: float = DEFAULT_H,
@@ -146,7 +150,7 @@ def solve_section(
     model = SectionModel(K, mat, h, chamber_fraction, beta_deg)
     mu = mat.mu_kpa
     u = model.initial_state()
-    rows: list[dict] = []
+    rows: list[dict[str, float]] = []
     _, _, H0 = model.assemble(u, 0.0)
     H0ff = H0[model.free][:, model.free].tocsc()
     try:
@@ -166,7 +170,7 @@ def _march(
     targets: np.ndarray,
     u: np.ndarray,
     H0ff: sp.csc_matrix,
-    rows: list[dict],
+    rows: list[dict[str, float]],
     direct: bool,
     dp_max: float,
     dp_min: float,
@@ -174,7 +178,7 @@ def _march(
     """Continuation through the targets (in P/mu), appending read-outs to rows."""
     mu, total_it = mat.mu_kpa, 0
     p, dp = 0.0, dp_max / 2
-    u_prev, p_prev = None, None
+    prev: tuple[np.ndarray, float] | None = None  # the last step's solution and pressure
     g_peak, p_peak = -np.inf, 0.0
     for target in targets:
         if target == 0.0:
@@ -191,7 +195,8 @@ def _march(
         while p < target - 1e-12:
             p_next = min(p + dp, target)
             guess = u.copy()
-            if u_prev is not None and p > p_prev:  # secant predictor along the solution path
+            if prev is not None and p > prev[1]:  # secant predictor along the solution path
+                u_prev, p_prev = prev
                 guess += (u - u_prev) * ((p_next - p) / (p - p_prev))
             try:
                 u1, it, Hff = _newton(model, guess, p_next)
@@ -202,7 +207,7 @@ def _march(
                 if dp < dp_min:
                     raise _fail(mat, target * mu, p * mu, str(exc)) from None
                 continue
-            u_prev, p_prev, u, p = u, p, u1, p_next
+            prev, u, p = (u, p), u1, p_next
             if rd["g"] > g_peak:
                 g_peak, p_peak = rd["g"], p
             elif rd["g"] < (1.0 - PEAK_DROP) * g_peak and not mat.is_neo_hookean:

@@ -13,6 +13,7 @@ import math
 from dataclasses import dataclass
 
 import numpy as np
+import numpy.typing as npt
 
 from octogripper_ros.model.errors import ModelError
 from octogripper_ros.model.geometry import Design
@@ -57,7 +58,7 @@ class BendResult:
     cavity_volume_ratio: float  # deformed / undeformed chamber gas volume
 
 
-def fit_circle_curvatures(pts: np.ndarray) -> np.ndarray:
+def fit_circle_curvatures(pts: np.ndarray) -> npt.NDArray[np.float64]:
     """Signed curvature of the least-squares circle through each point set (S, n, 2).
 
     Algebraic fit A(x^2+y^2) + Bx - y + D = 0 in each segment's chord frame, which stays well
@@ -75,7 +76,8 @@ def fit_circle_curvatures(pts: np.ndarray) -> np.ndarray:
     MtM = np.einsum("snk,snl->skl", M, M)
     Mty = np.einsum("snk,sn->sk", M, y)
     A, B, D = np.linalg.solve(MtM, Mty[..., None])[..., 0].T
-    return 2.0 * A / np.sqrt(B * B + 1.0 - 4.0 * A * D)
+    kappa: npt.NDArray[np.float64] = 2.0 * A / np.sqrt(B * B + 1.0 - 4.0 * A * D)
+    return kappa
 
 
 def trace_inner_line(

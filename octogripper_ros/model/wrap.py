@@ -31,6 +31,7 @@ from dataclasses import dataclass
 from functools import lru_cache
 
 import numpy as np
+import numpy.typing as npt
 
 from octogripper_ros.model.calibration import CURVATURE_GAIN
 from octogripper_ros.model.errors import ConvergenceError, ModelError, require_finite
@@ -139,10 +140,10 @@ class _DiscRod(Rod):
         # the anchor sucker and pressed along its normal (a flat object meets every face)
         last = int(np.flatnonzero(self.sk.active)[-1])
         t = (f[last] - f[0]) / np.hypot(*(f[last] - f[0]))
-        self.m_dir = np.array([-t[1], t[0]])  # toward the sucker side
-        self.c0 = f[anchor] + r * self.m_dir
+        self.m_dir: npt.NDArray[np.float64] = np.array([-t[1], t[0]])  # toward the sucker side
+        self.c0: npt.NDArray[np.float64] = f[anchor] + r * self.m_dir
 
-    def centre(self, q: float) -> np.ndarray:
+    def centre(self, q: float) -> npt.NDArray[np.float64]:
         return self.c0 + q * self.m_dir
 
     def faces(self, th: np.ndarray) -> tuple[np.ndarray, ...]:
@@ -182,9 +183,10 @@ class _DiscRod(Rod):
             np.vstack([fhy, nhy]),
         )
 
-    def compressions(self, x: np.ndarray) -> np.ndarray:
+    def compressions(self, x: np.ndarray) -> npt.NDArray[np.float64]:
         pts = self._points(x)[0]
-        return self.radius - np.hypot(*(pts - self.centre(float(x[-1]))).T)
+        centre_distance: npt.NDArray[np.float64] = np.hypot(*(pts - self.centre(float(x[-1]))).T)
+        return self.radius - centre_distance
 
     def _spring(self, delta: np.ndarray) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
         """Energy, dE/ddelta, d2E/ddelta2 of every point at compression delta (> 0)."""
@@ -266,10 +268,12 @@ class _DiscRod(Rod):
             object_radius_mm=self.radius,
         )
 
-    def touching(self, x: np.ndarray) -> np.ndarray:
+    def touching(self, x: np.ndarray) -> npt.NDArray[np.bool_]:
         """Suckers whose rim is pressed on the object and faces it."""
         f, nrm = self.faces(x[: self.n])[:2]
-        facing = np.einsum("ij,ij->i", self.centre(float(x[-1])) - f, nrm) > 0
+        facing: npt.NDArray[np.bool_] = (
+            np.einsum("ij,ij->i", self.centre(float(x[-1])) - f, nrm) > 0
+        )
         return (self.compressions(x)[: self.sk.m] > 0) & facing
 
     def settle(self, x: np.ndarray) -> np.ndarray:

@@ -39,6 +39,7 @@ from rclpy.lifecycle import LifecycleNode, LifecycleState, TransitionCallbackRet
 from rclpy.parameter import Parameter
 from rclpy.qos import qos_profile_sensor_data
 from rclpy.task import Future
+from rclpy.timer import Timer
 from sensor_msgs.msg import FluidPressure
 from std_msgs.msg import Float64
 from std_srvs.srv import SetBool, Trigger
@@ -86,7 +87,10 @@ SUCCESS, FAILURE, ERROR = (
 )
 
 
-def transition(body: Callable[[DriverNode, LifecycleState], TransitionCallbackReturn]):
+Transition = Callable[["DriverNode", LifecycleState], TransitionCallbackReturn]
+
+
+def transition(body: Transition) -> Transition:
     """A lifecycle callback whose unexpected exception is logged with its cause, then ERROR
     (rclpy would turn it into ERROR silently); on_error then vents and reports it."""
 
@@ -114,7 +118,7 @@ class DriverNode(LifecycleNode):
         self._active = False
         self._error_cause = ""
         self._configure_problem = ""
-        self._activity_timers: list = []  # not `_timers`: rclpy's Node owns that name
+        self._activity_timers: list[Timer] = []  # not `_timers`: rclpy's Node owns that name
         self._causes = CauseLog(self.values["log_reminder_s"])
         self._log_lock = threading.Lock()
         self._window = SampleWindow(steady_now())
@@ -377,24 +381,30 @@ class DriverNode(LifecycleNode):
     # Services answer asynchronously: the callback awaits the board's answer as a coroutine,
     # so the single-threaded executor keeps publishing and serving meanwhile.
 
-    async def _on_set_vacuum(self, request: SetBool.Request, response: SetBool.Response):
+    async def _on_set_vacuum(
+        self, request: SetBool.Request, response: SetBool.Response
+    ) -> SetBool.Response:
         return await self._serve(response, lambda hw: hw.set_vacuum(request.data))
 
-    async def _on_vent(self, _request: Trigger.Request, response: Trigger.Response):
+    async def _on_vent(
+        self, _request: Trigger.Request, response: Trigger.Response
+    ) -> Trigger.Response:
         # Venting is always safe: allowed while inactive too, as long as the port is open.
         return await self._serve(response, lambda hw: hw.vent(), needs_active=False)
 
-    async def _on_clear_faults(self, _request: Trigger.Request, response: Trigger.Response):
+    async def _on_clear_faults(
+        self, _request: Trigger.Request, response: Trigger.Response
+    ) -> Trigger.Response:
         return await self._serve(
             response, lambda hw: then(hw.clear_faults(), lambda names: f"cleared: {names}")
         )
 
     async def _serve(
         self,
-        response,
+        response: SetBool.Response | Trigger.Response,
         action: Callable[[GripperHardware], ConcurrentFuture[str]],
         needs_active: bool = True,
-    ):
+    ) -> SetBool.Response | Trigger.Response:
         """Answer a service: refused (saying the state) unless active, else the action's text
         or its error, once the board has answered."""
         hw = self.hardware

@@ -49,7 +49,9 @@ class SimBoardNode(Node):
             f"simulated board ({v['gripper']}, scene {v['scene']}) at {self.runner.link_path}"
         )
 
-    def _on_cut_link(self, request: SetBool.Request, response: SetBool.Response):
+    def _on_cut_link(
+        self, request: SetBool.Request, response: SetBool.Response
+    ) -> SetBool.Response:
         if request.data:
             self.runner.cut_link()
         else:
@@ -57,7 +59,7 @@ class SimBoardNode(Node):
         response.success, response.message = True, "link cut" if request.data else "link restored"
         return response
 
-    def _on_freeze(self, request: SetBool.Request, response: SetBool.Response):
+    def _on_freeze(self, request: SetBool.Request, response: SetBool.Response) -> SetBool.Response:
         self.runner.board.faults_injected.frozen = request.data
         response.success, response.message = True, "frozen" if request.data else "running"
         return response

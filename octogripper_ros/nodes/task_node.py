@@ -15,11 +15,13 @@ link health and arm answers, and carries out its actions through the driver's to
 from __future__ import annotations
 
 import threading
+from collections.abc import Awaitable, Callable
 from dataclasses import replace
 from typing import Any
 
 from diagnostic_msgs.msg import DiagnosticArray, DiagnosticStatus, KeyValue
 from rclpy.callback_groups import MutuallyExclusiveCallbackGroup, ReentrantCallbackGroup
+from rclpy.client import Client
 from rclpy.node import Node
 from rclpy.qos import DurabilityPolicy, QoSProfile, qos_profile_sensor_data
 from rclpy.task import Future
@@ -245,29 +247,32 @@ class TaskNode(Node):
             actions += self.core.tick(now)
             self._execute(actions)
 
-    def _handler(self, request: Request):
+    def _handler(
+        self, request: Request
+    ) -> Callable[[Trigger.Request, Trigger.Response], Awaitable[Trigger.Response]]:
         # rclpy awaits a callback only if it is itself a coroutine function (not a lambda).
-        async def handle(_req: Trigger.Request, response: Trigger.Response):
+        async def handle(_req: Trigger.Request, response: Trigger.Response) -> Trigger.Response:
             return await self._on_request(request, response)
 
         return handle
 
-    async def _on_request(self, request: Request, response: Trigger.Response):
+    async def _on_request(self, request: Request, response: Trigger.Response) -> Trigger.Response:
         """Answer a request; a grip is a coroutine that answers once the object is held or
         the attempt failed, while the executor keeps serving telemetry and other calls."""
         with self._lock:
             decision = self.submit(request)
-            outcome: Future | None = None
+            waiting: tuple[int, Future] | None = None  # a grip's attempt and its answer
             if decision.accepted and request is Request.GRIP and decision.attempt_id is not None:
-                outcome = Future()
-                self._waiters[decision.attempt_id] = outcome
+                waiting = (decision.attempt_id, Future())
+                self._waiters[waiting[0]] = waiting[1]
         if not decision.accepted:
             response.success = False
             response.message = f"refused ({decision.reason}): {decision.text}"
             return response
-        if outcome is None:  # start_task, release, abort answer at once; task_phase shows progress
+        if waiting is None:  # start_task, release, abort answer at once; task_phase shows progress
             response.success, response.message = True, decision.text
             return response
+        attempt_id, outcome = waiting
         timer = self.create_timer(
             self.values["grip_timeout_s"],
             lambda: outcome.done() or outcome.set_result(None),
@@ -277,7 +282,7 @@ class TaskNode(Node):
         self.destroy_timer(timer)
         if finished is None:
             with self._lock:
-                self._waiters.pop(decision.attempt_id, None)
+                self._waiters.pop(attempt_id, None)
                 self.submit(Request.ABORT)
             response.success = False
             response.message = f"no outcome within {self.values['grip_timeout_s']:.0f} s: aborted"
@@ -370,13 +375,13 @@ class TaskNode(Node):
                     else:
                         self.get_logger().info(text)
 
-    def _call_driver(self, client, request, name: str) -> None:
+    def _call_driver(self, client: Client, request: object, name: str) -> None:
         if not client.service_is_ready():
             self._report_driver_failure(f"driver service {name} is not available")
             return
         future = client.call_async(request)
 
-        def done(f) -> None:
+        def done(f: Future) -> None:
             result = f.result()
             if result is None or not result.success:
                 why = "no answer" if result is None else result.message

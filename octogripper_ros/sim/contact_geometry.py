@@ -24,6 +24,7 @@ from dataclasses import dataclass
 from functools import lru_cache
 
 import numpy as np
+import numpy.typing as npt
 
 from ..model import wrap
 from ..model.geometry import Design, sucker_layout
@@ -48,7 +49,7 @@ def _on_line(bend_result: BendResult, design: Design, z_mm: np.ndarray) -> tuple
 
 def touching_suckers(
     design: Design, bend_result: BendResult, curvature_per_mm: float
-) -> np.ndarray:
+) -> npt.NDArray[np.bool_]:
     """Boolean mask over the connected suckers (base first): which touch the object."""
     if not curvature_per_mm > 0.0:
         raise ValueError(f"curvature_per_mm must be > 0, got {curvature_per_mm!r}")
@@ -79,7 +80,8 @@ def touching_suckers(
     gap = np.hypot(to_centre[:, 0], to_centre[:, 1]) - radius
     facing = np.einsum("ij,ij->i", to_centre, normal) > 0.0
     touch = facing & (gap <= layout.infundibulum_height_mm + 1e-9)
-    return touch[layout.active]
+    connected: npt.NDArray[np.bool_] = touch[layout.active]
+    return connected
 
 
 @dataclass(frozen=True)

@@ -33,7 +33,7 @@ def model_volume_ratio(alpha_deg: float) -> VolumeRatio:
     grid = np.linspace(0.0, top, 141)
     v0 = chamber_volume_mm3(design)
     ratio = [chamber_gas_volume_mm3(design, float(p)) / v0 for p in grid]
-    pressures = grid.tolist()
+    pressures: list[float] = grid.tolist()
 
     def volume_ratio(kpa: float) -> float:
         # Past the table's end the wall is at Gent locking: it stretches no further.

@@ -53,6 +53,7 @@ class InflationLine:
             params.chamber_volume_mm3 * gas_needed / (ATMOSPHERE_KPA * params.fill_time_s)
         )
         self.pressure_kpa = 0.0
+        self.peak_kpa = 0.0  # the highest the chamber reached, at any physics sub-step
         self.target_kpa = 0.0
         self.leak_per_s = params.leak_per_s
 
@@ -74,6 +75,7 @@ class InflationLine:
         dp = ATMOSPHERE_KPA * flow / (p.chamber_volume_mm3 * self._compliance(self.pressure_kpa))
         dp -= self.leak_per_s * self.pressure_kpa  # leak: gauge pressure decays proportionally
         self.pressure_kpa = max(0.0, self.pressure_kpa + dp * dt)
+        self.peak_kpa = max(self.peak_kpa, self.pressure_kpa)
 
 
 @dataclass(frozen=True)

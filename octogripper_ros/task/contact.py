@@ -132,6 +132,18 @@ class ContactDetector:
 
     _HISTORY = 256  # recent samples kept for the onset estimate
 
+    # Set by _reset() (and start()): the detector's whole state between start() and stop().
+    _state: ContactState
+    _t_start: float | None
+    _last_t: float | None
+    _baseline: float | None
+    _noise: float | None
+    _sealed_level: float
+    _window: _Window | None
+    _closed: deque[_Window]
+    _run: list[tuple[float, float]]
+    _history: deque[tuple[float, float]]
+
     def __init__(self, config: ContactConfig | None = None) -> None:
         self.config = config or ContactConfig()
         self.stats = DetectorStats()
@@ -190,6 +202,7 @@ class ContactDetector:
         if self._state is ContactState.OFF:
             self.stats.ignored_off += 1
             return None
+        assert self._t_start is not None  # start() set it with the state
         if not cfg.min_valid_kpa <= v <= cfg.max_valid_kpa:
             self.stats.rejected_range += 1
             return None
@@ -210,15 +223,15 @@ class ContactDetector:
     # -- internals ----------------------------------------------------------------------
     def _reset(self) -> None:
         self._state = ContactState.OFF
-        self._t_start: float | None = None
-        self._last_t: float | None = None
-        self._baseline: float | None = None
-        self._noise: float | None = None
+        self._t_start = None
+        self._last_t = None
+        self._baseline = None
+        self._noise = None
         self._sealed_level = 0.0
-        self._window: _Window | None = None
-        self._closed: deque[_Window] = deque(maxlen=3)  # last closed learning windows
-        self._run: list[tuple[float, float]] = []  # samples currently meeting the condition
-        self._history: deque[tuple[float, float]] = deque(maxlen=self._HISTORY)
+        self._window = None
+        self._closed = deque(maxlen=3)  # last closed learning windows
+        self._run = []  # samples currently meeting the condition
+        self._history = deque(maxlen=self._HISTORY)
 
     def _learn(self, t: float, v: float) -> ContactEvent | None:
         cfg = self.config

@@ -19,7 +19,7 @@ from functools import lru_cache
 
 import numpy as np
 
-from octogripper_ros.model import rod
+from octogripper_ros.model import force
 from octogripper_ros.model.geometry import Design
 from octogripper_ros.model.tables import max_pressure_kpa
 
@@ -34,7 +34,7 @@ def _curve(alpha_deg: float, K: float) -> tuple[np.ndarray, np.ndarray]:
     design = Design(alpha_deg=alpha_deg, K=K)
     top = max_pressure_kpa(design)
     pressures = np.append(np.arange(0.0, top - 1e-9, STEP_KPA), top)
-    results = rod.wall_force(
+    results = force.tip_force(
         design, list(pressures), WALL_DISTANCE_MM, steps_per_100kpa=_STEPS_PER_100KPA
     )
     # Friction makes the path wobble by a hair; the effort is read as non-decreasing.

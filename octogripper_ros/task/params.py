@@ -12,9 +12,12 @@ import types
 import typing
 from collections.abc import Mapping
 from dataclasses import fields
-from typing import Any, TypeVar
+from typing import TYPE_CHECKING, Any, TypeVar
 
-T = TypeVar("T")
+if TYPE_CHECKING:
+    from _typeshed import DataclassInstance
+
+T = TypeVar("T", bound="DataclassInstance")
 
 
 class ConfigError(ValueError):
@@ -32,10 +35,10 @@ def check(ok: bool, field: str, message: str) -> None:
         raise ConfigError(field, message)
 
 
-def check_finite(obj: object) -> None:
+def check_finite(obj: DataclassInstance) -> None:
     """Every float field of dataclass `obj` must be finite (NaN/inf never make sense here)."""
     cls = type(obj).__name__
-    for f in fields(obj):  # type: ignore[arg-type]
+    for f in fields(obj):
         value = getattr(obj, f.name)
         if isinstance(value, float):
             check(math.isfinite(value), f"{cls}.{f.name}", f"must be finite (got {value!r})")
@@ -98,7 +101,7 @@ def from_mapping(cls: type[T], data: Mapping[str, Any] | None, where: str = "") 
         f"expected a mapping, got {type(data).__name__}",
     )
     hints = typing.get_type_hints(cls)
-    known = {f.name for f in fields(cls)}  # type: ignore[arg-type]
+    known = {f.name for f in fields(cls)}
     unknown = sorted(str(k) for k in data if k not in known)
     check(
         not unknown,
