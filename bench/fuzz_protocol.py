@@ -21,7 +21,7 @@ Two kinds of case, drawn from one seeded generator (the same seed gives the same
   (a mutation that happens to produce a good CRC) are legal by the protocol and only counted.
 
 Prints cases/s, the totals and the rejections by kind; exits 1 at the first broken invariant,
-printing the seed and the case that broke it.
+printing the RNG seed and the case that broke it.
 """
 
 from __future__ import annotations

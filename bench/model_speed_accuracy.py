@@ -262,8 +262,9 @@ def tune_elastica(n_elem: int) -> tuple[float, float]:
 
 
 def avg_from_discrete(design: Design, z_nodes: np.ndarray, k_nodes: np.ndarray) -> float:
-    """The seed's 40-segment average from a discrete curvature field (interpolated at the
-    segment mid-points): a polyline of a few elements cannot be circle-fitted fairly."""
+    """The paper's 40-segment average (bending tests) from a discrete curvature field
+    (interpolated at the segment mid-points): a polyline of a few elements cannot be
+    circle-fitted fairly."""
     z_mid = (np.arange(40) + 0.5) * design.length_mm / 40
     order = np.argsort(z_nodes)
     return float(np.mean(np.interp(z_mid, z_nodes[order], k_nodes[order])))

@@ -7,7 +7,7 @@
     publish_rate_hz: 100.0
     control_rate_hz: 50.0
     max_inflation_kpa: 250.0  # hard cap 300 kPa is built in
-    ramp_kpa_per_s: 2000.0    # 0 -> 250 kPa in 0.125 s: does not slow the seed's 0.3 s bend
+    ramp_kpa_per_s: 2000.0    # 0 -> 250 kPa in 0.125 s: the paper's 4.5 deg arm bends in 0.3 s
     max_dwell_s: 120.0
     vacuum_level_kpa: -80.0
     watchdog_timeout_ms: 500.0

@@ -2,7 +2,7 @@
 
 ros2 launch octogripper_ros sim.launch.py [scene:=sheet|empty|slip|<path.yaml>]
     [gripper:=alpha_4_5|alpha_9] [namespace:=left]
-ros2 service call /grip std_srvs/srv/Trigger      # the default scene is the seed's sheet
+ros2 service call /grip std_srvs/srv/Trigger      # the default scene: the paper's sheet task
 """
 
 from pathlib import Path

@@ -1,4 +1,4 @@
-"""Geometry facts of the seed design (PAPER_FACTS) and its input validation."""
+"""Geometry of the paper's actuator (actuator geometry, suckers) and its input validation."""
 
 import math
 

@@ -51,7 +51,7 @@ def test_bend_contract_for_the_sim() -> None:
     assert np.all(np.isfinite(b.kappa_per_mm)) and np.all(np.isfinite(b.inner_line_xy_mm))
     assert b.cavity_volume_ratio > 10.0  # the chamber balloons: the gas volume is not fixed
     assert tables.bend(d, 0.0).cavity_volume_ratio == pytest.approx(1.0, abs=1e-6)
-    # the alpha = 4.5 arm at 250 kPa curls past a full turn (the seed's spiral)
+    # the alpha = 4.5 arm at 250 kPa curls past a full turn (the paper's spiral)
     total_turn = float(np.sum(b.segment_kappa_per_mm) * b.lambda_inner * 200.0 / 40)
     assert total_turn > 2 * np.pi
     cyl = tables.bend(Design(9.0, tapered=False), 200.0)

@@ -1,5 +1,5 @@
-# The seed's curved-surface test ("Octopus Arm-Inspired Tapered Soft Actuators with Suckers for
-# Improved Grasping", attachment on a curved surface): a convex surface of curvature
+# The curved-surface attachment test of "Octopus Arm-Inspired Tapered Soft Actuators with
+# Suckers for Improved Grasping" (the paper: docs/REFERENCES.md): a convex surface of curvature
 # 1/260 mm^-1. The scene needs the sucker contact count: how many of the 14 connected suckers
 # touch (and seal) follows the model's level-4 rod with its soft suckers on the object at the
 # current inflation pressure. A straight arm meets it with its base sucker only, the count

@@ -1,5 +1,5 @@
-# The seed's reference task: a thin plastic sheet lying flat. The suckers reach it 2 s after
-# the vacuum is switched on (PAPER_FACTS: vacuum at t = 2 s, seal at t = 4 s).
+# The paper's reference sheet task (docs/REFERENCES.md): a thin plastic sheet lying flat. The
+# suckers reach it 2 s after the vacuum is switched on (vacuum at t = 2 s, seal at t = 4 s).
 name: sheet
 description: thin smooth plastic sheet, flat, light
 object:

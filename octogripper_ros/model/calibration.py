@@ -5,7 +5,7 @@ on it). It is fitted only to the two published average curvatures at 200 kPa, K 
 (alpha = 3 deg: 0.0282 /mm, alpha = 13.5 deg: 0.0134 /mm), as the geometric mean of
 published / predicted (least squares in log kappa), with level 2 on the table mesh
 (h = TABLE_H). Everything else the model says is prediction. Uncalibrated, level 2 is 13-23 %
-above the seed's FE, plausibly the clamped base and tip cap the section model leaves out.
+above the paper's FE, plausibly the clamped base and tip cap the section model leaves out.
 scripts/build_model_tables.py refits it and fails if this literal is stale.
 """
 

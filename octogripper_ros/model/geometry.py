@@ -1,4 +1,5 @@
-"""Geometry of the seed's tapered arm (PAPER_FACTS): radii along z, chamber, suckers.
+"""Geometry of the paper's tapered arm (actuator geometry, suckers): radii along z, chamber,
+suckers.
 
 z is measured from the tip (0 < z < L). The chamber is an annular sector of angle beta between
 R_m and R_i, centred on the +y side of the section (the side that lengthens, so the arm bends
@@ -137,7 +138,7 @@ class SuckerLayout:
 
 
 def sucker_layout(design: Design) -> SuckerLayout:
-    """The seed's sucker layout (17 tapered, or 14 equal-area cylindrical ones)."""
+    """The paper's sucker layout (17 tapered, or 14 equal-area cylindrical ones)."""
     L, half = design.length_mm, math.radians(design.alpha_deg) / 2.0
     tapered = Design(**{**design.__dict__, "tapered": True})
     rl = tapered.base_radius_mm

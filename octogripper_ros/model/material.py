@@ -1,4 +1,4 @@
-"""Hyperelastic materials of the arm: incompressible Gent (the seed's fit) and neo-Hookean.
+"""Hyperelastic materials of the arm: incompressible Gent (the paper's fit) and neo-Hookean.
 
 Energies are written in the isochoric invariant Ibar1 = J^(-2/3) I1 so the reference state is
 stress-free; incompressibility is enforced separately (mean-dilatation penalty in section_fe).
@@ -49,7 +49,7 @@ class Material:
         return float(np.max(roots.real))
 
     def uniaxial_nominal_stress_kpa(self, stretch: np.ndarray | float) -> npt.NDArray[np.float64]:
-        """Uniaxial nominal stress s(lambda) as in PAPER_FACTS (for checks and plots)."""
+        """Uniaxial nominal stress s(lambda), the law the paper fitted (for checks and plots)."""
         lam = np.asarray(stretch, dtype=np.float64)
         if np.any(lam <= 0):
             raise ModelError("stretch", stretch, "must be positive")

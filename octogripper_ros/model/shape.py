@@ -1,4 +1,4 @@
-"""From a section law to the bent arm: kappa(z), the inner-side line, the seed's 40-segment
+"""From a section law to the bent arm: kappa(z), the inner-side line, the paper's 40-segment
 circle-fit average, the tip position.
 
 Frame (mm): origin at the base on the arm's axis, x along the unbent axis toward the tip, y
@@ -18,7 +18,7 @@ import numpy.typing as npt
 from octogripper_ros.model.errors import ModelError
 from octogripper_ros.model.geometry import Design
 
-N_SEGMENTS = 40  # the seed split the inner line into 40 equal segments
+N_SEGMENTS = 40  # the paper's bending tests split the inner line into 40 equal segments
 SUB = 4  # sample points per segment (5 per fitted circle)
 _SEG_IDX = np.arange(N_SEGMENTS)[:, None] * SUB + np.arange(SUB + 1)[None, :]
 

@@ -2,7 +2,7 @@
 
 No input checks here beyond what the interpolation itself needs: callers go through
 limits.check_pressure (the one input check every level shares) or tables (level 3).
-The table holds, for the seed's section (chamber fraction 0.05, beta 120 deg, Mold Star 30
+The table holds, for the paper's section (chamber fraction 0.05, beta 120 deg, Mold Star 30
 Gent) on a grid of K and P, the section answers of level 2 at the table mesh, computed by
 scripts/build_model_tables.py up to where Gent locking ends each K's curve.
 """

@@ -1,7 +1,7 @@
 """Level 3: precomputed level-2 section answers with interpolation, for real-time use.
 
 The table (data/section_tables.npz, built by scripts/build_model_tables.py) holds, for the
-seed's section (chamber fraction 0.05, beta 120 deg, Mold Star 30 Gent) on a grid of K and P,
+paper's section (chamber fraction 0.05, beta 120 deg, Mold Star 30 Gent) on a grid of K and P,
 the section curvature g = kappa R_o, the inner-line stretch, the chamber volume ratio and the
 bending stiffness. Bilinear interpolation; kappa(z) = gain * g / R_o(z) for any taper angle.
 ``bend`` is the call the simulated board makes every control step (well under 1 ms).
@@ -155,7 +155,7 @@ def wrap_table_pressure_kpa(design: Design, object_radius_mm: float) -> float:
 
 def curvature_fit_pressure_kpa(design: Design, object_radius_mm: float) -> float:
     """Pressure whose curvature best matches an object of this radius (least squares over the
-    seed's 40 segments of the inner line: kappa_i = gain g(P) / R_o(z_i), target 1/r): the
+    paper's 40 segments of the inner line: kappa_i = gain g(P) / R_o(z_i), target 1/r): the
     cheap estimate the wrap pressure once came from; it ignores where the suckers are."""
     r = require_finite("object_radius_mm", object_radius_mm)
     if r <= 0:

@@ -1,9 +1,9 @@
-"""make demo: the seed's sheet task on the simulated gripper, end to end, through ROS.
+"""make demo: the paper's reference sheet task on the simulated gripper, end to end, via ROS.
 
 Brings up driver_node on the simulated board (sheet scene, alpha 4.5 deg gripper) and task_node
-in this process (real rclpy, DDS on localhost only), calls `start_task` at t = 2 s as the seed's
-operator did, prints the phase timeline, and draws both pressures against time with the phases
-shaded (the picture of the seed's Fig. S20) to out/sheet_task.png.
+in this process (real rclpy, DDS on localhost only), calls `start_task` at t = 2 s as the paper's
+operator did, prints the phase timeline beside the paper's, and draws both pressures against
+time with the phases shaded to out/sheet_task.png (docs/REFERENCES.md: the sheet task).
 """
 
 from __future__ import annotations
@@ -130,7 +130,7 @@ def run(recorder: Recorder, driver: DriverNode, args: argparse.Namespace) -> int
     for (t, phase), nxt in zip(phases, [*phases[1:], (recorder.elapsed(), "")], strict=True):
         print(f"  {t:6.2f} - {nxt[0]:6.2f}  {phase}")
     print(
-        "  seed (PAPER_FACTS): vacuum 2 s, seal 4 s, lift 4-6.5 s, wrap 6.5 s, transport 8 s, "
+        "  the paper's sheet task: vacuum 2 s, seal 4 s, lift 4-6.5 s, wrap 6.5 s, transport 8 s, "
         "deliver 12 s"
     )
     outcome = task_outcome(driver)

@@ -8,8 +8,8 @@ link health and arm answers, and carries out its actions through the driver's to
   publishes  task_phase (std_msgs/String, transient-local), inflation_setpoint (to the driver),
              /diagnostics (task health)
   subscribes inflation_pressure, vacuum_pressure, driver_state (link and board faults: see
-             nodes/driver_state.py), joy (sensor_msgs/Joy: two-button teleop like the seed's
-             bulb handle)
+             nodes/driver_state.py), joy (sensor_msgs/Joy: two-button teleop like the
+             paper's handheld bulb handle)
 """
 
 from __future__ import annotations
@@ -312,7 +312,7 @@ class TaskNode(Node):
         return f"driver services not available: {', '.join(missing)}" if missing else ""
 
     def _on_joy(self, msg: Joy) -> None:
-        """Hold-to-act buttons, as on the seed's bulb handle; only while no task runs."""
+        """Hold-to-act buttons, as on the paper's handheld bulb handle; only while no task runs."""
 
         def pressed(index: int) -> bool:
             return index < len(msg.buttons) and bool(msg.buttons[index])

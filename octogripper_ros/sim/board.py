@@ -25,7 +25,7 @@ from .world import SimWorld
 FIRMWARE_VERSION = "1.0.0"
 MAX_TELEMETRY_HZ = 2000.0
 OVERPRESSURE_MARGIN_KPA = 10.0
-FIRMWARE_RAMP_KPA_PER_S = 5000.0  # fast enough for the seed's 0.3 s full bend
+FIRMWARE_RAMP_KPA_PER_S = 5000.0  # fast enough for the paper's 0.3 s full bend
 
 
 @dataclass(frozen=True)

@@ -1,4 +1,4 @@
-"""The grippers the simulated board can play, from the seed's published designs.
+"""The grippers the simulated board can play: the paper's two published arms (alpha 4.5, 9).
 
 The chamber's gas volume comes from the actuator model (level 3 tables): the thin wall between
 chamber and skin balloons with pressure, so the gas a full bend takes is many times the
@@ -18,7 +18,7 @@ from ..model.tables import chamber_gas_volume_mm3, max_pressure_kpa
 from .pneumatics import VolumeRatio
 from .world import GripperParams
 
-# Published fill times to 250 kPa with the seed's miniature compressor (PAPER_FACTS). The
+# Published fill times to 250 kPa with the paper's miniature compressor (pneumatics). The
 # chamber volumes differ only 2.3x between the two arms while the times differ 4x, so one
 # supply flow cannot explain both: each profile carries its own measured fill time.
 FILL_TIME_S = {"alpha_4_5": (4.5, 0.3), "alpha_9": (9.0, 1.2)}

@@ -34,7 +34,8 @@ from ..resources import config_file
 from . import levels
 from .contact_geometry import TouchTable
 
-# Pull-off force at -80 kPa on a flat surface, by gripper and surface (PAPER_FACTS, Attachment).
+# Pull-off force at -80 kPa on a flat surface, by gripper and surface (the paper's attachment
+# tests).
 # The alpha=9 deg rough-surface values are not published: scaled by the alpha=4.5 deg ratios.
 PULL_OFF_N = {
     4.5: {"smooth": 1.31, "rough_20um": 1.86, "rough_200um": 0.81},
@@ -44,12 +45,12 @@ SURFACES = ("smooth", "rough_20um", "rough_200um")
 REFERENCE_VACUUM_KPA = -80.0
 CURVED_NEEDS = ("sucker_contact_count", "wrap_pressure")  # need object.curvature_per_mm
 
-# Best pull-off on the seed's curved surface and its curvature (PAPER_FACTS, Attachment). The
+# Best pull-off on the paper's curved test surface, and its curvature (attachment tests). The
 # bend model's per-sucker share is this force over the touching count at the model's own best
 # pressure on that surface, so the published best is reproduced wherever the model puts it.
 CURVED_REFERENCE_PER_MM = 1.0 / 260.0
 CURVED_PULL_OFF_N = {4.5: 1.85, 9.0: 6.55}
-MAX_CURVATURE_PER_MM = 0.4  # a 5 mm object, the smallest the seed gripped
+MAX_CURVATURE_PER_MM = 0.4  # a 5 mm object, the smallest the paper's arms gripped
 MIN_CURVATURE_PER_MM = 1e-4  # a 20 m object: the model's flattest (wrap.R_MAX_MM)
 
 
@@ -268,7 +269,7 @@ class SceneContact:
                 f"scene {scene.name!r}: the actuator model cannot answer: {exc}"
             ) from None
         if self.touch is not None:
-            # Calibrated on the seed's curved surface (treated as smooth); other finishes
+            # Calibrated on the paper's curved test surface (treated as smooth); other finishes
             # scale it as they scale the flat pull-off.
             surface = _nearest(PULL_OFF_N, alpha_deg)
             self.per_sucker_n = (

@@ -38,7 +38,7 @@ class GripperParams:
 
     alpha_deg: float = 4.5
     chamber_volume_mm3: float = 2236.0
-    fill_time_s: float = 0.3  # 0 -> 250 kPa, PAPER_FACTS: 0.3 s at 4.5 deg, 1.2 s at 9 deg
+    fill_time_s: float = 0.3  # 0 -> 250 kPa, as published: 0.3 s at 4.5 deg, 1.2 s at 9 deg
     volume_ratio: VolumeRatio = rigid_chamber  # chamber gas volume / undeformed, by pressure
 
 

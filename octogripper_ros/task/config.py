@@ -1,8 +1,9 @@
 """Task timings and pressures: `TaskConfig`. Defaults reproduce the reference sheet task.
 
-Sheet task timeline (PAPER_FACTS): vacuum on at 2 s, seal at 4 s, the arm lifts for 2 s, inflation
-to 250 kPa at 6.5 s, transport from 8 s, delivery at 12 s. With these defaults the machine
-reproduces it from the seal on: 0.5 s seal settle, 2 s lift, 1.5 s wrap, 4 s transport, release.
+The paper's reference sheet task (docs/REFERENCES.md): vacuum on at 2 s, seal at 4 s, the arm
+lifts for 2 s, inflation to 250 kPa at 6.5 s, transport from 8 s, delivery at 12 s. With these
+defaults the machine reproduces it from the seal on: 0.5 s seal settle, 2 s lift, 1.5 s wrap,
+4 s transport, release.
 """
 
 from __future__ import annotations
@@ -35,7 +36,7 @@ class TaskConfig:
     arm_timeout_s: float = 30.0  # an arm service that has not answered by then: arm_timeout
     # wrap
     wrap_kpa: float = 250.0  # inflation setpoint while wrapping; the highest ever commanded
-    wrap_s: float = 1.5  # minimum time in wrap (seed: 6.5 s -> 8 s)
+    wrap_s: float = 1.5  # minimum time in wrap (the paper's task: 6.5 s -> 8 s)
     wrap_require_pressure: bool = True  # also wait for the inflation reading to reach target
     wrap_reached_fraction: float = 0.95  # "reached" = reading >= fraction * wrap_kpa
     wrap_timeout_s: float = 3.0  # not reached by then: wrap_timeout (10x the 0.3 s bend)
