@@ -5,6 +5,7 @@ from __future__ import annotations
 import ast
 import os
 import py_compile
+import re
 import shutil
 import subprocess
 import sys
@@ -181,3 +182,16 @@ def test_launch_files_start_the_driver_as_a_lifecycle_node() -> None:
             assert getattr(call.func, "id", "") == "LifecycleNode", path.name
             assert any(kw.arg == "namespace" for kw in call.keywords), path.name
         assert calls or "driver_node" not in path.read_text(), path.name
+
+
+def test_the_readme_layout_says_what_every_top_level_module_is() -> None:
+    readme = (ROOT / "README.md").read_text(encoding="utf-8")
+    layout = readme[readme.index("## Layout") :]
+    listed = set(re.findall(rf"^{PKG}/(\S+)\s+\S", layout, re.MULTILINE))
+    package = ROOT / PKG
+    present = {p.name for p in package.glob("*.py") if p.name != "__init__.py"} | {
+        f"{p.name}/" for p in package.iterdir() if (p / "__init__.py").is_file()
+    }
+    assert listed == present, (
+        f"README's Layout lacks {sorted(present - listed)}, lists gone {sorted(listed - present)}"
+    )
