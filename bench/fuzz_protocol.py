@@ -21,7 +21,7 @@ Two kinds of case, drawn from one seeded generator (the same seed gives the same
   (a mutation that happens to produce a good CRC) are legal by the protocol and only counted.
 
 Prints cases/s, the totals and the rejections by kind; exits 1 at the first broken invariant,
-printing the seed and the case that broke it.
+printing the RNG seed and the case that broke it.
 """
 
 from __future__ import annotations
@@ -188,6 +188,7 @@ def main() -> int:
                     harness = ClientHarness(rng.randrange(p.SEQ_MODULO), rng.randrange(1 << 16))
                     stream, left = [], rng.randrange(1, STREAM_MAX + 1)
                     harness.apply(("request", "none", 0, 0, b""))
+                assert harness is not None  # made when the first stream starts
                 op = random_op(rng)
                 stream.append(op)
                 harness.apply(op, rng.randrange(0, 40))
