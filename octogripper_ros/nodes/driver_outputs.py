@@ -1,0 +1,166 @@
+"""driver_node's outputs: the pressure streams, arm_shape, driver_state and /diagnostics.
+
+  inflation_pressure, vacuum_pressure  sensor_msgs/FluidPressure, Pa absolute (lifecycle:
+                                       made at configure, published while active)
+  arm_shape                            visualization_msgs/Marker (lifecycle, as above)
+  driver_state                         diagnostic_msgs/DiagnosticStatus, latched: link, faults,
+                                       refusals (nodes/driver_state.py), on every change and 1 Hz
+  /diagnostics                         diagnostic_msgs/DiagnosticArray, 1 Hz and when a link
+                                       changes (nodes/driver_diagnostics.py)
+
+Samples arrive on the I/O threads; stamps use the node's clock, the counting windows the
+steady clock.
+"""
+
+from __future__ import annotations
+
+import threading
+from typing import TYPE_CHECKING, Any
+
+from diagnostic_msgs.msg import DiagnosticArray, DiagnosticStatus
+from rclpy.qos import qos_profile_sensor_data
+from sensor_msgs.msg import FluidPressure
+from visualization_msgs.msg import Marker
+
+from ..hardware import Line, Sample
+from ..model.errors import ModelError
+from ..model.geometry import Design
+from . import driver_state
+from .arm_marker import arm_marker
+from .common import steady_now
+from .driver_diagnostics import SampleWindow, link_status, pressures_status, unconfigured_status
+from .driver_params import frame_id
+
+if TYPE_CHECKING:
+    from .driver_node import DriverNode
+
+
+class DriverOutputs:
+    def __init__(self, node: DriverNode) -> None:
+        self.node = node
+        self._window = SampleWindow(steady_now())
+        self._pubs: dict[Line, Any] = {}
+        self._shape_pub: Any = None
+        self._design = Design(alpha_deg=node.values["arm_taper_deg"])
+        self._diag_pub = node.create_publisher(DiagnosticArray, "/diagnostics", 10)
+        self._state_pub = node.create_publisher(
+            DiagnosticStatus, driver_state.TOPIC, driver_state.QOS
+        )
+        self._state_lock = threading.Lock()
+        self._last_state: object = None
+
+    # --- lifecycle: the streams exist while configured ----------------------------------------
+
+    def open(self) -> None:
+        """At configure: the lifecycle publishers, the arm as configured, a fresh window."""
+        node = self.node
+        self._design = Design(alpha_deg=node.values["arm_taper_deg"])
+        self.restart_window(steady_now())
+        self._pubs = {
+            line: node.create_lifecycle_publisher(
+                FluidPressure, f"{line.value}_pressure", qos_profile_sensor_data
+            )
+            for line in Line
+        }
+        self._shape_pub = node.create_lifecycle_publisher(Marker, "arm_shape", 1)
+
+    def close(self) -> None:
+        for pub in [*self._pubs.values(), self._shape_pub]:
+            if pub is not None:
+                self.node.destroy_lifecycle_publisher(pub)
+        self._pubs, self._shape_pub = {}, None
+
+    # --- streams --------------------------------------------------------------------------------
+
+    def sample(self, sample: Sample) -> None:
+        """From an I/O thread: every frame the board sends, counted; published while active."""
+        node = self.node
+        self._window.count(sample.line)  # what the board sends, active or not
+        pub = self._pubs.get(sample.line)
+        if not node.active or pub is None or not node.context.ok():
+            return  # inactive, or rclpy is shutting down under the I/O thread
+        msg = FluidPressure()
+        msg.header.stamp = node.get_clock().now().to_msg()
+        msg.header.frame_id = self._frame_id()
+        msg.fluid_pressure = node.values["ambient_pressure_pa"] + sample.kpa * 1000.0
+        msg.variance = node.values["pressure_variance_pa2"]
+        pub.publish(msg)
+        self.state()  # a fault appears or clears with a frame
+
+    def shape(self) -> None:
+        """The arm's bent inner line for RViz, from the measured inflation (model level 3)."""
+        node = self.node
+        hw, pub = node.hardware, self._shape_pub
+        sample = hw.last.get(Line.INFLATION) if hw is not None and node.active else None
+        if sample is None or pub is None:
+            return
+        try:
+            marker = arm_marker(self._design, sample.kpa)
+        except ModelError as exc:
+            node.log(node.causes.report("shape", f"no bend shape: {exc}", steady_now(), "warn"))
+            return
+        marker.header.stamp = node.get_clock().now().to_msg()
+        marker.header.frame_id = self._frame_id()
+        pub.publish(marker)
+
+    def _frame_id(self) -> str:
+        return frame_id(self.node.values["frame_id"], self.node.get_namespace())
+
+    # --- state and diagnostics ------------------------------------------------------------------
+
+    def restart_window(self, now: float) -> None:
+        hw = self.node.hardware
+        self._window.restart(now, hw.refused_setpoints if hw is not None else 0)
+
+    def tick(self) -> None:
+        """1 Hz: close the counting window and report."""
+        now = steady_now()
+        self._warn_if_no_clock(now)
+        hw = self.node.hardware
+        self._window.close(now, hw.refused_setpoints if hw is not None else 0)
+        self.diagnostics()
+
+    def state(self, force: bool = False) -> None:
+        """driver_state (nodes/driver_state.py): on every change, and when forced (1 Hz)."""
+        hw, active = self.node.hardware, self.node.active
+        state = hw.state() if hw is not None else None
+        key = (state, active)
+        with self._state_lock:
+            if key == self._last_state and not force:
+                return
+            self._last_state = key
+            ports = ", ".join(c.port for c in hw.unique_clients) if hw is not None else ""
+            self._state_pub.publish(driver_state.state_message(state, ports, active))
+
+    def diagnostics(self) -> None:
+        self.state(force=True)
+        node = self.node
+        array = DiagnosticArray()
+        array.header.stamp = node.get_clock().now().to_msg()
+        name, values, hw = node.get_fully_qualified_name(), node.values, node.hardware
+        if hw is None:
+            retry = values["reconnect_period_s"] if node.retrying else None
+            failed = node.causes.count("configure")
+            problem = node.configure_problem
+            array.status = [unconfigured_status(name, values["port"], problem, failed, retry)]
+        else:
+            array.status = [
+                link_status(name, link, node.causes, values["reconnect_period_s"])
+                for link in hw.link_report()
+            ]
+            array.status.append(
+                pressures_status(
+                    name, values["port"], hw, self._window.period, values["publish_rate_hz"]
+                )
+            )
+        self._diag_pub.publish(array)
+
+    def _warn_if_no_clock(self, now: float) -> None:
+        """use_sim_time with no /clock yet: stamps are 0 (the hardware runs on regardless)."""
+        node = self.node
+        clock = node.get_clock()
+        if clock.ros_time_is_active and clock.now().nanoseconds == 0:
+            text = "use_sim_time is true and no /clock has arrived: message stamps are 0"
+            node.log(node.causes.report("clock", text, now, "warn"))
+        else:
+            node.log(node.causes.clear("clock", now, "/clock arrived"))
