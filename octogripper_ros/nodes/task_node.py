@@ -16,10 +16,9 @@ from __future__ import annotations
 
 import threading
 from collections.abc import Awaitable, Callable
-from dataclasses import replace
 from typing import Any
 
-from diagnostic_msgs.msg import DiagnosticArray, DiagnosticStatus, KeyValue
+from diagnostic_msgs.msg import DiagnosticArray, DiagnosticStatus
 from rclpy.callback_groups import MutuallyExclusiveCallbackGroup, ReentrantCallbackGroup
 from rclpy.client import Client
 from rclpy.node import Node
@@ -29,11 +28,7 @@ from sensor_msgs.msg import FluidPressure, Joy
 from std_msgs.msg import Float64, String
 from std_srvs.srv import SetBool, Trigger
 
-from ..model.errors import ModelError
-from ..model.geometry import Design
-from ..model.tables import wrap_pressure_kpa
 from ..reporting import CauseLog
-from ..resources import config_file
 from ..task import (
     Action,
     ArmResult,
@@ -46,63 +41,20 @@ from ..task import (
     Log,
     Phase,
     PhaseChanged,
-    ProfileError,
     Reason,
     Request,
     SetInflation,
     SetVacuum,
-    TaskConfig,
     TaskCore,
     Vent,
-    load_profile,
 )
 from . import driver_state
-from .common import (
-    Param,
-    ParameterError,
-    check_no_unknown_parameters,
-    declare_all,
-    run_node,
-    steady_clock,
-    steady_now,
-)
+from .common import check_no_unknown_parameters, declare_all, run_node, steady_clock, steady_now
 from .gripper_action import ACTION_PARAMS, GripperAction
+from .task_diagnostics import task_status
+from .task_params import PARAMS, task_profile, wrap_for_object
 
-PARAMS = [
-    Param("profile", "alpha_4_5", "gripper profile: name in config/profiles or a YAML path"),
-    Param("grip_timeout_s", 30.0, "longest a grip call waits for held/failed", 1.0, 600.0),
-    Param("tick_rate_hz", 50.0, "rate of the machine's timeouts and timed phases", 5.0, 1000.0),
-    Param("link_timeout_s", 1.0, "no pressure for this long = link lost", 0.05, 10.0),
-    Param(
-        "ambient_pressure_pa", 101325.0, "subtracted from readings to get gauge", 50000.0, 120000.0
-    ),
-    Param("joy_bend_button", 0, "Joy button index that bends (held)", 0, 63),
-    Param("joy_suction_button", 1, "Joy button index that sucks (held)", 0, 63),
-    Param(
-        "object_radius_mm",
-        0.0,
-        "wrap at the pressure where most suckers touch an object of "
-        "this radius (model level 4); 0 = the profile's wrap_kpa",
-        0.0,
-        10000.0,
-    ),
-    Param("arm_taper_deg", 4.5, "taper angle of the arm, for object_radius_mm", 0.5, 20.0),
-]
-
-
-def wrap_for_object(task: TaskConfig, radius_mm: float, taper_deg: float) -> TaskConfig:
-    """The profile with its wrap pressure chosen by the actuator model for this object."""
-    try:
-        kpa = wrap_pressure_kpa(Design(alpha_deg=taper_deg), radius_mm)
-    except ModelError as exc:
-        raise ParameterError(f"parameter 'object_radius_mm': {exc}") from exc
-    if kpa > task.max_inflation_kpa:
-        raise ParameterError(
-            f"parameter 'object_radius_mm': wrapping it takes {kpa:.0f} kPa, above the "
-            f"profile's max_inflation_kpa {task.max_inflation_kpa:.0f}"
-        )
-    return replace(task, wrap_kpa=round(kpa, 1))
-
+__all__ = ["PARAMS", "TaskNode", "main", "wrap_for_object"]
 
 ARM_MOTIONS = ("lift", "transport", "deliver")
 
@@ -112,20 +64,7 @@ class TaskNode(Node):
         kwargs.setdefault("automatically_declare_parameters_from_overrides", True)
         super().__init__(name, **kwargs)
         self.values = v = declare_all(self, PARAMS)
-        try:
-            self.task_config, self.contact_config = load_profile(
-                config_file("profiles", v["profile"])
-            )
-        except (ProfileError, OSError) as exc:
-            raise ParameterError(f"parameter 'profile': {exc}") from exc
-        except UnicodeDecodeError:
-            raise ParameterError(
-                f"parameter 'profile': {v['profile']} is not a text file (not UTF-8)"
-            ) from None
-        if v["object_radius_mm"] > 0:
-            self.task_config = wrap_for_object(
-                self.task_config, v["object_radius_mm"], v["arm_taper_deg"]
-            )
+        self.task_config, self.contact_config = task_profile(v)
         self.core = TaskCore(self.task_config, self.contact_config, self._now())
         # The core is single-threaded: one caller at a time (the gripper action shares it).
         self.lock = self._lock = threading.RLock()
@@ -423,32 +362,14 @@ class TaskNode(Node):
 
     def _publish_diagnostics(self) -> None:
         with self._lock:
-            status = self.core.machine.status()
-            detector = self.core.detector
-            last = self.core.machine.last_finished
-            values = {
-                "phase": status.phase.value,
-                "reason": status.reason.value,
-                "text": status.text,
-                "attempt": str(status.attempt_id),
-                "last_outcome": last.outcome.value if last else "",
-                "contact_state": detector.state.value,
-                "vacuum_baseline_kpa": ""
-                if detector.baseline_kpa is None
-                else f"{detector.baseline_kpa:.1f}",
-                "link_ok": str(not self._link_lost),
-                "last_driver_error": self._diag_fault,
-                "profile": self.values["profile"],
-            }
-        diag = DiagnosticStatus()
-        diag.name = f"{self.get_fully_qualified_name()}: task"
-        diag.hardware_id = self.values["profile"]
-        if status.phase is Phase.FAULT:
-            diag.level, diag.message = DiagnosticStatus.WARN, f"fault: {status.text}"
-        else:
-            diag.level, diag.message = DiagnosticStatus.OK, f"{status.phase.value}: {status.text}"
-        diag.values = [KeyValue(key=k, value=val) for k, val in values.items()]
-        array = DiagnosticArray(status=[diag])
+            status = task_status(
+                self.get_fully_qualified_name(),
+                self.core,
+                not self._link_lost,
+                self._diag_fault,
+                self.values["profile"],
+            )
+        array = DiagnosticArray(status=[status])
         array.header.stamp = self.get_clock().now().to_msg()
         self.diag_pub.publish(array)
 

@@ -1,0 +1,64 @@
+"""task_node's parameters, and the profile (task and contact settings) they choose."""
+
+from __future__ import annotations
+
+from dataclasses import replace
+from typing import Any
+
+from ..model.errors import ModelError
+from ..model.geometry import Design
+from ..model.tables import wrap_pressure_kpa
+from ..resources import config_file
+from ..task import ContactConfig, ProfileError, TaskConfig, load_profile
+from .common import Param, ParameterError
+
+PARAMS = [
+    Param("profile", "alpha_4_5", "gripper profile: name in config/profiles or a YAML path"),
+    Param("grip_timeout_s", 30.0, "longest a grip call waits for held/failed", 1.0, 600.0),
+    Param("tick_rate_hz", 50.0, "rate of the machine's timeouts and timed phases", 5.0, 1000.0),
+    Param("link_timeout_s", 1.0, "no pressure for this long = link lost", 0.05, 10.0),
+    Param(
+        "ambient_pressure_pa", 101325.0, "subtracted from readings to get gauge", 50000.0, 120000.0
+    ),
+    Param("joy_bend_button", 0, "Joy button index that bends (held)", 0, 63),
+    Param("joy_suction_button", 1, "Joy button index that sucks (held)", 0, 63),
+    Param(
+        "object_radius_mm",
+        0.0,
+        "wrap at the pressure where most suckers touch an object of "
+        "this radius (model level 4); 0 = the profile's wrap_kpa",
+        0.0,
+        10000.0,
+    ),
+    Param("arm_taper_deg", 4.5, "taper angle of the arm, for object_radius_mm", 0.5, 20.0),
+]
+
+
+def wrap_for_object(task: TaskConfig, radius_mm: float, taper_deg: float) -> TaskConfig:
+    """The profile with its wrap pressure chosen by the actuator model for this object."""
+    try:
+        kpa = wrap_pressure_kpa(Design(alpha_deg=taper_deg), radius_mm)
+    except ModelError as exc:
+        raise ParameterError(f"parameter 'object_radius_mm': {exc}") from exc
+    if kpa > task.max_inflation_kpa:
+        raise ParameterError(
+            f"parameter 'object_radius_mm': wrapping it takes {kpa:.0f} kPa, above the "
+            f"profile's max_inflation_kpa {task.max_inflation_kpa:.0f}"
+        )
+    return replace(task, wrap_kpa=round(kpa, 1))
+
+
+def task_profile(values: dict[str, Any]) -> tuple[TaskConfig, ContactConfig]:
+    """The profile the parameters name, its wrap pressure chosen for `object_radius_mm` if
+    set; ParameterError names the parameter at fault."""
+    try:
+        task, contact = load_profile(config_file("profiles", values["profile"]))
+    except (ProfileError, OSError) as exc:
+        raise ParameterError(f"parameter 'profile': {exc}") from exc
+    except UnicodeDecodeError:
+        raise ParameterError(
+            f"parameter 'profile': {values['profile']} is not a text file (not UTF-8)"
+        ) from None
+    if values["object_radius_mm"] > 0:
+        task = wrap_for_object(task, values["object_radius_mm"], values["arm_taper_deg"])
+    return task, contact
