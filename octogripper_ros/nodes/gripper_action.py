@@ -3,8 +3,8 @@ and BehaviorTree.ROS2 action nodes.
 
 Wiring only: GripperGoals (octogripper_ros.task.gripper_goal, where the meaning of every field,
 preemption and cancel are documented) decides; this moves goals, cancels, feedback and results
-between rclpy's ActionServer and it, and reaches the task machine only through the task node's
-`submit`, the path its grip/release/start_task/abort services take.
+between rclpy's ActionServer and it, and reaches the task machine only through the `submit` it
+is given: the task node's, the path its grip/release/start_task/abort services take.
 
   action     gripper_cmd (parameter gripper_action, relative: __ns:=/left gives /left/gripper_cmd)
   publishes  /diagnostics (the last goal's outcome and reason)
@@ -14,8 +14,9 @@ Timing (feedback, timeouts) runs on the steady clock; goal stamps are rclpy's, o
 
 from __future__ import annotations
 
+import threading
 import time
-from typing import TYPE_CHECKING
+from collections.abc import Callable
 
 from control_msgs.action import GripperCommand
 from diagnostic_msgs.msg import DiagnosticArray, DiagnosticStatus, KeyValue
@@ -23,16 +24,14 @@ from rclpy.action import ActionServer, CancelResponse, GoalResponse
 from rclpy.action.server import ServerGoalHandle
 from rclpy.callback_groups import ReentrantCallbackGroup
 from rclpy.clock import Clock, ClockType
+from rclpy.node import Node
 from rclpy.task import Future
 
 from ..model.geometry import Design
-from ..task import Finished
+from ..task import Finished, TaskCore
 from ..task.effort import EffortModel
-from ..task.gripper_goal import GoalEnd, GoalKind, GoalSettings, GoalStatus, GripperGoals
+from ..task.gripper_goal import GoalEnd, GoalKind, GoalSettings, GoalStatus, GripperGoals, Submit
 from .common import Param, declare_all
-
-if TYPE_CHECKING:
-    from .task_node import TaskNode
 
 ACTION_PARAMS = [
     Param("gripper_action", "gripper_cmd", "name of the control_msgs/GripperCommand action"),
@@ -59,8 +58,19 @@ def goal_key(handle: ServerGoalHandle) -> str:
 
 
 class GripperAction:
-    def __init__(self, node: TaskNode) -> None:
-        self.node = node
+    """The action server on `node` over `core`, which the node's own callbacks share: `lock` is
+    the one lock over the core, `submit` the node's one way into it, `not_ready` why a grip
+    cannot start now ('' if it can). Declares ACTION_PARAMS on `node`."""
+
+    def __init__(
+        self,
+        node: Node,
+        core: TaskCore,
+        lock: threading.RLock,
+        submit: Submit,
+        not_ready: Callable[[], str],
+    ) -> None:
+        self.node, self.lock, self.not_ready = node, lock, not_ready
         values = declare_all(node, ACTION_PARAMS)
         settings = GoalSettings(
             grip_threshold=values["grip_position_threshold"],
@@ -68,7 +78,7 @@ class GripperAction:
             release_timeout_s=values["release_timeout_s"],
         )
         effort = EffortModel(Design(alpha_deg=node.get_parameter("arm_taper_deg").value))
-        self.goals = GripperGoals(node.core, settings, effort, node.submit)
+        self.goals = GripperGoals(core, settings, effort, submit)
         self._ends: dict[str, Future] = {}  # accepted goal -> its GoalEnd
         self._handles: dict[str, ServerGoalHandle] = {}
         self._last: tuple[str, GoalEnd] | None = None  # (kind, end) of the last goal
@@ -95,10 +105,10 @@ class GripperAction:
 
     def _on_goal(self, goal: GripperCommand.Goal) -> GoalResponse:
         position, effort = goal.command.position, goal.command.max_effort
-        with self.node.lock:
+        with self.lock:
             why = self.goals.check(position, effort)
             if not why and self.goals.kind_of(position) is GoalKind.GRIP:
-                why = self.node.not_ready()
+                why = self.not_ready()
         if why:
             self.node.get_logger().warning(f"gripper goal rejected: {why}")
             return GoalResponse.REJECT
@@ -108,7 +118,7 @@ class GripperAction:
         key = goal_key(handle)
         self._ends[key], self._handles[key] = Future(), handle
         command = handle.request.command
-        with self.node.lock:
+        with self.lock:
             kind = self.goals.kind_of(command.position)
             self.node.get_logger().info(
                 f"gripper goal {key[:8]}: {kind} (position {command.position:g}, "
@@ -118,7 +128,7 @@ class GripperAction:
         handle.execute()
 
     def _on_cancel(self, handle: ServerGoalHandle) -> CancelResponse:
-        with self.node.lock:
+        with self.lock:
             self._resolve(self.goals.cancel(goal_key(handle)))
         return CancelResponse.ACCEPT
 
@@ -147,11 +157,11 @@ class GripperAction:
     # --- from the task node and the timer -----------------------------------------------
 
     def on_finished(self, finished: Finished) -> None:
-        """Every attempt the task machine ends (called with the task node's lock held)."""
+        """Every attempt the task machine ends (called with the lock held)."""
         self._resolve(self.goals.on_finished(finished))
 
     def _tick(self) -> None:
-        with self.node.lock:
+        with self.lock:
             self._resolve(self.goals.poll(_now()))
         self._publish_feedback()
 
@@ -163,7 +173,7 @@ class GripperAction:
             self._last = (end.goal_id, end)
 
     def _publish_feedback(self) -> None:
-        with self.node.lock:
+        with self.lock:
             key = self.goals.active_id
             handle = self._handles.get(key) if key else None
             if handle is None or not handle.is_active:
@@ -179,7 +189,7 @@ class GripperAction:
         )
 
     def _publish_diagnostics(self) -> None:
-        with self.node.lock:
+        with self.lock:
             active = self.goals.active_id
         diag = DiagnosticStatus(
             name=f"{self.node.get_fully_qualified_name()}: {self.name}",

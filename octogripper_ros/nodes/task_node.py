@@ -67,13 +67,17 @@ class TaskNode(Node):
         self.task_config, self.contact_config = task_profile(v)
         self.core = TaskCore(self.task_config, self.contact_config, self._now())
         # The core is single-threaded: one caller at a time (the gripper action shares it).
-        self.lock = self._lock = threading.RLock()
+        self._lock = threading.RLock()
         self._waiters: dict[int, Future] = {}  # grip attempt -> its pending answer
         self._last_sample: float | None = None
         self._link_lost = False
         self._joy_buttons: tuple[bool, bool] = (False, False)
         self._diag_fault = ""
         self._causes = CauseLog()  # a Joy stream at 50 Hz must not log 50 lines a second
+        # The same requests as a standard action, made before any callback can reach it.
+        self.gripper_action = GripperAction(
+            self, self.core, self._lock, self.submit, self.not_ready
+        )
 
         # Reentrant, for callers who compose these nodes in a multi-threaded executor; the
         # package itself spins them single-threaded (a waiting grip is a coroutine).
@@ -122,13 +126,11 @@ class TaskNode(Node):
         )
         self.create_timer(1.0, self._publish_diagnostics, clock=clock)
         self._publish_phase(Phase.IDLE)
-        self.gripper_action = GripperAction(self)  # the same requests, as a standard action
         check_no_unknown_parameters(self, [*PARAMS, *ACTION_PARAMS])
 
     def destroy_node(self) -> None:
         # rclpy's destroy_node leaves action servers (waitables) alive, and with them the node.
-        if hasattr(self, "gripper_action"):
-            self.gripper_action.destroy()
+        self.gripper_action.destroy()
         super().destroy_node()
 
     # --- time ---------------------------------------------------------------------------
@@ -306,8 +308,7 @@ class TaskNode(Node):
                     outcome = self._waiters.pop(action.attempt_id, None)
                     if outcome is not None and not outcome.done():
                         outcome.set_result(action)
-                    if hasattr(self, "gripper_action"):  # made last in __init__
-                        self.gripper_action.on_finished(action)
+                    self.gripper_action.on_finished(action)
                 case Log(level=level, text=text):
                     if level == "warn":
                         self.get_logger().warning(text)
