@@ -9,28 +9,22 @@ An operation is a tuple `(name, mutation, x, y, garbage)`: `name` says what happ
 build: an answer to the current try, a late answer to an earlier try, a fresh or replayed TEL,
 ...; or time passing until the current try times out; or a request), `mutation` whether a
 frame goes clean, with one bit flipped, or cut short, and `x`/`y` pick the details. The model
-(docs/PROTOCOL.md sections 10 and 11, written out independently of link_engine.py) predicts
-what every clean frame and every poll must do, and how many rejections every damaged frame
-must cost. After each operation `check()` demands the engine agree exactly: counters (frames,
-rejections, stale, telemetry, drops, timeouts, retries, completions, restarts, connects), the
-telemetry it handed on, what it wrote, which request completed with which frame or error, and
-the link state.
+(test/fuzz_model.py: docs/PROTOCOL.md sections 10 and 11, written out independently of
+link_engine.py) predicts what every clean frame and every poll must do, and how many rejections
+every damaged frame must cost. After each operation `check()` demands the engine agree exactly:
+counters (frames, rejections, stale, telemetry, drops, timeouts, retries, completions, restarts,
+connects), the telemetry it handed on, what it wrote, which request completed with which frame
+or error, and the link state.
 """
 
 from __future__ import annotations
 
 import itertools
-from dataclasses import dataclass, field
+
+from fuzz_model import HALF, Expected, Pending, ProtocolModel, classify_flip
 
 from octogripper_ros import protocol as p
-from octogripper_ros.link import (
-    BoardLimits,
-    LinkLost,
-    LinkSettings,
-    LinkState,
-    NoAnswer,
-    RequestRefused,
-)
+from octogripper_ros.link import BoardLimits, LinkLost, LinkSettings, LinkState, RequestRefused
 from octogripper_ros.link_engine import (
     Close,
     Event,
@@ -69,7 +63,6 @@ REQUESTS: dict[str, tuple[str, ...]] = {
     "LIM": ("250", "1000", "120", "500"),
 }
 HISTORY = 64  # replays pick from this many recent clean frames
-HALF = p.SEQ_MODULO // 2
 TICK_S = 0.001  # time each operation takes
 SETTINGS = LinkSettings(ack_timeout_s=0.2, retries=2, heartbeat_period_s=0.02)
 BOTH = frozenset({"INF", "VAC"})
@@ -88,60 +81,6 @@ def board_answer(frame: p.Frame) -> p.Frame:
     return p.Frame(frame.seq, p.Kind.OK, fields)
 
 
-@dataclass
-class Pending:
-    """The model's view of the request on the wire (`request` None for a heartbeat)."""
-
-    kind: str
-    request: Request | None
-    tries: list[int] = field(default_factory=list)  # seq of each try, read off the wire
-    deadline: float = 0.0
-    answer: p.Frame | None = None
-    lost_by: type | None = None  # LinkLost or NoAnswer once the link went down under it
-
-
-@dataclass
-class Expected:
-    """What the model says the engine's counters must read."""
-
-    frames_ok: int = 0  # frames the decoder passed on
-    rejected: int = 0  # decoder rejections, plus TEL frames with broken fields
-    stale: int = 0
-    telemetry: int = 0
-    dropped: int = 0
-    garbage_bytes: int = 0  # lower bound of bytes_skipped
-    completions: int = 0  # answered by their own OK/ERR (handshakes and heartbeats included)
-    timeouts: int = 0
-    retries: int = 0
-    restarts: int = 0
-    connects: int = 0
-    lost_by_timeout: int = 0
-    stale_requests: int = 0
-    heartbeats: int = 0
-    damaged_sent: int = 0
-    damaged_identical: int = 0  # a CRC hex letter changed case: the same frame, legitimately
-    delivered: list[p.Telemetry] = field(default_factory=list)
-
-
-def classify_flip(line: bytes, index: int) -> tuple[bytes, int, bool]:
-    """Flip one bit; return the bytes to send, the rejections they must cost, and whether the
-    result is still the same frame. One flipped bit always breaks the CRC or the syntax; the
-    only exception is a CRC hex letter changing case, which receivers must accept."""
-    pos, bit = divmod(index % (len(line) * 8), 8)
-    damaged = bytearray(line)
-    damaged[pos] ^= 1 << bit
-    new = damaged[pos]
-    crc_start = len(line) - 5
-    if pos >= crc_start and chr(line[pos]).lower() == chr(new).lower() and chr(new).isalpha():
-        return bytes(damaged), 0, True
-    data = bytes(damaged) + b"\n"  # end the damage here, so the next frame is untouched
-    if pos == 0:
-        return data, 0, False  # no '$': the decoder skips it all as noise
-    if new == p.START:
-        return data, 2, False  # a '$' mid-frame: the piece before and the piece after
-    return data, 1, False
-
-
 class ClientHarness:
     def __init__(self, host_seq: int = 0, tel_seq: int = 0) -> None:
         self.now = 0.0
@@ -150,18 +89,15 @@ class ClientHarness:
         self.segments: list[int] = []  # where each connection's telemetry starts in `delivered`
         self.wire: list[p.Frame] = []  # every frame the engine wrote
         self.closes = 0
-        self.expected = Expected()
+        self.model = ProtocolModel(SETTINGS)
         self.history: list[p.Frame] = []
         self.tel_seq = tel_seq % p.SEQ_MODULO
         self.board_ms = 50_000
-        # model state
-        self.m_connected = False
-        self.m_pending: Pending | None = None
-        self.m_last_sent = -1e9
-        self.m_last_tel: int | None = None
-        self.m_last_ms: int | None = None
-        self.m_reboot_candidate: p.Telemetry | None = None
         self._connect()
+
+    @property
+    def expected(self) -> Expected:
+        return self.model.expected
 
     # --- driving the engine -----------------------------------------------------------------
 
@@ -182,7 +118,7 @@ class ClientHarness:
                     pass
         self.wire += written
         if written:
-            self.m_last_sent = self.now
+            self.model.last_sent = self.now
         return written
 
     def _connect(self) -> None:
@@ -196,21 +132,15 @@ class ClientHarness:
             e.frames_ok += 1
             e.completions += 1
         assert self.engine.state is LinkState.CONNECTED, self.engine.state_message
-        e.connects += 1
-        self.m_connected, self.m_pending = True, None
-        self.m_last_tel = self.m_last_ms = None  # forgotten on every (re)connect
-        self.m_reboot_candidate = None
+        self.model.connected_afresh()
         self.segments.append(len(e.delivered))
         self.check()
 
     def _poll(self) -> None:
         """Time passes to self.now: the model says what the engine must put on the wire."""
-        pending = self._unanswered()
-        expect: str | None = None
-        if pending is not None and self.now >= pending.deadline:
-            expect = "retry" if len(pending.tries) <= SETTINGS.retries else "lost"
-        elif pending is None and self.now - self.m_last_sent >= SETTINGS.heartbeat_period_s:
-            expect = "heartbeat"
+        model = self.model
+        pending = model.unanswered()
+        expect = model.due(self.now)
         written = self._run(self.engine.poll(self.now))
         e = self.expected
         if expect == "retry":
@@ -218,45 +148,32 @@ class ClientHarness:
             e.timeouts += 1
             e.retries += 1
             assert [f.kind for f in written] == [pending.kind], f"no resend of {pending.kind}"
-            self._tried(pending, written[0])
+            model.tried(pending, written[0], self.now)
         elif expect == "lost":
             assert pending is not None
-            e.timeouts += 1
-            e.lost_by_timeout += 1
             assert written == [] and self.engine.state is LinkState.DISCONNECTED
-            pending.lost_by = NoAnswer
-            self.m_connected = False
+            model.timed_out(pending)
         elif expect == "heartbeat":
             e.heartbeats += 1
             assert [f.kind for f in written] == ["HB"], f"expected a heartbeat, got {written}"
-            self.m_pending = Pending("HB", None)
-            self._tried(self.m_pending, written[0])
+            model.pending = Pending("HB", None)
+            model.tried(model.pending, written[0], self.now)
         else:
             assert written == [], f"wrote {written} with nothing due"
-
-    def _tried(self, pending: Pending, frame: p.Frame) -> None:
-        pending.tries.append(frame.seq)
-        pending.deadline = self.now + SETTINGS.ack_timeout_s
-
-    def _unanswered(self) -> Pending | None:
-        pending = self.m_pending
-        if pending is None or pending.answer is not None or pending.lost_by is not None:
-            return None
-        return pending
 
     # --- operations --------------------------------------------------------------------------
 
     def apply(self, op: Op, chunk: int = 0) -> None:
         name, mutation, x, y, garbage = op
-        if not self.m_connected:
+        if not self.model.connected:
             self._connect()  # what the I/O thread does right after a loss
-        pending = self._unanswered()
+        pending = self.model.unanswered()
         if name == "timeout" and pending is not None:
             self.now = max(self.now + TICK_S, pending.deadline)
         else:
             self.now += TICK_S
         self._poll()
-        if not self.m_connected:
+        if not self.model.connected:
             self.check()
             return
         if name in ("request", "stale_request"):
@@ -295,7 +212,7 @@ class ClientHarness:
         self.check()
 
     def _request(self, x: int, stale: bool) -> None:
-        if self._unanswered() is not None:
+        if self.model.unanswered() is not None:
             return
         kind = list(REQUESTS)[x % len(REQUESTS)]
         generation = self.engine.connected_generation
@@ -311,15 +228,15 @@ class ClientHarness:
             assert isinstance(request.future.exception(timeout=0), LinkLost)
             return
         assert [f.kind for f in written] == [kind], f"{kind} not sent at once: {written}"
-        self.m_pending = Pending(kind, request)
-        self._tried(self.m_pending, written[0])
+        self.model.pending = Pending(kind, request)
+        self.model.tried(self.model.pending, written[0], self.now)
 
     def _current_seq(self) -> int:
-        pending = self.m_pending
+        pending = self.model.pending
         return pending.tries[-1] if pending is not None and pending.tries else self.wire[-1].seq
 
     def _build(self, name: str, x: int) -> p.Frame | None:
-        pending = self._unanswered()
+        pending = self.model.unanswered()
         kind = pending.kind if pending is not None else "HB"
         fields = REQUESTS.get(kind, ())
         seq = self._current_seq()
@@ -377,67 +294,9 @@ class ClientHarness:
             assert written == [], f"the engine answered input with {written}"
 
     def _deliver(self, frame: p.Frame, data: bytes, chunk: int) -> None:
-        self._predict(frame)
+        self.model.predict(frame)
         self.history = [*self.history[-(HISTORY - 1) :], frame]
         self._feed(data, chunk)
-
-    # --- the model ---------------------------------------------------------------------------
-
-    def _predict(self, frame: p.Frame) -> None:
-        e = self.expected
-        e.frames_ok += 1
-        if frame.kind == p.Kind.TELEMETRY:
-            self._predict_telemetry(frame)
-            return
-        pending = self._unanswered() if self.m_connected else None
-        own_try = pending is not None and frame.seq == pending.tries[-1]
-        # An answer is this try's only if it carries its seq and, for OK, names its kind.
-        answers = frame.kind == p.Kind.ERROR or (
-            frame.kind == p.Kind.OK and pending is not None and frame.fields[:1] == (pending.kind,)
-        )
-        if own_try and answers:
-            assert pending is not None
-            pending.answer = frame
-            e.completions += 1
-        else:  # late, future, mismatched, or nothing outstanding: ignored (section 10)
-            e.stale += 1
-
-    def _predict_telemetry(self, frame: p.Frame) -> None:
-        e = self.expected
-        try:
-            tel = p.Telemetry.from_frame(frame)
-        except p.ProtocolError:
-            e.rejected += 1  # exactly 5 well-formed fields, or nothing
-            return
-        if self.m_last_ms is not None and tel.board_time_ms + 1000 < self.m_last_ms:
-            # The board's clock went back. One such frame is a replay, ignored; the next one
-            # continuing it (seq +1..16, time forward by at most 1 s) confirms a reboot.
-            first = self.m_reboot_candidate
-            if (
-                first is not None
-                and 0 < (tel.seq - first.seq) % p.SEQ_MODULO <= 16
-                and 0 <= tel.board_time_ms - first.board_time_ms <= 1000
-            ):
-                e.restarts += 1  # re-identify
-                self.m_connected = False
-                pending = self._unanswered()
-                if pending is not None:
-                    pending.lost_by = LinkLost
-                return
-            self.m_reboot_candidate = tel
-            e.stale += 1
-            return
-        self.m_last_ms = tel.board_time_ms
-        if self.m_last_tel is not None:
-            gap = (tel.seq - self.m_last_tel) % p.SEQ_MODULO
-            if gap == 0 or gap > HALF:
-                e.stale += 1
-                return
-            e.dropped += gap - 1
-        self.m_last_tel = tel.seq
-        self.m_reboot_candidate = None
-        e.telemetry += 1
-        e.delivered.append(tel)
 
     # --- the verdict -------------------------------------------------------------------------
 
@@ -477,11 +336,11 @@ class ClientHarness:
             tels = self.delivered[first:end]  # one connection: the seq only moves forward
             for older, newer in itertools.pairwise(tels):
                 assert 0 < (newer.seq - older.seq) % p.SEQ_MODULO <= HALF, "TEL seq went back"
-        assert (engine.state is LinkState.CONNECTED) == self.m_connected, engine.state.value
+        assert (engine.state is LinkState.CONNECTED) == self.model.connected, engine.state.value
         self._check_pending()
 
     def _check_pending(self) -> None:
-        pending = self.m_pending
+        pending = self.model.pending
         if pending is None or pending.request is None:
             return
         future = pending.request.future

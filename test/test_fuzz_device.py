@@ -50,7 +50,7 @@ def test_the_model_sees_timeouts_end_in_a_lost_link_and_a_reconnect() -> None:
     # The fuzzer must reach the paths it claims to check: three unanswered tries lose the link.
     harness = ClientHarness()
     harness.apply(("request", "none", 0, 0, b""))
-    pending = harness.m_pending
+    pending = harness.model.pending
     assert pending is not None and pending.request is not None
     request = pending.request
     for _ in range(3):
