@@ -67,7 +67,7 @@ def test_overlong_frame_is_dropped_without_growing_the_buffer() -> None:
     decoder = p.FrameDecoder()
     assert decoder.feed(b"$" + b"A" * 500) == []
     assert decoder.stats.rejected_malformed >= 1
-    assert len(decoder._buffer) <= p.MAX_FRAME_LEN
+    assert decoder.pending_bytes <= p.MAX_FRAME_LEN
     assert decoder.feed(p.encode(p.Frame(1, "HB"))) == [p.Frame(1, "HB")]
 
 
