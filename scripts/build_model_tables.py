@@ -31,21 +31,17 @@ from octogripper_ros.model import calibration
 from octogripper_ros.model.geometry import Design
 from octogripper_ros.model.section_fe import solve_section
 from octogripper_ros.model.shape import bend_from_section
+from octogripper_ros.model.table_data import FIELDS, TABLE_FILE
+from octogripper_ros.model.tables import WRAP_TABLE_FILE
 
 K_GRID = np.round(np.arange(1.75, 3.0001, 0.125), 4)
 P_GRID = np.arange(0.0, 300.0001, 5.0)
-FIELDS = (
-    "g",
-    "lambda_inner",
-    "cavity_volume_ratio",
-    "bending_stiffness",
-    "y_inner",
-    "rotation_rate",
-)
 OUT = Path(__file__).resolve().parents[1] / "octogripper_ros" / "model" / "data"
 
 
-def _one(args: tuple[float, float]) -> tuple[float, dict, float]:
+def section_row(args: tuple[float, float]) -> tuple[float, dict, float]:
+    """Level 2 along P_GRID for one K at mesh h (a pool worker): K, each field's curve up to
+    Gent locking, and the seconds it took."""
     K, h = args
     t0 = time.perf_counter()
     r = solve_section(P_GRID, K=K, h=h, truncate=True)
@@ -56,7 +52,7 @@ WRAP_ALPHAS = np.round(np.arange(0.0, 21.01, 1.5), 4)
 WRAP_RADII = np.round(np.geomspace(15.0, 10000.0, 21), 3)
 
 
-def _wrap_one(args: tuple[float, float]) -> tuple[float, float, tuple[float, float, float, int]]:
+def wrap_row(args: tuple[float, float]) -> tuple[float, float, tuple[float, float, float, int]]:
     from octogripper_ros.model import wrap
     from octogripper_ros.model.errors import ModelError
 
@@ -75,7 +71,7 @@ def build_wrap(a: argparse.Namespace) -> int:
     jobs = [(float(al), float(r)) for al in WRAP_ALPHAS for r in WRAP_RADII]
     t0 = time.perf_counter()
     with Pool(a.jobs) as pool:
-        res = {(al, r): v for al, r, v in pool.map(_wrap_one, jobs, chunksize=1)}
+        res = {(al, r): v for al, r, v in pool.map(wrap_row, jobs, chunksize=1)}
     shape = (len(WRAP_ALPHAS), len(WRAP_RADII))
     best, lo, hi, top = (np.zeros(shape) for _ in range(4))
     for i, al in enumerate(WRAP_ALPHAS):
@@ -83,7 +79,7 @@ def build_wrap(a: argparse.Namespace) -> int:
             best[i, j], lo[i, j], hi[i, j], top[i, j] = res[(float(al), float(r))]
         row = " ".join("  -  " if np.isnan(b) else f"{b:5.1f}" for b in best[i])
         print(f"alpha {al:4.1f}: {row}")
-    out = a.out.parent / "wrap_tables.npz"
+    out = a.out.parent / WRAP_TABLE_FILE
     np.savez_compressed(
         out,
         alpha=WRAP_ALPHAS,
@@ -103,13 +99,13 @@ def main(argv: list[str] | None = None) -> int:
     ap = argparse.ArgumentParser(description=__doc__.splitlines()[0])
     ap.add_argument("--h", type=float, default=calibration.TABLE_H)
     ap.add_argument("--jobs", type=int, default=2)
-    ap.add_argument("--out", type=Path, default=OUT / "section_tables.npz")
+    ap.add_argument("--out", type=Path, default=OUT / TABLE_FILE)
     ap.add_argument("--wrap", action="store_true", help="build wrap_tables.npz instead")
     a = ap.parse_args(argv)
     if a.wrap:
         return build_wrap(a)
     with Pool(a.jobs) as pool:
-        results = pool.map(_one, [(float(k), a.h) for k in K_GRID])
+        results = pool.map(section_row, [(float(k), a.h) for k in K_GRID])
     nk, npr = len(K_GRID), len(P_GRID)
     table = {f: np.zeros((nk, npr)) for f in FIELDS}
     p_max = np.zeros(nk)

@@ -124,7 +124,7 @@ def test_table_builder_worker_runs_on_a_coarse_mesh() -> None:
     assert spec is not None and spec.loader is not None
     mod = importlib.util.module_from_spec(spec)
     spec.loader.exec_module(mod)
-    K, rows, _ = mod._one((2.0, 0.3))
+    K, rows, _ = mod.section_row((2.0, 0.3))
     assert K == 2.0 and set(rows) == set(mod.FIELDS)
     t = tables.load_table()
     n = len(rows["g"])
