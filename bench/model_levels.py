@@ -26,7 +26,6 @@ import json
 import math
 import os
 import sys
-import time
 from multiprocessing import Pool
 from pathlib import Path
 
@@ -36,6 +35,8 @@ import numpy as np
 
 ROOT = Path(__file__).resolve().parents[1]
 sys.path.insert(0, str(ROOT))
+
+from _timing import seconds_per_call  # noqa: E402
 
 from octogripper_ros.model import beam, tables, wrap  # noqa: E402
 from octogripper_ros.model.calibration import TABLE_H  # noqa: E402
@@ -50,16 +51,6 @@ OUT = ROOT / "bench" / "out"
 INTERP_FIELDS = ("g", "cavity_volume_ratio", "bending_stiffness")
 CASES_ALPHA = (3.0, 4.5, 9.0, 13.5)
 CASES_R = (40.0, 100.0, 260.0, 1000.0)
-
-
-def _timeit(fn, min_time: float = 0.3) -> float:
-    n, t0 = 0, time.perf_counter()
-    while True:
-        fn()
-        n += 1
-        dt = time.perf_counter() - t0
-        if dt > min_time or n >= 20000:
-            return dt / n
 
 
 def _l2_row(K: float) -> tuple[float, dict[str, list[float]]]:
@@ -168,13 +159,19 @@ def count_and_wrap_errors(jobs: int) -> dict:
 def costs() -> dict:
     d = Design(9.0)
     return {
-        "beam": _timeit(lambda: beam.beam_section([200.0], d)),
-        "tables": _timeit(lambda: tables.chamber_gas_volume_mm3(d, 200.0)),
-        "section_fe": _timeit(lambda: solve_section([0.0, 200.0], h=TABLE_H), 0.0),
-        "rigid": _timeit(lambda: rigid_touch_table.__wrapped__(9.0, 1 / 260.0), 0.0),
-        "rod_wrap": _timeit(lambda: wrap._wrap_path.__wrapped__(d, 260.0, 1.0, 2.5), 0.0),
-        "fit": _timeit(lambda: tables.curvature_fit_pressure_kpa(d, 260.0)),
-        "wrap_table": _timeit(lambda: tables.wrap_table_pressure_kpa(d, 260.0)),
+        "beam": seconds_per_call(lambda: beam.beam_section([200.0], d), 0.3, 20000),
+        "tables": seconds_per_call(lambda: tables.chamber_gas_volume_mm3(d, 200.0), 0.3, 20000),
+        "section_fe": seconds_per_call(lambda: solve_section([0.0, 200.0], h=TABLE_H), 0.0, 20000),
+        "rigid": seconds_per_call(
+            lambda: rigid_touch_table.__wrapped__(9.0, 1 / 260.0), 0.0, 20000
+        ),
+        "rod_wrap": seconds_per_call(
+            lambda: wrap._wrap_path.__wrapped__(d, 260.0, 1.0, 2.5), 0.0, 20000
+        ),
+        "fit": seconds_per_call(lambda: tables.curvature_fit_pressure_kpa(d, 260.0), 0.3, 20000),
+        "wrap_table": seconds_per_call(
+            lambda: tables.wrap_table_pressure_kpa(d, 260.0), 0.3, 20000
+        ),
     }
 
 

@@ -37,6 +37,7 @@ import math
 import os
 import sys
 import time
+from functools import partial
 from pathlib import Path
 
 # small dense solves (the rod) run faster single-threaded, and timings are steadier
@@ -46,6 +47,8 @@ import numpy as np
 
 ROOT = Path(__file__).resolve().parents[1]
 sys.path.insert(0, str(ROOT))
+
+from _timing import seconds_per_call  # noqa: E402
 
 from octogripper_ros.model import beam, force, rod, tables, wrap  # noqa: E402
 from octogripper_ros.model.calibration import CURVATURE_GAIN, PUBLISHED_200KPA_K2  # noqa: E402
@@ -59,16 +62,6 @@ PUBLISHED_BEST_KPA = {4.5: 130.0, 9.0: 170.0}  # best pressure on the 1/260 mm^-
 ALPHAS = (3.0, 6.0, 9.0, 13.5)
 PRESSURES = (100.0, 150.0, 200.0, 250.0)
 OUT = ROOT / "bench" / "out"
-
-
-def _timeit(fn, min_time: float = 0.2) -> float:
-    n, t0 = 0, time.perf_counter()
-    while True:
-        fn()
-        n += 1
-        dt = time.perf_counter() - t0
-        if dt > min_time or n >= 10000:
-            return dt / n
 
 
 def _kappa_l2(res, design: Design, i: int) -> float:
@@ -469,7 +462,7 @@ def main(argv: list[str] | None = None) -> int:
             {
                 "level": "L1 beam",
                 "res": "closed form",
-                "seconds": _timeit(lambda: beam.bend(d9, 200.0)),
+                "seconds": seconds_per_call(lambda: beam.bend(d9, 200.0), 0.2, 10000),
             },
             kappa_table(lambda d, p: beam.bend(d, p).kappa_avg),
         )
@@ -479,7 +472,7 @@ def main(argv: list[str] | None = None) -> int:
             {
                 "level": "L3 tables",
                 "res": f"dP=5 kPa, dK=0.125 (h={tables.load_table().h})",
-                "seconds": _timeit(lambda: tables.bend(d9, 200.0)),
+                "seconds": seconds_per_call(lambda: tables.bend(d9, 200.0), 0.2, 10000),
             },
             kappa_table(lambda d, p: tables.bend(d, p).kappa_avg),
         )
@@ -490,7 +483,7 @@ def main(argv: list[str] | None = None) -> int:
                 {
                     "level": "L4 rod (free)",
                     "res": f"{n} segments",
-                    "seconds": _timeit(lambda n=n: rod.free_shape(d9, 200.0, n)),
+                    "seconds": seconds_per_call(partial(rod.free_shape, d9, 200.0, n), 0.2, 10000),
                 },
                 kappa_table(lambda d, p, n=n: _rod_kappa(d, p, n)),
             )
