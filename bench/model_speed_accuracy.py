@@ -31,8 +31,6 @@ PyElastica installed its rows are skipped with a note. Takes 10-20 minutes.
 from __future__ import annotations
 
 import argparse
-import contextlib
-import io
 import math
 import os
 import sys
@@ -48,12 +46,13 @@ import numpy as np
 ROOT = Path(__file__).resolve().parents[1]
 sys.path.insert(0, str(ROOT))
 
+from _model_peer import avg_from_discrete, elastica_rows  # noqa: E402
+from _model_sensitivity import plot_sensitivity, sensitivity  # noqa: E402
 from _timing import seconds_per_call  # noqa: E402
 
-from octogripper_ros.model import beam, force, rod, tables, wrap  # noqa: E402
+from octogripper_ros.model import beam, rod, tables, wrap  # noqa: E402
 from octogripper_ros.model.calibration import CURVATURE_GAIN, PUBLISHED_200KPA_K2  # noqa: E402
 from octogripper_ros.model.geometry import Design  # noqa: E402
-from octogripper_ros.model.material import Material  # noqa: E402
 from octogripper_ros.model.section_fe import solve_section  # noqa: E402
 from octogripper_ros.model.shape import bend_from_section  # noqa: E402
 
@@ -62,18 +61,6 @@ PUBLISHED_BEST_KPA = {4.5: 130.0, 9.0: 170.0}  # best pressure on the 1/260 mm^-
 ALPHAS = (3.0, 6.0, 9.0, 13.5)
 PRESSURES = (100.0, 150.0, 200.0, 250.0)
 OUT = ROOT / "bench" / "out"
-
-
-def _kappa_l2(res, design: Design, i: int) -> float:
-    return bend_from_section(
-        design,
-        res.pressure_kpa[i],
-        res.g[i],
-        res.lambda_inner[i],
-        res.cavity_volume_ratio[i],
-        2,
-        CURVATURE_GAIN,
-    ).kappa_avg
 
 
 def level2_rows(hs: list[float], h_ref: float) -> tuple[dict, list[dict]]:
@@ -106,163 +93,6 @@ def kappa_table(fn) -> np.ndarray:
     return np.array([[fn(Design(a), p) for p in PRESSURES] for a in ALPHAS])
 
 
-class _Elastica:
-    """One PyElastica rod given our law at (design, p): build, then settle."""
-
-    def __init__(self, design: Design, p: float, n_elem: int) -> None:
-        import elastica as ea  # lazy: bench-only dependency
-
-        s = tables.section_at(design, p)
-        self.s, self.design, self.n = s, design, n_elem
-        L = design.length_mm * 1e-3
-        z_el = design.length_mm * (1 - (np.arange(n_elem) + 0.5) / n_elem)  # base -> tip
-        r_el = design.r_o(z_el) * 1e-3
-        mu = design.material.mu_kpa * 1e3
-        self.e_eff = mu * s["bending_stiffness"] / (math.pi / 4)  # so that E I = mu s R^4
-        self.rho = 1100.0
-
-        class Sim(ea.BaseSystemCollection, ea.Constraints, ea.Damping):
-            pass
-
-        self.ea, self.sim = ea, Sim()
-        self.arm = ea.CosseratRod.straight_rod(
-            n_elem,
-            np.zeros(3),
-            np.array([1.0, 0, 0]),
-            np.array([0, 0, 1.0]),
-            L,
-            r_el,
-            self.rho,
-            youngs_modulus=self.e_eff,
-            shear_modulus=self.e_eff / 3,
-        )
-        self.z_v = design.length_mm * (1 - np.arange(1, n_elem) / n_elem)
-        self.k_rest = -CURVATURE_GAIN * s["g"] * s["lambda_inner"] / (design.r_o(self.z_v) * 1e-3)
-        self.sim.append(self.arm)
-        self.sim.constrain(self.arm).using(
-            ea.OneEndFixedBC, constrained_position_idx=(0,), constrained_director_idx=(0,)
-        )
-        dx = L / n_elem
-        # explicit stability: axial waves limit the step at coarse resolution (dt ~ dx),
-        # bending waves at fine resolution (dt ~ dx^2 / r); factor 1 sits just inside both
-        self.dt_est = 0.5 * min(dx, dx * dx / float(r_el.min())) * math.sqrt(self.rho / self.e_eff)
-        # first bending mode of the cantilever (uniform-rod estimate with mean properties)
-        ei = float(np.mean(self.e_eff * math.pi / 4 * r_el**4))
-        rho_a = float(np.mean(self.rho * math.pi * r_el**2))
-        self.omega1 = 1.875**2 * math.sqrt(ei / (rho_a * L**4))
-
-    def kappa_avg(self) -> float:
-        k = self.arm.kappa[1] * 1e-3  # discrete curvature at the Voronoi nodes, 1/mm
-        # the inner line turns at the same rate per reference length, stretched by lambda_in
-        return avg_from_discrete(self.design, self.z_v, np.abs(k) / self.s["lambda_inner"])
-
-    def static_kappa(self) -> float:
-        """What the discrete rod settles to: with no load its curvature is its rest curvature
-        (a check on how far a run got, not something the peer would know)."""
-        k = np.abs(self.k_rest) * 1e-3 / self.s["lambda_inner"]
-        return avg_from_discrete(self.design, self.z_v, k)
-
-    def finite(self) -> bool:
-        return bool(np.all(np.isfinite(self.arm.position_collection)))
-
-    def run_fixed(self, dt_factor: float = 1.0) -> tuple[float, float]:
-        """As first run: damping 20/s, rest curvature raised in four stages, 1 s in all."""
-        ea = self.ea
-        dt = dt_factor * self.dt_est
-        self.sim.dampen(self.arm).using(
-            ea.AnalyticalLinearDamper, uniform_damping_constant=20.0, time_step=dt
-        )
-        self.sim.finalize()
-        stages = (0.15, 0.15, 0.15, 0.55)
-        stepper, t_now = ea.PositionVerlet(), 0.0
-        t0 = time.perf_counter()
-        with contextlib.redirect_stdout(io.StringIO()):
-            for i, t_stage in enumerate(stages, start=1):
-                self.arm.rest_kappa[1, :] = self.k_rest * i / len(stages)
-                t_now = ea.integrate(
-                    stepper,
-                    self.sim,
-                    t_stage,
-                    int(t_stage / dt),
-                    restart_time=t_now,
-                    progress_bar=False,
-                )
-        sec = time.perf_counter() - t0
-        return (self.kappa_avg() if self.finite() else math.nan), sec
-
-    def run_tuned(
-        self, nu_factor: float, dt_factor: float, tol: float = 1e-5, t_max: float = 5.0
-    ) -> tuple[float, float, float]:
-        """At its best: damping nu_factor * omega1, step dt_factor * dt_est, the rest curvature
-        ramped in over 1/omega1, stopped when kappa_avg changes < tol over 0.1/omega1.
-        Returns (kappa_avg, wall seconds, simulated seconds)."""
-        ea = self.ea
-        dt = dt_factor * self.dt_est
-        self.sim.dampen(self.arm).using(
-            ea.AnalyticalLinearDamper,
-            uniform_damping_constant=nu_factor * self.omega1,
-            time_step=dt,
-        )
-        self.sim.finalize()
-        stepper, t = ea.PositionVerlet(), 0.0
-        t_ramp, n_chunk = 1.0 / self.omega1, max(1, int(0.1 / self.omega1 / dt))
-        hist: list[float] = []
-        t0 = time.perf_counter()
-        while t < t_max:
-            for _ in range(n_chunk):
-                if t < t_ramp:
-                    self.arm.rest_kappa[1, :] = self.k_rest * min(1.0, (t + dt) / t_ramp)
-                t = stepper.step(self.sim, t, dt)
-            if not self.finite():
-                return math.nan, time.perf_counter() - t0, t
-            hist.append(self.kappa_avg())
-            # settled: three chunks in a row each changed it by < tol (a single chunk can sit
-            # on an oscillation's turning point)
-            if t >= t_ramp and len(hist) >= 4:
-                steps = np.abs(np.diff(hist[-4:]))
-                if np.all(steps < tol * abs(hist[-1])):
-                    break
-        return self.kappa_avg(), time.perf_counter() - t0, t
-
-
-def elastica_kappa(design: Design, p: float, n_elem: int, dt_factor: float = 1.0):
-    """As first run (fixed 1 s settle): (kappa_avg, seconds)."""
-    return _Elastica(design, p, n_elem).run_fixed(dt_factor)
-
-
-def tune_elastica(n_elem: int) -> tuple[float, float]:
-    """Damping and step factors that settle the extreme cases (alpha 3 and 13.5 deg at 100 and
-    250 kPa) fastest while each ends within 0.1 % of what the discrete rod settles to."""
-    cases = [(Design(a), p) for a in (3.0, 13.5) for p in (100.0, 250.0)]
-    best = (math.inf, 2.0, 0.8)
-    for nu in (1.0, 2.0, 4.0, 8.0):
-        for f in (0.8, 1.0, 1.2, 1.4):
-            worst, sec = 0.0, 0.0
-            for d, p in cases:
-                e = _Elastica(d, p, n_elem)
-                k, wall, _ = e.run_tuned(nu, f)
-                worst = max(worst, abs(k / e.static_kappa() - 1) if math.isfinite(k) else math.inf)
-                sec += wall
-            ok = worst < 1e-3
-            print(
-                f"    tune {n_elem} el.: nu {nu:g} w1, dt {f:g} x: {sec:6.2f} s for 4 cases, "
-                f"worst {100 * worst:.3f} % off settled {'ok' if ok else 'REJECTED'}",
-                flush=True,
-            )
-            if ok and sec < best[0]:
-                best = (sec, nu, f)
-    return best[1], best[2]
-
-
-def avg_from_discrete(design: Design, z_nodes: np.ndarray, k_nodes: np.ndarray) -> float:
-    """The paper's 40-segment average (bending tests) from a discrete curvature field
-    (interpolated at the segment mid-points): a polyline of a few elements cannot be
-    circle-fitted fairly."""
-    z_mid = (np.arange(40) + 0.5) * design.length_mm / 40
-    order = np.argsort(z_nodes)
-    return float(np.mean(np.interp(z_mid, z_nodes[order], k_nodes[order])))
-
-
 def _rod_kappa(d: Design, p: float, n: int) -> float:
     xy = rod.free_shape(d, p, n)
     th = np.unwrap(np.arctan2(*np.diff(xy, axis=0).T[::-1]))
@@ -273,91 +103,6 @@ def _rod_kappa(d: Design, p: float, n: int) -> float:
 
 
 # --- sensitivity: mu +- 10 %, Jm 10..14 ------------------------------------------------------
-SENS_H = 0.1
-SENS_MU = (0.9, 1.0, 1.1)
-SENS_JM = (10.0, 12.0, 14.0)
-SENS_P = np.arange(100.0, 250.1, 10.0)
-
-
-def _sens_curve(jm: float):
-    """Level 2 at SENS_H on a P/mu grid (kPa at mu = 195) for one Jm, up to locking."""
-    p = np.arange(0.0, 300.1, 5.0)
-    return jm, solve_section(p, material=Material(jm=jm), h=SENS_H, truncate=True)
-
-
-def sensitivity(jobs: int = 2) -> dict:
-    """Band of kappa_avg (alpha 3, 9, 13.5) and tip force (alpha 9, 13.5; d = 30 mm) over
-    mu x (0.9, 1, 1.1) and Jm in (10, 12, 14), as ratios to the nominal on the same mesh."""
-    from multiprocessing import Pool
-
-    with Pool(jobs) as pool:
-        curves = dict(pool.map(_sens_curve, SENS_JM))
-    mu0 = 195.0
-
-    def law(jm: float, f_mu: float):
-        c = curves[jm]
-        x = c.pressure_kpa / mu0  # P / mu of the solve
-
-        def at(p_kpa: float) -> dict[str, float] | None:
-            xq = p_kpa / (mu0 * f_mu)
-            if xq > x[-1]:
-                return None  # locked before this pressure
-            keys = ("g", "lambda_inner", "bending_stiffness", "cavity_volume_ratio")
-            out = {k: float(np.interp(xq, x, getattr(c, k))) for k in keys}
-            return out
-
-        return at
-
-    nominal = law(12.0, 1.0)
-    out: dict = {"kappa": {}, "force": {}, "locked": []}
-    for alpha in (3.0, 9.0, 13.5):
-        d = Design(alpha)
-        k3 = np.array([tables.bend(d, float(p)).kappa_avg for p in SENS_P])
-        lo, hi = k3.copy(), k3.copy()
-        for jm in SENS_JM:
-            for f in SENS_MU:
-                at = law(jm, f)
-                for i, p in enumerate(SENS_P):
-                    v = at(float(p))
-                    if v is None:
-                        out["locked"].append((jm, f, float(p)))
-                        continue
-                    ratio = v["g"] / nominal(float(p))["g"]
-                    lo[i], hi[i] = min(lo[i], k3[i] * ratio), max(hi[i], k3[i] * ratio)
-        out["kappa"][alpha] = (k3, lo, hi)
-    fp = [*np.arange(0.0, 200.1, 20.0)]
-    for alpha in (9.0, 13.5):
-        d = Design(alpha)
-        nom = np.array([r.force_n for r in force.tip_force(d, fp, 30.0)])
-        runs = []
-        for jm in SENS_JM:
-            for f in SENS_MU:
-                at = law(jm, f)
-                if any(at(p) is None for p in fp):
-                    continue
-
-                def section_law(p: float, at=at, f=f) -> dict[str, float]:
-                    v = at(p)
-                    # the rod's stiffness is mu s R^4: scale s by this variant's mu
-                    return {**v, "bending_stiffness": v["bending_stiffness"] * f}
-
-                runs.append(
-                    [r.force_n for r in force.tip_force(d, fp, 30.0, section_law=section_law)]
-                )
-        nom_h = np.array(
-            [r.force_n for r in force.tip_force(d, fp, 30.0, section_law=lambda p: nominal(p))]
-        )
-        spread = np.array(runs)
-        scale = np.divide(nom, nom_h, out=np.ones_like(nom), where=nom_h > 0)
-        out["force"][alpha] = (
-            np.array(fp),
-            nom,
-            spread.min(axis=0) * scale,
-            spread.max(axis=0) * scale,
-        )
-    return out
-
-
 def _l2_kappa_table(curve, gain: float = CURVATURE_GAIN) -> np.ndarray:
     return np.array(
         [
@@ -376,62 +121,6 @@ def _l2_kappa_table(curve, gain: float = CURVATURE_GAIN) -> np.ndarray:
             for al in ALPHAS
         ]
     )
-
-
-def _elastica_rows(results: list, quick: bool) -> None:
-    try:
-        import elastica  # noqa: F401
-    except ImportError:
-        print("note: PyElastica not installed (pip install -r requirements-bench.txt): skipped")
-        return
-    for n in (25, 50) if quick else (25, 50, 100):
-        ks, secs = [], []
-        for al in ALPHAS:
-            row = []
-            for p in PRESSURES:
-                k, sec = elastica_kappa(Design(al), p, n)
-                row.append(k)
-                secs.append(sec)
-            ks.append(row)
-        res = f"{n} el., fixed 1 s"
-        results.append(
-            ({"level": "PyElastica", "res": res, "seconds": float(np.median(secs))}, np.array(ks))
-        )
-        print(f"  PyElastica {res}: {np.median(secs):.2f} s", flush=True)
-        nu, f = tune_elastica(n)
-        ks, secs, sims = [], [], []
-        for al in ALPHAS:
-            row = []
-            for p in PRESSURES:
-                k, sec, t_sim = _Elastica(Design(al), p, n).run_tuned(nu, f)
-                row.append(k)
-                secs.append(sec)
-                sims.append(t_sim)
-            ks.append(row)
-        res = f"{n} el., tuned (nu {nu:g} w1, dt {f:g}x)"
-        results.append(
-            (
-                {"level": "PyElastica tuned", "res": res, "seconds": float(np.median(secs))},
-                np.array(ks),
-            )
-        )
-        print(
-            f"  PyElastica {res}: {np.median(secs):.2f} s, {np.median(sims):.2f} s simulated",
-            flush=True,
-        )
-    # an explicit integrator past its stable step: same arm, 25 elements
-    k_ok = tables.bend(Design(4.5), 250.0).kappa_avg
-    for fac in (1.5, 3.0):
-        k_bad, _ = elastica_kappa(Design(4.5), 250.0, 25, dt_factor=fac)
-        verdict = (
-            "blew up (non-finite)"
-            if not math.isfinite(k_bad)
-            else f"no NaN but silently wrong by {100 * (k_bad / k_ok - 1):+.0f} %"
-        )
-        print(
-            f"note: PyElastica, alpha 4.5 at 250 kPa, 25 elements, {fac}x the stable step: "
-            f"kappa_avg {k_bad:.4f} vs {k_ok:.4f}: {verdict}"
-        )
 
 
 def _published_wrap() -> dict[str, dict[float, float]]:
@@ -488,7 +177,7 @@ def main(argv: list[str] | None = None) -> int:
                 kappa_table(lambda d, p, n=n: _rod_kappa(d, p, n)),
             )
         )
-    _elastica_rows(results, a.quick)
+    elastica_rows(results, a.quick, ALPHAS, PRESSURES)
     wrap_pub = _published_wrap()
     sens = None
     if not a.no_sensitivity:
@@ -597,37 +286,7 @@ def _report(results, ref, h_ref, uncal, wrap_pub, sens) -> None:
     )
     axp.legend(fontsize=7)
     if sens is not None:
-        for alpha, (k3, lo, hi) in sens["kappa"].items():
-            axk.plot(SENS_P, k3, label=f"alpha {alpha:g} (level 3)")
-            axk.fill_between(SENS_P, lo, hi, alpha=0.25)
-            i150, i200s = list(SENS_P).index(150.0), list(SENS_P).index(200.0)
-            print(
-                f"sensitivity alpha {alpha}: kappa_avg(200) {k3[i200s]:.4f} /mm, band "
-                f"{lo[i200s]:.4f}-{hi[i200s]:.4f} ({100 * (lo[i200s] / k3[i200s] - 1):+.0f} / "
-                f"{100 * (hi[i200s] / k3[i200s] - 1):+.0f} %); kappa(200)/kappa(150) = "
-                f"{k3[i200s] / k3[i150]:.2f}"
-            )
-        axk.set_xlabel("pressure (kPa)")
-        axk.set_ylabel("average curvature (1/mm)")
-        axk.set_title("(c) sensitivity: mu +-10 %, Jm 10-14 (band)", fontsize=9)
-        axk.legend(fontsize=7)
-        for alpha, (fp, nom, lo, hi) in sens["force"].items():
-            axf.plot(fp, nom, label=f"alpha {alpha:g}")
-            axf.fill_between(fp, lo, hi, alpha=0.25)
-            print(
-                f"sensitivity alpha {alpha}: tip force at 200 kPa, d = 30 mm: {nom[-1]:.3f} N, "
-                f"band {lo[-1]:.3f}-{hi[-1]:.3f} N ({100 * (lo[-1] / nom[-1] - 1):+.0f} / "
-                f"{100 * (hi[-1] / nom[-1] - 1):+.0f} %)"
-            )
-        if sens["locked"]:
-            print(
-                f"  variants locked before some pressure (Jm, mu factor, P): "
-                f"{sorted(set(sens['locked']))[:6]} ..."
-            )
-        axf.set_xlabel("pressure (kPa)")
-        axf.set_ylabel("tip force at d = 30 mm (N)")
-        axf.set_title("(d) sensitivity of the tip force: mu +-10 %, Jm 10-14 (band)", fontsize=9)
-        axf.legend(fontsize=7)
+        plot_sensitivity(axk, axf, sens)
     fig.tight_layout()
     out = OUT / "model_speed_accuracy.png"
     fig.savefig(out, dpi=110)
