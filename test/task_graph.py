@@ -92,7 +92,7 @@ def graph(scene: str, profile: str, **driver_params: object) -> Iterator[Graph]:
             with spinning(context, driver, task, user) as executor:
                 g.executor_add = lambda nodes: [executor.add_node(n) for n in nodes]
                 assert hardware_of(driver).wait_connected(5.0)
-                wait_until(lambda: task._last_sample is not None, 5.0, "task sees pressures")
+                wait_until(lambda: not task.not_ready(), 5.0, "the task ready")
                 wait_until(lambda: g.phase() == "idle", 5.0, "the latched phase")
                 yield g
         finally:

@@ -50,7 +50,7 @@ def test_a_renamed_driver_still_has_its_faults_handled(tmp_path: Path, trouble: 
         try:
             with spinning(context, driver, task, user):
                 assert hardware_of(driver).wait_connected(5.0)
-                wait_until(lambda: task._last_sample is not None, 5.0, "task sees pressures")
+                wait_until(lambda: not task.not_ready(), 5.0, "the task ready")
                 wait_until(lambda: bool(states), 5.0, "the driver's state")
                 assert driver_state.read(states[-1])["link"] == "connected"
                 assert call(user, Trigger, "start_task", Trigger.Request()).success
