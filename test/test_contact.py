@@ -17,6 +17,7 @@ from octogripper_ros.task.contact import (
     ContactEventKind,
     ContactState,
 )
+from octogripper_ros.task.contact_evidence import EvidenceRun
 from octogripper_ros.task.params import ConfigError
 from octogripper_ros.task.synthetic import noise_trace, vacuum_trace
 
@@ -416,8 +417,14 @@ def test_any_input_keeps_events_consistent(segments, seed, noise):
 
 def test_time_debounce_of_one_period_needs_two_samples_despite_float_rounding() -> None:
     # k/1000 - (k-1)/1000 < 0.001 for many k: a 1 ms debounce must still count as met.
-    det = ContactDetector(ContactConfig(seal_debounce_samples=2, seal_debounce_s=0.001))
-    det._run.clear()
-    hits = [det._debounced(k / 1000, -70.0, True, 2, 0.001) for k in (8, 9)]
+    run_ = EvidenceRun()  # the debounce every decision of the detector runs through
+    hits = [run_.extend(k / 1000, -70.0, True, 2, 0.001) for k in (8, 9)]
     assert hits == [False, True]
     assert (9 / 1000 - 8 / 1000) < 0.001  # the rounding this guards against
+    # Through the detector: at 1 kHz every seal is decided on its second sample (2 samples,
+    # 1 ms: the shipped debounce), never held back to a third by the rounding.
+    rng = np.random.default_rng(1234)
+    for seed in range(10):
+        tr = vacuum_trace(1000.0, end_t=5.0, noise_kpa=0.3, seed=seed, **random_scene(rng))
+        _, events = run(tr, ContactConfig(seal_debounce_samples=2, seal_debounce_s=0.001))
+        assert [e.samples for e in events if e.kind is SEALED] == [2], seed

@@ -19,7 +19,8 @@ How it decides (all numbers in `ContactConfig`):
    Seal and lost thresholds are 2 kPa apart, so a level sitting at one of them cannot chatter.
 
 Bad samples (NaN/inf, out of range, timestamps not increasing) are ignored and counted.
-`ContactConfig` lives in `contact_config.py` and is re-exported here.
+`ContactConfig` lives in `contact_config.py` and is re-exported here; the learning windows and
+the debounce runs every decision goes through are `contact_evidence.py`.
 """
 
 from __future__ import annotations
@@ -31,6 +32,7 @@ from enum import StrEnum
 from typing import Any
 
 from octogripper_ros.task.contact_config import ContactConfig
+from octogripper_ros.task.contact_evidence import EvidenceRun, FitWindow
 
 __all__ = [
     "ContactConfig",
@@ -86,47 +88,6 @@ class DetectorStats:
         return self.rejected_nonfinite + self.rejected_range + self.rejected_time
 
 
-class _Window:
-    """Running sums for a straight-line fit of level against time; O(1) per sample."""
-
-    __slots__ = ("n", "st", "stt", "stv", "sv", "svv", "t0", "t_last")
-
-    def __init__(self, t0: float) -> None:
-        self.t0 = t0  # times are kept relative to t0 for numerical sanity
-        self.n = 0
-        self.st = self.stt = self.sv = self.svv = self.stv = 0.0
-        self.t_last = t0
-
-    def add(self, t: float, v: float) -> None:
-        x = t - self.t0
-        self.n += 1
-        self.st += x
-        self.stt += x * x
-        self.sv += v
-        self.svv += v * v
-        self.stv += x * v
-        self.t_last = t
-
-    @property
-    def mean(self) -> float:
-        return self.sv / self.n
-
-    @property
-    def t_mid(self) -> float:
-        return self.t0 + self.st / self.n
-
-    def residual_sigma(self) -> float:
-        """Scatter about the fitted line (so a residual pull-down slope is not taken as noise)."""
-        n = self.n
-        if n < 3:
-            return 0.0
-        ctt = self.stt - self.st * self.st / n
-        cvv = self.svv - self.sv * self.sv / n
-        ctv = self.stv - self.st * self.sv / n
-        ssr = cvv - (ctv * ctv / ctt if ctt > 0 else 0.0)
-        return math.sqrt(max(ssr, 0.0) / (n - 2))
-
-
 class ContactDetector:
     """Feed `update(t, kpa)` with every vacuum sample between `start(t)` and `stop()`."""
 
@@ -139,9 +100,9 @@ class ContactDetector:
     _baseline: float | None
     _noise: float | None
     _sealed_level: float
-    _window: _Window | None
-    _closed: deque[_Window]
-    _run: list[tuple[float, float]]
+    _window: FitWindow | None
+    _closed: deque[FitWindow]
+    _run: EvidenceRun
     _history: deque[tuple[float, float]]
 
     def __init__(self, config: ContactConfig | None = None) -> None:
@@ -230,7 +191,7 @@ class ContactDetector:
         self._sealed_level = 0.0
         self._window = None
         self._closed = deque(maxlen=3)  # last closed learning windows
-        self._run = []  # samples currently meeting the condition
+        self._run = EvidenceRun()  # samples currently meeting the condition
         self._history = deque(maxlen=self._HISTORY)
 
     def _learn(self, t: float, v: float) -> ContactEvent | None:
@@ -240,7 +201,7 @@ class ContactDetector:
         if early is not None:
             return early
         if self._window is None:
-            self._window = _Window(t)
+            self._window = FitWindow(t)
         w = self._window
         w.add(t, v)
         if w.t_last - w.t0 < cfg.settle_window_s or w.n < 3:
@@ -293,10 +254,10 @@ class ContactDetector:
             return None
         noise = min(x.residual_sigma() for x in self._closed)  # least disturbed window
         thr = cfg.direct_seal_kpa - cfg.noise_k * noise
-        if not self._debounced(t, v, v <= thr, cfg.seal_debounce_samples, cfg.seal_debounce_s):
+        run = self._run
+        if not run.extend(t, v, v <= thr, cfg.seal_debounce_samples, cfg.seal_debounce_s):
             return None
-        level = sum(s[1] for s in self._run) / len(self._run)
-        n, onset = len(self._run), self._run[0][0]
+        level, n, onset = run.mean_kpa, run.count, run.onset_t
         self._noise = noise
         self._enter_sealed(level)
         return ContactEvent(
@@ -306,15 +267,6 @@ class ContactDetector:
             f"{n} samples / {(t - onset) * 1e3:.1f} ms; open level not learned (onset reported "
             f"as the first sample below)",
         )  # fmt: skip
-
-    def _debounced(self, t: float, v: float, condition: bool, samples: int, span: float) -> bool:
-        """Collect the current run of samples meeting `condition`; True once it is long enough."""
-        if not condition:
-            self._run.clear()
-            return False
-        self._run.append((t, v))
-        # Slack of 1 us: at 1 kHz, k/1000 - (k-1)/1000 often rounds just below 0.001.
-        return len(self._run) >= samples and t - self._run[0][0] >= span - 1e-6
 
     def _open(self, t: float, v: float) -> ContactEvent | None:
         cfg = self.config
@@ -330,10 +282,10 @@ class ContactDetector:
             var = (self._noise or 0.0) ** 2
             var += (delta * delta - var) * (1.0 - math.exp(-dt / cfg.noise_tau_s))
             self._noise = math.sqrt(var)
-        if not self._debounced(t, v, below, cfg.seal_debounce_samples, cfg.seal_debounce_s):
+        run = self._run
+        if not run.extend(t, v, below, cfg.seal_debounce_samples, cfg.seal_debounce_s):
             return None
-        level = sum(s[1] for s in self._run) / len(self._run)
-        n, span = len(self._run), t - self._run[0][0]
+        level, n, span = run.mean_kpa, run.count, t - run.onset_t
         onset = self._onset(lambda x: x - self._baseline <= -self._onset_kpa(drop))
         self._run.clear()
         base = self._baseline
@@ -357,10 +309,10 @@ class ContactDetector:
             self._sealed_level += (v - self._sealed_level) * (
                 1.0 - math.exp(-dt / cfg.sealed_tau_s)
             )
-        if not self._debounced(t, v, lost, cfg.lost_debounce_samples, cfg.lost_debounce_s):
+        run = self._run
+        if not run.extend(t, v, lost, cfg.lost_debounce_samples, cfg.lost_debounce_s):
             return None
-        level = sum(s[1] for s in self._run) / len(self._run)
-        n, span = len(self._run), t - self._run[0][0]
+        level, n, span = run.mean_kpa, run.count, t - run.onset_t
         ref = self._sealed_level
         onset = self._onset(lambda x: x - ref >= self._onset_kpa(rise_thr))
         self._run.clear()
