@@ -1,0 +1,42 @@
+/* Everything a bench rig calibrates, in one place (docs/FIRMWARE.md, "Calibration").
+ * Plain numbers only: the emulator's plant (octogripper_ros/emulated/calibration.py) reads this
+ * file too, so the simulated sensors and the firmware agree on every constant here. */
+#ifndef OCTO_CALIBRATION_H
+#define OCTO_CALIBRATION_H
+
+/* Ratiometric pressure sensors: output = supply * (0.1 + 0.8 * (p - MIN) / (MAX - MIN)), i.e.
+ * 0.5 V at MIN and 4.5 V at MAX on a 5 V supply. The ADC uses the same 5 V (AVCC) as its
+ * reference, so supply drift cancels. OFFSET is the zero trim: the reading with the line open
+ * to air, subtracted. */
+#define INF_SENSOR_MIN_KPA 0.0
+#define INF_SENSOR_MAX_KPA 500.0
+#define INF_SENSOR_OFFSET_KPA 0.0
+#define VAC_SENSOR_MIN_KPA -100.0
+#define VAC_SENSOR_MAX_KPA 0.0
+#define VAC_SENSOR_OFFSET_KPA 0.0
+
+/* A reading outside this share of the supply is no pressure at all but a cut or shorted wire
+ * (each input has a pull-down, so an open sensor reads 0 V): latch SENSOR and vent. */
+#define SENSOR_VALID_LOW_FRACTION 0.05
+#define SENSOR_VALID_HIGH_FRACTION 0.95
+
+/* Inflation output. 1 = fill and exhaust on-off valves (the default: the seed's arrangement);
+ * 2 = one proportional valve on PWM (5/3 centre-closed, 50 % duty = closed). */
+#define INFLATION_OUTPUT_VALVES 1
+#define INFLATION_OUTPUT_PROPORTIONAL 2
+#ifndef INFLATION_OUTPUT
+#define INFLATION_OUTPUT INFLATION_OUTPUT_VALVES
+#endif
+
+/* On-off valves: fill opens when the pressure is this far below target, closes once it is
+ * within CLOSE of it; the exhaust mirrors it above target. */
+#define VALVE_OPEN_ERROR_KPA 1.5
+#define VALVE_CLOSE_ERROR_KPA 0.5
+
+/* Proportional valve: fully open this far from target (the regulator's proportional band). */
+#define PROPORTIONAL_BAND_KPA 8.0
+
+/* Vacuum generator valve: off once the line reaches the setpoint, on again this much above. */
+#define VACUUM_HYSTERESIS_KPA 2.0
+
+#endif

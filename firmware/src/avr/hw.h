@@ -1,0 +1,37 @@
+/* The ATmega2560's peripherals behind small calls: 1 kHz clock, ADC sequence, UART rings,
+ * valve outputs. */
+#ifndef OCTO_HW_H
+#define OCTO_HW_H
+
+#include <stdbool.h>
+#include <stdint.h>
+
+#include "board.h"
+#include "control.h"
+
+/* clock.c: Timer0, 1 ms tick */
+void clock_init(void);
+uint32_t clock_ms(void);
+uint32_t clock_us(void);
+bool clock_take_tick(void); /* true once per elapsed tick */
+bool clock_tick_pending(void);
+
+/* sensors.c: ADC0/ADC1, a sequence of conversions per tick, averaged */
+void sensors_init(void);
+void sensors_start_sequence(void); /* from the tick interrupt */
+void sensors_read(measurement_t *m); /* the last complete tick's averages */
+
+/* uart.c: USART0, interrupt-driven rings */
+void uart_init(void);
+bool uart_read(uint8_t *byte);
+bool uart_rx_pending(void);
+uint16_t uart_tx_free(void);
+void uart_write(const char *data, uint8_t len); /* waits for room if the ring is full */
+
+/* outputs.c: valves, PWM, probe, LED */
+void outputs_init(void); /* safe state: every valve de-energised */
+void outputs_apply(const outputs_t *out);
+void probe(bool high);
+void fault_led(bool on);
+
+#endif

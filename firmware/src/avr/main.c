@@ -1,0 +1,109 @@
+/* octoboard firmware for the ATmega2560 (Arduino Mega 2560): protocol v1 on USART0 at 115200,
+ * both pressure loops closed on the board at 1 kHz, the safety of PROTOCOL.md section 9.
+ *
+ * From reset every valve is de-energised, which vents both lines (control.h); the board then
+ * streams telemetry at 100 Hz with no host, and arms its host watchdog on the first frame. */
+#include <avr/interrupt.h>
+#include <avr/io.h>
+#include <avr/sleep.h>
+#include <avr/wdt.h>
+
+#include "board.h"
+#include "control.h"
+#include "frame.h"
+#include "hw.h"
+
+/* A TEL goes out only if this much room is left in the TX ring, so an answer never waits
+ * behind more than about two frames of telemetry. */
+#define TEL_ROOM (FRAME_MAX_LEN + 48)
+
+/* A hung loop must not leave valves energised: the MCU's own watchdog resets it (into the
+ * safe state) if no control cycle has run for this long. */
+#define MCU_WATCHDOG WDTO_60MS
+
+static board_t board;
+static loop_state_t loops;
+static frame_decoder_t decoder;
+static measurement_t measured;
+static char answer[FRAME_MAX_LEN + 8];
+
+/* After a watchdog reset the watchdog stays enabled at its shortest period: turn it off before
+ * main() so start-up cannot be reset mid-way. */
+void early_wdt_off(void) __attribute__((naked, used, section(".init3")));
+void early_wdt_off(void)
+{
+    MCUSR = 0;
+    wdt_disable();
+}
+
+static void control_cycle(void)
+{
+    probe(true);
+    wdt_reset();
+    sensors_read(&measured);
+    board_control(&board, clock_ms(), &measured);
+    outputs_t out;
+    control_step(&loops, board.inflation_target_kpa, measured.inflation_kpa,
+                 board.vacuum_setpoint_kpa, measured.vacuum_kpa, &out);
+    outputs_apply(&out);
+    fault_led(board.faults != 0);
+    probe(false);
+}
+
+static void handle_input(void)
+{
+    uint8_t byte;
+    frame_t frame;
+    while (uart_read(&byte)) {
+        if (frame_decoder_feed(&decoder, byte, &frame)) {
+            uint8_t len = board_handle(&board, &frame, clock_ms(), clock_us(), answer,
+                                       sizeof(answer));
+            uart_write(answer, len);
+        }
+    }
+}
+
+static void send_telemetry(void)
+{
+    uint32_t now_us = clock_us();
+    if (!board_telemetry_due(&board, now_us) || uart_tx_free() < TEL_ROOM)
+        return;
+    uint8_t len = board_telemetry(&board, clock_ms(), now_us, &measured, answer, sizeof(answer));
+    uart_write(answer, len);
+}
+
+static void idle(void)
+{
+    /* Sleep until the next interrupt unless work is already waiting; sei right before sleep
+     * takes effect after it, so no wake-up can slip in between. */
+    cli();
+    if (!uart_rx_pending() && !clock_tick_pending()) {
+        sleep_enable();
+        sei();
+        sleep_cpu();
+        sleep_disable();
+    }
+    sei();
+}
+
+int main(void)
+{
+    outputs_init();
+    clock_init();
+    sensors_init();
+    uart_init();
+    frame_decoder_init(&decoder);
+    control_init(&loops);
+    board_init(&board, 0);
+    measured.inflation_sensor_ok = measured.vacuum_sensor_ok = true;
+    set_sleep_mode(SLEEP_MODE_IDLE);
+    wdt_enable(MCU_WATCHDOG);
+    sei();
+    for (;;) {
+        handle_input();
+        if (clock_take_tick())
+            control_cycle();
+        send_telemetry();
+        idle();
+    }
+}
