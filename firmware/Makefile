@@ -52,8 +52,8 @@ $(BUILD)/octoboard-emu: harness/octoboard_emu.c include/pins.h | $(BUILD)
 
 host: $(BUILD)/libocto_core.so $(BUILD)/test_core
 
-$(BUILD)/libocto_core.so: $(CORE_SRC) $(HEADERS) | $(BUILD)
-	gcc $(HOST_CFLAGS) -shared $(CORE_SRC) -o $@ -lm
+$(BUILD)/libocto_core.so: test/host_api.c $(CORE_SRC) $(HEADERS) | $(BUILD)
+	gcc $(HOST_CFLAGS) -shared test/host_api.c $(CORE_SRC) -o $@ -lm
 
 $(BUILD)/test_core: test/test_core.c $(CORE_SRC) $(HEADERS) | $(BUILD)
 	gcc $(HOST_CFLAGS) test/test_core.c $(CORE_SRC) -o $@ -lm

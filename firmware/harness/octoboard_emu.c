@@ -445,6 +445,7 @@ int main(int argc, char **argv)
     fflush(stdout);
 
     uint64_t last_cycle = 0;
+    uint32_t steps = 0;
     int exit_code = 0;
     while (!stop_requested) {
         if (reset_requested) {
@@ -452,13 +453,15 @@ int main(int argc, char **argv)
             avr_reset(avr);
         }
         int state = avr_run(avr);
-        if (avr->cycle < last_cycle) { /* reset (button or the MCU's watchdog): timers are gone */
+        if (avr->cycle < last_cycle) /* some simavr versions restart the count on reset */
             cycle_base += last_cycle;
+        last_cycle = avr->cycle;
+        /* A reset (the button, or the MCU's own watchdog) cancels every cycle timer. */
+        if ((++steps & 0xFFF) == 0 && avr_cycle_timer_status(avr, plant_tick, NULL) == 0) {
             if (trace)
                 fprintf(trace, "z %llu\n", (unsigned long long)now_cycles());
             start_timers();
         }
-        last_cycle = avr->cycle;
         if (state == cpu_Done || state == cpu_Crashed) {
             fprintf(stderr, "octoboard-emu: the firmware stopped (state %d)\n", state);
             exit_code = 3;

@@ -28,13 +28,17 @@
 #define INFLATION_OUTPUT INFLATION_OUTPUT_VALVES
 #endif
 
-/* On-off valves: fill opens when the pressure is this far below target, closes once it is
- * within CLOSE of it; the exhaust mirrors it above target. */
+/* On-off valves: a valve opens only for an error above this, or above half the pressure step
+ * it was last seen to make in one control cycle if that is more (control.c learns it). */
 #define VALVE_OPEN_ERROR_KPA 1.5
-#define VALVE_CLOSE_ERROR_KPA 0.5
 
-/* Proportional valve: fully open this far from target (the regulator's proportional band). */
-#define PROPORTIONAL_BAND_KPA 8.0
+/* Proportional valve: fully open this far from target. The band widens toward low pressure,
+ * where the chamber is stiff and the pressure moves fastest per unit of flow (16 kPa/ms at
+ * full flow and 0 kPa on the 4.5 deg arm, 0.35 kPa/ms at 250 kPa): a 1 kHz loop with ~1 ms of
+ * delay stays stable with band * 1.5 > speed * delay. Tune both to the actuator. */
+#define PROPORTIONAL_BAND_KPA 8.0          /* at and above the knee */
+#define PROPORTIONAL_BAND_LOW_KPA 24.0     /* at 0 kPa */
+#define PROPORTIONAL_BAND_KNEE_KPA 120.0
 
 /* Vacuum generator valve: off once the line reaches the setpoint, on again this much above. */
 #define VACUUM_HYSTERESIS_KPA 2.0

@@ -64,12 +64,16 @@ class InflationLine:
             p + h - lo
         )
 
+    def valve_opening(self) -> float:
+        """-1 (exhaust fully open) .. +1 (supply fully open): the regulator's proportional law.
+        A board that drives the valves itself (octogripper_ros.emulated) overrides this."""
+        error = self.target_kpa - self.pressure_kpa
+        return max(-1.0, min(1.0, error / self.params.proportional_band_kpa))
+
     def step(self, dt: float) -> None:
         """Advance by dt seconds; dt must stay well under the regulator's ~5 ms time constant."""
         p = self.params
-        opening = max(
-            -1.0, min(1.0, (self.target_kpa - self.pressure_kpa) / p.proportional_band_kpa)
-        )
+        opening = self.valve_opening()
         flow = self.max_flow * (opening if opening > 0 else opening * p.exhaust_flow_factor)
         dp = ATMOSPHERE_KPA * flow / (p.chamber_volume_mm3 * self._compliance(self.pressure_kpa))
         dp -= self.leak_per_s * self.pressure_kpa  # leak: gauge pressure decays proportionally

@@ -7,7 +7,6 @@
 #define TICKS_PER_MS 250 /* 16 MHz / 64 = 4 us per timer count */
 
 static volatile uint32_t ms;
-static volatile uint8_t ticks_pending;
 
 void clock_init(void)
 {
@@ -20,9 +19,7 @@ void clock_init(void)
 ISR(TIMER0_COMPA_vect)
 {
     ms++;
-    if (ticks_pending < 255)
-        ticks_pending++;
-    sensors_start_sequence();
+    sensors_start_sequence(); /* its completion runs the control cycle */
 }
 
 uint32_t clock_ms(void)
@@ -44,22 +41,4 @@ uint32_t clock_us(void)
             m++; /* the compare matched after we disabled interrupts */
     }
     return m * 1000u + (uint32_t)t * 4u;
-}
-
-bool clock_take_tick(void)
-{
-    bool due = false;
-    ATOMIC_BLOCK(ATOMIC_RESTORESTATE)
-    {
-        if (ticks_pending) {
-            ticks_pending = 0; /* a late loop runs one cycle with the real dt, not a backlog */
-            due = true;
-        }
-    }
-    return due;
-}
-
-bool clock_tick_pending(void)
-{
-    return ticks_pending != 0;
 }

@@ -13,13 +13,13 @@
 void clock_init(void);
 uint32_t clock_ms(void);
 uint32_t clock_us(void);
-bool clock_take_tick(void); /* true once per elapsed tick */
-bool clock_tick_pending(void);
 
 /* sensors.c: ADC0/ADC1, a sequence of conversions per tick, averaged */
 void sensors_init(void);
 void sensors_start_sequence(void); /* from the tick interrupt */
-void sensors_read(measurement_t *m); /* the last complete tick's averages */
+bool sensors_take_ready(void);      /* true once per sequence handed over: run the cycle */
+bool sensors_ready_pending(void);
+void sensors_read(measurement_t *m); /* the last sequence's averages */
 
 /* uart.c: USART0, interrupt-driven rings */
 void uart_init(void);

@@ -77,7 +77,7 @@ static void idle(void)
     /* Sleep until the next interrupt unless work is already waiting; sei right before sleep
      * takes effect after it, so no wake-up can slip in between. */
     cli();
-    if (!uart_rx_pending() && !clock_tick_pending()) {
+    if (!uart_rx_pending() && !sensors_ready_pending()) {
         sleep_enable();
         sei();
         sleep_cpu();
@@ -101,7 +101,7 @@ int main(void)
     sei();
     for (;;) {
         handle_input();
-        if (clock_take_tick())
+        if (sensors_take_ready()) /* once a millisecond, on samples a few 100 us old */
             control_cycle();
         send_telemetry();
         idle();

@@ -13,6 +13,8 @@ static const uint8_t CHANNELS[2] = {INF_SENSOR_ADC, VAC_SENSOR_ADC};
 
 static volatile uint16_t acc[2];
 static volatile uint8_t step;
+static volatile bool converting;
+static volatile bool ready; /* a sequence's sums wait for the control cycle */
 static volatile uint16_t last_sum[2];
 static volatile uint8_t last_count[2];
 
@@ -29,16 +31,25 @@ void sensors_init(void)
     ADCSRA = (1 << ADEN) | (1 << ADIE) | (1 << ADPS2) | (1 << ADPS1) | (1 << ADPS0);
 }
 
-void sensors_start_sequence(void)
+/* With interrupts off: the sums go to the control cycle, which runs at once on fresh data
+ * (the loop's delay is what limits the gain it can use on a fast actuator). */
+static void hand_over(void)
 {
-    /* Called with interrupts off (tick ISR): hand over what the last tick collected. */
     for (uint8_t ch = 0; ch < 2; ch++) {
-        uint8_t n = step / 2 + ((step & 1) && ch == 0);
         last_sum[ch] = acc[ch];
-        last_count[ch] = n;
+        last_count[ch] = (uint8_t)(step / 2 + ((step & 1) && ch == 0));
         acc[ch] = 0;
     }
+    converting = false;
+    ready = true;
+}
+
+void sensors_start_sequence(void)
+{
+    if (converting) /* the last sequence did not finish: it hands over what it has (a dead */
+        hand_over(); /* ADC: nothing, which the cycle reads as a sensor fault) */
     step = 0;
+    converting = true;
     start(CHANNELS[0]);
 }
 
@@ -49,6 +60,24 @@ ISR(ADC_vect)
     step++;
     if (step < 2 * SAMPLES_PER_CHANNEL)
         start(CHANNELS[step & 1]);
+    else
+        hand_over();
+}
+
+bool sensors_take_ready(void)
+{
+    bool was;
+    ATOMIC_BLOCK(ATOMIC_RESTORESTATE)
+    {
+        was = ready;
+        ready = false;
+    }
+    return was;
+}
+
+bool sensors_ready_pending(void)
+{
+    return ready;
 }
 
 static bool sampled; /* a tick has delivered conversions since reset */

@@ -18,9 +18,9 @@ void uart_init(void)
 {
     /* U2X: UBRR 16 gives 117647 baud (+2.1 %), the Arduino core's choice for 115200 at 16 MHz. */
     const uint16_t ubrr = (uint16_t)((F_CPU_HZ / 8 + UART_BAUD / 2) / UART_BAUD - 1);
+    UCSR0A = (1 << U2X0); /* before UBRR0L: simavr derives its byte time when UBRR0L is written */
     UBRR0H = (uint8_t)(ubrr >> 8);
     UBRR0L = (uint8_t)ubrr;
-    UCSR0A = (1 << U2X0);
     UCSR0C = (1 << UCSZ01) | (1 << UCSZ00); /* 8N1 */
     UCSR0B = (1 << RXEN0) | (1 << TXEN0) | (1 << RXCIE0);
 }

@@ -1,41 +1,94 @@
 #include "control.h"
 
+#include <string.h>
+
 #include "calibration.h"
 
 void control_init(loop_state_t *s)
 {
-    s->filling = false;
-    s->exhausting = false;
-    s->generator_on = false;
+    memset(s, 0, sizeof(*s));
+}
+
+/* On-off valves move the pressure a whole step per cycle: on the 4.5 deg arm 10-16 kPa a
+ * millisecond at low pressure, under 1 kPa near 250 kPa, and the loop sees a step only a
+ * cycle after it starts. So: far from target a valve stays open; near it (within two of its
+ * steps) it opens for one cycle and the next cycle waits to see the whole step, and it opens
+ * only for an error over half its step (or VALVE_OPEN_ERROR_KPA). The pressure then settles
+ * within half a step of target and never exhausts what it just filled. The steps are learnt
+ * from what the valves did. */
+static void learn_step(loop_state_t *s, float measured)
+{
+    float change = measured - s->last_kpa;
+    s->last_kpa = measured;
+    if (s->run < 2) /* a valve open for under two cycles shows only part of its step */
+        return;
+    if (s->action == VALVES_FILL && change > 0.0f)
+        s->fill_step_kpa = 0.5f * (s->fill_step_kpa + change);
+    else if (s->action == VALVES_EXHAUST && change < 0.0f)
+        s->exhaust_step_kpa = 0.5f * (s->exhaust_step_kpa - change);
+}
+
+static float at_least_min_error(float kpa)
+{
+    return kpa > (float)VALVE_OPEN_ERROR_KPA ? kpa : (float)VALVE_OPEN_ERROR_KPA;
+}
+
+static valve_action_t decide(const loop_state_t *s, float error, bool *pulse)
+{
+    *pulse = false;
+    if (error > at_least_min_error(0.5f * s->fill_step_kpa)) {
+        *pulse = error < 2.0f * s->fill_step_kpa;
+        return VALVES_FILL;
+    }
+    if (-error > at_least_min_error(0.5f * s->exhaust_step_kpa)) {
+        *pulse = -error < 2.0f * s->exhaust_step_kpa;
+        return VALVES_EXHAUST;
+    }
+    return VALVES_HOLD;
 }
 
 static void inflation_valves(loop_state_t *s, float target, float measured, outputs_t *out)
 {
-    if (target <= 0.0f) { /* vent: exhaust open, and it stays open */
-        s->filling = s->exhausting = false;
-        out->fill = false;
-        out->exhaust_closed = false;
-        return;
+    learn_step(s, measured);
+    valve_action_t next;
+    bool pulse = false;
+    if (target <= 0.0f) {
+        next = VALVES_EXHAUST; /* vent: the exhaust stays open */
+    } else if (s->settling) {
+        next = VALVES_HOLD;
+        s->settling = false;
+    } else {
+        next = decide(s, target - measured, &pulse);
+        if (next != VALVES_HOLD && s->action == next && s->run >= 1 && pulse)
+            next = VALVES_HOLD; /* a pulse is one cycle long */
     }
-    float error = target - measured;
-    /* Three states with hysteresis: fill, hold (both closed), exhaust. */
-    if (s->filling)
-        s->filling = error > (float)VALVE_CLOSE_ERROR_KPA;
-    else
-        s->filling = error > (float)VALVE_OPEN_ERROR_KPA;
-    if (s->exhausting)
-        s->exhausting = error < -(float)VALVE_CLOSE_ERROR_KPA;
-    else
-        s->exhausting = error < -(float)VALVE_OPEN_ERROR_KPA;
-    out->fill = s->filling;
-    out->exhaust_closed = !s->exhausting;
+    if (next != s->action) {
+        s->settling = target > 0.0f && s->action != VALVES_HOLD; /* see the whole step first */
+        s->action = next;
+        s->run = 0;
+    }
+    if (s->run < 255)
+        s->run++;
+    out->fill = s->action == VALVES_FILL;
+    out->exhaust_closed = s->action != VALVES_EXHAUST;
+}
+
+/* 1 / band, from PROPORTIONAL_BAND_LOW_KPA at 0 kPa to PROPORTIONAL_BAND_KPA at the knee. */
+static float inverse_band(float measured)
+{
+    const float low = (float)PROPORTIONAL_BAND_LOW_KPA, high = (float)PROPORTIONAL_BAND_KPA;
+    const float knee = (float)PROPORTIONAL_BAND_KNEE_KPA;
+    if (measured >= knee)
+        return 1.0f / high;
+    float band = measured <= 0.0f ? low : low + (high - low) * (measured * (1.0f / knee));
+    return 1.0f / band;
 }
 
 static float inflation_proportional(float target, float measured)
 {
     if (target <= 0.0f)
         return -1.0f;
-    float opening = (target - measured) * (float)(1.0 / PROPORTIONAL_BAND_KPA);
+    float opening = (target - measured) * inverse_band(measured);
     if (opening > 1.0f)
         return 1.0f;
     if (opening < -1.0f)

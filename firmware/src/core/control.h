@@ -9,6 +9,7 @@
 #define OCTO_CONTROL_H
 
 #include <stdbool.h>
+#include <stdint.h>
 
 typedef struct {
     bool fill;           /* fill valve energised: supply into the chamber */
@@ -18,9 +19,15 @@ typedef struct {
     float opening;       /* proportional valve: -1 exhaust .. 0 closed .. +1 fill */
 } outputs_t;
 
+typedef enum { VALVES_HOLD, VALVES_FILL, VALVES_EXHAUST } valve_action_t;
+
 typedef struct {
-    bool filling;
-    bool exhausting;
+    valve_action_t action; /* what the on-off valves do this cycle */
+    uint8_t run;           /* cycles the action has lasted */
+    bool settling;         /* a valve just closed: wait a cycle to see its whole effect */
+    float last_kpa;        /* the previous cycle's measurement */
+    float fill_step_kpa;   /* pressure change per cycle of a valve open, as last seen */
+    float exhaust_step_kpa;
     bool generator_on;
 } loop_state_t;
 

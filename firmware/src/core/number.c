@@ -11,37 +11,49 @@ static bool is_digit(char c)
     return c >= '0' && c <= '9';
 }
 
+/* Python's float() (the simulated board) also takes surrounding spaces and "_" between
+ * digits; so does this, so both boards answer every field alike. Returns the digits' count. */
+static uint8_t digits(const char **p, char **q)
+{
+    uint8_t n = 0;
+    while (is_digit(**p)) {
+        *(*q)++ = *(*p)++;
+        n++;
+        if (**p == '_' && is_digit((*p)[1]))
+            (*p)++;
+    }
+    return n;
+}
+
 bool parse_number(const char *text, float *out)
 {
+    char clean[FRAME_MAX_LEN + 1]; /* a field is shorter than a frame */
     const char *p = text;
+    char *q = clean;
+    while (*p == ' ')
+        p++;
     if (*p == '+' || *p == '-')
-        p++;
-    uint8_t mantissa_digits = 0;
-    while (is_digit(*p)) {
-        p++;
-        mantissa_digits++;
-    }
+        *q++ = *p++;
+    uint8_t mantissa_digits = digits(&p, &q);
     if (*p == '.') {
-        p++;
-        while (is_digit(*p)) {
-            p++;
-            mantissa_digits++;
-        }
+        *q++ = *p++;
+        mantissa_digits += digits(&p, &q);
     }
     if (mantissa_digits == 0)
         return false;
     if (*p == 'e' || *p == 'E') {
-        p++;
+        *q++ = *p++;
         if (*p == '+' || *p == '-')
-            p++;
-        if (!is_digit(*p))
+            *q++ = *p++;
+        if (digits(&p, &q) == 0)
             return false;
-        while (is_digit(*p))
-            p++;
     }
+    while (*p == ' ')
+        p++;
     if (*p != '\0')
         return false;
-    float value = (float)strtod(text, NULL);
+    *q = '\0';
+    float value = (float)strtod(clean, NULL);
     if (!isfinite(value))
         return false;
     *out = value;

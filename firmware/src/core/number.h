@@ -5,8 +5,9 @@
 
 #include <stdbool.h>
 
-/* Optional sign, digits, optional fraction, optional exponent; nothing else (no spaces, no
- * hex, no inf/nan). False if the text is not such a number or its value is not finite. */
+/* Optional sign, digits, optional fraction, optional exponent (strtod's decimal form; no hex,
+ * no inf/nan), with Python's extras: surrounding spaces, "_" between digits. False if the text
+ * is not such a number or its value is not finite as a 32-bit float (|v| < 3.4e38). */
 bool parse_number(const char *text, float *out);
 
 /* printf("%.1f"): -0.04 gives "-0.0" as Python does; out needs 16 bytes. */

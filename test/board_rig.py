@@ -1,0 +1,232 @@
+"""Boards under test behind a real pty, and a host that talks to them through pyserial.
+
+Two boards: the simulated board (octogripper_ros.sim, in a thread of this process) and the
+reference firmware on an emulated ATmega2560 (octogripper_ros.emulated, its own process). Both
+reboot on demand: the firmware by its MCU's reset, the simulated board by a fresh SimBoard
+whose clock starts at its boot as a firmware's does.
+"""
+
+from __future__ import annotations
+
+import threading
+import time
+from collections.abc import Callable
+from dataclasses import dataclass
+
+import serial
+
+from octogripper_ros import protocol as p
+from octogripper_ros.emulated import EmulatedBoard
+from octogripper_ros.sim.board import SimBoard
+from octogripper_ros.sim.grippers import gripper_params
+from octogripper_ros.sim.pty_runner import PtyBoardRunner
+from octogripper_ros.sim.scene import load_scene
+from octogripper_ros.sim.world import SensorParams, SimWorld
+
+GRIPPER = "alpha_4_5"
+SCENE = "empty"
+NOISE_KPA = 0.3
+
+
+class BootedSimBoard:
+    """A SimBoard whose board time counts from its own boot; `reboot` starts a fresh one (and
+    a fresh rig: the simulated board cannot keep its pneumatics over a restart)."""
+
+    def __init__(self) -> None:
+        self._lock = threading.Lock()
+        self.reboot()
+
+    def reboot(self) -> None:
+        world = SimWorld(
+            gripper_params(GRIPPER),
+            load_scene(SCENE),
+            inflation_sensor=SensorParams(noise_kpa=NOISE_KPA, seed=1),
+            vacuum_sensor=SensorParams(noise_kpa=NOISE_KPA, seed=2),
+        )
+        with self._lock:
+            self._board, self._boot = SimBoard(world), time.monotonic()
+
+    def receive(self, data: bytes, now: float) -> None:
+        with self._lock:
+            self._board.receive(data, now - self._boot)
+
+    def tick(self, now: float) -> bytes:
+        with self._lock:
+            return self._board.tick(now - self._boot)
+
+    def next_deadline(self, now: float) -> float:
+        with self._lock:
+            return self._board.next_deadline(now - self._boot) + self._boot
+
+
+class BoardUnderTest:
+    name: str
+    link_path: str
+
+    def reboot(self) -> None:
+        raise NotImplementedError
+
+    def stop(self) -> None:
+        raise NotImplementedError
+
+
+class SimUnderTest(BoardUnderTest):
+    name = "sim"
+
+    def __init__(self) -> None:
+        self.board = BootedSimBoard()
+        self.runner = PtyBoardRunner(self.board).start()  # type: ignore[arg-type]
+        self.link_path = str(self.runner.link_path)
+
+    def reboot(self) -> None:
+        self.board.reboot()
+
+    def stop(self) -> None:
+        self.runner.stop()
+
+
+class FirmwareUnderTest(BoardUnderTest):
+    name = "firmware"
+
+    def __init__(self, output: str = "valves") -> None:
+        self.board = EmulatedBoard(
+            scene=SCENE, gripper=GRIPPER, noise_kpa=NOISE_KPA, seed=1, output=output
+        ).start()
+        self.link_path = str(self.board.link_path)
+
+    def reboot(self) -> None:
+        self.board.reset()
+
+    def rig(self, command: str) -> None:
+        self.board.rig(command)
+
+    def stop(self) -> None:
+        self.board.stop()
+
+
+@dataclass(frozen=True)
+class Received:
+    frame: p.Frame
+    wall: float  # time.monotonic() at decode
+
+
+class WireHost:
+    """Requests one at a time, as the driver does; every frame the board sends is kept."""
+
+    def __init__(self, link_path: str) -> None:
+        self.port = serial.Serial(link_path, 115200, timeout=0.01)
+        self.decoder = p.FrameDecoder()
+        self.seq = 0
+        self._cond = threading.Condition()
+        self.frames: list[Received] = []
+        self._stop = threading.Event()
+        self._thread = threading.Thread(target=self._read, daemon=True)
+        self._thread.start()
+
+    def close(self) -> None:
+        self._stop.set()
+        self._thread.join(timeout=2.0)
+        self.port.close()
+
+    def _read(self) -> None:
+        while not self._stop.is_set():
+            data = self.port.read(4096)
+            if not data:
+                continue
+            now = time.monotonic()
+            with self._cond:
+                self.frames += [Received(f, now) for f in self.decoder.feed(data)]
+                self._cond.notify_all()
+
+    # --- sending ---------------------------------------------------------------------------
+
+    def send(self, kind: str, *fields: str) -> int:
+        self.seq = p.next_seq(self.seq)
+        self.port.write(p.encode(p.Frame(self.seq, kind, fields)))
+        return self.seq
+
+    def write(self, data: bytes) -> None:
+        self.port.write(data)
+
+    def request(self, kind: str, *fields: str, timeout: float = 1.0) -> p.Frame:
+        mark = self.mark()
+        seq = self.send(kind, *fields)
+        return self.wait_answer(seq, timeout, mark).frame
+
+    def wait_answer(self, seq: int, timeout: float = 1.0, start: int = -1) -> Received:
+        """The answer to request `seq`, among the frames from `start` on (a mark)."""
+        return self.wait_for(
+            lambda r: r.frame.kind in ("OK", "ERR") and r.frame.seq == seq,
+            timeout,
+            f"the answer to request {seq}",
+            start,
+        )
+
+    def heartbeat_for(self, seconds: float, period: float = 0.1) -> None:
+        end = time.monotonic() + seconds
+        while time.monotonic() < end:
+            self.send("HB")
+            time.sleep(min(period, max(0.0, end - time.monotonic())))
+
+    # --- receiving -------------------------------------------------------------------------
+
+    def mark(self) -> int:
+        with self._cond:
+            return len(self.frames)
+
+    def since(self, mark: int) -> list[Received]:
+        with self._cond:
+            return self.frames[mark:]
+
+    def telemetry_since(self, mark: int) -> list[p.Telemetry]:
+        return [p.Telemetry.from_frame(r.frame) for r in self.since(mark) if r.frame.kind == "TEL"]
+
+    def wait_for(
+        self, predicate: Callable[[Received], bool], timeout: float, what: str, start: int = -1
+    ) -> Received:
+        """The first frame from `start` on (default: from now) that satisfies the predicate."""
+        deadline = time.monotonic() + timeout
+        with self._cond:
+            index = len(self.frames) if start < 0 else start
+            while True:
+                while index < len(self.frames):
+                    if predicate(self.frames[index]):
+                        return self.frames[index]
+                    index += 1
+                left = deadline - time.monotonic()
+                if left <= 0:
+                    raise AssertionError(f"timed out after {timeout:.1f} s waiting for {what}")
+                self._cond.wait(left)
+
+    def wait_telemetry(
+        self, predicate: Callable[[p.Telemetry], bool], timeout: float, what: str, start: int = -1
+    ) -> p.Telemetry:
+        found = self.wait_for(
+            lambda r: r.frame.kind == "TEL" and predicate(p.Telemetry.from_frame(r.frame)),
+            timeout,
+            what,
+            start,
+        )
+        return p.Telemetry.from_frame(found.frame)
+
+    def latest_telemetry(self) -> p.Telemetry:
+        return self.wait_telemetry(lambda _t: True, 1.0, "telemetry")
+
+
+def fresh_start(board: BoardUnderTest, host: WireHost) -> Received:
+    """Reboot the board and wait for it to stream from a vented rig, as from power-up. Returns
+    the new boot's first telemetry frame seen."""
+    board.reboot()
+    rebooted = time.monotonic()
+    first = host.wait_for(
+        lambda r: r.wall >= rebooted and r.frame.kind == "TEL" and r.frame.seq <= 2,
+        5.0,
+        "telemetry from the new boot",
+        start=0,
+    )
+    host.wait_telemetry(
+        lambda t: abs(t.inflation_kpa or 0.0) < 2.0 and abs(t.vacuum_kpa or 0.0) < 2.0,
+        5.0,
+        "a vented rig",
+    )
+    return first

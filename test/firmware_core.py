@@ -1,0 +1,82 @@
+"""The firmware's protocol core built for the host (firmware/build/libocto_core.so), via ctypes."""
+
+from __future__ import annotations
+
+import ctypes
+from pathlib import Path
+
+from octogripper_ros import protocol as p
+from octogripper_ros.emulated.paths import built
+
+OUT_CAP = 1 << 16
+
+
+def library() -> ctypes.CDLL:
+    lib = ctypes.CDLL(str(built("libocto_core.so")))
+    lib.octo_decoder_new.restype = ctypes.c_void_p
+    lib.octo_decoder_free.argtypes = [ctypes.c_void_p]
+    lib.octo_decoder_feed.argtypes = [
+        ctypes.c_void_p,
+        ctypes.c_char_p,
+        ctypes.c_size_t,
+        ctypes.c_char_p,
+        ctypes.c_size_t,
+    ]
+    lib.octo_decoder_feed.restype = ctypes.c_size_t
+    lib.octo_decoder_stats.argtypes = [ctypes.c_void_p, ctypes.POINTER(ctypes.c_uint32)]
+    lib.octo_board_new.restype = ctypes.c_void_p
+    lib.octo_board_free.argtypes = [ctypes.c_void_p]
+    lib.octo_board_receive.argtypes = [
+        ctypes.c_void_p,
+        ctypes.c_char_p,
+        ctypes.c_size_t,
+        ctypes.c_uint32,
+        ctypes.c_char_p,
+        ctypes.c_size_t,
+    ]
+    lib.octo_board_receive.restype = ctypes.c_size_t
+    return lib
+
+
+class CDecoder:
+    def __init__(self, lib: ctypes.CDLL) -> None:
+        self.lib = lib
+        self.handle = lib.octo_decoder_new()
+
+    def __del__(self) -> None:
+        self.lib.octo_decoder_free(self.handle)
+
+    def feed(self, data: bytes) -> list[p.Frame]:
+        out = ctypes.create_string_buffer(OUT_CAP)
+        n = self.lib.octo_decoder_feed(self.handle, data, len(data), out, OUT_CAP)
+        frames = []
+        for line in out.raw[:n].decode("ascii").splitlines():
+            seq, kind, *fields = line.split("\x1f")
+            frames.append(p.Frame(int(seq), kind, tuple(fields)))
+        return frames
+
+    @property
+    def stats(self) -> p.DecoderStats:
+        values = (ctypes.c_uint32 * 4)()
+        self.lib.octo_decoder_stats(self.handle, values)
+        return p.DecoderStats(*values)
+
+
+class CBoard:
+    """The firmware's board logic with no MCU around it: requests in, answers out."""
+
+    def __init__(self, lib: ctypes.CDLL) -> None:
+        self.lib = lib
+        self.handle = lib.octo_board_new()
+
+    def __del__(self) -> None:
+        self.lib.octo_board_free(self.handle)
+
+    def receive(self, data: bytes, now_ms: int = 0) -> bytes:
+        out = ctypes.create_string_buffer(OUT_CAP)
+        n = self.lib.octo_board_receive(self.handle, data, len(data), now_ms, out, OUT_CAP)
+        return out.raw[:n]
+
+
+def protocol_md() -> str:
+    return (Path(__file__).resolve().parents[1] / "docs" / "PROTOCOL.md").read_text()

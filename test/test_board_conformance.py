@@ -1,0 +1,253 @@
+"""Board-level behaviour through the real serial path, for both boards: the simulated board and
+the reference firmware on an emulated ATmega2560 (docs/PROTOCOL.md sections 5, 7, 9, 11).
+
+Each test starts from a rebooted board on a vented rig. Timing is read from the boards' own
+telemetry clock where it matters, so a loaded machine slows a test down but does not fail it.
+"""
+
+from __future__ import annotations
+
+import itertools
+import random
+import time
+from collections.abc import Iterator
+
+import pytest
+from board_corpus import corpus, reference_decode
+from board_rig import BoardUnderTest, FirmwareUnderTest, SimUnderTest, WireHost, fresh_start
+
+from octogripper_ros import protocol as p
+
+INFLATING, VACUUM_ON, VENTED, ARMED = 0x01, 0x02, 0x04, 0x08
+
+
+@pytest.fixture(scope="module", params=["sim", "firmware"])
+def rig(request: pytest.FixtureRequest) -> Iterator[tuple[BoardUnderTest, WireHost]]:
+    board = SimUnderTest() if request.param == "sim" else FirmwareUnderTest()
+    host = WireHost(board.link_path)
+    try:
+        yield board, host
+    finally:
+        host.close()
+        board.stop()
+
+
+@pytest.fixture
+def host(rig: tuple[BoardUnderTest, WireHost]) -> WireHost:
+    board, wire = rig
+    fresh_start(board, wire)
+    return wire
+
+
+def ok(host: WireHost, kind: str, *fields: str) -> tuple[str, ...]:
+    answer = host.request(kind, *fields)
+    assert answer.kind == "OK", f"{kind} {fields}: {answer}"
+    return answer.fields
+
+
+def refused(host: WireHost, kind: str, *fields: str) -> str:
+    answer = host.request(kind, *fields)
+    assert answer.kind == "ERR", f"{kind} {fields} was accepted: {answer}"
+    return answer.fields[0]
+
+
+def rate_hz(tels: list[p.Telemetry]) -> float:
+    span_ms = tels[-1].board_time_ms - tels[0].board_time_ms
+    return (len(tels) - 1) * 1000.0 / span_ms
+
+
+def test_streams_from_boot_vented_and_unarmed(host: WireHost) -> None:
+    mark = host.mark()
+    time.sleep(0.5)  # nothing sent: the board streams on its own
+    tels = host.telemetry_since(mark)
+    assert all(t.status == VENTED and t.faults == 0 for t in tels)
+    assert 95.0 <= rate_hz(tels) <= 105.0  # 100 Hz from boot
+    assert all(p.seq_distance(b.seq, a.seq) == 1 for a, b in itertools.pairwise(tels))
+
+
+def test_handshake_answers_as_documented(host: WireHost) -> None:
+    ident = p.Identity.from_fields(ok(host, "ID"))
+    assert ident.model.startswith("octoboard")
+    assert (ident.protocol, ident.lines) == ("1", frozenset({"INF", "VAC"}))
+    host.wait_telemetry(lambda t: t.status == VENTED | ARMED, 1.0, "armed by the ID frame")
+    assert ok(host, "VENT") == ("VENT",)
+    assert ok(host, "LIM", "250", "1000", "120", "500") == ("LIM", "250", "1000", "120", "500")
+    assert ok(host, "CLR") == ("CLR", "00")
+    assert ok(host, "RATE", "100") == ("RATE", "100")
+
+
+def test_telemetry_follows_rate(host: WireHost) -> None:
+    ok(host, "RATE", "50")
+    mark = host.mark()
+    host.heartbeat_for(1.2)
+    tels = host.telemetry_since(mark)[1:]
+    assert 48.0 <= rate_hz(tels) <= 52.0
+    assert all(p.seq_distance(b.seq, a.seq) == 1 for a, b in itertools.pairwise(tels))
+    ok(host, "RATE", "0")
+    mark = host.mark()
+    host.heartbeat_for(0.3)
+    assert host.telemetry_since(mark)[1:] == []  # at most one was already on its way
+    mark = host.mark()
+    ok(host, "RATE", "200")  # restarts the schedule: a frame follows at once
+    host.heartbeat_for(0.6)
+    assert 190.0 <= rate_hz(host.telemetry_since(mark)) <= 210.0
+
+
+def test_setpoint_ramps_at_the_limit_and_falls_at_once(host: WireHost) -> None:
+    ok(host, "LIM", "250", "200", "120", "500")  # 200 kPa/s
+    mark = host.mark()
+    assert ok(host, "INF", "100.0") == ("INF", "100.0")
+    host.heartbeat_for(0.9)
+    tels = host.telemetry_since(mark)
+    assert all(t.status & INFLATING for t in tels[2:])
+
+    def first_over(kpa: float) -> int:
+        return next(t.board_time_ms for t in tels if t.inflation_kpa >= kpa)
+
+    # 20 -> 80 kPa at 200 kPa/s takes 0.3 s; the supply alone would do it in ~15 ms.
+    assert 270 <= first_over(80.0) - first_over(20.0) <= 400
+    assert abs(tels[-1].inflation_kpa - 100.0) < 4.0
+    mark = host.mark()
+    ok(host, "INF", "0.0")
+    host.heartbeat_for(0.3)
+    assert host.telemetry_since(mark)[-1].inflation_kpa < 5.0  # venting is never ramped
+
+
+def test_vacuum_on_and_off(host: WireHost) -> None:
+    assert ok(host, "VAC", "-80.0") == ("VAC", "-80.0")
+    host.heartbeat_for(1.5)
+    tel = host.latest_telemetry()
+    assert tel.status & VACUUM_ON and tel.vacuum_kpa < -50.0  # open suckers: near -60
+    ok(host, "VAC", "0.0")
+    host.heartbeat_for(0.4)
+    tel = host.latest_telemetry()
+    assert tel.status == VENTED | ARMED and tel.vacuum_kpa > -3.0
+
+
+def test_refused_requests_change_nothing(host: WireHost) -> None:
+    ok(host, "LIM", "250", "1000", "120", "500")
+    ok(host, "INF", "120.0")
+    assert refused(host, "LIM", "100", "1000", "120", "500") == "RANGE"  # setpoint above it
+    assert refused(host, "LIM", "301", "1000", "120", "500") == "RANGE"  # past the firmware's
+    assert refused(host, "LIM", "250", "6000", "120", "500") == "RANGE"
+    assert refused(host, "LIM", "250", "1000", "121", "500") == "RANGE"
+    assert refused(host, "LIM", "250", "1000", "120", "49") == "RANGE"
+    assert refused(host, "LIM", "0", "1000", "120", "500") == "RANGE"
+    assert refused(host, "INF", "301.0") == "RANGE"
+    assert refused(host, "INF", "260.0") == "RANGE"  # above LIM's 250
+    assert refused(host, "INF", "-1.0") == "RANGE"
+    assert refused(host, "VAC", "-85.0") == "RANGE"
+    assert refused(host, "VAC", "1.0") == "RANGE"
+    assert refused(host, "RATE", "2001") == "RANGE"
+    assert refused(host, "INF", "abc") == "ARGS"
+    assert refused(host, "INF") == "ARGS"
+    assert refused(host, "HB", "1") == "ARGS"
+    assert refused(host, "NOPE") == "UNKNOWN"
+    assert refused(host, "OK") == "UNKNOWN"
+    host.heartbeat_for(0.6)
+    tel = host.latest_telemetry()
+    assert tel.status == INFLATING | ARMED and abs(tel.inflation_kpa - 120.0) < 4.0
+    # A second LIM may relax back to the built-in limits.
+    ok(host, "LIM", "200", "500", "60", "500")
+    ok(host, "LIM", "300", "5000", "120", "10000")
+    assert ok(host, "INF", "280.0") == ("INF", "280.0")
+
+
+def test_watchdog_vents_when_the_host_stops(host: WireHost) -> None:
+    ok(host, "LIM", "250", "1000", "120", "200")
+    ok(host, "INF", "100.0")
+    ok(host, "VAC", "-80.0")
+    host.heartbeat_for(0.6)
+    mark = host.mark()
+    last = host.wait_answer(host.send("HB"), start=mark)  # the last frame the board hears
+    tripped = host.wait_telemetry(lambda t: t.faults & 0x02, 2.0, "WATCHDOG latched")
+    assert tripped.status == VENTED  # disarmed, both setpoints zero
+    silence = host.wait_telemetry(lambda t: t.faults & 0x02, 0.1, "trip", start=0)
+    assert silence.board_time_ms - host_board_time(host, last) >= 200
+    host.wait_telemetry(lambda t: t.inflation_kpa < 5.0 and t.vacuum_kpa > -5.0, 2.0, "vented")
+    assert refused(host, "INF", "50.0") == "FAULT"
+    assert refused(host, "VAC", "-80.0") == "FAULT"
+    assert ok(host, "INF", "0.0") == ("INF", "0.0")  # the safe direction is always allowed
+    host.wait_telemetry(lambda t: t.status == VENTED | ARMED, 1.0, "re-armed, fault latched")
+    assert ok(host, "CLR") == ("CLR", "02")
+    assert ok(host, "CLR") == ("CLR", "00")
+    assert ok(host, "INF", "50.0") == ("INF", "50.0")
+
+
+def host_board_time(host: WireHost, answer: object) -> int:
+    """Board time of the last telemetry frame decoded before `answer` arrived."""
+    frames = host.since(0)
+    index = frames.index(answer)  # type: ignore[arg-type]
+    tels = [r.frame for r in frames[:index] if r.frame.kind == "TEL"]
+    return p.Telemetry.from_frame(tels[-1]).board_time_ms
+
+
+def test_dwell_vents_the_inflation_line_only(host: WireHost) -> None:
+    ok(host, "LIM", "250", "5000", "0.5", "500")
+    ok(host, "VAC", "-80.0")
+    mark = host.mark()
+    ok(host, "INF", "100.0")
+    host.heartbeat_for(1.5)
+    tels = host.telemetry_since(mark)
+    over = next(t for t in tels if t.inflation_kpa > 20.0)
+    trip = next(t for t in tels if t.faults & 0x10)
+    assert 480 <= trip.board_time_ms - over.board_time_ms <= 600
+    assert not trip.status & INFLATING and trip.status & VACUUM_ON  # vacuum untouched
+    assert tels[-1].inflation_kpa < 15.0 and tels[-1].vacuum_kpa < -40.0
+    assert refused(host, "INF", "100.0") == "FAULT"
+    assert ok(host, "CLR") == ("CLR", "10")
+
+
+def test_a_reboot_forgets_rate_limits_setpoints_and_the_watchdog(
+    rig: tuple[BoardUnderTest, WireHost], host: WireHost
+) -> None:
+    board, _ = rig
+    ok(host, "RATE", "50")
+    ok(host, "LIM", "250", "1000", "120", "500")
+    ok(host, "INF", "150.0")
+    host.heartbeat_for(1.2)
+    before = host.latest_telemetry()
+    assert before.board_time_ms > 1000 and before.status == INFLATING | ARMED
+    first = fresh_start(board, host)
+    after = p.Telemetry.from_frame(first.frame)
+    # What the driver keys its reboot detection on: the board clock more than 1 s back.
+    assert before.board_time_ms - after.board_time_ms > 1000 and after.seq <= 2
+    mark = host.mark()
+    time.sleep(0.5)
+    tels = host.telemetry_since(mark)
+    assert 95.0 <= rate_hz(tels) <= 105.0  # RATE forgotten: 100 Hz again
+    assert all(t.status == VENTED and t.faults == 0 for t in tels)  # vented, unarmed
+    assert ok(host, "INF", "280.0") == ("INF", "280.0")  # LIM forgotten: the built-in 300
+
+
+def test_hostile_frames_are_never_answered_and_never_arm_the_watchdog(host: WireHost) -> None:
+    pieces = corpus(random.Random(12), 240, first_seq=100)
+    damaged = b"".join(piece.data for piece in pieces if "clean" not in piece.kind)
+    decodable, _ = reference_decode(damaged)
+    junk = b"".join(piece.data for piece in pieces if piece.kind.startswith(("flip", "cut")))
+    # Only damaged frames: nothing decodes, nothing is answered, the watchdog stays disarmed.
+    mark = host.mark()
+    host.write(junk + b"\n")
+    time.sleep(0.4)
+    assert reference_decode(junk + b"\n")[0] == []
+    assert [r for r in host.since(mark) if r.frame.kind != "TEL"] == []
+    assert host.latest_telemetry().status == VENTED
+    # The whole corpus, in batches a host could send: exactly the decodable frames answered.
+    expected, stats = reference_decode(b"".join(piece.data for piece in pieces))
+    assert stats.rejected > 60 and len(expected) > 60 and decodable
+    mark = host.mark()
+    for i in range(0, len(pieces), 8):
+        batch = b"".join(piece.data for piece in pieces[i : i + 8]) + b"\n"
+        sent = host.mark()
+        host.write(batch)
+        for frame in reference_decode(batch)[0]:
+            host.wait_answer(frame.seq, 2.0, sent)
+    answers = [r.frame for r in host.since(mark) if r.frame.kind in ("OK", "ERR")]
+    assert [a.seq for a in answers] == [f.seq for f in expected]
+    for request, answer in zip(expected, answers, strict=True):
+        harmless_ok = request.kind in ("HB", "CLR", "ID", "VENT", "INF", "VAC", "RATE")
+        if answer.kind == "OK":
+            assert harmless_ok and answer.fields[0] == request.kind
+        else:
+            assert answer.fields[0] in ("UNKNOWN", "ARGS"), (request, answer)
+    assert ok(host, "HB") == ("HB",)

@@ -1,0 +1,132 @@
+"""The firmware's protocol core, built for the host, against docs/PROTOCOL.md and the Python side.
+
+The C decoder must yield the frames and counters the Python decoder does (fed byte by byte) on
+the document's examples and on hostile streams, and the C board must answer every request as
+the simulated board does, so the two implementations cannot drift apart.
+"""
+
+from __future__ import annotations
+
+import random
+import re
+import subprocess
+
+import pytest
+from board_corpus import corpus, reference_decode
+from firmware_core import CBoard, CDecoder, library, protocol_md
+from hypothesis import given, settings
+from hypothesis import strategies as st
+
+from octogripper_ros import protocol as p
+from octogripper_ros.emulated.paths import built
+from octogripper_ros.sim.board import SimBoard
+from octogripper_ros.sim.scene import load_scene
+from octogripper_ros.sim.world import GripperParams, SensorParams, SimWorld
+
+LIB = library()
+DOC_FRAME = re.compile(rb"\$[0-9]+,[A-Z]+[^\s`|]*?\*[0-9A-Fa-f]{4}")
+
+
+def test_c_unit_tests_pass() -> None:
+    run = subprocess.run([built("test_core")], capture_output=True, text=True, timeout=30)
+    assert run.returncode == 0, run.stdout
+    assert " 0 failures" in run.stdout
+
+
+def test_every_frame_in_the_protocol_document_decodes_alike() -> None:
+    lines = [m.group(0) + b"\n" for m in DOC_FRAME.finditer(protocol_md().encode())]
+    assert len(lines) >= 35  # the examples of sections 2, 7, 8, 12 and 13
+    for line in lines:
+        c = CDecoder(LIB)
+        assert c.feed(line) == p.FrameDecoder().feed(line), line
+    corrupted = b"$8,OK,VAC,)60.0*9C5F\n"  # section 13: syntax fine, CRC wrong
+    c = CDecoder(LIB)
+    assert c.feed(corrupted) == [] and c.stats.rejected_checksum == 1
+
+
+def test_the_cut_short_example_of_section_13() -> None:
+    c = CDecoder(LIB)
+    assert c.feed(b"\x00\xff$7,INF,2$6,HB*90F4\n") == [p.Frame(6, "HB")]
+    assert (c.stats.bytes_skipped, c.stats.rejected_malformed) == (2, 1)
+
+
+@settings(max_examples=150, deadline=None)
+@given(st.integers(0, 2**32 - 1), st.integers(1, 60))
+def test_hostile_corpus_decodes_alike(seed: int, pieces: int) -> None:
+    data = b"".join(piece.data for piece in corpus(random.Random(seed), pieces))
+    frames, stats = reference_decode(data)
+    c = CDecoder(LIB)
+    assert c.feed(data) == frames
+    assert c.stats == stats
+
+
+@settings(max_examples=100, deadline=None)
+@given(st.lists(st.one_of(st.binary(max_size=30), st.sampled_from([b"$", b"\n", b"*", b","]))))
+def test_arbitrary_bytes_decode_alike(chunks: list[bytes]) -> None:
+    data = b"".join(chunks) + p.encode(p.Frame(1, "HB"))
+    frames, stats = reference_decode(data)
+    c = CDecoder(LIB)
+    assert c.feed(data) == frames
+    assert c.stats == stats
+
+
+# --- the board's answers -------------------------------------------------------------------
+
+kpa = st.floats(-120.0, 350.0, width=32).map(lambda v: f"{v:.1f}")
+# The board computes in 32-bit floats: values it cannot hold are outside this comparison.
+g = st.floats(-10.0, 12_000.0, width=32).map(lambda v: f"{v:g}")
+texts = st.text(st.sampled_from("0123456789.-+eE_ abc"), max_size=6)
+requests = st.one_of(
+    st.tuples(st.just("INF"), st.tuples(kpa)),
+    st.tuples(st.just("VAC"), st.tuples(kpa)),
+    st.tuples(st.just("RATE"), st.tuples(g)),
+    st.tuples(st.just("LIM"), st.tuples(g, g, g, g)),
+    st.tuples(st.just("LIM"), st.tuples(kpa, st.just("1000"), st.just("120"), st.just("500"))),
+    st.tuples(st.sampled_from(["ID", "HB", "VENT", "CLR"]), st.just(())),
+    st.tuples(
+        st.sampled_from(["INF", "VAC", "RATE", "LIM", "HB", "NOPE", "OK"]),
+        st.lists(texts, max_size=4).map(tuple),
+    ),
+)
+
+
+def _answers(data: bytes) -> list[p.Frame]:
+    return [f for f in p.FrameDecoder().feed(data) if f.kind in ("OK", "ERR")]
+
+
+def _comparable(frame: p.Frame) -> tuple:
+    if frame.kind == "ERR":
+        return frame.seq, "ERR", frame.fields[0]  # the host acts on the code, not the text
+    if frame.fields[:1] == ("ID",):
+        model, *rest = frame.fields[1:]
+        return frame.seq, "OK", "ID", model.startswith("octoboard"), *rest
+    return frame.seq, "OK", *frame.fields
+
+
+@settings(max_examples=300, deadline=None)
+@given(st.lists(requests, min_size=1, max_size=25))
+def test_the_c_board_answers_every_request_as_the_simulated_board(
+    sequence: list[tuple[str, tuple[str, ...]]],
+) -> None:
+    world = SimWorld(GripperParams(), load_scene("empty"), inflation_sensor=SensorParams(0.0))
+    sim, c = SimBoard(world), CBoard(LIB)
+    for seq, (kind, fields) in enumerate(sequence, start=1):
+        data = p.encode(p.Frame(seq, kind, fields))
+        sim.receive(data, 0.0)
+        expected = [_comparable(f) for f in _answers(sim.tick(0.0))]
+        got = [_comparable(f) for f in _answers(c.receive(data))]
+        assert got == expected, (kind, fields)
+
+
+@pytest.mark.parametrize(
+    "fields, code",
+    [(("301.0",), "RANGE"), (("-1.0",), "RANGE"), (("abc",), "ARGS"), ((), "ARGS")],
+)
+def test_a_refused_setpoint_changes_nothing(fields: tuple[str, ...], code: str) -> None:
+    c = CBoard(LIB)
+    assert _answers(c.receive(p.encode(p.Frame(1, "INF", ("120.0",)))))[0].kind == "OK"
+    refused = _answers(c.receive(p.encode(p.Frame(2, "INF", fields))))[0]
+    assert refused.kind == "ERR" and refused.fields[0] == code
+    # LIM 100 is refused while the setpoint is still 120: it was not touched.
+    lim = _answers(c.receive(p.encode(p.Frame(3, "LIM", ("100", "1000", "120", "500")))))[0]
+    assert lim.kind == "ERR" and lim.fields[0] == "RANGE"
