@@ -44,3 +44,40 @@ bench: $(BENCH_STAMP)
 
 clean:
 	rm -rf build install log *.egg-info .pytest_cache .ruff_cache
+
+# --- Reference firmware (firmware/, docs/FIRMWARE.md) -------------------------------------------
+# `make firmware` builds the ATmega2560 ELF/HEX (both inflation outputs) and prints avr-size;
+# `make flash PORT=/dev/ttyACM0 [OUTPUT=proportional]` writes it with avrdude; `make test` also
+# builds the simavr harness and the host build of the protocol core its tests use. Missing Debian
+# packages are installed when running as root, otherwise the command that installs them is shown.
+FIRMWARE_DEBS := gcc-avr avr-libc simavr libsimavr-dev libsimavrparts1 libelf-dev avrdude
+OUTPUT ?= valves
+PORT ?= /dev/ttyACM0
+
+.PHONY: firmware firmware-emulator firmware-deps flash
+
+firmware-deps:
+	@missing=$$(for p in $(FIRMWARE_DEBS); do dpkg-query -W -f='$${Status}\n' $$p 2>/dev/null \
+		| grep -q "install ok installed" || echo $$p; done); \
+	if [ -n "$$missing" ]; then \
+		if [ "$$(id -u)" = 0 ] && command -v apt-get >/dev/null; then \
+			echo "installing $$missing"; \
+			apt-get update -qq && DEBIAN_FRONTEND=noninteractive apt-get install -y -qq $$missing \
+				>/dev/null || exit 1; \
+		else \
+			echo "error: the firmware needs Debian packages: $$missing"; \
+			echo "  sudo apt-get update && sudo apt-get install -y $(FIRMWARE_DEBS)"; \
+			exit 1; \
+		fi; \
+	fi
+
+firmware: firmware-deps
+	$(MAKE) --no-print-directory -C firmware firmware
+
+firmware-emulator: firmware-deps
+	$(MAKE) --no-print-directory -C firmware all
+
+flash: firmware-deps
+	$(MAKE) --no-print-directory -C firmware flash PORT=$(PORT) OUTPUT=$(OUTPUT)
+
+test: firmware-emulator

@@ -79,6 +79,7 @@ class RigFaults:
 
     open_sensors: set[str] = field(default_factory=set)  # 'inflation' / 'vacuum': wire cut
     fill_stuck_open: bool = False
+    exhaust_blocked: bool = False
 
 
 class BoardPlant:
@@ -106,7 +107,7 @@ class BoardPlant:
             inflation.opening = max(-1.0, min(1.0, 2.0 * pwm_duty - 1.0))
         else:
             fill = bool(valves & FILL) or self.faults.fill_stuck_open
-            exhaust = not valves & EXHAUST_CLOSED
+            exhaust = not valves & EXHAUST_CLOSED and not self.faults.exhaust_blocked
             factor = inflation.params.exhaust_flow_factor
             # Net flow in units of the supply's, as an opening of the line's flow law.
             net = (1.0 if fill else 0.0) - (factor if exhaust else 0.0)

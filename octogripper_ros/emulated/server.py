@@ -4,8 +4,8 @@ Runs as its own process (`python -m octogripper_ros.emulated`), so the plant's 2
 with the emulator never waits for another program's interpreter lock. The harness asks over a
 socket pair every 0.5 ms of emulated time: "time, valves, PWM" -> "both sensors' outputs".
 Lines on stdin drive the rig (not the board): `reset` (the MCU's reset button), `sensor
-inflation|vacuum open|ok`, `fill-stuck on|off`, `leak <fraction per s>`; each is answered on
-stdout with `ok ...` or `error ...`.
+inflation|vacuum open|ok` (a cut wire), `fill-stuck on|off`, `exhaust-blocked on|off`,
+`leak <fraction per s>`; each is answered on stdout with `ok ...` or `error ...`.
 """
 
 from __future__ import annotations
@@ -77,6 +77,8 @@ class Rig:
                 (faults.open_sensors.add if state == "open" else faults.open_sensors.discard)(which)
             case ["fill-stuck", ("on" | "off") as state]:
                 faults.fill_stuck_open = state == "on"
+            case ["exhaust-blocked", ("on" | "off") as state]:
+                faults.exhaust_blocked = state == "on"
             case ["leak", rate]:
                 self.plant.world.set_leak(float(rate))
             case _:

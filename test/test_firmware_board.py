@@ -1,0 +1,158 @@
+"""What only the reference firmware does, on the emulated ATmega2560 and its rig: the hardware
+behind the protocol (a cut sensor wire, stuck valves, the reset into the safe state, a full
+line) and the proportional-valve build."""
+
+from __future__ import annotations
+
+from collections.abc import Iterator
+
+import pytest
+from board_rig import FirmwareUnderTest, WireHost, fresh_start
+
+INFLATING, VACUUM_ON, VENTED, ARMED = 0x01, 0x02, 0x04, 0x08
+OVERPRESSURE, WATCHDOG, SENSOR = 0x01, 0x02, 0x04
+
+
+@pytest.fixture(scope="module")
+def rig() -> Iterator[tuple[FirmwareUnderTest, WireHost]]:
+    board = FirmwareUnderTest()
+    host = WireHost(board.link_path)
+    try:
+        yield board, host
+    finally:
+        host.close()
+        board.stop()
+
+
+@pytest.fixture
+def firmware(
+    rig: tuple[FirmwareUnderTest, WireHost],
+) -> Iterator[tuple[FirmwareUnderTest, WireHost]]:
+    board, host = rig
+    fresh_start(board, host)
+    yield board, host
+    for command in (
+        "sensor inflation ok",
+        "sensor vacuum ok",
+        "fill-stuck off",
+        "exhaust-blocked off",
+    ):
+        board.rig(command)
+
+
+def ok(host: WireHost, kind: str, *fields: str) -> tuple[str, ...]:
+    answer = host.request(kind, *fields)
+    assert answer.kind == "OK", f"{kind} {fields}: {answer}"
+    return answer.fields
+
+
+def test_a_reset_vents_both_lines_with_no_host(
+    firmware: tuple[FirmwareUnderTest, WireHost],
+) -> None:
+    board, host = firmware
+    ok(host, "INF", "200.0")
+    ok(host, "VAC", "-80.0")
+    host.heartbeat_for(0.8)
+    tel = host.latest_telemetry()
+    assert tel.inflation_kpa > 190.0 and tel.vacuum_kpa < -50.0
+    board.reboot()  # nothing is sent from here on: the de-energised valves vent by themselves
+    host.wait_telemetry(
+        lambda t: t.board_time_ms < 300 and t.inflation_kpa < 5.0 and t.vacuum_kpa > -5.0,
+        3.0,
+        "both lines vented within 0.3 s of the reset",
+    )
+
+
+@pytest.mark.parametrize("line", ["inflation", "vacuum"])
+def test_a_cut_sensor_wire_latches_sensor_and_vents(
+    firmware: tuple[FirmwareUnderTest, WireHost], line: str
+) -> None:
+    board, host = firmware
+    ok(host, "INF", "100.0")
+    ok(host, "VAC", "-80.0")
+    host.heartbeat_for(0.5)
+    board.rig(f"sensor {line} open")
+    tel = host.wait_telemetry(lambda t: t.faults & SENSOR, 1.0, "SENSOR latched")
+    assert tel.status == VENTED | ARMED
+    assert host.request("INF", "50.0").fields[0] == "FAULT"
+    host.send("CLR")
+    host.heartbeat_for(0.1)
+    assert host.latest_telemetry().faults & SENSOR  # the cause is still there: latched again
+    board.rig(f"sensor {line} ok")
+    host.heartbeat_for(0.1)
+    assert ok(host, "CLR") == ("CLR", "04")
+    host.wait_telemetry(lambda t: t.faults == 0, 1.0, "cleared once the wire is back")
+
+
+def test_stuck_valves_are_caught_by_overpressure(
+    firmware: tuple[FirmwareUnderTest, WireHost],
+) -> None:
+    board, host = firmware
+    ok(host, "INF", "250.0")
+    host.heartbeat_for(0.6)
+    board.rig("fill-stuck on")
+    board.rig("exhaust-blocked on")  # nothing the board does can stop the rise
+    host.send("HB")
+    tel = host.wait_telemetry(lambda t: t.faults & OVERPRESSURE, 2.0, "OVERPRESSURE latched")
+    assert 305.0 < tel.inflation_kpa < 330.0 and tel.status == VENTED | ARMED
+    board.rig("fill-stuck off")
+    board.rig("exhaust-blocked off")
+    host.heartbeat_for(0.4)
+    assert host.latest_telemetry().inflation_kpa < 5.0  # it had commanded the vent all along
+    # (The rise may have run past the sensor's range before the valves were freed: SENSOR.)
+    assert int(ok(host, "CLR")[1], 16) & OVERPRESSURE
+
+
+def test_at_2000_hz_the_line_is_full_and_answers_still_get_through(
+    firmware: tuple[FirmwareUnderTest, WireHost],
+) -> None:
+    _, host = firmware
+    ok(host, "RATE", "2000")
+    mark = host.mark()
+    host.heartbeat_for(0.6, period=0.05)
+    frames = host.since(mark)
+    tels = [r for r in frames if r.frame.kind == "TEL"]
+    answers = [r for r in frames if r.frame.kind == "OK"]
+    assert len(answers) >= 10  # every heartbeat answered
+    first, last = (int(tels[i].frame.fields[0]) for i in (0, -1))
+    wire_bytes = sum(len(r.frame.fields[0]) for r in tels)  # a lower bound is enough here
+    assert wire_bytes > 0
+    per_s = (len(tels) - 1) * 1000.0 / (last - first)
+    # simavr's UART moves a byte in 11 bit times at 117647 baud: 10695 bytes/s, ~300 frames/s
+    # of these; the board keeps the line busy (not 2000/s, and not much below the ceiling).
+    assert 250.0 <= per_s <= 330.0
+    ok(host, "RATE", "100")
+
+
+def settled(host: WireHost, setpoint: str, seconds: float = 0.5) -> list[float]:
+    """Inflation readings over the last 0.2 s of `seconds` at the setpoint."""
+    ok(host, "INF", setpoint)
+    host.heartbeat_for(seconds - 0.2)
+    mark = host.mark()
+    host.heartbeat_for(0.2)
+    return [t.inflation_kpa for t in host.telemetry_since(mark)]
+
+
+def test_on_off_valves_hold_high_pressure_finely_and_low_within_half_a_step(
+    firmware: tuple[FirmwareUnderTest, WireHost],
+) -> None:
+    _, host = firmware
+    assert all(abs(v - 250.0) < 2.0 for v in settled(host, "250.0", 0.8))
+    assert all(abs(v - 120.0) < 3.0 for v in settled(host, "120.0"))
+    # Near 0 kPa one cycle of the supply moves 10-16 kPa: half a step is the resolution.
+    assert all(abs(v - 30.0) < 8.0 for v in settled(host, "30.0"))
+
+
+def test_the_proportional_valve_build_holds_any_pressure() -> None:
+    board = FirmwareUnderTest(output="proportional")
+    host = WireHost(board.link_path)
+    try:
+        host.wait_telemetry(lambda t: t.status == VENTED, 5.0, "the proportional build streaming")
+        assert all(abs(v - 250.0) < 2.0 for v in settled(host, "250.0", 0.8))
+        assert all(abs(v - 30.0) < 1.5 for v in settled(host, "30.0"))
+        ok(host, "VENT")
+        host.heartbeat_for(0.3)
+        assert host.latest_telemetry().inflation_kpa < 3.0  # 0 V on its input: full exhaust
+    finally:
+        host.close()
+        board.stop()
