@@ -101,9 +101,10 @@ int main(void)
     sei();
     for (;;) {
         handle_input();
-        if (sensors_take_ready()) /* once a millisecond, on samples a few 100 us old */
+        if (sensors_take_ready()) { /* once a millisecond, on samples a few 100 us old */
             control_cycle();
-        send_telemetry();
+            send_telemetry(); /* checked once a cycle: the schedule keeps microseconds */
+        }
         idle();
     }
 }

@@ -73,15 +73,18 @@ static void inflation_valves(loop_state_t *s, float target, float measured, outp
     out->exhaust_closed = s->action != VALVES_EXHAUST;
 }
 
-/* 1 / band, from PROPORTIONAL_BAND_LOW_KPA at 0 kPa to PROPORTIONAL_BAND_KPA at the knee. */
+/* 1 / band, from 1 / PROPORTIONAL_BAND_LOW_KPA at 0 kPa to 1 / PROPORTIONAL_BAND_KPA at the
+ * knee (interpolated as a gain: no division in the cycle). */
 static float inverse_band(float measured)
 {
-    const float low = (float)PROPORTIONAL_BAND_LOW_KPA, high = (float)PROPORTIONAL_BAND_KPA;
+    const float low = (float)(1.0 / PROPORTIONAL_BAND_LOW_KPA);
+    const float high = (float)(1.0 / PROPORTIONAL_BAND_KPA);
     const float knee = (float)PROPORTIONAL_BAND_KNEE_KPA;
     if (measured >= knee)
-        return 1.0f / high;
-    float band = measured <= 0.0f ? low : low + (high - low) * (measured * (1.0f / knee));
-    return 1.0f / band;
+        return high;
+    if (measured <= 0.0f)
+        return low;
+    return low + (high - low) * (measured * (float)(1.0 / PROPORTIONAL_BAND_KNEE_KPA));
 }
 
 static float inflation_proportional(float target, float measured)
@@ -115,10 +118,11 @@ static void vacuum(loop_state_t *s, float setpoint, float measured, outputs_t *o
 void control_step(loop_state_t *s, float target_kpa, float inflation_kpa,
                   float vacuum_setpoint_kpa, float vacuum_kpa, outputs_t *out)
 {
-    out->opening = inflation_proportional(target_kpa, inflation_kpa);
     if (INFLATION_OUTPUT == INFLATION_OUTPUT_VALVES) {
         inflation_valves(s, target_kpa, inflation_kpa, out);
+        out->opening = -1.0f;
     } else { /* the on-off valves stay de-energised: vented should the wiring be mixed up */
+        out->opening = inflation_proportional(target_kpa, inflation_kpa);
         out->fill = false;
         out->exhaust_closed = false;
     }
