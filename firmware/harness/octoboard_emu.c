@@ -52,6 +52,7 @@ enum {
 #define SUPPLY_MV 5000.0
 #define LAG_RESET_NS 200000000LL /* further behind than this: re-anchor, do not race to catch up */
 #define RX_QUEUE 8192
+#define PACE_SLACK_NS 300000LL
 
 static avr_t *avr;
 static int pty_master = -1, pty_slave = -1, plant_fd = -1;
@@ -335,7 +336,11 @@ static void pace_until(uint64_t target)
 static void sleep_cb(avr_t *a, avr_cycle_count_t how_long)
 {
     sleeping_cycles += how_long;
-    pace_until(cycle_base + a->cycle + how_long);
+    /* The MCU sleeps ~9 times a millisecond; wait on the wall clock only once it is ahead by
+     * more than PACE_SLACK_NS, not on every one (a system call each). */
+    uint64_t target = cycle_base + a->cycle + how_long;
+    if (wall_anchor_ns + cycles_to_ns(target) - wall_ns() > PACE_SLACK_NS)
+        pace_until(target);
 }
 
 static avr_cycle_count_t plant_tick(avr_t *a, avr_cycle_count_t when, void *param)
