@@ -50,6 +50,20 @@ def test_the_cut_short_example_of_section_13() -> None:
     assert (c.stats.bytes_skipped, c.stats.rejected_malformed) == (2, 1)
 
 
+@pytest.mark.parametrize("length", [119, 120, 121, 122])
+def test_the_120_byte_limit_is_the_same_on_both_sides(length: int) -> None:
+    def line(pad: int) -> bytes:
+        body = b"7,HB," + b"x" * pad
+        return b"$" + body + b"*%04X\n" % p.crc16(body)
+
+    data = line(length - len(line(0)))  # a well-formed frame of exactly `length` bytes
+    assert len(data) == length
+    frames, stats = reference_decode(data)
+    assert (frames != []) == (length <= p.MAX_FRAME_LEN)
+    c = CDecoder(LIB)
+    assert c.feed(data) == frames and c.stats == stats
+
+
 @settings(max_examples=150, deadline=None)
 @given(st.integers(0, 2**32 - 1), st.integers(1, 60))
 def test_hostile_corpus_decodes_alike(seed: int, pieces: int) -> None:

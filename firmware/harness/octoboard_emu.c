@@ -20,6 +20,7 @@
 #include <errno.h>
 #include <fcntl.h>
 #include <poll.h>
+#include <sys/file.h>
 #include <pty.h>
 #include <signal.h>
 #include <stdint.h>
@@ -95,6 +96,23 @@ static void die(const char *what)
 }
 
 /* --- pty ------------------------------------------------------------------------------ */
+
+/* While it serves the link, the run holds an flock on <link>.lock, as the simulated board's
+ * runner does: a link whose lock nobody holds is stale, and the driver refuses it. */
+static int lock_fd = -1;
+static char lock_path[600];
+
+static void take_link_lock(void)
+{
+    snprintf(lock_path, sizeof(lock_path), "%s.lock", link_path);
+    lock_fd = open(lock_path, O_CREAT | O_RDWR | O_CLOEXEC, 0644);
+    if (lock_fd < 0)
+        die(lock_path);
+    if (flock(lock_fd, LOCK_EX | LOCK_NB) < 0) {
+        fprintf(stderr, "octoboard-emu: another board already serves %s\n", link_path);
+        exit(1);
+    }
+}
 
 static void open_pty(void)
 {
@@ -442,6 +460,7 @@ int main(int argc, char **argv)
     sigaction(SIGINT, &sa, NULL);
     sigaction(SIGUSR1, &sa, NULL);
 
+    take_link_lock();
     open_pty();
     exchange_with_plant(); /* sensors read the rig before the first instruction */
     start_timers();
@@ -482,6 +501,8 @@ int main(int argc, char **argv)
             "%llu bytes to nobody\n", (double)now_cycles() / avr->frequency,
             100.0 * (double)sleeping_cycles / (double)(now_cycles() ? now_cycles() : 1),
             (unsigned long long)lag_resets, (unsigned long long)tx_dropped);
-    unlink(link_path);
+    unlink(link_path); /* the files first, then the lock: no newcomer's lock file is removed */
+    unlink(lock_path);
+    close(lock_fd);
     return exit_code;
 }

@@ -10,6 +10,7 @@ from __future__ import annotations
 import contextlib
 import os
 import select
+import shutil
 import subprocess
 import sys
 import tempfile
@@ -33,8 +34,10 @@ class EmulatedBoard:
         seed: int | None = None,
         trace: str | os.PathLike[str] | None = None,
     ) -> None:
+        self._tmpdir: str | None = None
         if link_path is None:
-            link_path = Path(tempfile.mkdtemp(prefix="octogripper_emu_")) / "board"
+            self._tmpdir = tempfile.mkdtemp(prefix="octogripper_emu_")
+            link_path = Path(self._tmpdir) / "board"
         self.link_path = Path(link_path)
         self.options = ["--scene", scene, "--gripper", gripper, "--noise-kpa", str(noise_kpa)]
         self.options += ["--output", output]
@@ -69,6 +72,13 @@ class EmulatedBoard:
         process, self._process = self._process, None
         if process is None:
             return
+        try:
+            self._end(process)
+        finally:
+            if self._tmpdir is not None:
+                shutil.rmtree(self._tmpdir, ignore_errors=True)
+
+    def _end(self, process: subprocess.Popen[bytes]) -> None:
         with contextlib.suppress(OSError):
             process.stdin.close()  # type: ignore[union-attr]
         process.terminate()
