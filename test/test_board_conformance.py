@@ -79,7 +79,7 @@ def test_handshake_answers_as_documented(host: WireHost) -> None:
 def test_telemetry_follows_rate(host: WireHost) -> None:
     ok(host, "RATE", "50")
     mark = host.mark()
-    host.heartbeat_for(1.2)
+    host.heartbeat_for(0.8)
     tels = host.telemetry_since(mark)[1:]
     assert 48.0 <= rate_hz(tels) <= 52.0
     assert all(p.seq_distance(b.seq, a.seq) == 1 for a, b in itertools.pairwise(tels))
@@ -89,7 +89,7 @@ def test_telemetry_follows_rate(host: WireHost) -> None:
     assert host.telemetry_since(mark)[1:] == []  # at most one was already on its way
     mark = host.mark()
     ok(host, "RATE", "200")  # restarts the schedule: a frame follows at once
-    host.heartbeat_for(0.6)
+    host.heartbeat_for(0.4)
     assert 190.0 <= rate_hz(host.telemetry_since(mark)) <= 210.0
 
 
@@ -97,7 +97,7 @@ def test_setpoint_ramps_at_the_limit_and_falls_at_once(host: WireHost) -> None:
     ok(host, "LIM", "250", "200", "120", "500")  # 200 kPa/s
     mark = host.mark()
     assert ok(host, "INF", "100.0") == ("INF", "100.0")
-    host.heartbeat_for(0.9)
+    host.heartbeat_for(0.8)
     tels = host.telemetry_since(mark)
     assert all(t.status & INFLATING for t in tels[2:])
 
@@ -115,11 +115,11 @@ def test_setpoint_ramps_at_the_limit_and_falls_at_once(host: WireHost) -> None:
 
 def test_vacuum_on_and_off(host: WireHost) -> None:
     assert ok(host, "VAC", "-80.0") == ("VAC", "-80.0")
-    host.heartbeat_for(1.5)
+    host.heartbeat_for(1.0)
     tel = host.latest_telemetry()
     assert tel.status & VACUUM_ON and tel.vacuum_kpa < -50.0  # open suckers: near -60
     ok(host, "VAC", "0.0")
-    host.heartbeat_for(0.4)
+    host.heartbeat_for(0.3)
     tel = host.latest_telemetry()
     assert tel.status == VENTED | ARMED and tel.vacuum_kpa > -3.0
 
@@ -187,7 +187,7 @@ def test_dwell_vents_the_inflation_line_only(host: WireHost) -> None:
     ok(host, "VAC", "-80.0")
     mark = host.mark()
     ok(host, "INF", "100.0")
-    host.heartbeat_for(1.5)
+    host.heartbeat_for(1.1)
     tels = host.telemetry_since(mark)
     over = next(t for t in tels if t.inflation_kpa > 20.0)
     trip = next(t for t in tels if t.faults & 0x10)
