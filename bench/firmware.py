@@ -10,7 +10,9 @@ machine's load does not enter it. For each scenario a fresh emulated board runs 
   limit at 115200 8N1 for 42-byte frames (274/s) and against simavr's own UART ceiling;
 - MCU load: the share of cycles awake, and the control cycle's cost in cycles (the probe pin
   D12 is high while it runs, interrupts included), idle and while both loops are working;
-- latency: from a setpoint frame's last byte arriving to the valve output changing.
+- latency: from a setpoint frame's last byte arriving to the valve output changing;
+- a chart (bench/out/firmware_boards.png): one command script on the simulated board and on
+  both firmware builds, so the on-off valves' steps at low pressure can be seen.
 """
 
 from __future__ import annotations
@@ -27,6 +29,23 @@ import serial
 
 from octogripper_ros import protocol as p
 from octogripper_ros.emulated import EmulatedBoard
+from octogripper_ros.sim.board import SimBoard
+from octogripper_ros.sim.grippers import gripper_params
+from octogripper_ros.sim.pty_runner import PtyBoardRunner
+from octogripper_ros.sim.scene import load_scene
+from octogripper_ros.sim.world import SensorParams, SimWorld
+
+OUT = Path(__file__).resolve().parent / "out" / "firmware_boards.png"
+SCRIPT = (  # (time s, request): the same commands for every board
+    (0.2, ("LIM", "250", "2000", "120", "500")),
+    (0.2, ("VAC", "-80.0")),
+    (0.3, ("INF", "250.0")),
+    (1.1, ("INF", "120.0")),
+    (1.9, ("INF", "30.0")),
+    (2.7, ("INF", "0.0")),
+    (3.1, ("VAC", "0.0")),
+)
+SCRIPT_END_S = 3.6
 
 F_CPU = 16_000_000
 WIRE_BAUD = 115_200
@@ -240,6 +259,69 @@ def latency(trials: int) -> None:
         )
 
 
+def play_script(host: Host) -> list[p.Telemetry]:
+    start = time.monotonic()
+    for at, (kind, *fields) in SCRIPT:
+        while time.monotonic() - start < at:
+            host.request("HB")
+            time.sleep(0.05)
+        host.request(kind, *fields)
+    while time.monotonic() - start < SCRIPT_END_S:
+        host.request("HB")
+        time.sleep(0.05)
+    tels = [p.Telemetry.from_frame(f) for f in host.frames if f.kind == "TEL"]
+    t0 = tels[0].board_time_ms
+    return [t for t in tels if t.board_time_ms - t0 <= SCRIPT_END_S * 1000 + 500]
+
+
+def boards_chart() -> None:
+    print(f"== one script on three boards: {OUT}")
+    runs: dict[str, list[p.Telemetry]] = {}
+    world = SimWorld(
+        gripper_params("alpha_4_5"),
+        load_scene("empty"),
+        SensorParams(0.3, seed=1),
+        SensorParams(0.3, seed=2),
+    )
+    with PtyBoardRunner(SimBoard(world)) as runner:
+        host = Host(runner.link_path)
+        host.wait_streaming()
+        runs["simulated board"] = play_script(host)
+        host.close()
+    for output in ("valves", "proportional"):
+        with EmulatedBoard(scene="empty", noise_kpa=0.3, seed=1, output=output) as board:
+            host = Host(board.link_path)
+            host.wait_streaming()
+            runs[f"firmware, {output}"] = play_script(host)
+            host.close()
+    import matplotlib
+
+    matplotlib.use("Agg")
+    import matplotlib.pyplot as plt
+
+    fig, (inf, vac) = plt.subplots(2, 1, sharex=True, figsize=(10, 6))
+    for name, tels in runs.items():
+        t0 = tels[0].board_time_ms
+        t = [(x.board_time_ms - t0) / 1000.0 for x in tels]
+        inf.plot(t, [x.inflation_kpa for x in tels], label=name, lw=1.2)
+        vac.plot(t, [x.vacuum_kpa for x in tels], label=name, lw=1.2)
+    inf.set_ylabel("inflation (kPa)")
+    vac.set_ylabel("vacuum (kPa)")
+    vac.set_xlabel("board time since the first frame (s; the script's times are host times)")
+    inf.legend(loc="upper right")
+    inf.set_title("INF 250 -> 120 -> 30 -> 0 kPa and VAC -80 -> 0 on each board (empty scene)")
+    for ax in (inf, vac):
+        ax.grid(alpha=0.3)
+    OUT.parent.mkdir(parents=True, exist_ok=True)
+    fig.tight_layout()
+    fig.savefig(OUT, dpi=110)
+    for name, tels in runs.items():
+        t0 = tels[0].board_time_ms
+        for lo, hi, what in ((0.9, 1.1, 250), (1.7, 1.9, 120), (2.4, 2.6, 30)):
+            held = [x.inflation_kpa for x in tels if lo <= (x.board_time_ms - t0) / 1000 <= hi]
+            print(f"  {name}: holding {what} kPa: {min(held):.1f} .. {max(held):.1f} kPa")
+
+
 def main() -> None:
     parser = argparse.ArgumentParser(description=__doc__)
     parser.add_argument("--seconds", type=float, default=2.0)
@@ -248,6 +330,7 @@ def main() -> None:
     telemetry(args.seconds)
     load(args.seconds)
     latency(args.trials)
+    boards_chart()
 
 
 if __name__ == "__main__":
