@@ -35,6 +35,25 @@ def library() -> ctypes.CDLL:
         ctypes.c_size_t,
     ]
     lib.octo_board_receive.restype = ctypes.c_size_t
+    lib.octo_board_control.argtypes = [
+        ctypes.c_void_p,
+        ctypes.c_uint32,
+        ctypes.c_float,
+        ctypes.c_float,
+    ]
+    lib.octo_board_telemetry.argtypes = [
+        ctypes.c_void_p,
+        ctypes.c_uint32,
+        ctypes.c_char_p,
+        ctypes.c_size_t,
+    ]
+    lib.octo_board_telemetry.restype = ctypes.c_size_t
+    lib.octo_board_sensor_fault.argtypes = [ctypes.c_void_p]
+    lib.octo_board_target.argtypes = [ctypes.c_void_p]
+    for name in ("octo_board_faults", "octo_board_status"):
+        getattr(lib, name).argtypes = [ctypes.c_void_p]
+        getattr(lib, name).restype = ctypes.c_uint8
+    lib.octo_board_target.restype = ctypes.c_float
     return lib
 
 
@@ -76,6 +95,39 @@ class CBoard:
         out = ctypes.create_string_buffer(OUT_CAP)
         n = self.lib.octo_board_receive(self.handle, data, len(data), now_ms, out, OUT_CAP)
         return out.raw[:n]
+
+    def request(self, seq: int, kind: str, *fields: str, now_ms: int = 0) -> p.Frame:
+        (answer,) = p.FrameDecoder().feed(
+            self.receive(p.encode(p.Frame(seq, kind, fields)), now_ms)
+        )
+        return answer
+
+    def control(self, now_ms: int, inflation_kpa: float = 0.0, vacuum_kpa: float = 0.0) -> None:
+        """One control cycle at now_ms with these measurements."""
+        self.lib.octo_board_control(self.handle, now_ms, inflation_kpa, vacuum_kpa)
+
+    def telemetry(self, now_ms: int) -> list[p.Telemetry]:
+        """The TEL frames the firmware's loop would send at now_ms."""
+        out = ctypes.create_string_buffer(OUT_CAP)
+        n = self.lib.octo_board_telemetry(self.handle, now_ms, out, OUT_CAP)
+        return [p.Telemetry.from_frame(f) for f in p.FrameDecoder().feed(out.raw[:n])]
+
+    def sensor_fault(self) -> None:
+        """From now on the inflation sensor reads outside its range."""
+        self.lib.octo_board_sensor_fault(self.handle)
+
+    @property
+    def faults(self) -> int:
+        return self.lib.octo_board_faults(self.handle)
+
+    @property
+    def status(self) -> int:
+        return self.lib.octo_board_status(self.handle)
+
+    @property
+    def target_kpa(self) -> float:
+        """The ramped inflation target the pressure loop follows."""
+        return self.lib.octo_board_target(self.handle)
 
 
 def protocol_md() -> str:

@@ -97,6 +97,12 @@ size_t octo_board_receive(void *hp, const uint8_t *data, size_t len, uint32_t no
     return at;
 }
 
+/* The next control cycles see a sensor out of its range (a cut wire). */
+void octo_board_sensor_fault(void *hp)
+{
+    ((host_board_t *)hp)->measured.inflation_sensor_ok = false;
+}
+
 void octo_board_control(void *hp, uint32_t now_ms, float inflation_kpa, float vacuum_kpa)
 {
     host_board_t *h = hp;
@@ -120,3 +126,7 @@ size_t octo_board_telemetry(void *hp, uint32_t now_ms, char *out, size_t cap)
 }
 
 float octo_board_target(void *hp) { return ((host_board_t *)hp)->board.inflation_target_kpa; }
+
+uint8_t octo_board_faults(void *hp) { return ((host_board_t *)hp)->board.faults; }
+
+uint8_t octo_board_status(void *hp) { return board_status(&((host_board_t *)hp)->board); }
