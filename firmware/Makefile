@@ -15,8 +15,9 @@ HEADERS := $(wildcard include/*.h src/core/*.h src/avr/*.h)
 INCLUDES := -Iinclude -Isrc/core -Isrc/avr
 
 AVR_CC := avr-gcc
+# EXTRA_CFLAGS=-DBOARD_HAS_INFLATION=0 (or _VACUUM=0) builds a board for one line of a split rig.
 AVR_CFLAGS := -mmcu=$(MCU) -DF_CPU=$(F_CPU) -Os -std=gnu11 -Wall -Wextra -Werror \
-	-ffunction-sections -fdata-sections -fshort-enums $(INCLUDES)
+	-ffunction-sections -fdata-sections -fshort-enums $(INCLUDES) $(EXTRA_CFLAGS)
 AVR_LDFLAGS := -mmcu=$(MCU) -Wl,--gc-sections
 
 HOST_CFLAGS := -O2 -std=c11 -Wall -Wextra -Werror -fPIC $(INCLUDES)
@@ -50,10 +51,14 @@ emulator: $(BUILD)/octoboard-emu
 $(BUILD)/octoboard-emu: harness/octoboard_emu.c include/pins.h | $(BUILD)
 	gcc $(SIMAVR_CFLAGS) $< -o $@ $(SIMAVR_LIBS)
 
-host: $(BUILD)/libocto_core.so $(BUILD)/test_core
+host: $(BUILD)/libocto_core.so $(BUILD)/libocto_core_vac.so $(BUILD)/test_core
 
 $(BUILD)/libocto_core.so: test/host_api.c $(CORE_SRC) $(HEADERS) | $(BUILD)
 	gcc $(HOST_CFLAGS) -shared test/host_api.c $(CORE_SRC) -o $@ -lm
+
+# A vacuum-only board (the vacuum generator's half of a split rig), for the host tests.
+$(BUILD)/libocto_core_vac.so: test/host_api.c $(CORE_SRC) $(HEADERS) | $(BUILD)
+	gcc $(HOST_CFLAGS) -DBOARD_HAS_INFLATION=0 -shared test/host_api.c $(CORE_SRC) -o $@ -lm
 
 $(BUILD)/test_core: test/test_core.c $(CORE_SRC) $(HEADERS) | $(BUILD)
 	gcc $(HOST_CFLAGS) test/test_core.c $(CORE_SRC) -o $@ -lm

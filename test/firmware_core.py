@@ -11,8 +11,9 @@ from octogripper_ros.emulated.paths import built
 OUT_CAP = 1 << 16
 
 
-def library() -> ctypes.CDLL:
-    lib = ctypes.CDLL(str(built("libocto_core.so")))
+def library(name: str = "libocto_core.so") -> ctypes.CDLL:
+    """The core as built for the host; libocto_core_vac.so is a vacuum-only board."""
+    lib = ctypes.CDLL(str(built(name)))
     lib.octo_decoder_new.restype = ctypes.c_void_p
     lib.octo_decoder_free.argtypes = [ctypes.c_void_p]
     lib.octo_decoder_feed.argtypes = [

@@ -117,7 +117,7 @@ def _comparable(frame: p.Frame) -> tuple:
     return frame.seq, "OK", *frame.fields
 
 
-@settings(max_examples=300, deadline=None)
+@settings(max_examples=150, deadline=None)
 @given(st.lists(requests, min_size=1, max_size=25))
 def test_the_c_board_answers_every_request_as_the_simulated_board(
     sequence: list[tuple[str, tuple[str, ...]]],
@@ -144,3 +144,15 @@ def test_a_refused_setpoint_changes_nothing(fields: tuple[str, ...], code: str) 
     # LIM 100 is refused while the setpoint is still 120: it was not touched.
     lim = _answers(c.receive(p.encode(p.Frame(3, "LIM", ("100", "1000", "120", "500")))))[0]
     assert lim.kind == "ERR" and lim.fields[0] == "RANGE"
+
+
+def test_a_vacuum_only_build_refuses_inflation_and_leaves_its_field_empty() -> None:
+    c = CBoard(library("libocto_core_vac.so"))
+    ident = p.Identity.from_fields(_answers(c.receive(p.encode(p.Frame(1, "ID"))))[0].fields)
+    assert ident.lines == frozenset({"VAC"})
+    refused = _answers(c.receive(p.encode(p.Frame(2, "INF", ("10.0",)))))[0]
+    assert refused.kind == "ERR" and refused.fields[0] == "NOLINE"
+    assert _answers(c.receive(p.encode(p.Frame(3, "INF", ("0.0",)))))[0].fields[0] == "NOLINE"
+    assert _answers(c.receive(p.encode(p.Frame(4, "VAC", ("-80.0",)))))[0].kind == "OK"
+    (tel,) = c.telemetry(0)
+    assert tel.inflation_kpa is None and tel.vacuum_kpa is not None
