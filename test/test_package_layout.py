@@ -2,6 +2,7 @@
 
 from __future__ import annotations
 
+import ast
 import os
 import py_compile
 import shutil
@@ -17,32 +18,55 @@ PKG = "octogripper_ros"
 EXECUTABLES = ("driver_node", "sim_board_node")
 
 
-@pytest.fixture(scope="module")
-def install(tmp_path_factory: pytest.TempPathFactory) -> Path:
-    colcon = Path(sys.executable).with_name("colcon")
-    if not colcon.exists():
-        colcon = Path(shutil.which("colcon") or "colcon")
-    work = tmp_path_factory.mktemp("colcon")
-    result = subprocess.run(
-        [
-            str(colcon),
-            "--log-base",
-            str(work / "log"),
-            "build",
-            "--base-paths",
-            str(ROOT),
-            "--build-base",
-            str(work / "build"),
-            "--install-base",
-            str(work / "install"),
-        ],
+def colcon(work: Path, *args: str, env: dict[str, str] | None = None):
+    exe = Path(sys.executable).with_name("colcon")
+    if not exe.exists():
+        exe = Path(shutil.which("colcon") or "colcon")
+    return subprocess.run(
+        [str(exe), "--log-base", str(work / "log"), *args],
         cwd=work,
         capture_output=True,
         text=True,
         timeout=300,
+        env=env,
     )
+
+
+def bases(work: Path) -> list[str]:
+    return [
+        "--base-paths",
+        str(ROOT),
+        "--build-base",
+        str(work / "build"),
+        "--install-base",
+        str(work / "install"),
+    ]
+
+
+@pytest.fixture(scope="module")
+def workspace(tmp_path_factory: pytest.TempPathFactory) -> Path:
+    work = tmp_path_factory.mktemp("colcon")
+    result = colcon(work, "build", *bases(work))
     assert result.returncode == 0, result.stdout + result.stderr
-    return work / "install" / PKG
+    return work
+
+
+@pytest.fixture(scope="module")
+def install(workspace: Path) -> Path:
+    return workspace / "install" / PKG
+
+
+def test_colcon_test_runs_pytest_and_test_result_counts_what_ran(workspace: Path) -> None:
+    # One quick test, from a shell that would let DDS out: the run confines itself anyway.
+    env = dict(os.environ, ROS_AUTOMATIC_DISCOVERY_RANGE="SUBNET")
+    only = "test/test_reporting.py::test_keys_are_independent"
+    result = colcon(workspace, "test", *bases(workspace), "--pytest-args", only, env=env)
+    assert result.returncode == 0, result.stdout + result.stderr
+    summary = colcon(workspace, "test-result", "--test-result-base", str(workspace / "build"))
+    assert "Summary: 1 test, 0 errors, 0 failures, 0 skipped" in summary.stdout, summary.stdout
+    log = (workspace / "log" / "latest_test" / PKG / "stdout_stderr.log").read_text()
+    assert "-m pytest" in log or "passed" in log
+    assert "confined to localhost" in log and "SUBNET ignored" in log
 
 
 def test_executables_are_where_ros2_run_looks(install: Path) -> None:
@@ -82,10 +106,62 @@ def test_package_xml_is_format_3_ament_python() -> None:
     assert root.get("format") == "3"
     assert root.findtext("name") == PKG
     assert root.find("export/build_type").text == "ament_python"
-    deps = {e.text for e in root.iter("exec_depend")}
-    assert {"rclpy", "python3-serial", "sensor_msgs", "std_srvs", "diagnostic_msgs"} <= deps
+
+
+# rosdep keys of the Python libraries the code imports (the ROS packages keep their names).
+PYTHON_KEYS = {
+    "serial": "python3-serial",
+    "numpy": "python3-numpy",
+    "scipy": "python3-scipy",
+    "yaml": "python3-yaml",
+    "matplotlib": "python3-matplotlib",
+    "pytest": "python3-pytest",
+    "hypothesis": "python3-hypothesis",
+}
+
+
+def imported(*folders: str) -> set[str]:
+    """rosdep keys of every module imported under these folders (not stdlib, not our own)."""
+    ours = {PKG} | {p.stem for p in (ROOT / "test").glob("*.py")}
+    names: set[str] = set()
+    for folder in folders:
+        for path in (ROOT / folder).rglob("*.py"):
+            for node in ast.walk(ast.parse(path.read_text())):
+                if isinstance(node, ast.Import):
+                    names |= {a.name.split(".")[0] for a in node.names}
+                elif isinstance(node, ast.ImportFrom) and node.level == 0 and node.module:
+                    names.add(node.module.split(".")[0])
+    names -= set(sys.stdlib_module_names) | ours
+    return {PYTHON_KEYS.get(n, n) for n in names}
+
+
+def test_package_xml_declares_exactly_what_the_code_imports() -> None:
+    root = ET.parse(ROOT / "package.xml").getroot()
+    run = {e.text for e in root.iter("exec_depend")}
+    test = {e.text for e in root.iter("test_depend")}
+    assert run == imported(PKG, "launch"), "exec_depend must match the run-time imports"
+    # colcon runs test_package_layout's builds; nothing imports it.
+    assert test | run >= imported("test") and "python3-colcon-common-extensions" in test
+    assert test - {"python3-colcon-common-extensions"} <= imported("test") - run
 
 
 def test_launch_files_compile() -> None:
     for path in (ROOT / "launch").glob("*.launch.py"):
         py_compile.compile(str(path), doraise=True)
+
+
+def test_launch_files_start_the_driver_as_a_lifecycle_node() -> None:
+    for path in (ROOT / "launch").glob("*.launch.py"):
+        calls = [
+            node
+            for node in ast.walk(ast.parse(path.read_text()))
+            if isinstance(node, ast.Call)
+            and any(
+                kw.arg == "executable" and getattr(kw.value, "value", None) == "driver_node"
+                for kw in node.keywords
+            )
+        ]
+        for call in calls:
+            assert getattr(call.func, "id", "") == "LifecycleNode", path.name
+            assert any(kw.arg == "namespace" for kw in call.keywords), path.name
+        assert calls or "driver_node" not in path.read_text(), path.name

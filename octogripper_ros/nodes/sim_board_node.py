@@ -8,6 +8,8 @@ Fault injection for tests and demos (std_srvs/SetBool, private names):
 
 from __future__ import annotations
 
+from typing import Any
+
 from rclpy.node import Node
 from std_srvs.srv import SetBool
 
@@ -15,7 +17,7 @@ from ..sim.__main__ import build_runner
 from ..sim.factory import LINE_CHOICES
 from ..sim.grippers import FILL_TIME_S
 from ..sim.scene import SceneError
-from .common import Param, ParameterError, declare_all, run_node
+from .common import Param, ParameterError, check_no_unknown_parameters, declare_all, run_node
 
 PARAMS = [
     Param("link_path", "/tmp/octogripper_sim/board", "symlink to the simulated board's pty"),
@@ -27,15 +29,21 @@ PARAMS = [
 
 
 class SimBoardNode(Node):
-    def __init__(self, name: str = "octogripper_sim_board", **kwargs: object) -> None:
+    def __init__(self, name: str = "octogripper_sim_board", **kwargs: Any) -> None:
+        kwargs.setdefault("automatically_declare_parameters_from_overrides", True)
         super().__init__(name, **kwargs)
         v = declare_all(self, PARAMS)
+        check_no_unknown_parameters(self, PARAMS)
         try:
             self.runner = build_runner(
                 v["link_path"], v["scene"], v["gripper"], v["noise_kpa"], v["lines"]
             )
         except SceneError as exc:
             raise ParameterError(f"parameter 'scene': {exc}") from exc
+        except UnicodeDecodeError:
+            raise ParameterError(
+                f"parameter 'scene': {v['scene']} is not a text file (not UTF-8)"
+            ) from None
         self.runner.start()
         self.create_service(SetBool, "~/cut_link", self._on_cut_link)
         self.create_service(SetBool, "~/freeze", self._on_freeze)
