@@ -156,3 +156,17 @@ def test_the_proportional_valve_build_holds_any_pressure() -> None:
     finally:
         host.close()
         board.stop()
+
+
+def test_the_port_can_be_closed_and_opened_again() -> None:
+    board = FirmwareUnderTest()
+    try:
+        for _ in range(3):  # what the driver does on every reconnect
+            host = WireHost(board.link_path)
+            try:
+                host.wait_telemetry(lambda _t: True, 5.0, "the board streaming")
+                assert ok(host, "ID")[1].startswith("octoboard")
+            finally:
+                host.close()
+    finally:
+        board.stop()
