@@ -105,8 +105,9 @@ def test_setpoint_ramps_at_the_limit_and_falls_at_once(host: WireHost) -> None:
         return next(t.board_time_ms for t in tels if t.inflation_kpa >= kpa)
 
     # 20 -> 80 kPa at 200 kPa/s takes 0.3 s; the supply alone would do it in ~15 ms.
-    assert 270 <= first_over(80.0) - first_over(20.0) <= 400
-    assert abs(tels[-1].inflation_kpa - 100.0) < 4.0
+    trace = [(t.board_time_ms, t.inflation_kpa) for t in tels]
+    assert 270 <= first_over(80.0) - first_over(20.0) <= 400, trace
+    assert abs(tels[-1].inflation_kpa - 100.0) < 4.0, trace
     mark = host.mark()
     ok(host, "INF", "0.0")
     host.heartbeat_for(0.3)
