@@ -121,6 +121,11 @@ def encode(frame: Frame) -> bytes:
     return line
 
 
+def check_request(kind: str, fields: tuple[str, ...]) -> None:
+    """Raise ProtocolError unless this request can be framed with any sequence number."""
+    encode(Frame(SEQ_MODULO - 1, kind, fields))  # the longest seq: 5 digits
+
+
 def parse_line(line: bytes) -> Frame:
     """Parse one complete frame, '$' to '\\n' inclusive; raise ProtocolError if it is not one."""
     if len(line) > MAX_FRAME_LEN:
@@ -210,6 +215,11 @@ class FrameDecoder:
             else:
                 self.stats.frames_ok += 1
         return frames
+
+    @property
+    def pending_bytes(self) -> int:
+        """Bytes held back as the start of a frame not complete yet (<= MAX_FRAME_LEN)."""
+        return len(self._buffer)
 
     def reset(self) -> None:
         """Forget a partial frame (after the link was re-opened)."""

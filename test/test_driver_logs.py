@@ -50,15 +50,15 @@ def test_a_flood_of_bad_setpoints_logs_one_line_and_the_status_clears_after(rig:
 
 def test_a_stopped_stream_is_stale_and_ok_again_once_it_flows(rig: Rig) -> None:
     wait_until(lambda: level_is(rig, "pressures", OK), 3.0, "OK while streaming")
-    rig.board.telemetry_hz = 0.0  # the board keeps answering but stops streaming
+    rig.board.publish_rate_hz = 0.0  # the board keeps answering but stops streaming
     wait_until(lambda: level_is(rig, "pressures", STALE, "no inflation readings"), 4.0, "STALE")
     assert level_is(rig, "link", OK)  # the link itself is fine: the status says which part
-    rig.board.telemetry_hz = 100.0
+    rig.board.publish_rate_hz = 100.0
     wait_until(lambda: level_is(rig, "pressures", OK), 4.0, "OK again")
 
 
 def test_a_pulled_cable_is_logged_once_and_the_headline_names_the_cause(rig: Rig) -> None:
-    runner = rig.driver.hardware.runners[0]
+    runner = rig.driver.sim_boards[0]
     runner.cut_link()
     wait_until(
         lambda: (

@@ -13,6 +13,7 @@ from diagnostic_msgs.msg import DiagnosticArray
 from helpers import wait_until
 from task_graph import Graph, assert_safe, fast_profile, graph, scene_file
 
+from octogripper_ros.hardware import Line
 from octogripper_ros.model.geometry import Design
 from octogripper_ros.task.effort import EffortModel
 
@@ -175,6 +176,11 @@ def test_no_contact_aborts_with_the_reason(tmp_path: Path) -> None:
         vacuum_off(g)
 
 
+def vacuum_seen_by_driver(g: Graph) -> float:
+    sample = g.driver.hardware.last.get(Line.VACUUM)
+    return sample.kpa if sample is not None else 0.0
+
+
 def test_link_cut_mid_goal_aborts_with_the_reason(tmp_path: Path) -> None:
     profile = fast_profile(tmp_path, attach_timeout_s=8.0)
     with graph(scene_file(tmp_path, "sheet", contact_delay_s=5.0), profile) as g:
@@ -182,7 +188,10 @@ def test_link_cut_mid_goal_aborts_with_the_reason(tmp_path: Path) -> None:
         client = GripperClient(g.user)
         handle = client.send(1.0)
         g.wait_phase("attach")
-        g.driver.hardware.runners[0].cut_link()
+        # Cut once the vacuum is building (its command answered), not during the call itself:
+        # a call the cut interrupts fails as a driver fault, a different (also tested) reason.
+        wait_until(lambda: vacuum_seen_by_driver(g) < -20.0, 5.0, "vacuum building")
+        g.driver.sim_boards[0].cut_link()
         outcome = client.outcome(handle, timeout=10.0)
         assert outcome.status == "aborted" and not outcome.result.reached_goal
         wait_until(lambda: diagnostics.get("last_reason") == "link_lost", 3.0, "reason")

@@ -106,9 +106,7 @@ def pressures_status(
 ) -> DiagnosticStatus:
     """Board faults, the telemetry streams' present rates, refusals in the last period
     (`period` None: too soon after (re)connecting to judge a rate)."""
-    faults = p.Fault(0)
-    for sample in list(hw.last.values()):
-        faults |= sample.faults
+    faults = hw.latched_faults  # per board, as each board's telemetry last said
     if period is None:
         period = Period(1.0, {}, 0)
     rates = {line: n / period.seconds for line, n in period.samples.items()}

@@ -6,32 +6,36 @@ import errno
 import os
 from typing import Any
 
-from ..hardware import SIM_PORT, HardwareSettings, SimSettings
+from ..driver_settings import SIM_PORT, DriverSettings, SettingsError, driver_settings
+from ..hardware import HardwareSettings
 from ..link import LinkSettings, describe_open_error
-from ..safety import HARD_CAP_INFLATION_KPA, EnvelopeError, SafetyEnvelope
-from ..sim.grippers import FILL_TIME_S, gripper_params
-from ..sim.scene import SceneError, load_scene
+from ..safety import HARD_CAP_INFLATION_KPA, SafetyEnvelope
+from ..sim.factory import SimSettings
+from ..sim.grippers import FILL_TIME_S
 from .common import Change, Param, ParameterError, coerce
 
 CONFIGURE, LIVE, STARTUP = Change.CONFIGURE, Change.LIVE, Change.STARTUP
+# Defaults come from the settings dataclasses: declared once, config/driver.yaml checked
+# against them (test_driver_settings).
+LINK, ENVELOPE, HARDWARE, SIM = LinkSettings(), SafetyEnvelope(), HardwareSettings(), SimSettings()
 
 PARAMS = [
     Param(
         "port",
-        "sim",
+        HARDWARE.port,
         "serial port of the board with the regulator ('sim' = simulated)",
         change=CONFIGURE,
     ),
     Param(
         "vacuum_port",
-        "",
+        HARDWARE.vacuum_port,
         "serial port of a separate vacuum board ('' = same as port)",
         change=CONFIGURE,
     ),
-    Param("baud", 115200, "serial baud rate", 1200, 4_000_000, change=CONFIGURE),
+    Param("baud", LINK.baud, "serial baud rate", 1200, 4_000_000, change=CONFIGURE),
     Param(
         "publish_rate_hz",
-        100.0,
+        LINK.publish_rate_hz,
         "pressure telemetry and publish rate",
         1.0,
         2000.0,
@@ -47,7 +51,7 @@ PARAMS = [
     ),
     Param(
         "max_inflation_kpa",
-        250.0,
+        ENVELOPE.max_inflation_kpa,
         "largest inflation setpoint accepted, kPa gauge "
         "(lowered at once while configured; raised only at configure)",
         1.0,
@@ -57,37 +61,56 @@ PARAMS = [
     # Ranges end at the reference firmware's own ceilings: a board refuses a looser LIM.
     Param(
         "ramp_kpa_per_s",
-        2000.0,
+        ENVELOPE.ramp_kpa_per_s,
         "fastest rise of the inflation setpoint",
         1.0,
         5000.0,
         change=CONFIGURE,
     ),
     Param(
-        "max_dwell_s", 120.0, "longest time the arm may stay inflated", 1.0, 120.0, change=CONFIGURE
+        "max_dwell_s",
+        ENVELOPE.max_dwell_s,
+        "longest time the arm may stay inflated",
+        1.0,
+        120.0,
+        change=CONFIGURE,
     ),
     Param(
         "vacuum_level_kpa",
-        -80.0,
+        HARDWARE.vacuum_level_kpa,
         "vacuum commanded by set_vacuum true, kPa gauge",
-        -90.0,
+        ENVELOPE.min_vacuum_kpa,  # the board's floor: deeper is refused on the wire
         -5.0,
         change=CONFIGURE,
     ),
     Param(
         "watchdog_timeout_ms",
-        500.0,
+        HARDWARE.watchdog_timeout_ms,
         "board vents if the host is silent this long",
         50.0,
         10000.0,
         change=CONFIGURE,
     ),
-    Param("heartbeat_period_s", 0.1, "host heartbeat period", 0.01, 2.0, change=CONFIGURE),
-    Param("ack_timeout_s", 0.2, "time to wait for each answer", 0.005, 5.0, change=CONFIGURE),
-    Param("retries", 2, "resends of an unanswered request", 0, 10, change=CONFIGURE),
+    Param(
+        "heartbeat_period_s",
+        LINK.heartbeat_period_s,
+        "host heartbeat period",
+        0.01,
+        2.0,
+        change=CONFIGURE,
+    ),
+    Param(
+        "ack_timeout_s",
+        LINK.ack_timeout_s,
+        "time to wait for each answer",
+        0.005,
+        5.0,
+        change=CONFIGURE,
+    ),
+    Param("retries", LINK.retries, "resends of an unanswered request", 0, 10, change=CONFIGURE),
     Param(
         "reconnect_period_s",
-        0.5,
+        LINK.reconnect_period_s,
         "pause between attempts to (re)open the port",
         0.05,
         30.0,
@@ -95,7 +118,7 @@ PARAMS = [
     ),
     Param(
         "board_model_prefix",
-        "octoboard",
+        LINK.board_model_prefix,
         "expected start of the board's identify answer",
         change=CONFIGURE,
     ),
@@ -133,20 +156,20 @@ PARAMS = [
     ),
     Param(
         "sim_scene",
-        "sheet",
+        SIM.scene,
         "scene of the simulated board (name in config/scenes or path)",
         change=CONFIGURE,
     ),
     Param(
         "sim_gripper",
-        "alpha_4_5",
+        SIM.gripper,
         "gripper the simulated board plays",
         choices=tuple(FILL_TIME_S),
         change=CONFIGURE,
     ),
     Param(
         "sim_noise_kpa",
-        0.3,
+        SIM.noise_kpa,
         "simulated sensor noise (standard deviation)",
         0.0,
         10.0,
@@ -154,7 +177,7 @@ PARAMS = [
     ),
     Param(
         "sim_link_path",
-        "",
+        SIM.link_path,
         "where the simulated board's pty appears ('' = temporary path)",
         change=CONFIGURE,
     ),
@@ -169,7 +192,7 @@ PARAMS = [
     Param("shape_rate_hz", 10.0, "rate of the arm_shape marker (0 = off)", 0.0, 50.0, change=LIVE),
     Param(
         "sim_seed",
-        -1,
+        SIM.seed,
         "seed of the simulated sensor noise (-1 = random)",
         -1,
         2**31 - 1,
@@ -177,7 +200,7 @@ PARAMS = [
     ),
     Param(
         "sim_leak_per_s",
-        0.0,
+        SIM.leak_per_s,
         "simulated inflation leak, share of pressure lost per s",
         0.0,
         10.0,
@@ -187,55 +210,12 @@ PARAMS = [
 SPECS = {spec.name: spec for spec in PARAMS}
 
 
-def hardware_settings(v: dict[str, Any]) -> HardwareSettings:
-    """Build and cross-check the hardware settings; raise ParameterError naming the culprit."""
+def settings_from(v: dict[str, Any]) -> DriverSettings:
+    """The one typed settings object the parameters make; ParameterError names the culprit."""
     try:
-        envelope = SafetyEnvelope(
-            max_inflation_kpa=v["max_inflation_kpa"],
-            min_vacuum_kpa=min(-80.0, v["vacuum_level_kpa"]),
-            ramp_kpa_per_s=v["ramp_kpa_per_s"],
-            max_dwell_s=v["max_dwell_s"],
-        )
-    except EnvelopeError as exc:
-        raise ParameterError(f"parameter {exc}") from exc
-    if v["heartbeat_period_s"] * 1000.0 >= v["watchdog_timeout_ms"] / 2:
-        raise ParameterError(
-            "parameter 'heartbeat_period_s' must be under half of 'watchdog_timeout_ms'"
-        )
-    if v["vacuum_port"] and v["vacuum_port"] == v["port"] and v["port"] != SIM_PORT:
-        raise ParameterError("parameter 'vacuum_port' names the same port as 'port'; leave it ''")
-    sim = None
-    if SIM_PORT in (v["port"], v["vacuum_port"]):
-        try:
-            scene = load_scene(v["sim_scene"])
-        except SceneError as exc:
-            raise ParameterError(f"parameter 'sim_scene': {exc}") from exc
-        except UnicodeDecodeError:
-            raise ParameterError(
-                f"parameter 'sim_scene': {v['sim_scene']} is not a text file (not UTF-8)"
-            ) from None
-        sim = SimSettings(
-            scene, gripper_params(v["sim_gripper"]), v["sim_noise_kpa"], v["sim_link_path"]
-        )
-    link = LinkSettings(
-        port=v["port"],
-        baud=v["baud"],
-        ack_timeout_s=v["ack_timeout_s"],
-        retries=v["retries"],
-        heartbeat_period_s=v["heartbeat_period_s"],
-        reconnect_period_s=v["reconnect_period_s"],
-        telemetry_hz=v["publish_rate_hz"],
-        expected_model_prefix=v["board_model_prefix"],
-    )
-    return HardwareSettings(
-        port=v["port"],
-        vacuum_port=v["vacuum_port"],
-        link=link,
-        envelope=envelope,
-        vacuum_level_kpa=v["vacuum_level_kpa"],
-        watchdog_ms=v["watchdog_timeout_ms"],
-        sim=sim,
-    )
+        return driver_settings(v)
+    except SettingsError as exc:
+        raise ParameterError(str(exc)) from exc
 
 
 def port_problem(port: str) -> str:
@@ -282,7 +262,7 @@ def frame_id(value: str, namespace: str) -> str:
 
 def parameter_refusal(values: dict[str, Any], new: dict[str, Any], configured_as: str) -> str:
     """Why a `ros2 param set` of `new` must be refused ('' to accept): a type or range error,
-    a change that cannot apply in this state, or a combination `hardware_settings` rejects."""
+    a change that cannot apply in this state, or a combination `settings_from` rejects."""
     candidate = dict(values)
     for name, value in new.items():
         if name not in SPECS:
@@ -294,7 +274,7 @@ def parameter_refusal(values: dict[str, Any], new: dict[str, Any], configured_as
         if why := change_refusal(name, values[name], candidate[name], configured_as):
             return why
     try:
-        hardware_settings(candidate)
+        settings_from(candidate)
     except ParameterError as exc:
         return str(exc)
     return ""
