@@ -29,7 +29,7 @@ $(STAMP): requirements.txt setup.py
 $(STAMP): requirements-interfaces.txt $(wildcard venv_interfaces/build.sh venv_interfaces/control_msgs/*.* venv_interfaces/control_msgs/*/*)
 
 demo: $(STAMP)
-	$(PY) -m octogripper_ros.nodes.demo
+	$(PY) -m octogripper_ros.nodes.demo $(if $(BOARD),--board $(BOARD))
 
 test: $(STAMP)
 	$(PY) -m ruff check .
@@ -99,3 +99,8 @@ flash: firmware-deps
 	$(MAKE) --no-print-directory -C firmware flash PORT=$(PORT) OUTPUT=$(OUTPUT)
 
 test: firmware-emulator
+
+# make demo BOARD=firmware: the sheet task on the reference firmware, emulated.
+ifeq ($(BOARD),firmware)
+demo: firmware-emulator
+endif

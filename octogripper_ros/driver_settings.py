@@ -11,6 +11,7 @@ from collections.abc import Mapping
 from dataclasses import dataclass, fields
 from typing import Any, TypeVar
 
+from .emulated.factory import EMULATED_PORTS, EmulatedBoards
 from .hardware import HardwareSettings
 from .link import LinkSettings
 from .safety import EnvelopeError, SafetyEnvelope
@@ -19,6 +20,7 @@ from .sim.scene import SceneError
 from .transport import PortRouter, SerialPorts, TransportFactory
 
 SIM_PORT = "sim"
+SIMULATED_PORTS = frozenset({SIM_PORT, *EMULATED_PORTS})  # boards this process starts itself
 SIM_PREFIX = "sim_"
 T = TypeVar("T")
 
@@ -34,7 +36,8 @@ class DriverSettings:
 
     @property
     def sim_ports(self) -> bool:
-        return SIM_PORT in (self.hardware.port, self.hardware.vacuum_port)
+        """A port is the simulated board, or the firmware emulated on the simulated rig."""
+        return bool(SIMULATED_PORTS & {self.hardware.port, self.hardware.vacuum_port})
 
 
 def _by_name(cls: type[T], values: Mapping[str, Any], prefix: str = "", **nested: Any) -> T:
@@ -83,8 +86,12 @@ def driver_settings(values: Mapping[str, Any]) -> DriverSettings:
 
 
 def transports_for(settings: DriverSettings) -> TransportFactory:
-    """Serial ports, with port 'sim' routed to simulated boards in this process."""
+    """Serial ports, with port 'sim' routed to simulated boards in this process and 'emulated'
+    to the reference firmware on an emulated MCU (octogripper_ros.emulated)."""
     serial_ports = SerialPorts(settings.hardware.link.baud)
     if settings.sim is None:
         return serial_ports
-    return PortRouter({SIM_PORT: SimBoards(settings.sim, serial_ports.baud)}, serial_ports)
+    routes: dict[str, TransportFactory] = {SIM_PORT: SimBoards(settings.sim, serial_ports.baud)}
+    emulated = EmulatedBoards(settings.sim, serial_ports.baud)  # 'emulated', '...-proportional'
+    routes.update(dict.fromkeys(EMULATED_PORTS, emulated))
+    return PortRouter(routes, serial_ports)

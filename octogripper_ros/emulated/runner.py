@@ -33,6 +33,7 @@ class EmulatedBoard:
         output: str = "valves",
         seed: int | None = None,
         trace: str | os.PathLike[str] | None = None,
+        leak_per_s: float = 0.0,
     ) -> None:
         self._tmpdir: str | None = None
         if link_path is None:
@@ -45,6 +46,8 @@ class EmulatedBoard:
             self.options += ["--seed", str(seed)]
         if trace is not None:
             self.options += ["--trace", str(trace)]
+        if leak_per_s:
+            self.options += ["--leak-per-s", str(leak_per_s)]
         self.output = output
         self._process: subprocess.Popen[bytes] | None = None
         self._pending = b""  # what the process printed past the last line read

@@ -41,6 +41,7 @@ def _parser() -> argparse.ArgumentParser:
     parser.add_argument("--gripper", default="alpha_4_5", choices=sorted(FILL_TIME_S))
     parser.add_argument("--noise-kpa", type=float, default=0.3)
     parser.add_argument("--seed", type=int, default=None)
+    parser.add_argument("--leak-per-s", type=float, default=0.0, help="inflation leak")
     parser.add_argument("--output", default="valves", choices=OUTPUTS, help="inflation output")
     parser.add_argument("--trace", default=None, help="event trace of the harness (bench/)")
     parser.add_argument("--exit-on-stdin-eof", action="store_true", help=argparse.SUPPRESS)
@@ -113,7 +114,11 @@ def main(argv: list[str] | None = None) -> int:
     args = _parser().parse_args(argv)
     try:
         world = make_world(
-            gripper_params(args.gripper), load_scene(args.scene), args.noise_kpa, args.seed
+            gripper_params(args.gripper),
+            load_scene(args.scene),
+            args.noise_kpa,
+            args.seed,
+            args.leak_per_s,
         )
         plant = BoardPlant(world, load_calibration(), args.output)
         link = Path(args.link)

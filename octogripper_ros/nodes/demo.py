@@ -3,7 +3,8 @@
 Brings up driver_node on the simulated board (sheet scene, alpha 4.5 deg gripper) and task_node
 in this process (real rclpy, DDS on localhost only), calls `start_task` at t = 2 s as the seed's
 operator did, prints the phase timeline, and draws both pressures against time with the phases
-shaded (the picture of the seed's Fig. S20) to out/sheet_task.png.
+shaded (the picture of the seed's Fig. S20) to out/sheet_task.png. `--board firmware` (make
+demo BOARD=firmware) runs the same task on the reference firmware on an emulated MCU.
 """
 
 from __future__ import annotations
@@ -27,6 +28,7 @@ from .driver_node import DriverNode
 from .task_node import TaskNode
 
 AMBIENT_PA = 101325.0
+BOARD_PORTS = {"sim": "sim", "firmware": "emulated"}  # --board -> the driver's port
 
 
 class Recorder(Node):
@@ -75,6 +77,12 @@ def main(argv: list[str] | None = None) -> int:
     parser.add_argument("--scene", default="sheet")
     parser.add_argument("--gripper", default="alpha_4_5", choices=["alpha_4_5", "alpha_9"])
     parser.add_argument("--out", default="out/sheet_task.png")
+    parser.add_argument(
+        "--board",
+        default="sim",
+        choices=sorted(BOARD_PORTS),
+        help="the simulated board, or the reference firmware on an emulated MCU (docs/FIRMWARE.md)",
+    )
     args = parser.parse_args(argv)
 
     confine_dds_to_localhost()
@@ -82,6 +90,7 @@ def main(argv: list[str] | None = None) -> int:
     t0 = time.monotonic()
     driver = DriverNode(
         parameter_overrides=[
+            Parameter("port", value=BOARD_PORTS[args.board]),
             Parameter("sim_scene", value=args.scene),
             Parameter("sim_gripper", value=args.gripper),
         ]
@@ -104,9 +113,10 @@ def main(argv: list[str] | None = None) -> int:
 
 def run(recorder: Recorder, driver: DriverNode, args: argparse.Namespace) -> int:
     if driver.hardware is None or not driver.hardware.wait_connected(5.0):
-        print("the driver did not connect to the simulated board")
+        print(f"the driver did not connect to the {args.board} board")
         return 1
-    print(f"simulated {args.gripper} gripper, scene '{args.scene}'; start_task at t = 2 s")
+    board = "simulated board" if args.board == "sim" else "reference firmware on an emulated MCU"
+    print(f"{board}: {args.gripper} gripper, scene '{args.scene}'; start_task at t = 2 s")
     while recorder.elapsed() < 2.0:
         time.sleep(0.01)
     if not recorder.start_task.wait_for_service(timeout_sec=5.0):
@@ -133,7 +143,7 @@ def run(recorder: Recorder, driver: DriverNode, args: argparse.Namespace) -> int
         "  seed (PAPER_FACTS): vacuum 2 s, seal 4 s, lift 4-6.5 s, wrap 6.5 s, transport 8 s, "
         "deliver 12 s"
     )
-    outcome = task_outcome(driver)
+    outcome = task_outcome(driver, samples)
     print(f"outcome: {outcome}")
     spans = [
         PhaseSpan(p, t, nxt[0])
@@ -145,11 +155,14 @@ def run(recorder: Recorder, driver: DriverNode, args: argparse.Namespace) -> int
     return 0 if phases and phases[-1][1] == "idle" and "transport" in [p for _, p in phases] else 1
 
 
-def task_outcome(driver: DriverNode) -> str:
+def task_outcome(driver: DriverNode, samples: dict[str, list[tuple[float, float]]]) -> str:
     hw, boards = driver.hardware, driver.sim_boards
-    peak = boards[0].board.max_inflation_seen_kpa if boards else float("nan")
     cap = hw.envelope.max_inflation_kpa if hw else float("nan")
-    return f"peak inflation {peak:.1f} kPa (cap {cap:.0f} kPa)"
+    if boards:  # the simulated board knows its true pressure
+        peak = boards[0].board.max_inflation_seen_kpa
+        return f"peak inflation {peak:.1f} kPa (cap {cap:.0f} kPa)"
+    peak = max((kpa for _t, kpa in samples["inflation"]), default=float("nan"))
+    return f"peak inflation {peak:.1f} kPa measured (cap {cap:.0f} kPa)"
 
 
 if __name__ == "__main__":

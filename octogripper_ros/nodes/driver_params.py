@@ -6,7 +6,7 @@ import errno
 import os
 from typing import Any
 
-from ..driver_settings import SIM_PORT, DriverSettings, SettingsError, driver_settings
+from ..driver_settings import SIMULATED_PORTS, DriverSettings, SettingsError, driver_settings
 from ..hardware import HardwareSettings
 from ..link import LinkSettings, describe_open_error
 from ..safety import HARD_CAP_INFLATION_KPA, SafetyEnvelope
@@ -23,7 +23,8 @@ PARAMS = [
     Param(
         "port",
         HARDWARE.port,
-        "serial port of the board with the regulator ('sim' = simulated)",
+        "serial port of the board with the regulator ('sim' = simulated, 'emulated' = the "
+        "reference firmware on an emulated MCU)",
         change=CONFIGURE,
     ),
     Param(
@@ -221,7 +222,7 @@ def settings_from(v: dict[str, Any]) -> DriverSettings:
 def port_problem(port: str) -> str:
     """Why `port` cannot be opened ('' if it can be tried), found without opening it: opening a
     serial port resets many boards, and the link opens it for real right after."""
-    if not port or port == SIM_PORT:
+    if not port or port in SIMULATED_PORTS:
         return ""
     if not os.path.exists(port):
         return describe_open_error(port, FileNotFoundError(errno.ENOENT, "No such file"))
