@@ -48,8 +48,10 @@ $(BUILD)/%.hex: $(BUILD)/%.elf
 
 emulator: $(BUILD)/octoboard-emu
 
-$(BUILD)/octoboard-emu: harness/octoboard_emu.c include/pins.h | $(BUILD)
-	gcc $(SIMAVR_CFLAGS) $< -o $@ $(SIMAVR_LIBS)
+HARNESS_SRC := harness/octoboard_emu.c harness/wire.c
+
+$(BUILD)/octoboard-emu: $(HARNESS_SRC) harness/emu.h include/pins.h | $(BUILD)
+	gcc $(SIMAVR_CFLAGS) $(HARNESS_SRC) -o $@ $(SIMAVR_LIBS)
 
 host: $(BUILD)/libocto_core.so $(BUILD)/libocto_core_vac.so $(BUILD)/test_core
 

@@ -2,10 +2,9 @@
  *
  *   octoboard-emu --elf build/octoboard.elf --link /tmp/x/board --plant-fd 3 [--trace FILE]
  *
- * - USART0 <-> a pseudo-terminal whose slave is linked at --link (a path of this run's own;
- *   the parts library's bridge always links /tmp/simavr-uart0, so two runs would collide, and
- *   it raises UART interrupts from its own thread). Here the bridge lives in the emulation
- *   loop: host bytes go into the UART one per byte time, as on a wire.
+ * - USART0 <-> a pseudo-terminal whose slave is linked at --link, a path of this run's own
+ *   (wire.c: the bridge lives in the emulation loop; host bytes go into the UART one per byte
+ *   time, as on a wire).
  * - The valve outputs and the PWM go to the plant over --plant-fd (a socket to the Python
  *   plant, octogripper_ros/emulated/), every 0.5 ms of emulated time; the plant answers the
  *   two sensors' outputs as a fraction of their supply, which drive ADC0 and ADC1.
@@ -18,67 +17,41 @@
  * LF the firmware sent, "z C" a reset, and at the end "s TOTAL SLEEPING" cycles. */
 #define _GNU_SOURCE
 #include <errno.h>
-#include <fcntl.h>
 #include <poll.h>
-#include <sys/file.h>
-#include <pty.h>
 #include <signal.h>
 #include <stdint.h>
 #include <stdio.h>
 #include <stdlib.h>
 #include <string.h>
-#include <termios.h>
 #include <time.h>
 #include <unistd.h>
 
 #include "avr_adc.h"
-#include "avr_ioport.h"
-#include "avr_uart.h"
 #include "sim_avr.h"
 #include "sim_elf.h"
 #include "sim_time.h"
 
+#include "emu.h"
 #include "pins.h"
-
-#define STR_(x) #x
-#define STR(x) STR_(x)
-
-/* ATmega2560 data-space addresses (datasheet, register summary). */
-enum {
-    R_DDRA = 0x21, R_PORTA = 0x22, R_DDRB = 0x24, R_PORTB = 0x25, R_TCCR1A = 0x80,
-    R_OCR1AL = 0x88, R_OCR1AH = 0x89, R_UCSR0A = 0xC0, R_UBRR0L = 0xC4, R_UBRR0H = 0xC5,
-};
 
 #define PLANT_PERIOD_US 500
 #define SUPPLY_MV 5000.0
 #define LAG_RESET_NS 200000000LL /* further behind than this: re-anchor, do not race to catch up */
-#define RX_QUEUE 8192
 #define PACE_SLACK_NS 300000LL
 
-static avr_t *avr;
-static int pty_master = -1, pty_slave = -1, plant_fd = -1;
+avr_t *avr;
+FILE *trace;
+static int plant_fd = -1;
 static char link_path[512];
-static FILE *trace;
 static volatile sig_atomic_t reset_requested, stop_requested;
 
 static uint64_t cycle_base; /* emulated cycles before the last reset */
 static uint64_t sleeping_cycles;
 static int64_t wall_anchor_ns; /* wall time at emulated cycle 0 */
 static uint64_t lag_resets;
+static avr_irq_t *adc_irq;
 
-static uint8_t rx_queue[RX_QUEUE];
-static size_t rx_head, rx_tail;
-static int inject_scheduled;
-static int uart_xoff;
-static uint8_t tx_buf[512];
-static size_t tx_len;
-static uint64_t tx_dropped;
-
-static uint8_t valves, last_valves = 0xFF;
-static int probe_level = -1;
-static avr_irq_t *adc_irq, *uart_in_irq;
-
-static uint64_t now_cycles(void) { return cycle_base + avr->cycle; }
+uint64_t now_cycles(void) { return cycle_base + avr->cycle; }
 
 static int64_t wall_ns(void)
 {
@@ -89,177 +62,10 @@ static int64_t wall_ns(void)
 
 static int64_t cycles_to_ns(uint64_t c) { return (int64_t)((double)c * 1e9 / avr->frequency); }
 
-static void die(const char *what)
+void die(const char *what)
 {
     fprintf(stderr, "octoboard-emu: %s: %s\n", what, strerror(errno));
     exit(1);
-}
-
-/* --- pty ------------------------------------------------------------------------------ */
-
-/* While it serves the link, the run holds an flock on <link>.lock, as the simulated board's
- * runner does: a link whose lock nobody holds is stale, and the driver refuses it. */
-static int lock_fd = -1;
-static char lock_path[600];
-
-static void take_link_lock(void)
-{
-    snprintf(lock_path, sizeof(lock_path), "%s.lock", link_path);
-    lock_fd = open(lock_path, O_CREAT | O_RDWR | O_CLOEXEC, 0644);
-    if (lock_fd < 0)
-        die(lock_path);
-    if (flock(lock_fd, LOCK_EX | LOCK_NB) < 0) {
-        fprintf(stderr, "octoboard-emu: another board already serves %s\n", link_path);
-        exit(1);
-    }
-}
-
-static void open_pty(void)
-{
-    char name[256];
-    if (openpty(&pty_master, &pty_slave, name, NULL, NULL) < 0)
-        die("openpty");
-    struct termios tio;
-    tcgetattr(pty_slave, &tio);
-    cfmakeraw(&tio); /* no echo, no line discipline: bytes pass as they are */
-    tcsetattr(pty_slave, TCSANOW, &tio);
-    fcntl(pty_master, F_SETFL, fcntl(pty_master, F_GETFL) | O_NONBLOCK);
-    char tmp[600];
-    snprintf(tmp, sizeof(tmp), "%s.new", link_path);
-    unlink(tmp);
-    if (symlink(name, tmp) < 0 || rename(tmp, link_path) < 0) /* atomic, as pty_runner does */
-        die(link_path);
-}
-
-static void read_host(void)
-{
-    for (;;) {
-        size_t free_space = RX_QUEUE - (rx_head - rx_tail);
-        if (free_space == 0)
-            return; /* the pty holds the rest: the host's writes block, as on a slow wire */
-        uint8_t chunk[1024];
-        size_t want = free_space < sizeof(chunk) ? free_space : sizeof(chunk);
-        ssize_t n = read(pty_master, chunk, want);
-        if (n <= 0)
-            return;
-        for (ssize_t i = 0; i < n; i++)
-            rx_queue[(rx_head++) % RX_QUEUE] = chunk[i];
-    }
-}
-
-static void flush_tx(void)
-{
-    if (!tx_len)
-        return;
-    ssize_t n = write(pty_master, tx_buf, tx_len);
-    if (n < 0)
-        n = 0;
-    tx_dropped += tx_len - (size_t)n; /* nobody reading: lost, as on a UART */
-    tx_len = 0;
-}
-
-/* --- UART: the wire into the firmware ------------------------------------------------- */
-
-/* simavr's USART times a byte as 11 bit times (it counts a parity bit even with none); the
- * host's bytes go in at that pace, so its receive FIFO never overflows. */
-static avr_cycle_count_t cycles_per_byte(void)
-{
-    uint32_t ubrr = avr->data[R_UBRR0L] | ((uint32_t)avr->data[R_UBRR0H] << 8);
-    uint32_t per_bit = (ubrr + 1) * 8 * ((avr->data[R_UCSR0A] & 0x02) ? 1 : 2);
-    return (avr_cycle_count_t)per_bit * 11;
-}
-
-static avr_cycle_count_t inject(avr_t *a, avr_cycle_count_t when, void *param)
-{
-    (void)a;
-    (void)param;
-    if (rx_head == rx_tail) {
-        inject_scheduled = 0;
-        return 0;
-    }
-    if (!uart_xoff) {
-        uint8_t byte = rx_queue[(rx_tail++) % RX_QUEUE];
-        avr_raise_irq(uart_in_irq, byte);
-        if (byte == '\n' && trace)
-            fprintf(trace, "r %llu\n", (unsigned long long)(cycle_base + when + cycles_per_byte()));
-    }
-    return when + cycles_per_byte();
-}
-
-static void schedule_inject(void)
-{
-    if (!inject_scheduled && rx_head != rx_tail) {
-        inject_scheduled = 1;
-        avr_cycle_timer_register(avr, cycles_per_byte(), inject, NULL);
-    }
-}
-
-static void on_uart_out(avr_irq_t *irq, uint32_t value, void *param)
-{
-    (void)irq;
-    (void)param;
-    if (tx_len == sizeof(tx_buf))
-        flush_tx();
-    tx_buf[tx_len++] = (uint8_t)value;
-    if (value == '\n') {
-        if (trace)
-            fprintf(trace, "t %llu\n", (unsigned long long)now_cycles());
-        flush_tx();
-    }
-}
-
-static void on_xoff(avr_irq_t *irq, uint32_t value, void *param)
-{
-    (void)irq;
-    (void)param;
-    uart_xoff = value != 0;
-}
-
-static void on_xon(avr_irq_t *irq, uint32_t value, void *param)
-{
-    (void)irq;
-    (void)param;
-    if (value)
-        uart_xoff = 0;
-}
-
-/* --- outputs -------------------------------------------------------------------------- */
-
-static void sample_outputs(void)
-{
-    uint8_t driven = avr->data[R_PORTA] & avr->data[R_DDRA];
-    valves = (uint8_t)((((driven >> FILL_VALVE_BIT) & 1) << 0) |
-                       (((driven >> EXHAUST_VALVE_BIT) & 1) << 1) |
-                       (((driven >> VACUUM_VALVE_BIT) & 1) << 2) |
-                       (((driven >> VENT_VALVE_BIT) & 1) << 3));
-    if (valves != last_valves && trace)
-        fprintf(trace, "o %llu %u\n", (unsigned long long)now_cycles(), valves);
-    last_valves = valves;
-    int level = (avr->data[R_PORTB] & avr->data[R_DDRB] & (1 << PROBE_BIT)) != 0;
-    if (level != probe_level && trace)
-        fprintf(trace, "p %llu %d\n", (unsigned long long)now_cycles(), level);
-    probe_level = level;
-}
-
-static void on_port(avr_irq_t *irq, uint32_t value, void *param)
-{
-    (void)irq;
-    (void)value;
-    (void)param;
-    sample_outputs();
-}
-
-/* PWM duty of OC1A as the valve's input sees it: 0 when the pin is not driven (pull-down). */
-static double pwm_duty(void)
-{
-    int pin_out = (avr->data[R_DDRB] >> PWM_BIT) & 1;
-    if (!pin_out)
-        return 0.0;
-    if (avr->data[R_TCCR1A] & 0x80) { /* COM1A1: the timer drives the pin */
-        unsigned ocr = avr->data[R_OCR1AL] | ((unsigned)avr->data[R_OCR1AH] << 8);
-        return ocr >= PWM_TOP ? 1.0 : (double)ocr / PWM_TOP;
-    }
-    return (avr->data[R_PORTB] >> PWM_BIT) & 1 ? 1.0 : 0.0;
 }
 
 /* --- plant ---------------------------------------------------------------------------- */
@@ -309,11 +115,10 @@ static uint32_t ratio_to_mv(float ratio)
 
 static void exchange_with_plant(void)
 {
-    sample_outputs();
     plant_request_t req = {
         .time_s = (double)now_cycles() / avr->frequency,
-        .valves = valves,
-        .pwm_duty = (float)pwm_duty(),
+        .valves = wire_valves(),
+        .pwm_duty = (float)wire_pwm_duty(),
     };
     plant_reply_t rep;
     full_io(plant_fd, &req, sizeof(req), 1);
@@ -341,11 +146,10 @@ static void pace_until(uint64_t target)
         if (ahead <= 0)
             return;
         struct timespec ts = {(time_t)(ahead / 1000000000LL), (long)(ahead % 1000000000LL)};
-        int room = rx_head - rx_tail < RX_QUEUE;
-        struct pollfd pfd = {.fd = pty_master, .events = room ? POLLIN : 0};
+        struct pollfd pfd = {.fd = wire_fd(), .events = wire_has_room() ? POLLIN : 0};
         if (ppoll(&pfd, 1, &ts, NULL) > 0 && (pfd.revents & POLLIN)) {
-            read_host();
-            schedule_inject();
+            wire_read_host();
+            wire_schedule_inject();
             return;
         }
     }
@@ -364,9 +168,9 @@ static void sleep_cb(avr_t *a, avr_cycle_count_t how_long)
 static avr_cycle_count_t plant_tick(avr_t *a, avr_cycle_count_t when, void *param)
 {
     (void)param;
-    read_host();
-    schedule_inject();
-    flush_tx();
+    wire_read_host();
+    wire_schedule_inject();
+    wire_flush();
     exchange_with_plant();
     if (trace)
         fflush(trace);
@@ -378,9 +182,9 @@ static avr_cycle_count_t plant_tick(avr_t *a, avr_cycle_count_t when, void *para
 
 static void start_timers(void)
 {
-    inject_scheduled = 0;
+    wire_timers_reset();
     avr_cycle_timer_register_usec(avr, PLANT_PERIOD_US, plant_tick, NULL);
-    schedule_inject();
+    wire_schedule_inject();
 }
 
 /* --- main ----------------------------------------------------------------------------- */
@@ -433,24 +237,8 @@ int main(int argc, char **argv)
     avr->log = LOG_ERROR;
     avr->sleep = sleep_cb;
 
-    /* The UART's console echo would print every frame: off. */
-    uint32_t flags = 0;
-    avr_ioctl(avr, AVR_IOCTL_UART_GET_FLAGS('0'), &flags);
-    flags &= ~(uint32_t)(AVR_UART_FLAG_STDIO | AVR_UART_FLAG_POLL_SLEEP);
-    avr_ioctl(avr, AVR_IOCTL_UART_SET_FLAGS('0'), &flags);
-    uart_in_irq = avr_io_getirq(avr, AVR_IOCTL_UART_GETIRQ('0'), UART_IRQ_INPUT);
-    avr_irq_register_notify(avr_io_getirq(avr, AVR_IOCTL_UART_GETIRQ('0'), UART_IRQ_OUTPUT),
-                            on_uart_out, NULL);
-    avr_irq_register_notify(avr_io_getirq(avr, AVR_IOCTL_UART_GETIRQ('0'), UART_IRQ_OUT_XOFF),
-                            on_xoff, NULL);
-    avr_irq_register_notify(avr_io_getirq(avr, AVR_IOCTL_UART_GETIRQ('0'), UART_IRQ_OUT_XON),
-                            on_xon, NULL);
+    wire_attach();
     adc_irq = avr_io_getirq(avr, AVR_IOCTL_ADC_GETIRQ, 0);
-    const char ports[2] = {STR(VALVE_PORT)[0], STR(PROBE_PORT)[0]};
-    for (int i = 0; i < 2; i++) {
-        avr_irq_register_notify(avr_io_getirq(avr, AVR_IOCTL_IOPORT_GETIRQ(ports[i]),
-                                              IOPORT_IRQ_PIN_ALL), on_port, NULL);
-    }
 
     if (trace_path && !(trace = fopen(trace_path, "w")))
         die(trace_path);
@@ -460,8 +248,7 @@ int main(int argc, char **argv)
     sigaction(SIGINT, &sa, NULL);
     sigaction(SIGUSR1, &sa, NULL);
 
-    take_link_lock();
-    open_pty();
+    wire_open(link_path);
     exchange_with_plant(); /* sensors read the rig before the first instruction */
     start_timers();
     wall_anchor_ns = wall_ns();
@@ -500,9 +287,7 @@ int main(int argc, char **argv)
     fprintf(stderr, "octoboard-emu: %.3f s emulated, %.1f %% asleep, %llu lag resets, "
             "%llu bytes to nobody\n", (double)now_cycles() / avr->frequency,
             100.0 * (double)sleeping_cycles / (double)(now_cycles() ? now_cycles() : 1),
-            (unsigned long long)lag_resets, (unsigned long long)tx_dropped);
-    unlink(link_path); /* the files first, then the lock: no newcomer's lock file is removed */
-    unlink(lock_path);
-    close(lock_fd);
+            (unsigned long long)lag_resets, (unsigned long long)wire_bytes_dropped());
+    wire_close();
     return exit_code;
 }
