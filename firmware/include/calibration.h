@@ -31,6 +31,9 @@
 /* On-off valves: a valve opens only for an error above this, or above half the pressure step
  * it was last seen to make in one control cycle if that is more (control.c learns it). */
 #define VALVE_OPEN_ERROR_KPA 1.5
+/* The fill step assumed until one is seen (the exhaust's: twice it): near the largest step the
+ * rig makes, so a first approach pulses instead of overshooting. */
+#define VALVE_STEP_PRIOR_KPA 12.0
 
 /* Proportional valve: fully open this far from target. The band widens toward low pressure,
  * where the chamber is stiff and the pressure moves fastest per unit of flow (16 kPa/ms at

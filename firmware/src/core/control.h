@@ -28,6 +28,10 @@ typedef struct {
     float last_kpa;        /* the previous cycle's measurement */
     float fill_step_kpa;   /* pressure change per cycle of a valve open, as last seen */
     float exhaust_step_kpa;
+    bool fill_learnt;      /* seen at least once (else the priors of calibration.h) */
+    bool exhaust_learnt;
+    valve_action_t pulsed; /* the valve of a one-cycle pulse still settling */
+    float pulse_from_kpa;  /* the pressure when it started */
     bool generator_on;
 } loop_state_t;
 
