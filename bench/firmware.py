@@ -318,7 +318,11 @@ def boards_chart() -> None:
     for name, tels in runs.items():
         t0 = tels[0].board_time_ms
         for lo, hi, what in ((0.9, 1.1, 250), (1.7, 1.9, 120), (2.4, 2.6, 30)):
-            held = [x.inflation_kpa for x in tels if lo <= (x.board_time_ms - t0) / 1000 <= hi]
+            held = [
+                x.inflation_kpa
+                for x in tels
+                if x.inflation_kpa is not None and lo <= (x.board_time_ms - t0) / 1000 <= hi
+            ]
             print(f"  {name}: holding {what} kPa: {min(held):.1f} .. {max(held):.1f} kPa")
 
 

@@ -105,6 +105,24 @@ class FirmwareUnderTest(BoardUnderTest):
 
 
 @dataclass(frozen=True)
+class Reading:
+    """A TEL frame of a board carrying both lines (so both pressures are numbers)."""
+
+    seq: int
+    board_time_ms: int
+    inflation_kpa: float
+    vacuum_kpa: float
+    status: p.Status
+    faults: p.Fault
+
+    @classmethod
+    def of(cls, frame: p.Frame) -> Reading:
+        t = p.Telemetry.from_frame(frame)
+        assert t.inflation_kpa is not None and t.vacuum_kpa is not None, "a line is missing"
+        return cls(t.seq, t.board_time_ms, t.inflation_kpa, t.vacuum_kpa, t.status, t.faults)
+
+
+@dataclass(frozen=True)
 class Received:
     frame: p.Frame
     wall: float  # time.monotonic() at decode
@@ -178,11 +196,11 @@ class WireHost:
         with self._cond:
             return self.frames[mark:]
 
-    def telemetry_since(self, mark: int) -> list[p.Telemetry]:
-        return [p.Telemetry.from_frame(r.frame) for r in self.since(mark) if r.frame.kind == "TEL"]
+    def telemetry_since(self, mark: int) -> list[Reading]:
+        return [Reading.of(r.frame) for r in self.since(mark) if r.frame.kind == "TEL"]
 
     def wait_for(
-        self, predicate: Callable[[Received], bool], timeout: float, what: str, start: int = -1
+        self, predicate: Callable[[Received], object], timeout: float, what: str, start: int = -1
     ) -> Received:
         """The first frame from `start` on (default: from now) that satisfies the predicate."""
         deadline = time.monotonic() + timeout
@@ -199,17 +217,18 @@ class WireHost:
                 self._cond.wait(left)
 
     def wait_telemetry(
-        self, predicate: Callable[[p.Telemetry], bool], timeout: float, what: str, start: int = -1
-    ) -> p.Telemetry:
+        self, predicate: Callable[[Reading], object], timeout: float, what: str, start: int = -1
+    ) -> Reading:
+        """The first TEL from `start` on (default: from now) for which the predicate is true."""
         found = self.wait_for(
-            lambda r: r.frame.kind == "TEL" and predicate(p.Telemetry.from_frame(r.frame)),
+            lambda r: r.frame.kind == "TEL" and bool(predicate(Reading.of(r.frame))),
             timeout,
             what,
             start,
         )
-        return p.Telemetry.from_frame(found.frame)
+        return Reading.of(found.frame)
 
-    def latest_telemetry(self) -> p.Telemetry:
+    def latest_telemetry(self) -> Reading:
         return self.wait_telemetry(lambda _t: True, 1.0, "telemetry")
 
 
@@ -225,7 +244,7 @@ def fresh_start(board: BoardUnderTest, host: WireHost) -> Received:
         start=0,
     )
     host.wait_telemetry(
-        lambda t: abs(t.inflation_kpa or 0.0) < 2.0 and abs(t.vacuum_kpa or 0.0) < 2.0,
+        lambda t: abs(t.inflation_kpa) < 2.0 and abs(t.vacuum_kpa) < 2.0,
         5.0,
         "a vented rig",
     )

@@ -14,7 +14,14 @@ from collections.abc import Iterator
 
 import pytest
 from board_corpus import corpus, reference_decode
-from board_rig import BoardUnderTest, FirmwareUnderTest, SimUnderTest, WireHost, fresh_start
+from board_rig import (
+    BoardUnderTest,
+    FirmwareUnderTest,
+    Reading,
+    SimUnderTest,
+    WireHost,
+    fresh_start,
+)
 
 from octogripper_ros import protocol as p
 
@@ -51,7 +58,7 @@ def refused(host: WireHost, kind: str, *fields: str) -> str:
     return answer.fields[0]
 
 
-def rate_hz(tels: list[p.Telemetry]) -> float:
+def rate_hz(tels: list[Reading]) -> float:
     span_ms = tels[-1].board_time_ms - tels[0].board_time_ms
     return (len(tels) - 1) * 1000.0 / span_ms
 
@@ -180,7 +187,7 @@ def host_board_time(host: WireHost, answer: object) -> int:
     frames = host.since(0)
     index = frames.index(answer)  # type: ignore[arg-type]
     tels = [r.frame for r in frames[:index] if r.frame.kind == "TEL"]
-    return p.Telemetry.from_frame(tels[-1]).board_time_ms
+    return Reading.of(tels[-1]).board_time_ms
 
 
 def test_dwell_vents_the_inflation_line_only(host: WireHost) -> None:
@@ -210,7 +217,7 @@ def test_a_reboot_forgets_rate_limits_setpoints_and_the_watchdog(
     before = host.latest_telemetry()
     assert before.board_time_ms > 1000 and before.status == INFLATING | ARMED
     first = fresh_start(board, host)
-    after = p.Telemetry.from_frame(first.frame)
+    after = Reading.of(first.frame)
     # What the driver keys its reboot detection on: the board clock more than 1 s back.
     assert before.board_time_ms - after.board_time_ms > 1000 and after.seq <= 2
     mark = host.mark()

@@ -66,8 +66,8 @@ def test_the_120_byte_limit_is_the_same_on_both_sides(length: int) -> None:
 
 @settings(max_examples=150, deadline=None)
 @given(st.integers(0, 2**32 - 1), st.integers(1, 60))
-def test_hostile_corpus_decodes_alike(seed: int, pieces: int) -> None:
-    data = b"".join(piece.data for piece in corpus(random.Random(seed), pieces))
+def test_hostile_corpus_decodes_alike(rng_seed: int, pieces: int) -> None:
+    data = b"".join(piece.data for piece in corpus(random.Random(rng_seed), pieces))
     frames, stats = reference_decode(data)
     c = CDecoder(LIB)
     assert c.feed(data) == frames

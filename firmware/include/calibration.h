@@ -20,7 +20,7 @@
 #define SENSOR_VALID_LOW_FRACTION 0.05
 #define SENSOR_VALID_HIGH_FRACTION 0.95
 
-/* Inflation output. 1 = fill and exhaust on-off valves (the default: the seed's arrangement);
+/* Inflation output. 1 = fill and exhaust on-off valves (the default: the paper's arrangement);
  * 2 = one proportional valve on PWM (5/3 centre-closed, 50 % duty = closed). */
 #define INFLATION_OUTPUT_VALVES 1
 #define INFLATION_OUTPUT_PROPORTIONAL 2

@@ -51,7 +51,9 @@ def _parser() -> argparse.ArgumentParser:
 class Rig:
     """The plant behind one harness process, and the commands that disturb it."""
 
-    def __init__(self, plant: BoardPlant, harness: subprocess.Popen, sock: socket.socket):
+    def __init__(
+        self, plant: BoardPlant, harness: subprocess.Popen[bytes], sock: socket.socket
+    ) -> None:
         self.plant, self.harness, self.sock = plant, harness, sock
 
     def serve(self) -> None:
@@ -99,7 +101,7 @@ def _read_commands(rig: Rig, exit_on_eof: bool) -> None:
         rig.harness.terminate()
 
 
-def _start_harness(args: argparse.Namespace) -> tuple[subprocess.Popen, socket.socket]:
+def _start_harness(args: argparse.Namespace) -> tuple[subprocess.Popen[bytes], socket.socket]:
     ours, theirs = socket.socketpair()
     cmd = [str(paths.harness()), "--elf", str(paths.elf(args.output)), "--link", args.link]
     cmd += ["--plant-fd", str(theirs.fileno())]
