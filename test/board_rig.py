@@ -128,6 +128,12 @@ class Received:
     wall: float  # time.monotonic() at decode
 
 
+@dataclass(frozen=True)
+class BoardClock:
+    board_ms: int
+    wall: float  # time.monotonic() when its frame was decoded
+
+
 class WireHost:
     """Requests one at a time, as the driver does; every frame the board sends is kept."""
 
@@ -181,10 +187,32 @@ class WireHost:
         )
 
     def heartbeat_for(self, seconds: float, period: float = 0.1) -> None:
+        """Keep the host alive for `seconds` of wall time and, while the board streams, of the
+        board's own clock too: an emulated board falls behind the wall when the machine is
+        loaded."""
+        start = self.latest_tel()
         end = time.monotonic() + seconds
-        while time.monotonic() < end:
+        give_up = end + 10.0 * seconds + 1.0
+        while True:
+            now, latest = time.monotonic(), self.latest_tel()
+            behind = False
+            if start is not None and latest is not None and now - latest.wall < 0.25:
+                behind = latest.board_ms - start.board_ms < seconds * 1e3  # still streaming
+            if now >= end and not behind:
+                return
+            if now > give_up:
+                raise AssertionError(f"the board's clock fell behind: {start} -> {latest}")
             self.send("HB")
-            time.sleep(min(period, max(0.0, end - time.monotonic())))
+            time.sleep(min(period, end - now) if now < end else min(period, 0.01))
+
+    def latest_tel(self) -> BoardClock | None:
+        """The board clock of the newest telemetry frame, and when it came (None before one)."""
+        with self._cond:
+            for received in reversed(self.frames):
+                if received.frame.kind == "TEL":
+                    board_ms = p.Telemetry.from_frame(received.frame).board_time_ms
+                    return BoardClock(board_ms, received.wall)
+        return None
 
     # --- receiving -------------------------------------------------------------------------
 
