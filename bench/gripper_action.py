@@ -32,6 +32,7 @@ from typing import TypedDict
 import numpy as np
 
 sys.path.insert(0, str(Path(__file__).resolve().parent))
+from _driver_process import wait
 from _graph import graph, profile_with, write_yaml
 
 from octogripper_ros.nodes.common import confine_dds_to_localhost
@@ -39,14 +40,6 @@ from octogripper_ros.resources import config_dir
 
 OUT = Path(__file__).resolve().parent / "out"
 GOAL_MS = 50.0
-
-
-def wait(predicate, timeout: float, what: str) -> None:
-    deadline = time.monotonic() + timeout
-    while not predicate():
-        if time.monotonic() > deadline:
-            raise RuntimeError(f"timed out waiting for {what}")
-        time.sleep(0.001)
 
 
 class Run(TypedDict):
@@ -72,9 +65,9 @@ def one_run(g, client, GripperCommand) -> Run:
     t_goal = time.monotonic()
     sent = client.send_goal_async(goal, feedback_callback=on_feedback)
     sent.add_done_callback(lambda _f: marks.setdefault("accepted", time.monotonic()))
-    wait(lambda: sent.done() and feedback, 5.0, "accept and first feedback")
+    wait(lambda: sent.done() and feedback, 5.0, "accept and first feedback", 0.001)
     handle = sent.result()
-    wait(lambda: board.vacuum_setpoint_kpa < 0.0, 5.0, "vacuum on")
+    wait(lambda: board.vacuum_setpoint_kpa < 0.0, 5.0, "vacuum on", 0.001)
     time.sleep(0.3)  # attach under way: the vacuum line pulling down, feedback flowing
     board.request_times = []
     t_cancel = time.monotonic()
@@ -88,12 +81,17 @@ def one_run(g, client, GripperCommand) -> Run:
     result.add_done_callback(on_result)
     if not done.wait(5.0):
         raise RuntimeError("no result after cancel")
-    wait(lambda: canceled.done(), 5.0, "cancel answer")
-    wait(lambda: any(kind == "VENT" for _, kind in board.request_times), 5.0, "VENT frame")
+    wait(lambda: canceled.done(), 5.0, "cancel answer", 0.001)
+    wait(lambda: any(kind == "VENT" for _, kind in board.request_times), 5.0, "VENT frame", 0.001)
     t_vent = next(t for t, kind in board.request_times if kind == "VENT")
     board.request_times = None
     status = result.result().status
-    wait(lambda: g.phase() == "idle" and board.vacuum_setpoint_kpa == 0.0, 5.0, "idle, vacuum off")
+    wait(
+        lambda: g.phase() == "idle" and board.vacuum_setpoint_kpa == 0.0,
+        5.0,
+        "idle, vacuum off",
+        0.001,
+    )
     gaps = np.diff([t for t in feedback if t < t_cancel])
     return {
         "accepted_ms": (marks["accepted"] - t_goal) * 1e3,
@@ -131,7 +129,7 @@ def main() -> int:
             client = ActionClient(g.user, GripperCommand, "gripper_cmd")
             if not client.wait_for_server(timeout_sec=10.0):
                 raise RuntimeError("no gripper_cmd server")
-            wait(lambda: g.task.not_ready() == "", 10.0, "task node ready")
+            wait(lambda: g.task.not_ready() == "", 10.0, "task node ready", 0.001)
             runs = [one_run(g, client, GripperCommand) for _ in range(args.runs)]
     canceled = sum(r["status"] == GoalStatus.STATUS_CANCELED for r in runs)
     rows = {

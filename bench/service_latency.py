@@ -23,20 +23,14 @@ from __future__ import annotations
 
 import argparse
 import os
-import random
-import subprocess
 import sys
 import tempfile
 import threading
 import time
 from pathlib import Path
 
-os.environ.setdefault("ROS_AUTOMATIC_DISCOVERY_RANGE", "LOCALHOST")
-os.environ.setdefault("ROS_DOMAIN_ID", str(random.SystemRandom().randint(1, 101)))
-
 import numpy as np
-import rclpy
-from rclpy.executors import SingleThreadedExecutor
+from _driver_process import ROOT, spinning, start_driver, wait
 from rclpy.node import Node
 from rclpy.qos import qos_profile_sensor_data
 from sensor_msgs.msg import FluidPressure
@@ -47,7 +41,6 @@ from octogripper_ros import protocol as p
 from octogripper_ros.sim.factory import LINE_CHOICES, SimSettings, board_runner
 from octogripper_ros.sim.pty_runner import PtyBoardRunner
 
-ROOT = Path(__file__).resolve().parents[1]
 LATE_S = 0.15
 VENT_AFTER_S = 0.05
 
@@ -102,23 +95,6 @@ def handshakes(runner: PtyBoardRunner) -> int:
     return sum(kind == p.Kind.SET_RATE for _t, kind in list(runner.board.request_times or []))
 
 
-def start_driver(ports: dict[str, str], log: Path) -> subprocess.Popen:
-    env = dict(os.environ, PYTHONPATH=f"{ROOT}{os.pathsep}{os.environ.get('PYTHONPATH', '')}")
-    args = [f"{name}:={value}" for name, value in ports.items()]
-    command = [sys.executable, "-m", "octogripper_ros.nodes.driver_node", "--ros-args"]
-    for arg in args:
-        command += ["-p", arg]
-    return subprocess.Popen(command, env=env, stdout=log.open("w"), stderr=subprocess.STDOUT)
-
-
-def wait(predicate, timeout: float, what: str) -> None:
-    deadline = time.monotonic() + timeout
-    while not predicate():
-        if time.monotonic() > deadline:
-            raise RuntimeError(f"timed out waiting for {what}")
-        time.sleep(0.01)
-
-
 def scenario(name: str, client: Client, tmp: Path, rounds: int) -> dict:
     split = name == "frozen"
     settings = SimSettings(noise_kpa=0.3, seed=1)
@@ -135,13 +111,14 @@ def scenario(name: str, client: Client, tmp: Path, rounds: int) -> dict:
         runner.wire_log = []
         runner.board.request_times = []
     target = runners[-1]  # the board the waiting service talks to
-    driver = start_driver(ports, tmp / f"{name}.log")
+    log = (tmp / f"{name}.log").open("w")
+    driver = start_driver(ports, log)
     rows: list[dict] = []
     try:
         for service in client.calls.values():
             if not service.wait_for_service(timeout_sec=20.0):
                 raise RuntimeError(f"driver services did not appear: {(tmp / f'{name}.log')}")
-        wait(lambda: all(handshakes(r) for r in runners), 20.0, "the handshakes")
+        wait(lambda: all(handshakes(r) for r in runners), 20.0, "the handshakes", 0.01)
         time.sleep(0.5)
         with client.lock:
             client.arrivals.clear()
@@ -156,8 +133,9 @@ def scenario(name: str, client: Client, tmp: Path, rounds: int) -> dict:
             time.sleep(VENT_AFTER_S)
             t_vent, vent_done, vent_result = client.call("vent")
             if not (vent_done.wait(10.0) and wait_done.wait(10.0)):
-                log = (tmp / f"{name}.log").read_text()[-3000:]
-                raise RuntimeError(f"{name}: a service did not answer within 10 s; driver:\n{log}")
+                log.flush()
+                said = (tmp / f"{name}.log").read_text()[-3000:]
+                raise RuntimeError(f"{name}: a service did not answer within 10 s; driver:\n{said}")
             rows.append(
                 {
                     "waiting_s": wait_result[0],
@@ -170,13 +148,14 @@ def scenario(name: str, client: Client, tmp: Path, rounds: int) -> dict:
             target.board.faults_injected.frozen = False
             target.board.faults_injected.response_delay_s = 0.0
             if split:  # the frozen link was lost: let it reconnect before the next round
-                wait(lambda c=connects: handshakes(target) > c, 10.0, "the reconnect")
+                wait(lambda c=connects: handshakes(target) > c, 10.0, "the reconnect", 0.01)
             time.sleep(0.3)
         with client.lock:
             arrivals = list(client.arrivals)
     finally:
         driver.terminate()
         driver.wait(timeout=10)
+        log.close()
         for runner in runners:
             runner.stop()
     gaps = np.diff(arrivals) * 1e3 if len(arrivals) > 1 else np.array([np.nan])
@@ -230,20 +209,10 @@ def main() -> int:
     args = parser.parse_args()
     jitter = wakeup_jitter()
     sys.setswitchinterval(0.0005)  # this process serves the boards: keep its hand-offs short
-    rclpy.init()
-    client = Client()
-    executor = SingleThreadedExecutor()
-    executor.add_node(client)
-    threading.Thread(target=executor.spin, daemon=True).start()
     results = []
-    try:
-        with tempfile.TemporaryDirectory() as tmp:
-            for name in ("healthy", "late", "frozen"):
-                results.append(scenario(name, client, Path(tmp), args.rounds))
-    finally:
-        executor.shutdown()
-        client.destroy_node()
-        rclpy.try_shutdown()
+    with spinning(Client) as client, tempfile.TemporaryDirectory() as tmp:
+        for name in ("healthy", "late", "frozen"):
+            results.append(scenario(name, client, Path(tmp), args.rounds))
     print(
         f"this machine's wake-up jitter (a bare 1 ms select loop, late by): p99 {jitter[0]:.2f} "
         f"ms, max {jitter[1]:.1f} ms: a floor under every figure below (load average "

@@ -15,21 +15,15 @@ from __future__ import annotations
 import argparse
 import bisect
 import os
-import random
 import select
-import subprocess
 import sys
 import tempfile
 import threading
 import time
 from pathlib import Path
 
-os.environ.setdefault("ROS_AUTOMATIC_DISCOVERY_RANGE", "LOCALHOST")
-os.environ.setdefault("ROS_DOMAIN_ID", str(random.SystemRandom().randint(1, 101)))
-
 import numpy as np
-import rclpy
-from rclpy.executors import SingleThreadedExecutor
+from _driver_process import ROOT, spinning, start_driver
 from rclpy.node import Node
 from rclpy.qos import qos_profile_sensor_data
 from sensor_msgs.msg import FluidPressure
@@ -37,7 +31,6 @@ from sensor_msgs.msg import FluidPressure
 from octogripper_ros import protocol as p
 from octogripper_ros.sim.factory import SimSettings, board_runner
 
-ROOT = Path(__file__).resolve().parents[1]
 BAUD = 115200
 
 
@@ -86,25 +79,9 @@ class Subscriber(Node):
 
 def measure(rate: float, seconds: float, sub: Subscriber, link: str) -> dict[str, float]:
     runner = board_runner(SimSettings(seed=1), link_path=link).start()
-    env = dict(os.environ, PYTHONPATH=f"{ROOT}{os.pathsep}{os.environ.get('PYTHONPATH', '')}")
     log = open(f"{link}.log", "w")  # noqa: SIM115 - closed with the driver below
-    driver = subprocess.Popen(
-        [
-            sys.executable,
-            "-m",
-            "octogripper_ros.nodes.driver_node",
-            "--ros-args",
-            "-p",
-            f"port:={link}",
-            "-p",
-            f"publish_rate_hz:={rate}",
-            "--log-level",
-            "warn",
-        ],
-        env=env,
-        stdout=subprocess.DEVNULL,
-        stderr=subprocess.DEVNULL,
-    )
+    params = {"port": link, "publish_rate_hz": rate}
+    driver = start_driver(params, log, "--log-level", "warn")
     try:
         deadline = time.monotonic() + 15.0
         while time.monotonic() < deadline:  # wait until messages flow at this rate
@@ -194,20 +171,10 @@ def main() -> int:
     # This process is the instrument (board thread + subscriber): keep its own GIL hand-offs
     # short, as the driver does, so it does not add milliseconds of its own to the figures.
     sys.setswitchinterval(0.0005)
-    rclpy.init()
-    sub = Subscriber()
-    executor = SingleThreadedExecutor()
-    executor.add_node(sub)
-    threading.Thread(target=executor.spin, daemon=True).start()
     rows = []
-    try:
-        with tempfile.TemporaryDirectory() as tmp:
-            for rate in args.rates:
-                rows.append(measure(rate, args.seconds, sub, str(Path(tmp) / f"board{rate:g}")))
-    finally:
-        executor.shutdown()
-        sub.destroy_node()
-        rclpy.try_shutdown()
+    with spinning(Subscriber) as sub, tempfile.TemporaryDirectory() as tmp:
+        for rate in args.rates:
+            rows.append(measure(rate, args.seconds, sub, str(Path(tmp) / f"board{rate:g}")))
     print(
         f"TEL frame {size} bytes: wire limit at {BAUD} baud = {limit:.0f} frames/s "
         "(a pty or USB CDC has none)"
