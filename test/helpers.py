@@ -2,8 +2,12 @@
 
 from __future__ import annotations
 
+import os
+import subprocess
+import sys
 import time
 from collections.abc import Callable
+from pathlib import Path
 from typing import Any, TypeVar
 
 from octogripper_ros.device import DeviceClient, StateCallback, TelemetryCallback
@@ -13,6 +17,7 @@ from octogripper_ros.sim.pty_runner import PtyBoardRunner
 from octogripper_ros.transport import SerialTransport
 
 T = TypeVar("T")
+ROOT = Path(__file__).resolve().parents[1]
 
 
 def known(value: T | None) -> T:
@@ -30,6 +35,24 @@ def wait_until(predicate: Callable[..., object], timeout: float, what: str = "co
         if time.monotonic() > deadline:
             raise AssertionError(f"timed out after {timeout:.1f} s waiting for {what}")
         time.sleep(0.005)
+
+
+def checkout_env() -> dict[str, str]:
+    """The environment for a child process that imports this checkout's package."""
+    return dict(os.environ, PYTHONPATH=f"{ROOT}{os.pathsep}{os.environ.get('PYTHONPATH', '')}")
+
+
+def start_board_process(link: Path, timeout_s: float) -> subprocess.Popen[bytes]:
+    """The simulated board as a process of its own (`python -m octogripper_ros.sim`), once its
+    pty has appeared at `link`."""
+    board = subprocess.Popen(
+        [sys.executable, "-m", "octogripper_ros.sim", "--link", str(link)],
+        env=checkout_env(),
+        stdout=subprocess.DEVNULL,
+        stderr=subprocess.DEVNULL,
+    )
+    wait_until(lambda: link.exists(), timeout_s, "the board's pty")
+    return board
 
 
 def sim_runner(

@@ -2,13 +2,13 @@
 
 from __future__ import annotations
 
-import os
 import subprocess
 import sys
 from pathlib import Path
 
 import pytest
 import rclpy
+from helpers import checkout_env
 from rclpy.context import Context
 from rclpy.node import Node
 from ros_helpers import overrides, ros_context
@@ -54,10 +54,9 @@ def test_every_parameter_out_of_range_or_of_the_wrong_type_is_refused(
 
 
 def run_driver(*args: str) -> subprocess.CompletedProcess[str]:
-    env = dict(os.environ, PYTHONPATH=f"{ROOT}{os.pathsep}{os.environ.get('PYTHONPATH', '')}")
     return subprocess.run(
         [sys.executable, "-m", "octogripper_ros.nodes.driver_node", "--ros-args", *args],
-        env=env,
+        env=checkout_env(),
         capture_output=True,
         text=True,
         timeout=60,

@@ -5,13 +5,12 @@ from __future__ import annotations
 import os
 import signal
 import subprocess
-import sys
 from collections.abc import Iterator
 from pathlib import Path
 
 import pytest
 from diagnostic_msgs.msg import DiagnosticStatus
-from helpers import sim_runner, wait_until
+from helpers import sim_runner, start_board_process, wait_until
 from rclpy.node import Node
 from ros_helpers import hardware_of, overrides, ros_context, spinning
 from std_msgs.msg import Float64
@@ -20,25 +19,12 @@ from test_driver_node import AMBIENT, Probe
 from octogripper_ros.nodes.driver_node import DriverNode
 
 pytestmark = pytest.mark.ros
-ROOT = Path(__file__).resolve().parents[1]
-
-
-def start_board(link: Path) -> subprocess.Popen:
-    env = dict(os.environ, PYTHONPATH=f"{ROOT}{os.pathsep}{os.environ.get('PYTHONPATH', '')}")
-    board = subprocess.Popen(
-        [sys.executable, "-m", "octogripper_ros.sim", "--link", str(link)],
-        env=env,
-        stdout=subprocess.DEVNULL,
-        stderr=subprocess.DEVNULL,
-    )
-    wait_until(lambda: link.exists(), 10.0, "the board's pty")
-    return board
 
 
 @pytest.fixture
 def setup(tmp_path: Path) -> Iterator[tuple[DriverNode, Probe, Path, list[subprocess.Popen]]]:
     link = tmp_path / "board"
-    boards = [start_board(link)]
+    boards = [start_board_process(link, 10.0)]
     with ros_context() as context:
         driver = DriverNode(
             context=context,
@@ -92,7 +78,7 @@ def test_killed_board_is_reported_and_a_restarted_one_is_picked_up(setup) -> Non
     wait_until(lambda: link_level(probe) == DiagnosticStatus.ERROR, 5.0, "link error")
     message = probe.latest_status("link").message
     assert str(link) in message
-    boards.append(start_board(link))
+    boards.append(start_board_process(link, 10.0))
     wait_until(lambda: link_level(probe) == DiagnosticStatus.OK, 8.0, "new board picked up")
     assert hardware_of(driver).unique_clients[0].stats.connects == 2
 

@@ -2,24 +2,22 @@
 
 from __future__ import annotations
 
-import os
 import re
 import subprocess
 import sys
 from pathlib import Path
 
 import pytest
+from helpers import checkout_env
 
-ROOT = Path(__file__).resolve().parents[1]
 pytestmark = [pytest.mark.ros, pytest.mark.slow]
 
 
 def test_demo_runs_the_sheet_task_and_draws_the_chart(tmp_path: Path) -> None:
     out = tmp_path / "sheet.png"
-    env = dict(os.environ, PYTHONPATH=f"{ROOT}{os.pathsep}{os.environ.get('PYTHONPATH', '')}")
     result = subprocess.run(
         [sys.executable, "-m", "octogripper_ros.nodes.demo", "--out", str(out)],
-        env=env,
+        env=checkout_env(),
         capture_output=True,
         text=True,
         timeout=120,

@@ -2,7 +2,6 @@
 
 from __future__ import annotations
 
-import os
 import subprocess
 import sys
 import time
@@ -12,7 +11,7 @@ from pathlib import Path
 import pytest
 from diagnostic_msgs.msg import DiagnosticStatus
 from driver_rig import DRIVER, Rig, driver_rig, values
-from helpers import sim_runner, wait_until
+from helpers import checkout_env, sim_runner, wait_until
 from lifecycle_helpers import RosoutLog, change_state, get_state
 from rclpy.node import Node
 from ros_helpers import call, hardware_of, overrides, ros_context, spinning
@@ -23,7 +22,6 @@ from test_driver_node import Probe
 from octogripper_ros.nodes.driver_node import DriverNode
 
 pytestmark = pytest.mark.ros
-ROOT = Path(__file__).resolve().parents[1]
 
 
 @pytest.fixture
@@ -213,10 +211,9 @@ def test_autostart_retries_configure_until_the_port_appears_logging_the_cause_on
 
 
 def test_bare_run_is_active_and_shutdown_ends_the_process(tmp_path: Path) -> None:
-    env = dict(os.environ, PYTHONPATH=f"{ROOT}{os.pathsep}{os.environ.get('PYTHONPATH', '')}")
     process = subprocess.Popen(
         [sys.executable, "-m", "octogripper_ros.nodes.driver_node"],
-        env=env,
+        env=checkout_env(),
         stdout=subprocess.DEVNULL,
         stderr=subprocess.PIPE,
         text=True,

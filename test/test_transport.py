@@ -12,12 +12,10 @@ import tty
 from pathlib import Path
 
 import serial
-from helpers import serial_client, sim_runner, wait_until
+from helpers import checkout_env, serial_client, sim_runner, start_board_process, wait_until
 
 from octogripper_ros.link import LinkState, describe_open_error
 from octogripper_ros.transport import LOCK_SUFFIX
-
-ROOT = Path(__file__).resolve().parents[1]
 
 
 def test_a_missing_port_lists_the_ports_present_and_recommends_by_id(tmp_path: Path) -> None:
@@ -58,23 +56,11 @@ def test_a_port_held_by_another_process_says_so() -> None:
         assert "in use by another process" in describe_open_error(path, OSError(err, "x"))
 
 
-def start_board_process(link: Path) -> subprocess.Popen:
-    env = dict(os.environ, PYTHONPATH=f"{ROOT}{os.pathsep}{os.environ.get('PYTHONPATH', '')}")
-    board = subprocess.Popen(
-        [sys.executable, "-m", "octogripper_ros.sim", "--link", str(link)],
-        env=env,
-        stdout=subprocess.DEVNULL,
-        stderr=subprocess.DEVNULL,
-    )
-    wait_until(lambda: link.exists(), 15.0, "the board's pty")
-    return board
-
-
 def test_a_stale_simulated_board_link_never_leads_into_another_processs_pty(
     tmp_path: Path,
 ) -> None:
     link = tmp_path / "board"
-    board = start_board_process(link)
+    board = start_board_process(link, 15.0)
     board.send_signal(signal.SIGKILL)  # no clean-up: the link and its lock file stay behind
     board.wait(timeout=10)
     assert link.is_symlink() and Path(str(link) + LOCK_SUFFIX).exists()
@@ -118,9 +104,8 @@ def test_the_simulated_boards_temporary_directory_goes_with_it() -> None:
         "r = board_runner(SimSettings()).start()\n"
         "print(r.link_path.parent, flush=True)\n"
     )
-    env = dict(os.environ, PYTHONPATH=f"{ROOT}{os.pathsep}{os.environ.get('PYTHONPATH', '')}")
     out = subprocess.run(
-        [sys.executable, "-c", code], env=env, capture_output=True, text=True, timeout=60
+        [sys.executable, "-c", code], env=checkout_env(), capture_output=True, text=True, timeout=60
     )
     left = Path(out.stdout.strip())
     assert out.returncode == 0 and left.name.startswith("octogripper_sim_"), out.stderr
