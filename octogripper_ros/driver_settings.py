@@ -79,10 +79,6 @@ def driver_settings(values: Mapping[str, Any]) -> DriverSettings:
         sim.load()
     except SceneError as exc:
         raise SettingsError(f"parameter 'sim_scene': {exc}") from exc
-    except UnicodeDecodeError:
-        raise SettingsError(
-            f"parameter 'sim_scene': {sim.scene} is not a text file (not UTF-8)"
-        ) from None
     except ValueError as exc:
         raise SettingsError(f"parameter 'sim_gripper': {exc}") from exc
     return DriverSettings(hardware, sim)

@@ -137,6 +137,8 @@ def test_a_binary_scene_or_profile_file_is_refused_in_one_line(tmp_path: Path) -
         driver_node.DriverNode(context=context, parameter_overrides=overrides(sim_scene=str(blob)))
     with ros_context() as context, pytest.raises(ParameterError, match="not a text file"):
         task_node.TaskNode(context=context, parameter_overrides=overrides(profile=str(blob)))
+    with ros_context() as context, pytest.raises(ParameterError, match="not a text file"):
+        sim_board_node.SimBoardNode(context=context, parameter_overrides=overrides(scene=str(blob)))
 
 
 def test_malformed_scene_file_is_refused_naming_the_file(tmp_path: Path) -> None:

@@ -38,10 +38,6 @@ class SimBoardNode(Node):
             self.runner = board_runner(settings, LINE_CHOICES[v["lines"]])
         except SceneError as exc:
             raise ParameterError(f"parameter 'scene': {exc}") from exc
-        except UnicodeDecodeError:
-            raise ParameterError(
-                f"parameter 'scene': {v['scene']} is not a text file (not UTF-8)"
-            ) from None
         self.runner.start()
         self.create_service(SetBool, "~/cut_link", self._on_cut_link)
         self.create_service(SetBool, "~/freeze", self._on_freeze)

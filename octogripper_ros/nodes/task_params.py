@@ -55,10 +55,6 @@ def task_profile(values: dict[str, Any]) -> tuple[TaskConfig, ContactConfig]:
         task, contact = load_profile(config_file("profiles", values["profile"]))
     except (ProfileError, OSError) as exc:
         raise ParameterError(f"parameter 'profile': {exc}") from exc
-    except UnicodeDecodeError:
-        raise ParameterError(
-            f"parameter 'profile': {values['profile']} is not a text file (not UTF-8)"
-        ) from None
     if values["object_radius_mm"] > 0:
         task = wrap_for_object(task, values["object_radius_mm"], values["arm_taper_deg"])
     return task, contact

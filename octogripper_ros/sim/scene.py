@@ -217,7 +217,9 @@ def load_scene(name_or_path: str) -> Scene:
     if not path.is_file():
         raise SceneError(f"scene file {path} does not exist")
     try:
-        data = yaml.safe_load(path.read_text())
+        data = yaml.safe_load(path.read_text(encoding="utf-8"))
+    except UnicodeDecodeError:
+        raise SceneError(f"{path}: not a text file (not UTF-8)") from None
     except yaml.YAMLError as exc:
         raise SceneError(f"{path}: malformed YAML: {exc}") from exc
     return scene_from_dict(data, str(path))

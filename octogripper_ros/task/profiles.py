@@ -99,6 +99,8 @@ def load_profile(path: str | Path) -> tuple[TaskConfig, ContactConfig]:
         text = path.read_text(encoding="utf-8")
     except OSError as exc:
         raise ProfileError(str(path), "", f"cannot read: {exc.strerror or exc}") from None
+    except UnicodeDecodeError:
+        raise ProfileError(str(path), "", "not a text file (not UTF-8)") from None
     try:
         data = yaml.safe_load(text)
     except yaml.YAMLError as exc:
