@@ -70,6 +70,17 @@ BOTH = frozenset({"INF", "VAC"})
 Op = tuple[str, str, int, int, bytes]
 
 
+def frames_written(events: list[Event]) -> list[p.Frame]:
+    """The frames the engine's Write events carry, each one exactly one frame."""
+    frames = []
+    for event in events:
+        if isinstance(event, Write):
+            decoded = p.FrameDecoder().feed(event.data)
+            assert len(decoded) == 1, "the engine wrote something that is not one frame"
+            frames += decoded
+    return frames
+
+
 def board_answer(frame: p.Frame) -> p.Frame:
     """What a well-behaved board answers (the handshake runs against this)."""
     if frame.kind == p.Kind.IDENTIFY:
@@ -103,18 +114,14 @@ class ClientHarness:
 
     def _run(self, events: list[Event]) -> list[p.Frame]:
         """Carry out events as a transport would; return the frames written."""
-        written = []
+        written = frames_written(events)
         for event in events:
             match event:
-                case Write(data=data):
-                    frames = p.FrameDecoder().feed(data)
-                    assert len(frames) == 1, "the engine wrote something that is not one frame"
-                    written += frames
                 case TelemetryReceived(telemetry=tel):
                     self.delivered.append(tel)
                 case Close():
                     self.closes += 1
-                case Open() | StateChanged():
+                case Write() | Open() | StateChanged():
                     pass
         self.wire += written
         if written:

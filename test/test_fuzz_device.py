@@ -15,14 +15,14 @@ import time
 import tty
 
 import hypothesis_profiles  # noqa: F401 - settings for make mutants
-from fuzz_harness import MUTATIONS, NAMES, ClientHarness, Op
+from fuzz_harness import MUTATIONS, NAMES, ClientHarness, Op, frames_written
 from helpers import serial_client, wait_until
 from hypothesis import HealthCheck, given, settings
 from hypothesis import strategies as st
 
 from octogripper_ros import protocol as p
 from octogripper_ros.link import LinkState
-from octogripper_ros.link_engine import Request, Write
+from octogripper_ros.link_engine import Request
 
 ops = st.tuples(
     st.sampled_from(NAMES),
@@ -69,8 +69,8 @@ def sent_request(harness: ClientHarness, kind: str, *fields: str) -> tuple[Reque
     assert engine.connected_generation is not None
     request = Request(kind, fields, generation=engine.connected_generation)
     engine.submit(request)
-    [write] = [e for e in engine.poll(harness.now) if isinstance(e, Write)]
-    return request, p.FrameDecoder().feed(write.data)[0].seq
+    [frame] = frames_written(engine.poll(harness.now))
+    return request, frame.seq
 
 
 def test_answer_naming_another_kind_is_stale_and_the_real_answer_still_completes() -> None:

@@ -3,7 +3,7 @@
 from __future__ import annotations
 
 import pytest
-from fuzz_harness import board_answer
+from fuzz_harness import board_answer, frames_written
 
 from octogripper_ros import protocol as p
 from octogripper_ros.link import (
@@ -23,16 +23,11 @@ from octogripper_ros.link_engine import (
     Request,
     StateChanged,
     TelemetryReceived,
-    Write,
 )
 
 SETTINGS = LinkSettings(ack_timeout_s=0.2, retries=2, reconnect_period_s=0.5, publish_rate_hz=50)
 LIMITS = BoardLimits(200.0, 900.0, 30.0, 400.0)
 BOTH = frozenset({"INF", "VAC"})
-
-
-def written(events: list[Event]) -> list[p.Frame]:
-    return [p.FrameDecoder().feed(e.data)[0] for e in events if isinstance(e, Write)]
 
 
 def tel(seq: int, ms: int) -> bytes:
@@ -50,7 +45,7 @@ class Wire:
 
     def run(self, events: list[Event]) -> list[p.Frame]:
         self.events += events
-        frames = written(events)
+        frames = frames_written(events)
         self.sent += frames
         return frames
 
