@@ -81,7 +81,7 @@ class GripperAction:
         self.goals = GripperGoals(core, settings, effort, submit)
         self._ends: dict[str, Future] = {}  # accepted goal -> its GoalEnd
         self._handles: dict[str, ServerGoalHandle] = {}
-        self._last: tuple[str, GoalEnd] | None = None  # (kind, end) of the last goal
+        self._last: GoalEnd | None = None  # how the last goal ended
         self.name = values["gripper_action"]
         self.server = ActionServer(
             node,
@@ -170,7 +170,7 @@ class GripperAction:
             future = self._ends.get(end.goal_id)
             if future is not None and not future.done():
                 future.set_result(end)
-            self._last = (end.goal_id, end)
+            self._last = end
 
     def _publish_feedback(self) -> None:
         with self.lock:
@@ -196,12 +196,11 @@ class GripperAction:
             hardware_id=self.node.get_fully_qualified_name(),
         )
         values = {"active_goal": active or ""}
-        if self._last is not None:
-            key, end = self._last
-            values |= {"last_goal": key, "last_status": end.status.value}
+        end = self._last
+        if end is not None:
+            values |= {"last_goal": end.goal_id, "last_status": end.status.value}
             values |= {"last_reason": end.reason, "last_text": end.text}
-        if self._last is not None and self._last[1].status is GoalStatus.ABORTED and not active:
-            end = self._last[1]
+        if end is not None and end.status is GoalStatus.ABORTED and not active:
             diag.level, diag.message = DiagnosticStatus.WARN, f"last goal aborted: {end.text}"
         else:
             diag.level = DiagnosticStatus.OK

@@ -3,7 +3,7 @@
     goals = GripperGoals(core, settings, effort, submit)
     why = goals.check(position, max_effort)     # goal time: '' = accept, else the reason
     ends = goals.start(goal_id, position, max_effort, now)
-    ends = goals.cancel(goal_id, now)
+    ends = goals.cancel(goal_id)
     ends = goals.on_finished(finished)          # every Finished the core emits
     ends = goals.poll(now)                      # a timer (feedback rate): release and timeouts
     state = goals.state()                       # feedback / result fields for the active goal
