@@ -15,14 +15,14 @@ import time
 import tty
 
 import hypothesis_profiles  # noqa: F401 - settings for make mutants
-from fuzz_harness import MUTATIONS, NAMES, ClientHarness, Op
+from fuzz_harness import MUTATIONS, NAMES, ClientHarness, Op, frames_written
 from helpers import serial_client, wait_until
 from hypothesis import HealthCheck, given, settings
 from hypothesis import strategies as st
 
 from octogripper_ros import protocol as p
 from octogripper_ros.link import LinkState
-from octogripper_ros.link_engine import Request, Write
+from octogripper_ros.link_engine import Request
 
 ops = st.tuples(
     st.sampled_from(NAMES),
@@ -50,7 +50,7 @@ def test_the_model_sees_timeouts_end_in_a_lost_link_and_a_reconnect() -> None:
     # The fuzzer must reach the paths it claims to check: three unanswered tries lose the link.
     harness = ClientHarness()
     harness.apply(("request", "none", 0, 0, b""))
-    pending = harness.m_pending
+    pending = harness.model.pending
     assert pending is not None and pending.request is not None
     request = pending.request
     for _ in range(3):
@@ -69,8 +69,8 @@ def sent_request(harness: ClientHarness, kind: str, *fields: str) -> tuple[Reque
     assert engine.connected_generation is not None
     request = Request(kind, fields, generation=engine.connected_generation)
     engine.submit(request)
-    [write] = [e for e in engine.poll(harness.now) if isinstance(e, Write)]
-    return request, p.FrameDecoder().feed(write.data)[0].seq
+    [frame] = frames_written(engine.poll(harness.now))
+    return request, frame.seq
 
 
 def test_answer_naming_another_kind_is_stale_and_the_real_answer_still_completes() -> None:
