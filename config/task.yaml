@@ -10,4 +10,3 @@
     joy_bend_button: 0
     joy_suction_button: 1
     object_radius_mm: 0.0     # > 0: wrap pressure from the model for this object size
-    arm_taper_deg: 4.5

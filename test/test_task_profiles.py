@@ -29,6 +29,7 @@ def test_alpha_4_5_is_the_sheet_task():
 def test_alpha_9_heavier_slower():
     task, contact = load_profile(PROFILES / "alpha_9.yaml")
     assert task.wrap_kpa == 170.0  # best curved-surface pressure for alpha = 9 deg
+    assert task.arm_taper_deg == 9.0  # the arm it drives, for the model (wrap, max_effort)
     assert task.wrap_s >= 1.2 + 0.11  # its measured full-bend time
     assert task.wrap_timeout_s > task.wrap_s
     assert task.seal_settle_s > TaskConfig().seal_settle_s
@@ -108,6 +109,8 @@ def test_task_config_validation_names_field():
         ({"wrap_reached_fraction": 1.5}, "wrap_reached_fraction"),
         ({"lift_service": "arm lift"}, "lift_service"),
         ({"release_s": float("nan")}, "release_s"),
+        ({"arm_taper_deg": 0.4}, "arm_taper_deg"),
+        ({"arm_taper_deg": 20.1}, "arm_taper_deg"),
     ]
     for kwargs, field in cases:
         with pytest.raises(ConfigError, match=field) as info:

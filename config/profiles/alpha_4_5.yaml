@@ -23,6 +23,7 @@ task:
   release_s: 1.0
   hold_vacuum_on: [arm_failed, arm_timeout, wrap_timeout]
   max_inflation_kpa: 300.0
+  arm_taper_deg: 4.5          # the arm this profile drives (model: object wrap, max_effort)
 contact:
   settle_window_s: 0.1
   settle_slope_kpa_s: 5.0

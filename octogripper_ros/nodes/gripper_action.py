@@ -77,7 +77,7 @@ class GripperAction:
             grip_timeout_s=node.get_parameter("grip_timeout_s").value,
             release_timeout_s=values["release_timeout_s"],
         )
-        effort = EffortModel(Design(alpha_deg=node.get_parameter("arm_taper_deg").value))
+        effort = EffortModel(Design(alpha_deg=core.machine.config.arm_taper_deg))
         self.goals = GripperGoals(core, settings, effort, submit)
         self._ends: dict[str, Future] = {}  # accepted goal -> its GoalEnd
         self._handles: dict[str, ServerGoalHandle] = {}

@@ -30,14 +30,14 @@ PARAMS = [
         0.0,
         10000.0,
     ),
-    Param("arm_taper_deg", 4.5, "taper angle of the arm, for object_radius_mm", 0.5, 20.0),
 ]
 
 
-def wrap_for_object(task: TaskConfig, radius_mm: float, taper_deg: float) -> TaskConfig:
-    """The profile with its wrap pressure chosen by the actuator model for this object."""
+def wrap_for_object(task: TaskConfig, radius_mm: float) -> TaskConfig:
+    """The profile with its wrap pressure chosen by the actuator model for this object, on the
+    profile's own arm."""
     try:
-        kpa = wrap_pressure_kpa(Design(alpha_deg=taper_deg), radius_mm)
+        kpa = wrap_pressure_kpa(Design(alpha_deg=task.arm_taper_deg), radius_mm)
     except ModelError as exc:
         raise ParameterError(f"parameter 'object_radius_mm': {exc}") from exc
     if kpa > task.max_inflation_kpa:
@@ -56,5 +56,5 @@ def task_profile(values: dict[str, Any]) -> tuple[TaskConfig, ContactConfig]:
     except (ProfileError, OSError) as exc:
         raise ParameterError(f"parameter 'profile': {exc}") from exc
     if values["object_radius_mm"] > 0:
-        task = wrap_for_object(task, values["object_radius_mm"], values["arm_taper_deg"])
+        task = wrap_for_object(task, values["object_radius_mm"])
     return task, contact

@@ -48,6 +48,9 @@ class TaskConfig:
     # every other failure switches the vacuum off. Inflation is always vented.
     hold_vacuum_on: tuple[str, ...] = HOLDABLE_FAILURES
     max_inflation_kpa: float = 300.0  # sanity bound on wrap_kpa (the envelope lives in safety.py)
+    # the arm this profile drives: the model's design for an object's wrap pressure and for a
+    # gripper goal's max_effort
+    arm_taper_deg: float = 4.5
 
     def __post_init__(self) -> None:
         c = "TaskConfig"
@@ -73,6 +76,11 @@ class TaskConfig:
             self.wrap_timeout_s > self.wrap_s,
             f"{c}.wrap_timeout_s",
             f"must be longer than wrap_s ({self.wrap_s})",
+        )
+        check(
+            0.5 <= self.arm_taper_deg <= 20.0,
+            f"{c}.arm_taper_deg",
+            f"must be in [0.5, 20] degrees (got {self.arm_taper_deg})",
         )
         for motion in ("lift", "transport", "deliver"):
             name = getattr(self, f"{motion}_service")
