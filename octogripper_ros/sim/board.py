@@ -9,6 +9,7 @@ when the host's heartbeat stops.
 
 from __future__ import annotations
 
+import struct
 from collections import deque
 from dataclasses import dataclass, field, replace
 
@@ -188,10 +189,16 @@ class SimBoard:
 
     @staticmethod
     def _number(text: str) -> float:
+        """A field as the board holds it: a 32-bit float, as the reference firmware does, so a
+        number too large for it is refused and a tiny one is zero on both boards alike."""
         try:
-            return p.parse_number(text, "value")
+            value = p.parse_number(text, "value")
+            (single,) = struct.unpack("<f", struct.pack("<f", value))
         except p.ProtocolError as exc:
             raise _Refusal(p.ErrorCode.ARGS, str(exc)) from exc
+        except OverflowError:
+            raise _Refusal(p.ErrorCode.ARGS, f"value {text!r} is too large for the board") from None
+        return float(single)
 
     def _need_line(self, line: str) -> None:
         if line not in self.config.lines:
