@@ -130,7 +130,7 @@ def test_a_setting_the_board_would_refuse_names_the_parameter() -> None:
 
 def test_board_refusal_texts_fit_the_frame_and_are_never_cut_mid_word() -> None:
     host = Host(SimBoard(SimSettings(noise_kpa=0.0).world()))
-    for fields in (("INF", "1e308"), ("INF", "-1e-300"), ("VAC", "-85.0"), ("LIM", "1", "2", "3")):
+    for fields in (("INF", "1e308"), ("INF", "-1e-37"), ("VAC", "-85.0"), ("LIM", "1", "2", "3")):
         answer = host.send(*fields)
         assert answer.kind == p.Kind.ERROR
         text = answer.fields[1]

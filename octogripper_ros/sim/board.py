@@ -189,8 +189,8 @@ class SimBoard:
 
     @staticmethod
     def _number(text: str) -> float:
-        """A field as the board holds it: a 32-bit float, as the reference firmware does, so a
-        number too large for it is refused and a tiny one is zero on both boards alike."""
+        """A field as a board that computes in 32-bit floats (the reference firmware) takes it:
+        a number too large for one is refused, one too small for one is zero."""
         try:
             value = p.parse_number(text, "value")
             (single,) = struct.unpack("<f", struct.pack("<f", value))
@@ -198,7 +198,7 @@ class SimBoard:
             raise _Refusal(p.ErrorCode.ARGS, str(exc)) from exc
         except OverflowError:
             raise _Refusal(p.ErrorCode.ARGS, f"value {text!r} is too large for the board") from None
-        return float(single)
+        return value if single != 0.0 else single  # keeps the sign, as the firmware does
 
     def _need_line(self, line: str) -> None:
         if line not in self.config.lines:
