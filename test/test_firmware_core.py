@@ -133,7 +133,9 @@ def test_the_c_board_answers_every_request_as_the_simulated_board(
 
 
 @pytest.mark.parametrize("kind", ["INF", "VAC", "RATE"])
-@pytest.mark.parametrize("text", ["1E100", "-1e400", "1e-50", "-1e-50", "3.4e38", "inf", "nan"])
+@pytest.mark.parametrize(
+    "text", ["1E100", "-1e400", "1e-50", "-1e-50", "1e-40", "1.2e-38", "3.4e38", "inf", "nan"]
+)
 def test_numbers_at_the_edges_of_a_32_bit_float_are_answered_alike(kind: str, text: str) -> None:
     # Hypothesis once found INF 1E100 answered ARGS by the C board and RANGE by the sim.
     world = SimWorld(GripperParams(), load_scene("empty"), inflation_sensor=SensorParams(0.0))

@@ -9,6 +9,7 @@ when the host's heartbeat stops.
 
 from __future__ import annotations
 
+import math
 import struct
 from collections import deque
 from dataclasses import dataclass, field, replace
@@ -22,6 +23,8 @@ from ..safety import (
     SafetyEnvelope,
 )
 from .world import SimWorld
+
+FLOAT32_MIN_NORMAL = 1.1754943508222875e-38  # FLT_MIN: the smallest normal 32-bit float
 
 FIRMWARE_VERSION = "1.0.0"
 MAX_TELEMETRY_HZ = 2000.0
@@ -190,7 +193,7 @@ class SimBoard:
     @staticmethod
     def _number(text: str) -> float:
         """A field as a board that computes in 32-bit floats (the reference firmware) takes it:
-        a number too large for one is refused, one too small for one is zero."""
+        a number too large for one is refused, one below its normal range is a signed zero."""
         try:
             value = p.parse_number(text, "value")
             (single,) = struct.unpack("<f", struct.pack("<f", value))
@@ -198,7 +201,9 @@ class SimBoard:
             raise _Refusal(p.ErrorCode.ARGS, str(exc)) from exc
         except OverflowError:
             raise _Refusal(p.ErrorCode.ARGS, f"value {text!r} is too large for the board") from None
-        return value if single != 0.0 else single  # keeps the sign, as the firmware does
+        if abs(single) < FLOAT32_MIN_NORMAL:  # subnormal digits differ between boards
+            return math.copysign(0.0, single)
+        return value
 
     def _need_line(self, line: str) -> None:
         if line not in self.config.lines:

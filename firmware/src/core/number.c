@@ -1,5 +1,6 @@
 #include "number.h"
 
+#include <float.h>
 #include <math.h>
 #include <stdint.h>
 #include <stdlib.h>
@@ -56,6 +57,8 @@ bool parse_number(const char *text, float *out)
     float value = (float)strtod(clean, NULL);
     if (!isfinite(value))
         return false;
+    if (fabsf(value) < FLT_MIN) /* subnormal: a signed zero, on the simulated board too */
+        value = signbit(value) ? -0.0f : 0.0f;
     *out = value;
     return true;
 }
