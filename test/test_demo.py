@@ -1,4 +1,9 @@
-"""The README's main command: the sheet task end to end, its timeline and its chart."""
+"""The README's main command: the sheet task end to end, its timeline and its chart.
+
+It runs the demo's own command with the sheet scene and the shipped alpha 4.5 profile, their
+times shortened (the suckers reach the sheet after 0.5 s, shorter arm motions) through the
+demo's --scene and --profile: the same nodes, wrap pressure and chart in a third of the time.
+"""
 
 from __future__ import annotations
 
@@ -9,14 +14,17 @@ from pathlib import Path
 
 import pytest
 from helpers import checkout_env
+from task_graph import fast_profile, scene_file
 
 pytestmark = [pytest.mark.ros, pytest.mark.slow]
 
 
 def test_demo_runs_the_sheet_task_and_draws_the_chart(tmp_path: Path) -> None:
     out = tmp_path / "sheet.png"
+    scene = scene_file(tmp_path, "sheet", contact_delay_s=0.5)
+    demo = ["--scene", scene, "--profile", fast_profile(tmp_path), "--out", str(out)]
     result = subprocess.run(
-        [sys.executable, "-m", "octogripper_ros.nodes.demo", "--out", str(out)],
+        [sys.executable, "-m", "octogripper_ros.nodes.demo", *demo],
         env=checkout_env(),
         capture_output=True,
         text=True,

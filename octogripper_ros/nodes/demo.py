@@ -76,6 +76,10 @@ def main(argv: list[str] | None = None) -> int:
     parser = argparse.ArgumentParser(description=__doc__)
     parser.add_argument("--scene", default="sheet")
     parser.add_argument("--gripper", default="alpha_4_5", choices=["alpha_4_5", "alpha_9"])
+    parser.add_argument(
+        "--profile",
+        help="task profile: a name in config/profiles or a YAML path (default: --gripper's own)",
+    )
     parser.add_argument("--out", default="out/sheet_task.png")
     parser.add_argument(
         "--board",
@@ -95,7 +99,8 @@ def main(argv: list[str] | None = None) -> int:
             Parameter("sim_gripper", value=args.gripper),
         ]
     )
-    task = TaskNode(parameter_overrides=[Parameter("profile", value=args.gripper)])
+    profile = args.profile or args.gripper
+    task = TaskNode(parameter_overrides=[Parameter("profile", value=profile)])
     recorder = Recorder(t0)
     executor = make_executor()
     for node in (driver, task, recorder):
