@@ -39,7 +39,7 @@ lint: $(STAMP)
 	$(PY) -m mypy
 
 test: lint
-	$(PY) -m pytest
+	$(PY) -m pytest -n 2 --dist loadgroup
 
 BENCH_STAMP := $(VENV)/.bench-installed
 

@@ -9,6 +9,8 @@ nodes must never reach that robot. The run says so in one line of its header.
 import os
 import random
 
+import pytest
+
 _SHELL_RANGE = os.environ.get("ROS_AUTOMATIC_DISCOVERY_RANGE", "")
 _SHELL_PEERS = os.environ.pop("ROS_STATIC_PEERS", "")
 os.environ["ROS_AUTOMATIC_DISCOVERY_RANGE"] = "LOCALHOST"
@@ -36,3 +38,34 @@ def dds_confinement() -> str:
 
 def pytest_report_header() -> str:
     return dds_confinement()
+
+
+# make test runs two pytest-xdist workers (--dist loadgroup). Everything real-time (the tests that
+# start ROS nodes, and the board tests: the emulated firmware, the pty boards) is one group: one
+# worker runs it, one test at a time as without xdist, never beside another real-time test. The
+# other worker takes the rest file by file (a module's fixtures are built once), with DDS
+# discovery off: a node it starts can reach no other participant, so never the ROS tests' nodes.
+REAL_TIME_BOARD_MODULES = {
+    "test_board_conformance",
+    "test_firmware_board",
+    "test_driver_on_firmware",
+    "test_device",
+    "test_transport",
+}
+
+
+def real_time(item: pytest.Item) -> bool:
+    return bool(item.get_closest_marker("ros")) or item.path.stem in REAL_TIME_BOARD_MODULES
+
+
+def pytest_collection_modifyitems(items: list[pytest.Item]) -> None:
+    for item in items:
+        item.add_marker(pytest.mark.xdist_group("real_time" if real_time(item) else item.path.stem))
+
+
+@pytest.fixture(autouse=True)
+def _no_discovery_outside_the_real_time_group(
+    request: pytest.FixtureRequest, monkeypatch: pytest.MonkeyPatch
+) -> None:
+    if hasattr(request.config, "workerinput") and not real_time(request.node):
+        monkeypatch.setenv("ROS_AUTOMATIC_DISCOVERY_RANGE", "OFF")
