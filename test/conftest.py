@@ -58,7 +58,9 @@ def real_time(item: pytest.Item) -> bool:
     return bool(item.get_closest_marker("ros")) or item.path.stem in REAL_TIME_BOARD_MODULES
 
 
-def pytest_collection_modifyitems(items: list[pytest.Item]) -> None:
+def pytest_collection_modifyitems(config: pytest.Config, items: list[pytest.Item]) -> None:
+    if not config.pluginmanager.hasplugin("xdist"):  # e.g. colcon test on a ROS install
+        return
     for item in items:
         item.add_marker(pytest.mark.xdist_group("real_time" if real_time(item) else item.path.stem))
 
