@@ -10,8 +10,10 @@ from __future__ import annotations
 
 import threading
 import time
-from collections.abc import Callable
+from collections.abc import Callable, Iterator
+from contextlib import contextmanager
 from dataclasses import dataclass
+from typing import TypeVar
 
 import serial
 
@@ -258,6 +260,20 @@ class WireHost:
 
     def latest_telemetry(self) -> Reading:
         return self.wait_telemetry(lambda _t: True, 1.0, "telemetry")
+
+
+BoardT = TypeVar("BoardT", bound=BoardUnderTest)
+
+
+@contextmanager
+def wired(board: BoardT) -> Iterator[tuple[BoardT, WireHost]]:
+    """The board with a host on its link; both stopped on the way out."""
+    host = WireHost(board.link_path)
+    try:
+        yield board, host
+    finally:
+        host.close()
+        board.stop()
 
 
 def fresh_start(board: BoardUnderTest, host: WireHost) -> Received:

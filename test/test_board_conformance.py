@@ -21,6 +21,7 @@ from board_rig import (
     SimUnderTest,
     WireHost,
     fresh_start,
+    wired,
 )
 
 from octogripper_ros import protocol as p
@@ -31,12 +32,8 @@ INFLATING, VACUUM_ON, VENTED, ARMED = 0x01, 0x02, 0x04, 0x08
 @pytest.fixture(scope="module", params=["sim", "firmware"])
 def rig(request: pytest.FixtureRequest) -> Iterator[tuple[BoardUnderTest, WireHost]]:
     board = SimUnderTest() if request.param == "sim" else FirmwareUnderTest()
-    host = WireHost(board.link_path)
-    try:
-        yield board, host
-    finally:
-        host.close()
-        board.stop()
+    with wired(board) as rig:
+        yield rig
 
 
 @pytest.fixture

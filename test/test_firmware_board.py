@@ -7,7 +7,7 @@ from __future__ import annotations
 from collections.abc import Iterator
 
 import pytest
-from board_rig import FirmwareUnderTest, WireHost, fresh_start
+from board_rig import FirmwareUnderTest, WireHost, fresh_start, wired
 
 INFLATING, VACUUM_ON, VENTED, ARMED = 0x01, 0x02, 0x04, 0x08
 OVERPRESSURE, WATCHDOG, SENSOR = 0x01, 0x02, 0x04
@@ -15,13 +15,8 @@ OVERPRESSURE, WATCHDOG, SENSOR = 0x01, 0x02, 0x04
 
 @pytest.fixture(scope="module")
 def rig() -> Iterator[tuple[FirmwareUnderTest, WireHost]]:
-    board = FirmwareUnderTest()
-    host = WireHost(board.link_path)
-    try:
-        yield board, host
-    finally:
-        host.close()
-        board.stop()
+    with wired(FirmwareUnderTest()) as rig:
+        yield rig
 
 
 @pytest.fixture
