@@ -34,8 +34,10 @@ TESTS = [
     "test/test_safety.py",
     "test/test_safety_property.py",
     "test/test_link_engine.py",
+    "test/test_link_engine_requests.py",
     "test/test_fuzz_device.py",
     "test/test_hardware.py",
+    "test/test_hardware_ramp.py",
 ]
 COPIED = ["octogripper_ros", "test", "config", "pyproject.toml", "setup.py", "package.xml"]
 
