@@ -38,6 +38,8 @@ lint: $(STAMP)
 	$(PY) -m ruff format --check .
 	$(PY) -m mypy
 
+# The suite on two pytest-xdist workers: test/conftest.py keeps every real-time test in one group
+# that one worker runs one test at a time (plain `pytest` runs it all serially).
 test: lint
 	$(PY) -m pytest -n 2 --dist loadgroup
 
