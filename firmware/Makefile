@@ -8,6 +8,9 @@ F_CPU := 16000000UL
 BUILD := build
 OUTPUT ?= valves
 PORT ?= /dev/ttyACM0
+ifeq ($(filter valves proportional,$(OUTPUT)),)
+$(error OUTPUT=$(OUTPUT): must be valves (on-off fill/exhaust valves, the default) or proportional)
+endif
 
 CORE_SRC := src/core/crc16.c src/core/frame.c src/core/number.c src/core/board.c src/core/control.c
 AVR_SRC := src/avr/main.c src/avr/clock.c src/avr/sensors.c src/avr/uart.c src/avr/outputs.c

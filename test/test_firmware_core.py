@@ -18,7 +18,7 @@ from hypothesis import given, settings
 from hypothesis import strategies as st
 
 from octogripper_ros import protocol as p
-from octogripper_ros.emulated.paths import built
+from octogripper_ros.emulated.paths import OUTPUTS, built, firmware_dir
 from octogripper_ros.sim.board import SimBoard
 from octogripper_ros.sim.scene import load_scene
 from octogripper_ros.sim.world import GripperParams, SensorParams, SimWorld
@@ -31,6 +31,32 @@ def test_c_unit_tests_pass() -> None:
     run = subprocess.run([built("test_core")], capture_output=True, text=True, timeout=30)
     assert run.returncode == 0, run.stdout
     assert " 0 failures" in run.stdout
+
+
+@pytest.mark.parametrize("output", ["valves", "proportional"])
+def test_make_flash_writes_the_build_of_the_output_named(output: str) -> None:
+    run = subprocess.run(
+        ["make", "-n", "-C", str(firmware_dir()), "flash", f"OUTPUT={output}", "PORT=/dev/ttyX"],
+        capture_output=True,
+        text=True,
+        timeout=30,
+    )
+    assert run.returncode == 0, run.stderr
+    avrdude = [line for line in run.stdout.splitlines() if line.startswith("avrdude")]
+    hex_file = OUTPUTS[output].replace(".elf", ".hex")
+    assert avrdude == [
+        f"avrdude -p m2560 -c wiring -P /dev/ttyX -b 115200 -D -U flash:w:build/{hex_file}:i"
+    ]
+
+
+def test_make_flash_refuses_an_output_it_does_not_build() -> None:
+    run = subprocess.run(
+        ["make", "-n", "-C", str(firmware_dir()), "flash", "OUTPUT=propotional"],
+        capture_output=True,
+        text=True,
+        timeout=30,
+    )
+    assert run.returncode != 0 and "must be valves" in run.stderr and "avrdude" not in run.stdout
 
 
 def test_every_frame_in_the_protocol_document_decodes_alike() -> None:
