@@ -14,12 +14,23 @@ import pytest
 _SHELL_RANGE = os.environ.get("ROS_AUTOMATIC_DISCOVERY_RANGE", "")
 _SHELL_PEERS = os.environ.pop("ROS_STATIC_PEERS", "")
 os.environ["ROS_AUTOMATIC_DISCOVERY_RANGE"] = "LOCALHOST"
-# Each run gets its own domain so parallel runs on one machine never see each other's nodes.
-# Domains 1..101 keep the participant ports valid on Linux. OCTOGRIPPER_TEST_DOMAIN_ID pins one
-# (for several suites running side by side on one machine, each with its own).
-os.environ["ROS_DOMAIN_ID"] = os.environ.get("OCTOGRIPPER_TEST_DOMAIN_ID") or str(
-    random.SystemRandom().randint(1, 101)
+# Each run gets its own domain so parallel runs on one machine never see each other's nodes, and
+# each pytest-xdist worker one more (worker gwN: the run's domain + N), so the nodes of tests
+# running side by side never meet. Domains 1..101 keep the participant ports valid on Linux.
+# OCTOGRIPPER_TEST_DOMAIN_ID pins the run's domain (for suites side by side on one machine: leave
+# room for the workers); otherwise the first process picks one and its workers inherit it.
+_RUN_DOMAIN = os.environ.get("OCTOGRIPPER_TEST_DOMAIN_ID") or os.environ.setdefault(
+    "OCTOGRIPPER_RUN_DOMAIN_ID", str(random.SystemRandom().randint(1, 101))
 )
+_WORKER = os.environ.get("PYTEST_XDIST_WORKER", "gw0")  # xdist sets it before this import
+
+
+def worker_domain(run_domain: int, worker: str) -> int:
+    """The domain of xdist worker `worker` ("gw0", "gw1", ...) in a run on `run_domain`."""
+    return (run_domain - 1 + int(worker.removeprefix("gw"))) % 101 + 1
+
+
+os.environ["ROS_DOMAIN_ID"] = str(worker_domain(int(_RUN_DOMAIN), _WORKER))
 
 
 def dds_confinement() -> str:
@@ -32,7 +43,7 @@ def dds_confinement() -> str:
     note = f" (the shell's {', '.join(overridden)} ignored)" if overridden else ""
     return (
         "DDS: test nodes confined to localhost, ROS_AUTOMATIC_DISCOVERY_RANGE=LOCALHOST, "
-        f"ROS_DOMAIN_ID={os.environ['ROS_DOMAIN_ID']}{note}"
+        f"ROS_DOMAIN_ID={os.environ['ROS_DOMAIN_ID']} (+N on xdist worker gwN){note}"
     )
 
 
@@ -43,8 +54,8 @@ def pytest_report_header() -> str:
 # make test runs two pytest-xdist workers (--dist loadgroup). Everything real-time (the tests that
 # start ROS nodes, and the board tests: the emulated firmware, the pty boards) is one group: one
 # worker runs it, one test at a time as without xdist, never beside another real-time test. The
-# other worker takes the rest file by file (a module's fixtures are built once), with DDS
-# discovery off: a node it starts can reach no other participant, so never the ROS tests' nodes.
+# other worker takes the rest file by file (a module's fixtures are built once), in its own
+# domain: a node it starts (test_bad_config's) never meets the ROS tests' nodes.
 REAL_TIME_BOARD_MODULES = {
     "test_board_conformance",
     "test_firmware_board",
@@ -63,11 +74,3 @@ def pytest_collection_modifyitems(config: pytest.Config, items: list[pytest.Item
         return
     for item in items:
         item.add_marker(pytest.mark.xdist_group("real_time" if real_time(item) else item.path.stem))
-
-
-@pytest.fixture(autouse=True)
-def _no_discovery_outside_the_real_time_group(
-    request: pytest.FixtureRequest, monkeypatch: pytest.MonkeyPatch
-) -> None:
-    if hasattr(request.config, "workerinput") and not real_time(request.node):
-        monkeypatch.setenv("ROS_AUTOMATIC_DISCOVERY_RANGE", "OFF")
