@@ -19,7 +19,7 @@ from hypothesis import strategies as st
 
 from octogripper_ros import protocol as p
 from octogripper_ros.emulated.paths import OUTPUTS, built, firmware_dir
-from octogripper_ros.sim.board import SimBoard
+from octogripper_ros.sim.board import MAX_ERROR_TEXT, SimBoard, fit_text
 from octogripper_ros.sim.scene import load_scene
 from octogripper_ros.sim.world import GripperParams, SensorParams, SimWorld
 
@@ -170,6 +170,27 @@ def test_numbers_at_the_edges_of_a_32_bit_float_are_answered_alike(kind: str, te
     sim.receive(data, 0.0)
     expected = [_comparable(f) for f in _answers(sim.tick(0.0))]
     assert [_comparable(f) for f in _answers(c.receive(data))] == expected
+
+
+def _refusal_text(kind: str, *fields: str) -> str:
+    (answer,) = _answers(CBoard(LIB).receive(p.encode(p.Frame(1, kind, fields))))
+    assert answer.kind == "ERR", answer
+    return answer.fields[1]
+
+
+@pytest.mark.parametrize(
+    "field",
+    ["x" * 40, "x" * 45, "x " * 30, "1 " + "y" * 60, "z" * 100, "ab. cd; " * 9, "x" * 52 + " abc"],
+)
+def test_a_long_refusal_text_is_cut_at_a_word_as_the_simulated_board_cuts_it(field: str) -> None:
+    text = _refusal_text("INF", field)
+    assert text == fit_text(f"value {field} is not a finite number")
+    assert len(text) <= MAX_ERROR_TEXT
+
+
+@pytest.mark.parametrize("value, shown", [("1e30", "1e+30"), ("-2.5e7", "-2.5e+07")])
+def test_a_huge_value_is_named_as_it_was_sent_not_saturated(value: str, shown: str) -> None:
+    assert f"setpoint {shown} kPa" in _refusal_text("INF", value)
 
 
 @pytest.mark.parametrize(

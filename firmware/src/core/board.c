@@ -1,10 +1,12 @@
 #include "board.h"
 
+#include <math.h>
 #include <string.h>
 
 #include "number.h"
 
-#define ERR_TEXT_MAX 60
+#define ERR_TEXT_MAX 60       /* PROTOCOL.md §6 */
+#define ERR_TEXT_WORK 127     /* built in full first (a field quoted in it is < 120), then fit */
 
 void board_init(board_t *b, uint32_t now_us)
 {
@@ -43,21 +45,46 @@ uint8_t board_status(const board_t *b)
 /* --- error text ------------------------------------------------------------------------ */
 
 typedef struct {
-    char buf[ERR_TEXT_MAX + 1];
+    char buf[ERR_TEXT_WORK + 1];
     uint8_t len;
 } text_t;
 
 static void text_add(text_t *t, const char *s)
 {
-    while (*s && t->len < ERR_TEXT_MAX)
+    while (*s && t->len < ERR_TEXT_WORK)
         t->buf[t->len++] = *s++;
+    t->buf[t->len] = '\0';
+}
+
+/* At most ERR_TEXT_MAX characters; a longer text is cut at a word boundary and ends in " ~"
+ * (as the simulated board's fit_text), never in the middle of a word or a number. */
+static void text_fit(text_t *t)
+{
+    if (t->len <= ERR_TEXT_MAX)
+        return;
+    uint8_t cut = ERR_TEXT_MAX - 2; /* room for " ~" */
+    for (uint8_t i = cut; i-- > 0;) { /* the last word started before the cut is dropped */
+        if (t->buf[i] == ' ') {
+            cut = i;
+            break;
+        }
+    }
+    while (cut > 0 && (t->buf[cut - 1] == ' ' || t->buf[cut - 1] == '.' ||
+                       t->buf[cut - 1] == ';' || t->buf[cut - 1] == ':'))
+        cut--;
+    t->buf[cut] = ' ';
+    t->buf[cut + 1] = '~';
+    t->len = cut + 2;
     t->buf[t->len] = '\0';
 }
 
 static void text_kpa(text_t *t, float v)
 {
     char num[16];
-    format_tenths(num, v);
+    if (fabsf(v) < 1.0e6f)
+        format_tenths(num, v);
+    else /* %.1f of a huge value would not fit (and format_tenths saturates) */
+        format_g(num, v);
     text_add(t, num);
 }
 
@@ -323,6 +350,7 @@ uint8_t board_handle(board_t *b, const frame_t *req, uint32_t now_ms, uint32_t n
     if (a.code != NULL) { /* refused: nothing changed; the answer is rebuilt as ERR */
         frame_begin(&a.w, out, cap, req->seq, "ERR");
         frame_field(&a.w, a.code);
+        text_fit(&a.text);
         frame_field(&a.w, a.text.buf);
     }
     return frame_end(&a.w);
