@@ -15,6 +15,8 @@ os.environ.setdefault("ROS_DOMAIN_ID", str(random.SystemRandom().randint(1, 101)
 
 import rclpy
 import yaml
+from control_msgs.action import GripperCommand
+from rclpy.action import ActionClient
 from rclpy.context import Context
 from rclpy.node import Node
 from rclpy.parameter import Parameter
@@ -48,9 +50,12 @@ class Graph:
     lock: threading.Lock = field(default_factory=threading.Lock)
 
     def watch_phase(self) -> None:
+        """Called before the nodes spin: rclpy's ActionClient joins its node's waitables before
+        it has its lock, so one made on a spinning node can be met half made by the executor."""
         latched = QoSProfile(depth=1, durability=DurabilityPolicy.TRANSIENT_LOCAL)
         self.user.create_subscription(String, "task_phase", self._on_phase, latched)
         self.start_client = self.user.create_client(Trigger, "start_task")
+        self.gripper_client = ActionClient(self.user, GripperCommand, "gripper_cmd")
 
     def _on_phase(self, msg: String) -> None:
         with self.lock:

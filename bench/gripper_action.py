@@ -116,7 +116,6 @@ def main() -> int:
     confine_dds_to_localhost()
     from action_msgs.msg import GoalStatus
     from control_msgs.action import GripperCommand
-    from rclpy.action import ActionClient
 
     with tempfile.TemporaryDirectory() as tmp:
         import yaml
@@ -126,7 +125,7 @@ def main() -> int:
         scene_path = write_yaml(Path(tmp) / "late_sheet.yaml", scene)
         profile = profile_with(Path(tmp), "long_attach", attach_timeout_s=120.0)
         with graph(scene_path, profile, noise_kpa=0.3, seed=1) as g:
-            client = ActionClient(g.user, GripperCommand, "gripper_cmd")
+            client = g.gripper_client
             if not client.wait_for_server(timeout_sec=10.0):
                 raise RuntimeError("no gripper_cmd server")
             wait(lambda: g.task.not_ready() == "", 10.0, "task node ready", 0.001)

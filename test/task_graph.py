@@ -8,6 +8,7 @@ from contextlib import contextmanager
 from pathlib import Path
 
 import yaml
+from action_client import GripperClient
 from helpers import wait_until
 from rclpy.node import Node
 from rclpy.qos import DurabilityPolicy, QoSProfile
@@ -52,11 +53,14 @@ class Graph:
     executor_add: Callable[[Iterable[Node]], object]  # set while the graph spins
 
     def __init__(self, driver: DriverNode, task: TaskNode, user: Node) -> None:
+        """Made before the nodes spin: rclpy's ActionClient joins its node's waitables before it
+        has its lock, so one made on a spinning node can be met half made by the executor."""
         self.driver, self.task, self.user = driver, task, user
         self.phases: list[str] = []
         self.lock = threading.Lock()
         latched = QoSProfile(depth=1, durability=DurabilityPolicy.TRANSIENT_LOCAL)
         user.create_subscription(String, "task_phase", self._on_phase, latched)
+        self.gripper = GripperClient(user)  # the gripper_cmd action, as MoveIt drives it
 
     def _on_phase(self, msg: String) -> None:
         with self.lock:

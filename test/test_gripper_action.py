@@ -8,7 +8,6 @@ import time
 from pathlib import Path
 
 import pytest
-from action_client import GripperClient
 from diagnostic_msgs.msg import DiagnosticArray
 from helpers import wait_until
 from ros_helpers import hardware_of
@@ -46,7 +45,7 @@ def vacuum_off(g: Graph) -> None:
 
 def test_grip_with_feedback_then_release(tmp_path: Path) -> None:
     with graph(scene_file(tmp_path, "sheet", contact_delay_s=0.8), fast_profile(tmp_path)) as g:
-        client = GripperClient(g.user)
+        client = g.gripper
         t0 = time.monotonic()
         handle = client.send(1.0)
         assert handle.accepted
@@ -82,7 +81,7 @@ def test_max_effort_caps_the_wrap_through_the_model(tmp_path: Path) -> None:
     capped_kpa = model.capped_wrap_kpa(cap_n, 250.0)
     assert 150.0 < capped_kpa < 240.0  # a cap that binds, well inside the arm's range
     with graph(scene_file(tmp_path, "sheet", contact_delay_s=0.5), fast_profile(tmp_path)) as g:
-        client = GripperClient(g.user)
+        client = g.gripper
         grip = client.outcome(client.send(1.0, max_effort=cap_n))
         assert grip.status == "succeeded" and grip.result.reached_goal
         assert g.board.max_inflation_seen_kpa == pytest.approx(capped_kpa, abs=6.0)
@@ -96,7 +95,7 @@ def test_cancel_vents_and_ends_canceled(tmp_path: Path, phase: str) -> None:
     delay, wrap = (3.0, 0.4) if phase == "attach" else (0.5, 3.0)
     profile = fast_profile(tmp_path, wrap_s=wrap, wrap_timeout_s=wrap + 2.0)
     with graph(scene_file(tmp_path, "sheet", contact_delay_s=delay), profile) as g:
-        client = GripperClient(g.user)
+        client = g.gripper
         handle = client.send(1.0)
         assert handle.accepted
         g.wait_phase(phase, 10.0)
@@ -116,7 +115,7 @@ def test_cancel_vents_and_ends_canceled(tmp_path: Path, phase: str) -> None:
 
 def test_a_newer_goal_preempts_the_active_one(tmp_path: Path) -> None:
     with graph(scene_file(tmp_path, "sheet", contact_delay_s=1.5), fast_profile(tmp_path)) as g:
-        client = GripperClient(g.user)
+        client = g.gripper
         first = client.send(1.0)
         g.wait_phase("attach")
         second = client.send(1.0)  # MoveIt sending "close" again: joins the running attempt
@@ -142,7 +141,7 @@ def test_a_newer_goal_preempts_the_active_one(tmp_path: Path) -> None:
 
 def test_a_grip_goal_during_the_task_sequence_is_rejected(tmp_path: Path) -> None:
     with graph(scene_file(tmp_path, "sheet", contact_delay_s=0.5), fast_profile(tmp_path)) as g:
-        client = GripperClient(g.user)
+        client = g.gripper
         assert g.trigger("start_task").success
         g.wait_phase("lift", 10.0)
         assert not client.send(1.0).accepted
@@ -157,7 +156,7 @@ def test_bad_goals_are_rejected_and_nothing_moves(
     tmp_path: Path, position: float, max_effort: float
 ) -> None:
     with graph("empty", fast_profile(tmp_path)) as g:
-        client = GripperClient(g.user)
+        client = g.gripper
         assert not client.send(position, max_effort).accepted
         # Refused in the goal callback, before anything is submitted: no attempt, no command.
         assert g.task.core.machine.status().attempt_id == 0
@@ -168,7 +167,7 @@ def test_bad_goals_are_rejected_and_nothing_moves(
 def test_no_contact_aborts_with_the_reason(tmp_path: Path) -> None:
     with graph("empty", fast_profile(tmp_path, attach_timeout_s=1.0)) as g:
         diagnostics = ActionDiagnostics(g)
-        client = GripperClient(g.user)
+        client = g.gripper
         outcome = client.outcome(client.send(1.0))
         assert outcome.status == "aborted" and not outcome.result.reached_goal
         wait_until(lambda: diagnostics.get("last_reason") == "attach_timeout", 3.0, "reason")
@@ -186,7 +185,7 @@ def test_link_cut_mid_goal_aborts_with_the_reason(tmp_path: Path) -> None:
     profile = fast_profile(tmp_path, attach_timeout_s=8.0)
     with graph(scene_file(tmp_path, "sheet", contact_delay_s=5.0), profile) as g:
         diagnostics = ActionDiagnostics(g)
-        client = GripperClient(g.user)
+        client = g.gripper
         handle = client.send(1.0)
         g.wait_phase("attach")
         # Cut once the vacuum is building (its command answered), not during the call itself:
