@@ -51,7 +51,7 @@ class Graph:
 
     def watch_phase(self) -> None:
         """Called before the nodes spin: rclpy's ActionClient joins its node's waitables before
-        it has its lock, so one made on a spinning node can be met half made by the executor."""
+        it has its lock (ros2/rclpy#1589), so one made on a spinning node can be met half made."""
         latched = QoSProfile(depth=1, durability=DurabilityPolicy.TRANSIENT_LOCAL)
         self.user.create_subscription(String, "task_phase", self._on_phase, latched)
         self.start_client = self.user.create_client(Trigger, "start_task")

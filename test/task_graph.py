@@ -54,7 +54,7 @@ class Graph:
 
     def __init__(self, driver: DriverNode, task: TaskNode, user: Node) -> None:
         """Made before the nodes spin: rclpy's ActionClient joins its node's waitables before it
-        has its lock, so one made on a spinning node can be met half made by the executor."""
+        has its lock (ros2/rclpy#1589), so one made on a spinning node can be met half made."""
         self.driver, self.task, self.user = driver, task, user
         self.phases: list[str] = []
         self.lock = threading.Lock()
