@@ -37,6 +37,37 @@ def start_driver(
     return subprocess.Popen([*command, *extra], env=env, stdout=out, stderr=subprocess.STDOUT)
 
 
+class DriverProcess:
+    """driver_node of this checkout as its own process (`start_driver`), its output in a log."""
+
+    def __init__(self, params: Mapping[str, object], log_path: Path, *extra: str) -> None:
+        self.log_path = log_path
+        self._log = log_path.open("w")
+        self.process = start_driver(params, self._log, *extra)
+
+    def said(self, chars: int = 2000) -> str:
+        """The end of what the driver has logged so far (to quote when a bench fails)."""
+        self._log.flush()
+        return self.log_path.read_text()[-chars:]
+
+    def stop(self) -> None:
+        self.process.terminate()
+        self.process.wait(timeout=10)
+        self._log.close()
+
+
+@contextmanager
+def driver_process(
+    params: Mapping[str, object], log_path: Path, *extra: str
+) -> Iterator[DriverProcess]:
+    """A DriverProcess, stopped and its log closed on the way out."""
+    driver = DriverProcess(params, log_path, *extra)
+    try:
+        yield driver
+    finally:
+        driver.stop()
+
+
 @contextmanager
 def spinning(make: Callable[[], Node]) -> Iterator[Node]:
     """rclpy started, the node made and spun on a thread of its own; all shut down after."""

@@ -30,7 +30,7 @@ import time
 from pathlib import Path
 
 import numpy as np
-from _driver_process import ROOT, spinning, start_driver, wait
+from _driver_process import ROOT, driver_process, spinning, wait
 from rclpy.node import Node
 from rclpy.qos import qos_profile_sensor_data
 from sensor_msgs.msg import FluidPressure
@@ -111,51 +111,48 @@ def scenario(name: str, client: Client, tmp: Path, rounds: int) -> dict:
         runner.wire_log = []
         runner.board.request_times = []
     target = runners[-1]  # the board the waiting service talks to
-    log = (tmp / f"{name}.log").open("w")
-    driver = start_driver(ports, log)
     rows: list[dict] = []
     try:
-        for service in client.calls.values():
-            if not service.wait_for_service(timeout_sec=20.0):
-                raise RuntimeError(f"driver services did not appear: {(tmp / f'{name}.log')}")
-        wait(lambda: all(handshakes(r) for r in runners), 20.0, "the handshakes", 0.01)
-        time.sleep(0.5)
-        with client.lock:
-            client.arrivals.clear()
-        waiting = "set_vacuum" if split else "clear_faults"
-        for _ in range(rounds):
-            if split:
-                connects = handshakes(target)
-                target.board.faults_injected.frozen = True
-            elif name == "late":
-                target.board.faults_injected.response_delay_s = LATE_S
-            _, wait_done, wait_result = client.call(waiting)
-            time.sleep(VENT_AFTER_S)
-            t_vent, vent_done, vent_result = client.call("vent")
-            if not (vent_done.wait(10.0) and wait_done.wait(10.0)):
-                log.flush()
-                said = (tmp / f"{name}.log").read_text()[-3000:]
-                raise RuntimeError(f"{name}: a service did not answer within 10 s; driver:\n{said}")
-            rows.append(
-                {
-                    "waiting_s": wait_result[0],
-                    "waiting_ok": wait_result[1],
-                    "vent_s": vent_result[0],
-                    "vent_ok": vent_result[1],
-                    "vent_wire_s": [vent_arrival(r, t_vent) - t_vent for r in runners],
-                }
-            )
-            target.board.faults_injected.frozen = False
-            target.board.faults_injected.response_delay_s = 0.0
-            if split:  # the frozen link was lost: let it reconnect before the next round
-                wait(lambda c=connects: handshakes(target) > c, 10.0, "the reconnect", 0.01)
-            time.sleep(0.3)
-        with client.lock:
-            arrivals = list(client.arrivals)
+        with driver_process(ports, tmp / f"{name}.log") as driver:
+            for service in client.calls.values():
+                if not service.wait_for_service(timeout_sec=20.0):
+                    raise RuntimeError(f"driver services did not appear: {driver.log_path}")
+            wait(lambda: all(handshakes(r) for r in runners), 20.0, "the handshakes", 0.01)
+            time.sleep(0.5)
+            with client.lock:
+                client.arrivals.clear()
+            waiting = "set_vacuum" if split else "clear_faults"
+            for _ in range(rounds):
+                if split:
+                    connects = handshakes(target)
+                    target.board.faults_injected.frozen = True
+                elif name == "late":
+                    target.board.faults_injected.response_delay_s = LATE_S
+                _, wait_done, wait_result = client.call(waiting)
+                time.sleep(VENT_AFTER_S)
+                t_vent, vent_done, vent_result = client.call("vent")
+                if not (vent_done.wait(10.0) and wait_done.wait(10.0)):
+                    raise RuntimeError(
+                        f"{name}: a service did not answer within 10 s; driver:\n"
+                        f"{driver.said(3000)}"
+                    )
+                rows.append(
+                    {
+                        "waiting_s": wait_result[0],
+                        "waiting_ok": wait_result[1],
+                        "vent_s": vent_result[0],
+                        "vent_ok": vent_result[1],
+                        "vent_wire_s": [vent_arrival(r, t_vent) - t_vent for r in runners],
+                    }
+                )
+                target.board.faults_injected.frozen = False
+                target.board.faults_injected.response_delay_s = 0.0
+                if split:  # the frozen link was lost: let it reconnect before the next round
+                    wait(lambda c=connects: handshakes(target) > c, 10.0, "the reconnect", 0.01)
+                time.sleep(0.3)
+            with client.lock:
+                arrivals = list(client.arrivals)
     finally:
-        driver.terminate()
-        driver.wait(timeout=10)
-        log.close()
         for runner in runners:
             runner.stop()
     gaps = np.diff(arrivals) * 1e3 if len(arrivals) > 1 else np.array([np.nan])

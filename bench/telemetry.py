@@ -23,7 +23,7 @@ import time
 from pathlib import Path
 
 import numpy as np
-from _driver_process import ROOT, spinning, start_driver
+from _driver_process import ROOT, driver_process, spinning
 from rclpy.node import Node
 from rclpy.qos import qos_profile_sensor_data
 from sensor_msgs.msg import FluidPressure
@@ -79,38 +79,33 @@ class Subscriber(Node):
 
 def measure(rate: float, seconds: float, sub: Subscriber, link: str) -> dict[str, float]:
     runner = board_runner(SimSettings(seed=1), link_path=link).start()
-    log = open(f"{link}.log", "w")  # noqa: SIM115 - closed with the driver below
     params = {"port": link, "publish_rate_hz": rate}
-    driver = start_driver(params, log, "--log-level", "warn")
     try:
-        deadline = time.monotonic() + 15.0
-        while time.monotonic() < deadline:  # wait until messages flow at this rate
+        with driver_process(params, Path(f"{link}.log"), "--log-level", "warn") as driver:
+            deadline = time.monotonic() + 15.0
+            while time.monotonic() < deadline:  # wait until messages flow at this rate
+                with sub.lock:
+                    n = len(sub.arrivals)
+                if n > rate:
+                    break
+                time.sleep(0.05)
+            else:
+                raise RuntimeError(
+                    f"no messages at {rate:g} Hz; driver exit code {driver.process.poll()}, "
+                    f"it said:\n{driver.said()}"
+                )
+            time.sleep(0.5)
+            sent: list[float] = []
+            runner.board.telemetry_times = sent
             with sub.lock:
-                n = len(sub.arrivals)
-            if n > rate:
-                break
-            time.sleep(0.05)
-        else:
-            log.flush()
-            raise RuntimeError(
-                f"no messages at {rate:g} Hz; driver exit code {driver.poll()}, it said:\n"
-                + Path(f"{link}.log").read_text()[-2000:]
-            )
-        time.sleep(0.5)
-        sent: list[float] = []
-        runner.board.telemetry_times = sent
-        with sub.lock:
-            sub.arrivals.clear()
-        cpu0, t0 = cpu_seconds(driver.pid), time.monotonic()
-        time.sleep(seconds)
-        cpu1, t1 = cpu_seconds(driver.pid), time.monotonic()
-        runner.board.telemetry_times = None
-        with sub.lock:
-            got = list(sub.arrivals)
+                sub.arrivals.clear()
+            cpu0, t0 = cpu_seconds(driver.process.pid), time.monotonic()
+            time.sleep(seconds)
+            cpu1, t1 = cpu_seconds(driver.process.pid), time.monotonic()
+            runner.board.telemetry_times = None
+            with sub.lock:
+                got = list(sub.arrivals)
     finally:
-        driver.terminate()
-        driver.wait(timeout=10)
-        log.close()
         runner.stop()
     # Each message belongs to the latest frame the board sent before the driver stamped it.
     sent_arr = list(sent)
