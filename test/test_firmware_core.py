@@ -143,11 +143,7 @@ def _comparable(frame: p.Frame) -> tuple:
     return frame.seq, "OK", *frame.fields
 
 
-@settings(max_examples=150, deadline=None)
-@given(st.lists(requests, min_size=1, max_size=25))
-def test_the_c_board_answers_every_request_as_the_simulated_board(
-    sequence: list[tuple[str, tuple[str, ...]]],
-) -> None:
+def _assert_both_boards_answer_alike(sequence: list[tuple[str, tuple[str, ...]]]) -> None:
     world = SimWorld(GripperParams(), load_scene("empty"), inflation_sensor=SensorParams(0.0))
     sim, c = SimBoard(world), CBoard(LIB)
     for seq, (kind, fields) in enumerate(sequence, start=1):
@@ -158,18 +154,21 @@ def test_the_c_board_answers_every_request_as_the_simulated_board(
         assert got == expected, (kind, fields)
 
 
+@settings(max_examples=150, deadline=None)
+@given(st.lists(requests, min_size=1, max_size=25))
+def test_the_c_board_answers_every_request_as_the_simulated_board(
+    sequence: list[tuple[str, tuple[str, ...]]],
+) -> None:
+    _assert_both_boards_answer_alike(sequence)
+
+
 @pytest.mark.parametrize("kind", ["INF", "VAC", "RATE"])
 @pytest.mark.parametrize(
     "text", ["1E100", "-1e400", "1e-50", "-1e-50", "1e-40", "1.2e-38", "3.4e38", "inf", "nan"]
 )
 def test_numbers_at_the_edges_of_a_32_bit_float_are_answered_alike(kind: str, text: str) -> None:
     # Hypothesis once found INF 1E100 answered ARGS by the C board and RANGE by the sim.
-    world = SimWorld(GripperParams(), load_scene("empty"), inflation_sensor=SensorParams(0.0))
-    sim, c = SimBoard(world), CBoard(LIB)
-    data = p.encode(p.Frame(1, kind, (text,)))
-    sim.receive(data, 0.0)
-    expected = [_comparable(f) for f in _answers(sim.tick(0.0))]
-    assert [_comparable(f) for f in _answers(c.receive(data))] == expected
+    _assert_both_boards_answer_alike([(kind, (text,))])
 
 
 def _refusal_text(kind: str, *fields: str) -> str:
