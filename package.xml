@@ -26,6 +26,7 @@
   <exec_depend>python3-scipy</exec_depend>
   <exec_depend>python3-yaml</exec_depend>
   <exec_depend>python3-matplotlib</exec_depend>
+  <exec_depend>mcap-ros2-support</exec_depend>
 
   <test_depend>python3-pytest</test_depend>
   <test_depend>python3-hypothesis</test_depend>
@@ -35,6 +36,9 @@
   <test_depend>builtin_interfaces</test_depend>
   <test_depend>rosgraph_msgs</test_depend>
   <test_depend>test_msgs</test_depend>
+  <test_depend>xacro</test_depend>
+  <test_depend>urdfdom_py</test_depend>
+  <test_depend>python3-rosbags-pip</test_depend>
 
   <export>
     <build_type>ament_python</build_type>

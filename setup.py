@@ -18,6 +18,9 @@ setup(
         (f"share/{PACKAGE}/config", glob("config/*.yaml")),
         (f"share/{PACKAGE}/config/scenes", glob("config/scenes/*.yaml")),
         (f"share/{PACKAGE}/config/profiles", glob("config/profiles/*.yaml")),
+        (f"share/{PACKAGE}/urdf", glob("urdf/*.xacro") + glob("urdf/*.yaml")),
+        (f"share/{PACKAGE}/rviz", glob("rviz/*.rviz")),
+        (f"share/{PACKAGE}/foxglove", glob("foxglove/*.json")),
     ],
     install_requires=["setuptools"],
     # colcon picks its pytest test step only for packages that name pytest as a test
@@ -33,6 +36,8 @@ setup(
             f"driver_node = {PACKAGE}.nodes.driver_node:main",
             f"sim_board_node = {PACKAGE}.nodes.sim_board_node:main",
             f"task_node = {PACKAGE}.nodes.task_node:main",
+            f"recorder_node = {PACKAGE}.nodes.recorder_node:main",
+            f"octogripper-plot = {PACKAGE}.plot:main",
             "octogripper-model = octogripper_ros.model.cli:main",
         ],
     },

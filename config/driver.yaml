@@ -23,6 +23,7 @@
     log_reminder_s: 60.0      # a lasting cause is logged once, then reminded this often
     arm_taper_deg: 4.5        # for the arm_shape marker (RViz), computed from the model
     shape_rate_hz: 10.0
+    wrap_kpa: 250.0           # octogripper_joint = 1 here (the task profile's wrap pressure)
     sim_scene: sheet
     sim_gripper: alpha_4_5
     sim_noise_kpa: 0.3

@@ -33,6 +33,7 @@ NODE_ONLY = {
     "autostart",
     "arm_taper_deg",
     "shape_rate_hz",
+    "wrap_kpa",
     "log_reminder_s",
 }
 OTHER_STRINGS = {"sim_scene": "empty", "sim_link_path": "/tmp/elsewhere", "port": "/dev/ttyX"}

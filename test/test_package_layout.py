@@ -118,6 +118,10 @@ PYTHON_KEYS = {
     "matplotlib": "python3-matplotlib",
     "pytest": "python3-pytest",
     "hypothesis": "python3-hypothesis",
+    "mcap": "mcap-ros2-support",
+    "mcap_ros2": "mcap-ros2-support",
+    "urdf_parser_py": "urdfdom_py",
+    "rosbags": "python3-rosbags-pip",
 }
 
 

@@ -2,9 +2,11 @@
 
 Brings up driver_node on the simulated board (sheet scene, alpha 4.5 deg gripper) and task_node
 in this process (real rclpy, DDS on localhost only), calls `start_task` at t = 2 s as the paper's
-operator did, prints the phase timeline beside the paper's, and draws both pressures against
-time with the phases shaded to out/sheet_task.png (docs/REFERENCES.md: the sheet task). `--board
-firmware` (make demo BOARD=firmware) runs the same task on the reference firmware, emulated.
+operator did, records the run as a ROS 2 bag in MCAP (out/sheet_task.mcap: both pressures, the
+setpoint, joint_states, task_phase, /diagnostics, driver_state, arm_shape), then prints the
+phase timeline beside the paper's and draws both pressures against time with the phases shaded
+(out/sheet_task.png), both read back from that recording (docs/REFERENCES.md: the sheet task).
+`--board firmware` (make demo BOARD=firmware) runs the same task on the reference firmware.
 """
 
 from __future__ import annotations
@@ -17,50 +19,35 @@ from pathlib import Path
 import rclpy
 from rclpy.node import Node
 from rclpy.parameter import Parameter
-from rclpy.qos import DurabilityPolicy, QoSProfile, qos_profile_sensor_data
-from sensor_msgs.msg import FluidPressure
+from rclpy.qos import DurabilityPolicy, QoSProfile
 from std_msgs.msg import String
 from std_srvs.srv import Trigger
 
-from ..timeline import PhaseSpan, plot_timeline
+from .. import plot
+from ..timeline import plot_timeline
 from .common import confine_dds_to_localhost, make_executor
 from .driver_node import DriverNode
+from .recorder_node import RecorderNode
 from .task_node import TaskNode
 
-AMBIENT_PA = 101325.0
 BOARD_PORTS = {"sim": "sim", "firmware": "emulated"}  # --board -> the driver's port
 
 
-class Recorder(Node):
-    """What `ros2 topic echo` would show: both pressures and the phase, with arrival times."""
+class Operator(Node):
+    """The paper's operator: calls start_task and watches the phase until the task is over
+    (the recording, not this node, is what the timeline and the chart are made from)."""
 
-    def __init__(self, t0: float) -> None:
-        super().__init__("demo_recorder")
-        self.t0 = t0
-        self.ros_t0 = self.get_clock().now().nanoseconds * 1e-9 - (time.monotonic() - t0)
+    def __init__(self) -> None:
+        super().__init__("demo_operator")
+        self.t0 = time.monotonic()
         self.lock = threading.Lock()
-        self.samples: dict[str, list[tuple[float, float]]] = {"inflation": [], "vacuum": []}
         self.phases: list[tuple[float, str]] = []
-        for line in self.samples:
-            self.create_subscription(
-                FluidPressure,
-                f"{line}_pressure",
-                lambda m, line=line: self._on_pressure(line, m),
-                qos_profile_sensor_data,
-            )
         latched = QoSProfile(depth=1, durability=DurabilityPolicy.TRANSIENT_LOCAL)
         self.create_subscription(String, "task_phase", self._on_phase, latched)
         self.start_task = self.create_client(Trigger, "start_task")
 
     def elapsed(self) -> float:
         return time.monotonic() - self.t0
-
-    def _on_pressure(self, line: str, msg: FluidPressure) -> None:
-        # Plot at the driver's stamp (when the board's sample was published), not at arrival.
-        stamp = msg.header.stamp.sec + msg.header.stamp.nanosec * 1e-9
-        t = stamp - self.ros_t0
-        with self.lock:
-            self.samples[line].append((t, (msg.fluid_pressure - AMBIENT_PA) / 1e3))
 
     def _on_phase(self, msg: String) -> None:
         with self.lock:
@@ -80,7 +67,10 @@ def main(argv: list[str] | None = None) -> int:
         "--profile",
         help="task profile: a name in config/profiles or a YAML path (default: --gripper's own)",
     )
-    parser.add_argument("--out", default="out/sheet_task.png")
+    parser.add_argument("--out", default="out/sheet_task.png", help="the chart")
+    parser.add_argument(
+        "--record", default="out/sheet_task.mcap", help="the recording (MCAP ROS 2 bag)"
+    )
     parser.add_argument(
         "--board",
         default="sim",
@@ -91,7 +81,6 @@ def main(argv: list[str] | None = None) -> int:
 
     confine_dds_to_localhost()
     rclpy.init()
-    t0 = time.monotonic()
     driver = DriverNode(
         parameter_overrides=[
             Parameter("port", value=BOARD_PORTS[args.board]),
@@ -101,73 +90,81 @@ def main(argv: list[str] | None = None) -> int:
     )
     profile = args.profile or args.gripper
     task = TaskNode(parameter_overrides=[Parameter("profile", value=profile)])
-    recorder = Recorder(t0)
+    recorder = RecorderNode(parameter_overrides=[Parameter("path", value=args.record)])
+    operator = Operator()
+    nodes = (recorder, driver, task, operator)
     executor = make_executor()
-    for node in (driver, task, recorder):
+    for node in nodes:
         executor.add_node(node)
+    operator.t0 = time.monotonic()  # the recording starts now: t = 0 of its timeline
     threading.Thread(target=executor.spin, daemon=True).start()
     try:
-        return run(recorder, driver, args)
+        code = run(operator, driver, args)
     finally:
         executor.shutdown(timeout_sec=2.0)
         driver.close()
-        for node in (driver, task, recorder):
+        recorder.close()
+        for node in nodes:
             node.destroy_node()
         rclpy.try_shutdown()
+    return report(Path(args.record), Path(args.out), args) if code is None else code
 
 
-def run(recorder: Recorder, driver: DriverNode, args: argparse.Namespace) -> int:
+def run(operator: Operator, driver: DriverNode, args: argparse.Namespace) -> int | None:
+    """The task, from start_task at t = 2 s to both lines back at ambient; None when it ran."""
     if driver.hardware is None or not driver.hardware.wait_connected(5.0):
         print(f"the driver did not connect to the {args.board} board")
         return 1
     board = "simulated board" if args.board == "sim" else "reference firmware on an emulated MCU"
     print(f"{board}: {args.gripper} gripper, scene '{args.scene}'; start_task at t = 2 s")
-    while recorder.elapsed() < 2.0:
+    while operator.elapsed() < 2.0:
         time.sleep(0.01)
-    if not recorder.start_task.wait_for_service(timeout_sec=5.0):
+    if not operator.start_task.wait_for_service(timeout_sec=5.0):
         print("start_task service did not appear")
         return 1
-    answer = recorder.start_task.call_async(Trigger.Request())
-    deadline = recorder.elapsed() + 40.0
-    while recorder.elapsed() < deadline and not (
-        answer.done() and recorder.phase() in ("idle", "fault") and len(recorder.phases) > 2
+    answer = operator.start_task.call_async(Trigger.Request())
+    deadline = operator.elapsed() + 40.0
+    while operator.elapsed() < deadline and not (
+        answer.done() and operator.phase() in ("idle", "fault") and len(operator.phases) > 2
     ):
         time.sleep(0.05)
-    end = recorder.elapsed() + 0.5
-    while recorder.elapsed() < end:  # record the lines settling at ambient
+    end = operator.elapsed() + 0.5
+    while operator.elapsed() < end:  # record the lines settling at ambient
         time.sleep(0.05)
     result = answer.result()
     print(f"start_task -> success={result.success} '{result.message}'")
-    with recorder.lock:
-        phases = list(recorder.phases)
-        samples = {k: list(v) for k, v in recorder.samples.items()}
-    print("\nphase timeline (s):")
-    for (t, phase), nxt in zip(phases, [*phases[1:], (recorder.elapsed(), "")], strict=True):
-        print(f"  {t:6.2f} - {nxt[0]:6.2f}  {phase}")
-    print(
-        "  the paper's sheet task: vacuum 2 s, seal 4 s, lift 4-6.5 s, wrap 6.5 s, transport 8 s, "
-        "deliver 12 s"
-    )
-    outcome = task_outcome(driver, samples)
-    print(f"outcome: {outcome}")
-    spans = [
-        PhaseSpan(p, t, nxt[0])
-        for (t, p), nxt in zip(phases, [*phases[1:], (recorder.elapsed(), "")], strict=True)
-    ]
-    out = Path(args.out)
-    plot_timeline(samples, spans, out, title=f"{args.gripper}, scene '{args.scene}'")
-    print(f"chart: {out.resolve()}")
-    return 0 if phases and phases[-1][1] == "idle" and "transport" in [p for _, p in phases] else 1
-
-
-def task_outcome(driver: DriverNode, samples: dict[str, list[tuple[float, float]]]) -> str:
     hw, boards = driver.hardware, driver.sim_boards
     cap = hw.envelope.max_inflation_kpa if hw else float("nan")
     if boards:  # the simulated board knows its true pressure
         peak = boards[0].board.max_inflation_seen_kpa
-        return f"peak inflation {peak:.1f} kPa (cap {cap:.0f} kPa)"
-    peak = max((kpa for _t, kpa in samples["inflation"]), default=float("nan"))
-    return f"peak inflation {peak:.1f} kPa measured (cap {cap:.0f} kPa)"
+        print(f"outcome: peak inflation {peak:.1f} kPa (cap {cap:.0f} kPa)")
+    return None
+
+
+def report(recording: Path, out: Path, args: argparse.Namespace) -> int:
+    """The timeline and the chart, both read back from the recording."""
+    try:
+        timeline = plot.load(recording)
+    except plot.PlotError as exc:
+        print(f"the recording cannot be read back: {exc}")
+        return 1
+    print(f"\nrecording: {recording.resolve()} ({recording.stat().st_size / 1e6:.1f} MB)")
+    print("phase timeline (s), from the recording:")
+    for span in timeline.spans:
+        print(f"  {span.start:6.2f} - {span.end:6.2f}  {span.phase}")
+    print(
+        "  the paper's sheet task: vacuum 2 s, seal 4 s, lift 4-6.5 s, wrap 6.5 s, transport 8 s, "
+        "deliver 12 s"
+    )
+    if args.board != "sim":
+        peak = max((kpa for _t, kpa in timeline.samples["inflation"]), default=float("nan"))
+        print(f"outcome: peak inflation {peak:.1f} kPa measured")
+    plot_timeline(
+        timeline.samples, timeline.spans, out, title=f"{args.gripper}, scene '{args.scene}'"
+    )
+    print(f"chart: {out.resolve()}")
+    phases = [span.phase for span in timeline.spans]
+    return 0 if phases and phases[-1] == "idle" and "transport" in phases else 1
 
 
 if __name__ == "__main__":

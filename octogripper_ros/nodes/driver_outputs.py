@@ -3,6 +3,7 @@
   inflation_pressure, vacuum_pressure  sensor_msgs/FluidPressure, Pa absolute (lifecycle:
                                        made at configure, published while active)
   arm_shape                            visualization_msgs/Marker (lifecycle, as above)
+  joint_states                         sensor_msgs/JointState (lifecycle; nodes/joint_states.py)
   driver_state                         diagnostic_msgs/DiagnosticStatus, latched: link, faults,
                                        refusals (nodes/driver_state.py), on every change and 1 Hz
   /diagnostics                         diagnostic_msgs/DiagnosticArray, 1 Hz and when a link
@@ -30,6 +31,7 @@ from .arm_marker import arm_marker
 from .common import steady_now
 from .driver_diagnostics import SampleWindow, link_status, pressures_status, unconfigured_status
 from .driver_params import frame_id
+from .joint_states import JointStates
 
 if TYPE_CHECKING:
     from .driver_node import DriverNode
@@ -41,6 +43,7 @@ class DriverOutputs:
         self._window = SampleWindow(steady_now())
         self._pubs: dict[Line, Any] = {}
         self._shape_pub: Any = None
+        self._joints = JointStates(node)
         self._design = Design(alpha_deg=node.values["arm_taper_deg"])
         self._diag_pub = node.create_publisher(DiagnosticArray, "/diagnostics", 10)
         self._state_pub = node.create_publisher(
@@ -63,12 +66,14 @@ class DriverOutputs:
             for line in Line
         }
         self._shape_pub = node.create_lifecycle_publisher(Marker, "arm_shape", 1)
+        self._joints.open(self._design)
 
     def close(self) -> None:
         for pub in [*self._pubs.values(), self._shape_pub]:
             if pub is not None:
                 self.node.destroy_lifecycle_publisher(pub)
         self._pubs, self._shape_pub = {}, None
+        self._joints.close()
 
     # --- streams --------------------------------------------------------------------------------
 
@@ -85,6 +90,8 @@ class DriverOutputs:
         msg.fluid_pressure = node.values["ambient_pressure_pa"] + sample.kpa * 1000.0
         msg.variance = node.values["pressure_variance_pa2"]
         pub.publish(msg)
+        if sample.line is Line.INFLATION:
+            self._joints.publish(sample.kpa, msg.header)
         self.state()  # a fault appears or clears with a frame
 
     def shape(self) -> None:

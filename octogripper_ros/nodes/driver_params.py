@@ -192,6 +192,15 @@ PARAMS = [
     ),
     Param("shape_rate_hz", 10.0, "rate of the arm_shape marker (0 = off)", 0.0, 50.0, change=LIVE),
     Param(
+        "wrap_kpa",
+        250.0,
+        "inflation at which joint_states' octogripper_joint reads 1: the task profile's "
+        "wrap pressure (the gripper action's position)",
+        1.0,
+        HARD_CAP_INFLATION_KPA,
+        change=LIVE,
+    ),
+    Param(
         "sim_seed",
         SIM.seed,
         "seed of the simulated sensor noise (-1 = random)",

@@ -39,6 +39,7 @@ from collections.abc import Callable
 from dataclasses import dataclass
 from enum import StrEnum
 
+from octogripper_ros.description import wrap_fraction
 from octogripper_ros.task.core import TaskCore
 from octogripper_ros.task.effort import EffortModel
 from octogripper_ros.task.events import ACTIVE_PHASES, Decision, Finished, Flow, Outcome, Phase
@@ -232,7 +233,7 @@ class GripperGoals:
     def _state(self, stalled: bool, reached: bool) -> GripperState:
         inflation = self.core.readings.inflation_kpa
         wrap = self.core.machine.config.wrap_kpa
-        position = min(max((inflation or 0.0) / wrap, 0.0), 1.0)
+        position = wrap_fraction(inflation, wrap)  # what joint_states' octogripper_joint says
         return GripperState(position, self.effort.force_n(inflation), stalled, reached)
 
     def _end(self, status: GoalStatus, reason: str, text: str) -> GoalEnd:
