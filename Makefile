@@ -41,7 +41,7 @@ lint: $(STAMP)
 # The suite on two pytest-xdist workers: test/conftest.py keeps every real-time test in one group
 # that one worker runs one test at a time (plain `pytest` runs it all serially).
 test: lint
-	$(PY) -m pytest -n 2 --dist loadgroup
+	OCTOGRIPPER_REQUIRE_FIRMWARE=1 $(PY) -m pytest -n 2 --dist loadgroup
 
 BENCH_STAMP := $(VENV)/.bench-installed
 

@@ -21,22 +21,25 @@
   <exec_depend>control_msgs</exec_depend>
   <exec_depend>launch</exec_depend>
   <exec_depend>launch_ros</exec_depend>
+  <exec_depend>lifecycle_msgs</exec_depend>
   <exec_depend>python3-serial</exec_depend>
   <exec_depend>python3-numpy</exec_depend>
   <exec_depend>python3-scipy</exec_depend>
   <exec_depend>python3-yaml</exec_depend>
   <exec_depend>python3-matplotlib</exec_depend>
   <exec_depend>mcap-ros2-support</exec_depend>
+  <exec_depend>xacro</exec_depend>
+  <!-- started by launch/display.launch.py -->
+  <exec_depend>robot_state_publisher</exec_depend>
+  <exec_depend>rviz2</exec_depend>
 
   <test_depend>python3-pytest</test_depend>
   <test_depend>python3-hypothesis</test_depend>
   <test_depend>python3-colcon-common-extensions</test_depend>
-  <test_depend>lifecycle_msgs</test_depend>
   <test_depend>action_msgs</test_depend>
   <test_depend>builtin_interfaces</test_depend>
   <test_depend>rosgraph_msgs</test_depend>
   <test_depend>test_msgs</test_depend>
-  <test_depend>xacro</test_depend>
   <test_depend>urdfdom_py</test_depend>
   <test_depend>python3-rosbags-pip</test_depend>
 

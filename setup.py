@@ -37,6 +37,7 @@ setup(
             f"sim_board_node = {PACKAGE}.nodes.sim_board_node:main",
             f"task_node = {PACKAGE}.nodes.task_node:main",
             f"recorder_node = {PACKAGE}.nodes.recorder_node:main",
+            f"phase_marker_node = {PACKAGE}.nodes.phase_marker_node:main",
             f"octogripper-plot = {PACKAGE}.plot:main",
             "octogripper-model = octogripper_ros.model.cli:main",
         ],

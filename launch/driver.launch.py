@@ -1,60 +1,80 @@
-"""Hardware bring-up: the driver on a real board, as a managed (lifecycle) node.
+"""Hardware bring-up: the driver on a real board, as a managed (lifecycle) node (+ a recorder).
 
 ros2 launch octogripper_ros driver.launch.py port:=/dev/ttyUSB0 [namespace:=left]
-    [autostart:=false]   # leave configure/activate to `ros2 lifecycle` or a lifecycle manager
+    [record:=run.mcap] [manage:=false]
+
+The driver starts unconfigured (autostart false) and launch drives its lifecycle: configure at
+start (retried every second while the port cannot be opened), then activate
+(nodes/lifecycle_launch.py). manage:=false leaves configure/activate to `ros2 lifecycle` or a
+lifecycle manager.
 """
 
-from pathlib import Path
+import os
 
-from ament_index_python.packages import get_package_share_directory
 from launch import LaunchDescription
-from launch.actions import DeclareLaunchArgument
+from launch.actions import DeclareLaunchArgument, OpaqueFunction
 from launch.substitutions import LaunchConfiguration
-from launch_ros.actions import LifecycleNode
-from launch_ros.parameter_descriptions import ParameterValue
+from launch_ros.actions import LifecycleNode, Node
+
+from octogripper_ros.nodes.lifecycle_launch import drive_lifecycle, share_file
+
+
+def bring_up(context, *args, **kwargs):
+    arg = lambda name: LaunchConfiguration(name).perform(context)  # noqa: E731
+    namespace, record = arg("namespace"), arg("record")
+    driver = LifecycleNode(
+        package="octogripper_ros",
+        executable="driver_node",
+        name="octogripper_driver",
+        namespace=namespace,
+        output="screen",
+        parameters=[
+            arg("params_file"),
+            {"port": arg("port"), "vacuum_port": arg("vacuum_port"), "autostart": False},
+        ],
+    )
+    actions = [driver]
+    if arg("manage").lower() in ("true", "1", "yes"):
+        actions += drive_lifecycle(driver)
+    if record:
+        actions.append(
+            Node(
+                package="octogripper_ros",
+                executable="recorder_node",
+                name="octogripper_recorder",
+                namespace=namespace,
+                output="screen",
+                parameters=[{"path": os.path.abspath(record)}],
+            )
+        )
+    return actions
 
 
 def generate_launch_description() -> LaunchDescription:
-    share = Path(get_package_share_directory("octogripper_ros"))
     return LaunchDescription(
         [
             DeclareLaunchArgument(
-                "port",
-                default_value="/dev/ttyUSB0",
-                description="serial port of the controller board",
+                "port", default_value="/dev/ttyUSB0", description="serial port of the board"
             ),
             DeclareLaunchArgument(
-                "vacuum_port",
-                default_value="",
-                description="separate vacuum board ('' = same board)",
+                "vacuum_port", default_value="", description="separate vacuum board ('' = same)"
             ),
             DeclareLaunchArgument("namespace", default_value="", description="gripper namespace"),
             DeclareLaunchArgument(
-                "autostart",
+                "manage",
                 default_value="true",
-                description="the driver configures (retrying until the port opens) and activates",
+                description="launch configures and activates the driver (false: you do)",
             ),
             DeclareLaunchArgument(
-                "params_file", default_value=str(share / "config" / "driver.yaml")
+                "record",
+                default_value="",
+                description="record the run to this MCAP file ('' = no recording)",
             ),
-            # The node's own autostart (not launch_ros's) so that configure is retried until
-            # the port can be opened; its transitions are still visible to launch as events.
-            LifecycleNode(
-                package="octogripper_ros",
-                executable="driver_node",
-                name="octogripper_driver",
-                namespace=LaunchConfiguration("namespace"),
-                parameters=[
-                    LaunchConfiguration("params_file"),
-                    {
-                        "port": LaunchConfiguration("port"),
-                        "vacuum_port": LaunchConfiguration("vacuum_port"),
-                        "autostart": ParameterValue(
-                            LaunchConfiguration("autostart"), value_type=bool
-                        ),
-                    },
-                ],
-                output="screen",
+            DeclareLaunchArgument(
+                "params_file",
+                default_value=share_file("config", "driver.yaml"),
+                description="the driver's parameter file",
             ),
+            OpaqueFunction(function=bring_up),
         ]
     )

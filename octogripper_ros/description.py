@@ -24,6 +24,7 @@ import numpy.typing as npt
 
 from octogripper_ros.model.geometry import Design
 from octogripper_ros.model.tables import bend, max_pressure_kpa
+from octogripper_ros.resources import package_dir
 
 SEGMENTS = 10
 # Mold Star 30 cured silicone: specific gravity 1.18 (Smooth-On's technical bulletin). The
@@ -147,6 +148,17 @@ class BendTable:
         """Bend joint angles (rad), base to tip, at a measured inflation (any finite value)."""
         p = inflation_kpa if math.isfinite(inflation_kpa) else 0.0
         return [float(np.interp(p, self.pressures_kpa, column)) for column in self.angles.T]
+
+
+def urdf_xml(gripper: str = "alpha_4_5", prefix: str = "") -> str:
+    """The gripper's URDF (urdf/octogripper.urdf.xacro expanded), e.g. for robot_description."""
+    import xacro
+
+    doc = xacro.process_file(
+        str(package_dir("urdf", "octogripper.urdf.xacro")),
+        mappings={"gripper": gripper, "prefix": prefix},
+    )
+    return str(doc.toxml())
 
 
 def dimensions_yaml(tapers_deg: dict[str, float]) -> str:

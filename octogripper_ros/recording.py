@@ -68,7 +68,7 @@ class Topic:
 
 
 # Everything a run of one gripper says: both pressures, the setpoint, its joints, the task's
-# phase, the driver's state and faults, the arm's shape.
+# phase, the driver's state and faults, the arm's shape, and the URDF when one is published.
 GRIPPER_TOPICS = (
     Topic("inflation_pressure", "sensor_msgs/msg/FluidPressure", SENSOR_DATA),
     Topic("vacuum_pressure", "sensor_msgs/msg/FluidPressure", SENSOR_DATA),
@@ -78,6 +78,7 @@ GRIPPER_TOPICS = (
     Topic("/diagnostics", "diagnostic_msgs/msg/DiagnosticArray"),
     Topic("driver_state", "diagnostic_msgs/msg/DiagnosticStatus", LATCHED),
     Topic("arm_shape", "visualization_msgs/msg/Marker", Qos(depth=1)),
+    Topic("robot_description", "std_msgs/msg/String", LATCHED),  # the URDF, for Foxglove's 3D
 )
 
 

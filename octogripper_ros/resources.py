@@ -7,14 +7,20 @@ from pathlib import Path
 PACKAGE = "octogripper_ros"
 
 
-def config_dir(*parts: str) -> Path:
-    """config/<parts> of the source checkout if there is one, else of the ament install."""
-    source = Path(__file__).resolve().parents[1] / "config"
+def package_dir(folder: str, *parts: str) -> Path:
+    """<folder>/<parts> (config, urdf, ...) of the source checkout if there is one, else of
+    the ament install's share directory."""
+    source = Path(__file__).resolve().parents[1] / folder
     if source.is_dir():
         return source.joinpath(*parts)
     from ament_index_python.packages import get_package_share_directory
 
-    return Path(get_package_share_directory(PACKAGE), "config", *parts)
+    return Path(get_package_share_directory(PACKAGE), folder, *parts)
+
+
+def config_dir(*parts: str) -> Path:
+    """config/<parts> of the source checkout if there is one, else of the ament install."""
+    return package_dir("config", *parts)
 
 
 def config_file(kind: str, name_or_path: str) -> Path:

@@ -8,6 +8,7 @@ nodes must never reach that robot. The run says so in one line of its header.
 
 import os
 import random
+import subprocess
 
 import pytest
 
@@ -70,7 +71,103 @@ def real_time(item: pytest.Item) -> bool:
 
 
 def pytest_collection_modifyitems(config: pytest.Config, items: list[pytest.Item]) -> None:
+    _skip_firmware_params(items)
     if not config.pluginmanager.hasplugin("xdist"):  # e.g. colcon test on a ROS install
         return
     for item in items:
         item.add_marker(pytest.mark.xdist_group("real_time" if real_time(item) else item.path.stem))
+
+
+# --- The firmware's builds ------------------------------------------------------------------
+# The firmware tests need firmware/build/ (gcc for the host build of the protocol core; gcc-avr,
+# avr-libc and simavr for the ELF on the emulated MCU). A run that finds them missing builds
+# them if the tools are there; if it cannot, the modules that need them are skipped with one
+# line naming the packages and the make target. `make test` (OCTOGRIPPER_REQUIRE_FIRMWARE=1)
+# builds them first and never skips: a missing build fails there.
+FIRMWARE_DEBS = "gcc-avr avr-libc simavr libsimavr-dev libsimavrparts1 libelf-dev"
+FIRMWARE_BUILDS = {
+    "host": ("libocto_core.so", "libocto_core_vac.so", "test_core"),
+    "all": ("octoboard.elf", "octoboard-proportional.elf", "octoboard-emu"),
+}
+FIRMWARE_MODULES = {
+    "test_firmware_core": "host",
+    "test_firmware_safety": "host",
+    "test_firmware_board": "all",
+    "test_driver_on_firmware": "all",
+}
+_firmware_missing: dict[str, str] = {}  # make target -> why its build is missing
+
+
+def firmware_required() -> bool:
+    return os.environ.get("OCTOGRIPPER_REQUIRE_FIRMWARE", "") == "1"
+
+
+def _build_firmware() -> None:
+    from octogripper_ros.emulated.paths import firmware_dir
+
+    build = firmware_dir() / "build"
+    for target, outputs in FIRMWARE_BUILDS.items():
+        if all((build / name).exists() for name in outputs):
+            continue
+        try:
+            run = subprocess.run(
+                ["make", "-C", str(firmware_dir()), target],
+                capture_output=True,
+                text=True,
+                timeout=600,
+            )
+            failed = run.returncode != 0
+        except (OSError, subprocess.TimeoutExpired):
+            failed = True
+        if failed or not all((build / name).exists() for name in outputs):
+            _firmware_missing[target] = (
+                f"firmware tests skipped: no firmware/build ({target}) and it cannot be built "
+                f"here; they need the Debian packages {FIRMWARE_DEBS} (`make firmware-deps`) "
+                "and `make firmware-emulator`"
+            )
+
+
+def pytest_configure(config: pytest.Config) -> None:
+    if hasattr(config, "workerinput"):  # an xdist worker: the controller built what it could
+        return
+    _build_firmware()
+
+
+class _SkippedModule(pytest.Module):
+    reason = ""
+
+    def collect(self):
+        pytest.skip(self.reason, allow_module_level=True)
+
+
+def pytest_pycollect_makemodule(module_path, parent):
+    target = FIRMWARE_MODULES.get(module_path.stem)
+    from octogripper_ros.emulated.paths import firmware_dir
+
+    outputs = FIRMWARE_BUILDS.get(target or "", ())
+    built = all((firmware_dir() / "build" / name).exists() for name in outputs)
+    if target is None or built or firmware_required():
+        return None
+    module = _SkippedModule.from_parent(parent, path=module_path)
+    module.reason = _firmware_missing.get(target) or (
+        f"firmware tests skipped: no firmware/build ({target}); they need {FIRMWARE_DEBS} "
+        "and `make firmware-emulator`"
+    )
+    return module
+
+
+def _skip_firmware_params(items: list[pytest.Item]) -> None:
+    """Tests parametrized over both boards (test_board_conformance): the firmware half skips
+    when the emulator cannot be built, the simulated board's half runs."""
+    from octogripper_ros.emulated.paths import firmware_dir
+
+    outputs = FIRMWARE_BUILDS["all"]
+    if firmware_required() or all((firmware_dir() / "build" / n).exists() for n in outputs):
+        return
+    reason = _firmware_missing.get("all") or (
+        f"firmware tests skipped: they need {FIRMWARE_DEBS} and `make firmware-emulator`"
+    )
+    for item in items:
+        callspec = getattr(item, "callspec", None)
+        if callspec is not None and "firmware" in callspec.params.values():
+            item.add_marker(pytest.mark.skip(reason=reason))

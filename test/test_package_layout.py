@@ -13,10 +13,11 @@ import xml.etree.ElementTree as ET
 from pathlib import Path
 
 import pytest
+from launch_files import LAUNCH_FILES, share_files, started
 
 ROOT = Path(__file__).resolve().parents[1]
 PKG = "octogripper_ros"
-EXECUTABLES = ("driver_node", "sim_board_node")
+EXECUTABLES = ("driver_node", "sim_board_node", "task_node", "recorder_node", "phase_marker_node")
 
 
 def colcon(work: Path, *args: str, env: dict[str, str] | None = None):
@@ -82,6 +83,24 @@ def test_ament_index_and_share_files(install: Path) -> None:
     assert (share / PKG / "package.xml").is_file()
     for name in ("config/driver.yaml", "config/scenes/sheet.yaml", "launch/driver.launch.py"):
         assert (share / PKG / name).is_file(), name
+
+
+def test_everything_a_launch_file_names_is_installed(install: Path) -> None:
+    share = install / "share" / PKG
+    for path in LAUNCH_FILES:
+        assert (share / "launch" / path.name).is_file(), path.name
+        for parts in share_files(ast.parse(path.read_text(encoding="utf-8"))):
+            assert share.joinpath(*parts).is_file(), (path.name, parts)
+        for item in started(path):
+            if item.package == PKG:
+                exe = install / "lib" / PKG / item.executable
+                assert exe.is_file() and os.access(exe, os.X_OK), (path.name, exe)
+    for name in ("urdf/octogripper.urdf.xacro", "urdf/octogripper.macro.xacro",
+                 "urdf/octogripper_dimensions.yaml", "rviz/octogripper.rviz",
+                 "foxglove/octogripper_layout.json"):  # fmt: skip
+        assert (share / name).is_file(), name
+    plot = install / "lib" / PKG / "octogripper-plot"
+    assert plot.is_file() and os.access(plot, os.X_OK)
 
 
 def test_installed_executable_runs_and_rejects_a_bad_parameter(install: Path) -> None:
@@ -160,7 +179,10 @@ def test_package_xml_declares_exactly_what_the_code_imports() -> None:
     root = ET.parse(ROOT / "package.xml").getroot()
     run = {e.text for e in root.iter("exec_depend")}
     test = {e.text for e in root.iter("test_depend")}
-    assert run == imported(PKG, "launch"), "exec_depend must match the run-time imports"
+    launched = {i.package for path in LAUNCH_FILES for i in started(path)} - {PKG}
+    assert run == imported(PKG, "launch") | launched, (
+        "exec_depend must match the run-time imports and the packages launch files start"
+    )
     # colcon runs test_package_layout's builds; nothing imports it.
     assert test | run >= imported("test") and "python3-colcon-common-extensions" in test
     assert test - {"python3-colcon-common-extensions"} <= imported("test") - run

@@ -24,6 +24,7 @@ from std_msgs.msg import String
 from std_srvs.srv import Trigger
 
 from .. import plot
+from ..description import urdf_xml
 from ..timeline import plot_timeline
 from .common import confine_dds_to_localhost, make_executor
 from .driver_node import DriverNode
@@ -45,6 +46,8 @@ class Operator(Node):
         latched = QoSProfile(depth=1, durability=DurabilityPolicy.TRANSIENT_LOCAL)
         self.create_subscription(String, "task_phase", self._on_phase, latched)
         self.start_task = self.create_client(Trigger, "start_task")
+        # What robot_state_publisher would publish: the recording carries the model too.
+        self.description = self.create_publisher(String, "robot_description", latched)
 
     def elapsed(self) -> float:
         return time.monotonic() - self.t0
@@ -89,9 +92,10 @@ def main(argv: list[str] | None = None) -> int:
         ]
     )
     profile = args.profile or args.gripper
+    operator = Operator()
+    operator.description.publish(String(data=urdf_xml(args.gripper)))
     task = TaskNode(parameter_overrides=[Parameter("profile", value=profile)])
     recorder = RecorderNode(parameter_overrides=[Parameter("path", value=args.record)])
-    operator = Operator()
     nodes = (recorder, driver, task, operator)
     executor = make_executor()
     for node in nodes:

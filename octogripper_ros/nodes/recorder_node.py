@@ -12,6 +12,7 @@ subscriptions: nothing is decoded or re-encoded); the file is complete once the 
 from __future__ import annotations
 
 import importlib
+import sys
 from collections.abc import Sequence
 from typing import Any
 
@@ -78,7 +79,11 @@ class RecorderNode(Node):
     def close(self) -> None:
         """Finish the file (its summary: what `ros2 bag info` reads)."""
         self.bag.close()
-        self.get_logger().info(f"recorded {self.bag.count} messages to {self.bag.path}")
+        text = f"recorded {self.bag.count} messages to {self.bag.path}"
+        if self.context.ok():
+            self.get_logger().info(text)
+        else:  # stopped by Ctrl-C: rclpy's context (and /rosout) is already gone
+            print(f"[{self.get_name()}] {text}", file=sys.stderr)
 
 
 def main() -> int:

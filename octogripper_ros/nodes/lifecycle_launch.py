@@ -1,0 +1,86 @@
+"""Launch-file wiring shared by launch/*.launch.py (imported only there: launch and launch_ros
+come with a ROS install).
+
+The recommended way to bring up driver_node from a launch file: the node's own `autostart`
+false, and launch drives the lifecycle with ChangeState events. launch then sees every
+transition as it happens (a handler registered on the driver's transitions cannot miss the
+ones autostart made before launch subscribed), and it configures only when the port is there:
+for a simulated board, once that board says its link exists (no start-up race, no ERROR).
+
+    driver = LifecycleNode(..., parameters=[..., {"autostart": False}])
+    actions = [driver, *drive_lifecycle(driver)]                 # configure at process start
+    actions = [board, driver, *drive_lifecycle(driver, ready=(board, "simulated board ("))]
+
+A configure that fails (the port cannot be opened yet) is retried every `retry_s`; the driver
+is activated once, the first time it reaches inactive (a later deactivate stays deactivated).
+"""
+
+from __future__ import annotations
+
+from pathlib import Path
+from typing import Any
+
+import lifecycle_msgs.msg
+from ament_index_python.packages import get_package_share_directory
+from launch.actions import EmitEvent, RegisterEventHandler, TimerAction
+from launch.event_handlers import OnProcessIO, OnProcessStart
+from launch.events import matches_action
+from launch_ros.event_handlers import OnStateTransition
+from launch_ros.events.lifecycle import ChangeState
+
+PACKAGE = "octogripper_ros"
+CONFIGURE = lifecycle_msgs.msg.Transition.TRANSITION_CONFIGURE
+ACTIVATE = lifecycle_msgs.msg.Transition.TRANSITION_ACTIVATE
+
+
+def share_file(*parts: str) -> str:
+    """A file installed under share/octogripper_ros."""
+    return str(Path(get_package_share_directory(PACKAGE), *parts))
+
+
+def _change(driver: Any, transition: int) -> EmitEvent:
+    return EmitEvent(
+        event=ChangeState(lifecycle_node_matcher=matches_action(driver), transition_id=transition)
+    )
+
+
+def drive_lifecycle(
+    driver: Any, ready: tuple[Any, str] | None = None, retry_s: float = 1.0
+) -> list[RegisterEventHandler]:
+    """Configure the driver when it starts (or when process `ready[0]` prints `ready[1]`),
+    retry a failed configure, activate once it is inactive."""
+    if ready is None:
+        start: RegisterEventHandler = RegisterEventHandler(
+            OnProcessStart(target_action=driver, on_start=[_change(driver, CONFIGURE)])
+        )
+    else:
+        process, text = ready
+        said: list[bool] = []
+
+        def on_output(event: Any) -> list[EmitEvent] | None:
+            if said or text not in event.text.decode(errors="replace"):
+                return None
+            said.append(True)
+            return [_change(driver, CONFIGURE)]
+
+        start = RegisterEventHandler(
+            OnProcessIO(target_action=process, on_stdout=on_output, on_stderr=on_output)
+        )
+    retry = RegisterEventHandler(
+        OnStateTransition(
+            target_lifecycle_node=driver,
+            start_state="configuring",
+            goal_state="unconfigured",
+            entities=[TimerAction(period=retry_s, actions=[_change(driver, CONFIGURE)])],
+        )
+    )
+    activate = RegisterEventHandler(
+        OnStateTransition(
+            target_lifecycle_node=driver,
+            start_state="configuring",
+            goal_state="inactive",
+            entities=[_change(driver, ACTIVATE)],
+            handle_once=True,
+        )
+    )
+    return [start, retry, activate]

@@ -1,0 +1,83 @@
+"""What each launch file names, read from its source (launch itself is not on PyPI): the nodes
+it starts with their package, executable and parameters, and the installed files it uses."""
+
+from __future__ import annotations
+
+import ast
+from dataclasses import dataclass, field
+from pathlib import Path
+
+ROOT = Path(__file__).resolve().parents[1]
+LAUNCH_FILES = sorted((ROOT / "launch").glob("*.launch.py"))
+
+
+@dataclass
+class Started:
+    """One Node/LifecycleNode a launch file builds."""
+
+    launch_file: str
+    kind: str
+    package: str
+    executable: str
+    parameter_names: set[str] = field(default_factory=set)
+    parameter_files: list[tuple[str, ...]] = field(default_factory=list)
+
+
+def _keyword(call: ast.Call, name: str) -> ast.expr | None:
+    return next((kw.value for kw in call.keywords if kw.arg == name), None)
+
+
+def _text(node: ast.expr | None) -> str:
+    """A literal string (what every name in a launch file must be)."""
+    shown = ast.unparse(node) if node is not None else "nothing"
+    assert isinstance(node, ast.Constant) and isinstance(node.value, str), shown
+    return node.value
+
+
+def share_files(tree: ast.AST) -> list[tuple[str, ...]]:
+    """Every share_file("folder", "name") a launch file asks for."""
+    return [
+        tuple(_text(a) for a in node.args)
+        for node in ast.walk(tree)
+        if isinstance(node, ast.Call) and getattr(node.func, "id", "") == "share_file"
+    ]
+
+
+def started(path: Path) -> list[Started]:
+    found = []
+    for node in ast.walk(ast.parse(path.read_text(encoding="utf-8"))):
+        kind = getattr(node.func, "id", "") if isinstance(node, ast.Call) else ""
+        if kind not in {"Node", "LifecycleNode"}:
+            continue
+        assert isinstance(node, ast.Call)
+        package, executable = _text(_keyword(node, "package")), _text(_keyword(node, "executable"))
+        item = Started(path.name, kind, package, executable)
+        params = _keyword(node, "parameters")
+        for element in params.elts if isinstance(params, ast.List) else []:
+            if isinstance(element, ast.Dict):
+                item.parameter_names |= {_text(key) for key in element.keys}
+            item.parameter_files += share_files(element)
+        found.append(item)
+    return found
+
+
+def declared_arguments(path: Path) -> dict[str, str]:
+    """name -> description of every DeclareLaunchArgument (descriptions may be f-strings)."""
+    args = {}
+    for node in ast.walk(ast.parse(path.read_text(encoding="utf-8"))):
+        if isinstance(node, ast.Call) and getattr(node.func, "id", "") == "DeclareLaunchArgument":
+            description = _keyword(node, "description")
+            args[_text(node.args[0])] = ast.unparse(description) if description else ""
+    return args
+
+
+def used_arguments(path: Path) -> set[str]:
+    """Every argument a launch file reads: LaunchConfiguration("x") and arg("x")."""
+    return {
+        _text(node.args[0])
+        for node in ast.walk(ast.parse(path.read_text(encoding="utf-8")))
+        if isinstance(node, ast.Call)
+        and getattr(node.func, "id", "") in {"LaunchConfiguration", "arg"}
+        and node.args
+        and not isinstance(node.args[0], ast.Name)  # arg = lambda name: LaunchConfiguration(name)
+    }
