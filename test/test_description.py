@@ -156,3 +156,13 @@ def test_the_readme_moveit_config_names_the_urdf_joints() -> None:
     srdf = next(b for b in re.findall(r"```xml\n(.*?)```", readme, re.S) if "<group" in b)
     named = set(re.findall(r'joint name="([^"]+)"', srdf))
     assert named <= urdf_joints and d.GRIPPER_JOINT in named
+
+
+def test_the_readme_effort_figure_is_the_models() -> None:
+    from octogripper_ros.task.effort import EffortModel
+
+    readme = (ROOT / "README.md").read_text(encoding="utf-8")
+    found = re.search(r"e\.g\. ([\d.]+) N at 250 kPa for α = 4\.5°", readme)
+    assert found is not None
+    model = EffortModel(Design(alpha_deg=4.5)).force_n(250.0)
+    assert abs(float(found.group(1)) - model) <= 0.05, model
