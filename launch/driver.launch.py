@@ -9,14 +9,12 @@ start (retried every second while the port cannot be opened), then activate
 lifecycle manager.
 """
 
-import os
-
 from launch import LaunchDescription
 from launch.actions import DeclareLaunchArgument, OpaqueFunction
 from launch.substitutions import LaunchConfiguration
-from launch_ros.actions import LifecycleNode, Node
+from launch_ros.actions import LifecycleNode
 
-from octogripper_ros.nodes.lifecycle_launch import drive_lifecycle, share_file
+from octogripper_ros.nodes.lifecycle_launch import drive_lifecycle, recorder, share_file
 
 
 def bring_up(context, *args, **kwargs):
@@ -36,17 +34,7 @@ def bring_up(context, *args, **kwargs):
     actions = [driver]
     if arg("manage").lower() in ("true", "1", "yes"):
         actions += drive_lifecycle(driver)
-    if record:
-        actions.append(
-            Node(
-                package="octogripper_ros",
-                executable="recorder_node",
-                name="octogripper_recorder",
-                namespace=namespace,
-                output="screen",
-                parameters=[{"path": os.path.abspath(record)}],
-            )
-        )
+    actions += recorder(namespace, record)
     return actions
 
 

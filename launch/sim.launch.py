@@ -20,7 +20,7 @@ from launch.actions import DeclareLaunchArgument, OpaqueFunction
 from launch.substitutions import LaunchConfiguration
 from launch_ros.actions import LifecycleNode, Node
 
-from octogripper_ros.nodes.lifecycle_launch import drive_lifecycle, share_file
+from octogripper_ros.nodes.lifecycle_launch import drive_lifecycle, recorder, share_file
 from octogripper_ros.nodes.task_params import task_profile
 
 SCENES = sorted(
@@ -81,17 +81,7 @@ def bring_up(context, *args, **kwargs):
         ],
     )
     actions = [board, driver, task_node, *drive_lifecycle(driver, ready=(board, BOARD_READY))]
-    if record:
-        actions.append(
-            Node(
-                package="octogripper_ros",
-                executable="recorder_node",
-                name="octogripper_recorder",
-                namespace=namespace,
-                output="screen",
-                parameters=[{"path": os.path.abspath(record)}],
-            )
-        )
+    actions += recorder(namespace, record)
     return actions
 
 

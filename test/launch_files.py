@@ -9,6 +9,8 @@ from pathlib import Path
 
 ROOT = Path(__file__).resolve().parents[1]
 LAUNCH_FILES = sorted((ROOT / "launch").glob("*.launch.py"))
+# The launch files and the wiring they share (the recorder they start is built there).
+LAUNCH_SOURCES = [*LAUNCH_FILES, ROOT / "octogripper_ros" / "nodes" / "lifecycle_launch.py"]
 
 
 @dataclass
@@ -50,7 +52,10 @@ def started(path: Path) -> list[Started]:
         if kind not in {"Node", "LifecycleNode"}:
             continue
         assert isinstance(node, ast.Call)
-        package, executable = _text(_keyword(node, "package")), _text(_keyword(node, "executable"))
+        package_node = _keyword(node, "package")
+        package = "octogripper_ros" if getattr(package_node, "id", "") == "PACKAGE" else ""
+        package = package or _text(package_node)
+        executable = _text(_keyword(node, "executable"))
         item = Started(path.name, kind, package, executable)
         params = _keyword(node, "parameters")
         for element in params.elts if isinstance(params, ast.List) else []:

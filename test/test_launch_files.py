@@ -12,6 +12,7 @@ from pathlib import Path
 import pytest
 from launch_files import (
     LAUNCH_FILES,
+    LAUNCH_SOURCES,
     ROOT,
     declared_arguments,
     share_files,
@@ -35,7 +36,7 @@ OUR_PARAMS = {
     "recorder_node": recorder_node.PARAMS,
     "phase_marker_node": phase_marker_node.PARAMS,
 }
-ALL = [item for path in LAUNCH_FILES for item in started(path)]
+ALL = [item for path in LAUNCH_SOURCES for item in started(path)]
 
 
 def console_scripts() -> set[str]:
@@ -93,6 +94,9 @@ def test_sim_launch_lists_every_scene_and_takes_an_object_radius() -> None:
 
 
 def test_every_shipped_launch_takes_record() -> None:
+    shared = [i.executable for i in ALL if i.launch_file == "lifecycle_launch.py"]
+    assert shared == ["recorder_node"]
     for name in ("sim.launch.py", "driver.launch.py"):
         assert "record" in declared_arguments(ROOT / "launch" / name)
-        assert any(i.executable == "recorder_node" for i in ALL if i.launch_file == name)
+        text = (ROOT / "launch" / name).read_text(encoding="utf-8")
+        assert 'recorder(namespace, arg("record"))' in text or "recorder(namespace, record)" in text

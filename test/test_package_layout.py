@@ -13,7 +13,7 @@ import xml.etree.ElementTree as ET
 from pathlib import Path
 
 import pytest
-from launch_files import LAUNCH_FILES, share_files, started
+from launch_files import LAUNCH_FILES, LAUNCH_SOURCES, share_files, started
 
 ROOT = Path(__file__).resolve().parents[1]
 PKG = "octogripper_ros"
@@ -91,6 +91,7 @@ def test_everything_a_launch_file_names_is_installed(install: Path) -> None:
         assert (share / "launch" / path.name).is_file(), path.name
         for parts in share_files(ast.parse(path.read_text(encoding="utf-8"))):
             assert share.joinpath(*parts).is_file(), (path.name, parts)
+    for path in LAUNCH_SOURCES:
         for item in started(path):
             if item.package == PKG:
                 exe = install / "lib" / PKG / item.executable
@@ -179,7 +180,7 @@ def test_package_xml_declares_exactly_what_the_code_imports() -> None:
     root = ET.parse(ROOT / "package.xml").getroot()
     run = {e.text for e in root.iter("exec_depend")}
     test = {e.text for e in root.iter("test_depend")}
-    launched = {i.package for path in LAUNCH_FILES for i in started(path)} - {PKG}
+    launched = {i.package for path in LAUNCH_SOURCES for i in started(path)} - {PKG}
     assert run == imported(PKG, "launch") | launched, (
         "exec_depend must match the run-time imports and the packages launch files start"
     )

@@ -1,5 +1,5 @@
 """Launch-file wiring shared by launch/*.launch.py (imported only there: launch and launch_ros
-come with a ROS install).
+come with a ROS install): the driver's lifecycle, the recorder, installed files.
 
 The recommended way to bring up driver_node from a launch file: the node's own `autostart`
 false, and launch drives the lifecycle with ChangeState events. launch then sees every
@@ -17,6 +17,7 @@ is activated once, the first time it reaches inactive (a later deactivate stays 
 
 from __future__ import annotations
 
+import os
 from pathlib import Path
 from typing import Any
 
@@ -25,6 +26,7 @@ from ament_index_python.packages import get_package_share_directory
 from launch.actions import EmitEvent, RegisterEventHandler, TimerAction
 from launch.event_handlers import OnProcessIO, OnProcessStart
 from launch.events import matches_action
+from launch_ros.actions import Node
 from launch_ros.event_handlers import OnStateTransition
 from launch_ros.events.lifecycle import ChangeState
 
@@ -84,3 +86,19 @@ def drive_lifecycle(
         )
     )
     return [start, retry, activate]
+
+
+def recorder(namespace: str, record: str) -> list[Any]:
+    """`record:=PATH`: recorder_node beside the gripper (same namespace), or nothing."""
+    if not record:
+        return []
+    return [
+        Node(
+            package=PACKAGE,
+            executable="recorder_node",
+            name="octogripper_recorder",
+            namespace=namespace,
+            output="screen",
+            parameters=[{"path": os.path.abspath(record)}],
+        )
+    ]
