@@ -12,28 +12,16 @@ lifecycle manager.
 from launch import LaunchDescription
 from launch.actions import DeclareLaunchArgument, OpaqueFunction
 from launch.substitutions import LaunchConfiguration
-from launch_ros.actions import LifecycleNode
 
-from octogripper_ros.nodes.lifecycle_launch import drive_lifecycle, recorder, share_file
+from octogripper_ros.nodes.lifecycle_launch import managed_driver, recorder, share_file
 
 
 def bring_up(context, *args, **kwargs):
     arg = lambda name: LaunchConfiguration(name).perform(context)  # noqa: E731
     namespace, record = arg("namespace"), arg("record")
-    driver = LifecycleNode(
-        package="octogripper_ros",
-        executable="driver_node",
-        name="octogripper_driver",
-        namespace=namespace,
-        output="screen",
-        parameters=[
-            arg("params_file"),
-            {"port": arg("port"), "vacuum_port": arg("vacuum_port"), "autostart": False},
-        ],
-    )
-    actions = [driver]
-    if arg("manage").lower() in ("true", "1", "yes"):
-        actions += drive_lifecycle(driver)
+    manage = arg("manage").lower() in ("true", "1", "yes")
+    parameters = [arg("params_file"), {"port": arg("port"), "vacuum_port": arg("vacuum_port")}]
+    actions = managed_driver(namespace, parameters, manage=manage)
     actions += recorder(namespace, record)
     return actions
 

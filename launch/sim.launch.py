@@ -18,9 +18,9 @@ from ament_index_python.packages import get_package_share_directory
 from launch import LaunchDescription
 from launch.actions import DeclareLaunchArgument, OpaqueFunction
 from launch.substitutions import LaunchConfiguration
-from launch_ros.actions import LifecycleNode, Node
+from launch_ros.actions import Node
 
-from octogripper_ros.nodes.lifecycle_launch import drive_lifecycle, recorder, share_file
+from octogripper_ros.nodes.lifecycle_launch import managed_driver, recorder, share_file
 from octogripper_ros.nodes.task_params import task_profile
 
 SCENES = sorted(
@@ -49,22 +49,10 @@ def bring_up(context, *args, **kwargs):
         output="screen",
         parameters=[{"scene": arg("scene"), "gripper": gripper, "link_path": link}],
     )
-    driver = LifecycleNode(
-        package="octogripper_ros",
-        executable="driver_node",
-        name="octogripper_driver",
-        namespace=namespace,
-        output="screen",
-        parameters=[
-            share_file("config", "driver.yaml"),
-            {
-                "port": link,
-                "arm_taper_deg": task.arm_taper_deg,
-                "wrap_kpa": task.wrap_kpa,
-                "autostart": False,
-            },
-        ],
-    )
+    driver_parameters = [
+        share_file("config", "driver.yaml"),
+        {"port": link, "arm_taper_deg": task.arm_taper_deg, "wrap_kpa": task.wrap_kpa},
+    ]
     task_node = Node(
         package="octogripper_ros",
         executable="task_node",
@@ -80,7 +68,8 @@ def bring_up(context, *args, **kwargs):
             },
         ],
     )
-    actions = [board, driver, task_node, *drive_lifecycle(driver, ready=(board, BOARD_READY))]
+    driver = managed_driver(namespace, driver_parameters, ready=(board, BOARD_READY))
+    actions = [board, *driver, task_node]
     actions += recorder(namespace, record)
     return actions
 

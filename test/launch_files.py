@@ -45,9 +45,36 @@ def share_files(tree: ast.AST) -> list[tuple[str, ...]]:
     ]
 
 
+def _parameters(item: Started, params: ast.expr | None) -> None:
+    for element in params.elts if isinstance(params, ast.List) else []:
+        if isinstance(element, ast.Dict):
+            item.parameter_names |= {_text(key) for key in element.keys}
+        item.parameter_files += share_files(element)
+
+
+def _assigned_lists(tree: ast.AST) -> dict[str, ast.expr]:
+    """name -> value of each `name = [...]` (parameters handed to managed_driver by name)."""
+    return {
+        target.id: node.value
+        for node in ast.walk(tree)
+        if isinstance(node, ast.Assign) and isinstance(node.value, ast.List)
+        for target in node.targets
+        if isinstance(target, ast.Name)
+    }
+
+
 def started(path: Path) -> list[Started]:
     found = []
-    for node in ast.walk(ast.parse(path.read_text(encoding="utf-8"))):
+    tree = ast.parse(path.read_text(encoding="utf-8"))
+    lists = _assigned_lists(tree)
+    for node in ast.walk(tree):
+        if isinstance(node, ast.Call) and getattr(node.func, "id", "") == "managed_driver":
+            # lifecycle_launch.managed_driver(namespace, parameters, ...): driver_node
+            item = Started(path.name, "managed_driver", "octogripper_ros", "driver_node")
+            given = node.args[1] if len(node.args) > 1 else _keyword(node, "parameters")
+            _parameters(item, lists.get(getattr(given, "id", ""), given))
+            found.append(item)
+            continue
         kind = getattr(node.func, "id", "") if isinstance(node, ast.Call) else ""
         if kind not in {"Node", "LifecycleNode"}:
             continue
@@ -58,10 +85,9 @@ def started(path: Path) -> list[Started]:
         executable = _text(_keyword(node, "executable"))
         item = Started(path.name, kind, package, executable)
         params = _keyword(node, "parameters")
-        for element in params.elts if isinstance(params, ast.List) else []:
-            if isinstance(element, ast.Dict):
-                item.parameter_names |= {_text(key) for key in element.keys}
-            item.parameter_files += share_files(element)
+        if isinstance(params, ast.List) and any(isinstance(e, ast.Starred) for e in params.elts):
+            params = ast.List([e for e in params.elts if not isinstance(e, ast.Starred)])
+        _parameters(item, params)
         found.append(item)
     return found
 

@@ -76,13 +76,17 @@ def test_every_argument_read_is_declared_and_every_declared_one_is_read() -> Non
 
 
 def test_the_driver_is_a_lifecycle_node_driven_by_launch_not_by_autostart() -> None:
-    drivers = [i for i in ALL if i.executable == "driver_node"]
-    assert drivers
-    for item in drivers:
-        assert item.kind == "LifecycleNode"
-        assert "autostart" in item.parameter_names, item.launch_file
-        text = (ROOT / "launch" / item.launch_file).read_text(encoding="utf-8")
-        assert '"autostart": False' in text and "drive_lifecycle(driver" in text
+    shared = ROOT / "octogripper_ros" / "nodes" / "lifecycle_launch.py"
+    (node,) = [i for i in started(shared) if i.executable == "driver_node"]
+    assert node.kind == "LifecycleNode" and node.parameter_names == {"autostart"}
+    assert '{"autostart": False}' in shared.read_text(encoding="utf-8")
+    for path in LAUNCH_FILES:
+        drivers = [i for i in started(path) if i.executable == "driver_node"]
+        assert all(i.kind == "managed_driver" for i in drivers), path.name
+    assert {i.launch_file for i in ALL if i.kind == "managed_driver"} == {
+        "sim.launch.py",
+        "driver.launch.py",
+    }
 
 
 def test_sim_launch_lists_every_scene_and_takes_an_object_radius() -> None:
@@ -95,7 +99,7 @@ def test_sim_launch_lists_every_scene_and_takes_an_object_radius() -> None:
 
 def test_every_shipped_launch_takes_record() -> None:
     shared = [i.executable for i in ALL if i.launch_file == "lifecycle_launch.py"]
-    assert shared == ["recorder_node"]
+    assert set(shared) == {"recorder_node", "driver_node"}
     for name in ("sim.launch.py", "driver.launch.py"):
         assert "record" in declared_arguments(ROOT / "launch" / name)
         text = (ROOT / "launch" / name).read_text(encoding="utf-8")

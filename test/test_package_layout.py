@@ -194,23 +194,6 @@ def test_launch_files_compile() -> None:
         py_compile.compile(str(path), doraise=True)
 
 
-def test_launch_files_start_the_driver_as_a_lifecycle_node() -> None:
-    for path in (ROOT / "launch").glob("*.launch.py"):
-        calls = [
-            node
-            for node in ast.walk(ast.parse(path.read_text()))
-            if isinstance(node, ast.Call)
-            and any(
-                kw.arg == "executable" and getattr(kw.value, "value", None) == "driver_node"
-                for kw in node.keywords
-            )
-        ]
-        for call in calls:
-            assert getattr(call.func, "id", "") == "LifecycleNode", path.name
-            assert any(kw.arg == "namespace" for kw in call.keywords), path.name
-        assert calls or "driver_node" not in path.read_text(), path.name
-
-
 def test_the_readme_layout_says_what_every_top_level_module_is() -> None:
     readme = (ROOT / "README.md").read_text(encoding="utf-8")
     layout = readme[readme.index("## Layout") :]

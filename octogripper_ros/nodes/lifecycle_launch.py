@@ -11,6 +11,8 @@ for a simulated board, once that board says its link exists (no start-up race, n
     actions = [driver, *drive_lifecycle(driver)]                 # configure at process start
     actions = [board, driver, *drive_lifecycle(driver, ready=(board, "simulated board ("))]
 
+`managed_driver` is that for driver_node itself (the shipped launch files use it).
+
 A configure that fails (the port cannot be opened yet) is retried every `retry_s`; the driver
 is activated once, the first time it reaches inactive (a later deactivate stays deactivated).
 """
@@ -26,7 +28,7 @@ from ament_index_python.packages import get_package_share_directory
 from launch.actions import EmitEvent, RegisterEventHandler, TimerAction
 from launch.event_handlers import OnProcessIO, OnProcessStart
 from launch.events import matches_action
-from launch_ros.actions import Node
+from launch_ros.actions import LifecycleNode, Node
 from launch_ros.event_handlers import OnStateTransition
 from launch_ros.events.lifecycle import ChangeState
 
@@ -102,3 +104,22 @@ def recorder(namespace: str, record: str) -> list[Any]:
             parameters=[{"path": os.path.abspath(record)}],
         )
     ]
+
+
+def managed_driver(
+    namespace: str,
+    parameters: list[Any],
+    ready: tuple[Any, str] | None = None,
+    manage: bool = True,
+) -> list[Any]:
+    """driver_node as a LifecycleNode with autostart false, and (unless `manage` is false: a
+    lifecycle manager's job then) launch driving its lifecycle as drive_lifecycle says."""
+    driver = LifecycleNode(
+        package=PACKAGE,
+        executable="driver_node",
+        name="octogripper_driver",
+        namespace=namespace,
+        output="screen",
+        parameters=[*parameters, {"autostart": False}],
+    )
+    return [driver, *(drive_lifecycle(driver, ready) if manage else [])]
