@@ -42,6 +42,12 @@
   <test_depend>test_msgs</test_depend>
   <test_depend>urdfdom_py</test_depend>
   <test_depend>python3-rosbags-pip</test_depend>
+  <!-- The firmware tests build firmware/ (test/conftest.py; skipped with one line without these):
+       gcc for the host build, gcc-avr and avr-libc (rosdep keys) for the ATmega2560 ELF, and
+       simavr, libsimavr-dev, libsimavrparts1, libelf-dev for the emulated MCU (Debian packages
+       with no rosdep key: `make firmware-deps` installs them). `make flash` needs avrdude. -->
+  <test_depend>gcc-avr</test_depend>
+  <test_depend>avr-libc</test_depend>
 
   <export>
     <build_type>ament_python</build_type>

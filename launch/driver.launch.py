@@ -4,7 +4,7 @@ ros2 launch octogripper_ros driver.launch.py port:=/dev/ttyUSB0 [namespace:=left
     [record:=run.mcap] [manage:=false]
 
 The driver starts unconfigured (autostart false) and launch drives its lifecycle: configure at
-start (retried every second while the port cannot be opened), then activate
+start (retried after 1, 2, 4 ... 30 s while the port cannot be opened), then activate
 (nodes/lifecycle_launch.py). manage:=false leaves configure/activate to `ros2 lifecycle` or a
 lifecycle manager.
 """

@@ -184,9 +184,11 @@ def test_package_xml_declares_exactly_what_the_code_imports() -> None:
     assert run == imported(PKG, "launch") | launched, (
         "exec_depend must match the run-time imports and the packages launch files start"
     )
-    # colcon runs test_package_layout's builds; nothing imports it.
-    assert test | run >= imported("test") and "python3-colcon-common-extensions" in test
-    assert test - {"python3-colcon-common-extensions"} <= imported("test") - run
+    # Tools the tests run rather than import: colcon (test_package_layout's builds), the AVR
+    # compiler and its C library (conftest builds the firmware with them).
+    tools = {"python3-colcon-common-extensions", "gcc-avr", "avr-libc"}
+    assert test | run >= imported("test") and tools <= test
+    assert test - tools <= imported("test") - run
 
 
 def test_launch_files_compile() -> None:

@@ -13,8 +13,9 @@ for a simulated board, once that board says its link exists (no start-up race, n
 
 `managed_driver` is that for driver_node itself (the shipped launch files use it).
 
-A configure that fails (the port cannot be opened yet) is retried every `retry_s`; the driver
-is activated once, the first time it reaches inactive (a later deactivate stays deactivated).
+A configure that fails (the port cannot be opened yet) is retried after `retry_s`, then twice as
+long each time up to RETRY_MAX_S; the driver is activated once, the first time it reaches
+inactive (a later deactivate stays deactivated).
 """
 
 from __future__ import annotations
@@ -25,7 +26,7 @@ from typing import Any
 
 import lifecycle_msgs.msg
 from ament_index_python.packages import get_package_share_directory
-from launch.actions import EmitEvent, RegisterEventHandler, TimerAction
+from launch.actions import EmitEvent, OpaqueFunction, RegisterEventHandler, TimerAction
 from launch.event_handlers import OnProcessIO, OnProcessStart
 from launch.events import matches_action
 from launch_ros.actions import LifecycleNode, Node
@@ -35,6 +36,7 @@ from launch_ros.events.lifecycle import ChangeState
 PACKAGE = "octogripper_ros"
 CONFIGURE = lifecycle_msgs.msg.Transition.TRANSITION_CONFIGURE
 ACTIVATE = lifecycle_msgs.msg.Transition.TRANSITION_ACTIVATE
+RETRY_MAX_S = 30.0
 
 
 def share_file(*parts: str) -> str:
@@ -70,12 +72,32 @@ def drive_lifecycle(
         start = RegisterEventHandler(
             OnProcessIO(target_action=process, on_stdout=on_output, on_stderr=on_output)
         )
+    failures: list[bool] = []
+
+    def again(context: Any) -> list[TimerAction]:
+        # 1, 2, 4 ... 30 s: a board that is not plugged in costs a line now and then, not
+        # one a second (launch_ros logs each failed transition as an ERROR).
+        failures.append(True)
+        period = min(retry_s * 2 ** (len(failures) - 1), RETRY_MAX_S)
+        return [TimerAction(period=period, actions=[_change(driver, CONFIGURE)])]
+
+    def reset(context: Any) -> None:
+        failures.clear()
+
     retry = RegisterEventHandler(
         OnStateTransition(
             target_lifecycle_node=driver,
             start_state="configuring",
             goal_state="unconfigured",
-            entities=[TimerAction(period=retry_s, actions=[_change(driver, CONFIGURE)])],
+            entities=[OpaqueFunction(function=again)],
+        )
+    )
+    configured = RegisterEventHandler(
+        OnStateTransition(
+            target_lifecycle_node=driver,
+            start_state="configuring",
+            goal_state="inactive",
+            entities=[OpaqueFunction(function=reset)],
         )
     )
     activate = RegisterEventHandler(
@@ -87,7 +109,7 @@ def drive_lifecycle(
             handle_once=True,
         )
     )
-    return [start, retry, activate]
+    return [start, retry, configured, activate]
 
 
 def recorder(namespace: str, record: str) -> list[Any]:
