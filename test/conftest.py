@@ -84,7 +84,7 @@ def pytest_collection_modifyitems(config: pytest.Config, items: list[pytest.Item
 # them if the tools are there; if it cannot, the modules that need them are skipped with one
 # line naming the packages and the make target. `make test` (OCTOGRIPPER_REQUIRE_FIRMWARE=1)
 # builds them first and never skips: a missing build fails there.
-FIRMWARE_DEBS = "gcc-avr avr-libc simavr libsimavr-dev libsimavrparts1 libelf-dev"
+FIRMWARE_DEBS = "make gcc gcc-avr avr-libc simavr libsimavr-dev libsimavrparts1 libelf-dev"
 FIRMWARE_BUILDS = {
     "host": ("libocto_core.so", "libocto_core_vac.so", "test_core"),
     "all": ("octoboard.elf", "octoboard-proportional.elf", "octoboard-emu"),
