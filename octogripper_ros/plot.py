@@ -133,7 +133,9 @@ def load(recording: Path, namespace: str | None = None) -> Timeline:
         stamp = msg.header.stamp.sec * 1_000_000_000 + msg.header.stamp.nanosec
         kpa = (msg.fluid_pressure - AMBIENT_PA) / 1000.0
         timeline.samples[by_topic[topic]].append(((stamp - t0) * 1e-9, kpa))
-    ends = [t for t, _p in phases[1:]] + [(t_end - t0) * 1e-9]
+    if phase_topic in found and not phases:
+        timeline.notes.append(f"no message on {phase_topic}: the chart shows no phases")
+    ends = [t for t, _p in phases[1:]] + [(t_end - t0) * 1e-9] if phases else []
     timeline.spans = [PhaseSpan(p, t, end) for (t, p), end in zip(phases, ends, strict=True)]
     for samples in timeline.samples.values():
         samples.sort()
