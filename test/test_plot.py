@@ -147,3 +147,37 @@ def test_a_message_definition_carries_every_type_it_uses() -> None:
         message_definition("nopkg/msg/Nope")
     with pytest.raises(RecordingError, match="not a message type name"):
         message_definition("just-a-name/x/y/z")
+
+
+def test_mcap_bag_files_have_what_rosbag2s_mcap_reader_reads(tmp_path: Path) -> None:
+    """rosbag2_storage_mcap (ros2 bag info, ros2 bag play) reads a file's summary: the
+    Statistics record (counts, start, duration), each channel's schema by name, and
+    `offered_qos_profiles`; the header says profile ros2."""
+    from mcap.reader import make_reader
+
+    path = tmp_path / "ours.mcap"
+    bag = McapBag(path)
+    bag.add("/inflation_pressure", "sensor_msgs/msg/FluidPressure", GRIPPER_TOPICS[0].qos)
+    for i in range(3):
+        bag.write("/inflation_pressure", cdr(pressure(T0 + i, 1.0)), T0 + i * 10, T0 + i)
+    bag.close()
+    with path.open("rb") as stream:
+        reader = make_reader(stream)
+        assert reader.get_header().profile == "ros2"
+        summary = reader.get_summary()
+    assert summary is not None and summary.statistics is not None
+    stats = summary.statistics
+    assert (stats.message_count, stats.message_start_time, stats.message_end_time) == (
+        3,
+        T0,
+        T0 + 20,
+    )
+    (channel,) = summary.channels.values()
+    schema = summary.schemas[channel.schema_id]
+    assert (schema.name, schema.encoding, channel.message_encoding) == (
+        "sensor_msgs/msg/FluidPressure",
+        "ros2msg",
+        "cdr",
+    )
+    assert stats.channel_message_counts[channel.id] == 3
+    assert "reliability: 2" in channel.metadata["offered_qos_profiles"]  # best effort
