@@ -71,8 +71,11 @@ def check_recording(bag: Path, phases: list[str]) -> None:
         "/diagnostics": "diagnostic_msgs/msg/DiagnosticArray",
         "/driver_state": "diagnostic_msgs/msg/DiagnosticStatus",
         "/arm_shape": "visualization_msgs/msg/Marker",
+        "/robot_description": "std_msgs/msg/String",
     }
     assert all(counts.values()), counts
+    (description,) = messages["/robot_description"]
+    assert "octogripper_joint" in description.data and "<robot" in description.data
     recorded = [m.data for m in messages["/task_phase"]]
     assert [p for i, p in enumerate(recorded) if i == 0 or recorded[i - 1] != p] == phases
     stamp = lambda m: m.header.stamp.sec * 10**9 + m.header.stamp.nanosec  # noqa: E731

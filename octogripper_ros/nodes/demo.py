@@ -84,6 +84,13 @@ def main(argv: list[str] | None = None) -> int:
 
     confine_dds_to_localhost()
     rclpy.init()
+    # The slow starts (the task node's effort curve, the URDF) before the driver: once its
+    # link runs, the board's watchdog wants heartbeats, and the executor spins right after.
+    profile = args.profile or args.gripper
+    task = TaskNode(parameter_overrides=[Parameter("profile", value=profile)])
+    operator = Operator()
+    operator.description.publish(String(data=urdf_xml(args.gripper)))
+    recorder = RecorderNode(parameter_overrides=[Parameter("path", value=args.record)])
     driver = DriverNode(
         parameter_overrides=[
             Parameter("port", value=BOARD_PORTS[args.board]),
@@ -91,11 +98,6 @@ def main(argv: list[str] | None = None) -> int:
             Parameter("sim_gripper", value=args.gripper),
         ]
     )
-    profile = args.profile or args.gripper
-    operator = Operator()
-    operator.description.publish(String(data=urdf_xml(args.gripper)))
-    task = TaskNode(parameter_overrides=[Parameter("profile", value=profile)])
-    recorder = RecorderNode(parameter_overrides=[Parameter("path", value=args.record)])
     nodes = (recorder, driver, task, operator)
     executor = make_executor()
     for node in nodes:
