@@ -55,4 +55,9 @@ class JointStates:
         msg.name = joint_names(prefix_of(header.frame_id))
         wrap = wrap_fraction(inflation_kpa, self.node.values["wrap_kpa"])
         msg.position = [wrap, *table.at(inflation_kpa)]
-        pub.publish(msg)
+        try:
+            pub.publish(msg)
+        except Exception:
+            if self.node.context.ok():
+                raise
+            # Ctrl-C: rclpy shut its context down under this I/O thread; nothing to send to.
