@@ -84,32 +84,23 @@ def drive_lifecycle(
     def reset(context: Any) -> None:
         failures.clear()
 
-    retry = RegisterEventHandler(
-        OnStateTransition(
-            target_lifecycle_node=driver,
-            start_state="configuring",
-            goal_state="unconfigured",
-            entities=[OpaqueFunction(function=again)],
+    def after_configure(goal: str, entities: list[Any], once: bool = False) -> Any:
+        return RegisterEventHandler(
+            OnStateTransition(
+                target_lifecycle_node=driver,
+                start_state="configuring",
+                goal_state=goal,
+                entities=entities,
+                handle_once=once,
+            )
         )
-    )
-    configured = RegisterEventHandler(
-        OnStateTransition(
-            target_lifecycle_node=driver,
-            start_state="configuring",
-            goal_state="inactive",
-            entities=[OpaqueFunction(function=reset)],
-        )
-    )
-    activate = RegisterEventHandler(
-        OnStateTransition(
-            target_lifecycle_node=driver,
-            start_state="configuring",
-            goal_state="inactive",
-            entities=[_change(driver, ACTIVATE)],
-            handle_once=True,
-        )
-    )
-    return [start, retry, configured, activate]
+
+    return [
+        start,
+        after_configure("unconfigured", [OpaqueFunction(function=again)]),  # FAILURE: retry
+        after_configure("inactive", [OpaqueFunction(function=reset)]),
+        after_configure("inactive", [_change(driver, ACTIVATE)], once=True),
+    ]
 
 
 def recorder(namespace: str, record: str) -> list[Any]:
