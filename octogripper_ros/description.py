@@ -146,8 +146,13 @@ class BendTable:
 
     def at(self, inflation_kpa: float) -> list[float]:
         """Bend joint angles (rad), base to tip, at a measured inflation (any finite value)."""
-        p = inflation_kpa if math.isfinite(inflation_kpa) else 0.0
-        return [float(np.interp(p, self.pressures_kpa, column)) for column in self.angles.T]
+        grid = self.pressures_kpa
+        p = min(max(inflation_kpa, grid[0]), grid[-1]) if math.isfinite(inflation_kpa) else 0.0
+        # One bracket for every joint (this runs on the serial I/O thread: ~10 us, not ~200).
+        k = min(int(np.searchsorted(grid, p, side="right")) - 1, len(grid) - 2)
+        w = (p - grid[k]) / (grid[k + 1] - grid[k])
+        angles: list[float] = ((1.0 - w) * self.angles[k] + w * self.angles[k + 1]).tolist()
+        return angles
 
 
 def urdf_xml(gripper: str = "alpha_4_5", prefix: str = "") -> str:

@@ -11,6 +11,7 @@ Joint names carry the URDF prefix of the frame_id ('left/octogripper' -> 'left/.
 
 from __future__ import annotations
 
+from functools import lru_cache
 from typing import TYPE_CHECKING, Any
 
 from sensor_msgs.msg import JointState
@@ -22,6 +23,12 @@ if TYPE_CHECKING:
     from .driver_node import DriverNode
 
 MAX_RATE_HZ = 50.0  # robot_state_publisher turns each message into TF: no use in more
+
+
+@lru_cache(maxsize=8)
+def names_for(frame_id: str) -> tuple[str, ...]:
+    """The URDF's joint names under the prefix of `frame_id` (made once per frame)."""
+    return tuple(joint_names(prefix_of(frame_id)))
 
 
 class JointStates:
@@ -52,7 +59,7 @@ class JointStates:
         self._last_ns = stamp_ns
         msg = JointState()
         msg.header = header
-        msg.name = joint_names(prefix_of(header.frame_id))
+        msg.name = list(names_for(header.frame_id))
         wrap = wrap_fraction(inflation_kpa, self.node.values["wrap_kpa"])
         msg.position = [wrap, *table.at(inflation_kpa)]
         try:
