@@ -13,10 +13,11 @@ import xml.etree.ElementTree as ET
 from pathlib import Path
 
 import pytest
+from launch_files import LAUNCH_FILES, LAUNCH_SOURCES, share_files, started
 
 ROOT = Path(__file__).resolve().parents[1]
 PKG = "octogripper_ros"
-EXECUTABLES = ("driver_node", "sim_board_node")
+EXECUTABLES = ("driver_node", "sim_board_node", "task_node", "recorder_node", "phase_marker_node")
 
 
 def colcon(work: Path, *args: str, env: dict[str, str] | None = None):
@@ -84,6 +85,25 @@ def test_ament_index_and_share_files(install: Path) -> None:
         assert (share / PKG / name).is_file(), name
 
 
+def test_everything_a_launch_file_names_is_installed(install: Path) -> None:
+    share = install / "share" / PKG
+    for path in LAUNCH_FILES:
+        assert (share / "launch" / path.name).is_file(), path.name
+        for parts in share_files(ast.parse(path.read_text(encoding="utf-8"))):
+            assert share.joinpath(*parts).is_file(), (path.name, parts)
+    for path in LAUNCH_SOURCES:
+        for item in started(path):
+            if item.package == PKG:
+                exe = install / "lib" / PKG / item.executable
+                assert exe.is_file() and os.access(exe, os.X_OK), (path.name, exe)
+    for name in ("urdf/octogripper.urdf.xacro", "urdf/octogripper.macro.xacro",
+                 "urdf/octogripper_dimensions.yaml", "rviz/octogripper.rviz",
+                 "foxglove/octogripper_layout.json"):  # fmt: skip
+        assert (share / name).is_file(), name
+    plot = install / "lib" / PKG / "octogripper-plot"
+    assert plot.is_file() and os.access(plot, os.X_OK)
+
+
 def test_installed_executable_runs_and_rejects_a_bad_parameter(install: Path) -> None:
     site = next((install / "lib").glob("python3.*/site-packages"))
     env = dict(
@@ -118,6 +138,10 @@ PYTHON_KEYS = {
     "matplotlib": "python3-matplotlib",
     "pytest": "python3-pytest",
     "hypothesis": "python3-hypothesis",
+    "mcap": "mcap-ros2-support",
+    "mcap_ros2": "mcap-ros2-support",
+    "urdf_parser_py": "urdfdom_py",
+    "rosbags": "python3-rosbags-pip",
 }
 
 
@@ -156,32 +180,20 @@ def test_package_xml_declares_exactly_what_the_code_imports() -> None:
     root = ET.parse(ROOT / "package.xml").getroot()
     run = {e.text for e in root.iter("exec_depend")}
     test = {e.text for e in root.iter("test_depend")}
-    assert run == imported(PKG, "launch"), "exec_depend must match the run-time imports"
-    # colcon runs test_package_layout's builds; nothing imports it.
-    assert test | run >= imported("test") and "python3-colcon-common-extensions" in test
-    assert test - {"python3-colcon-common-extensions"} <= imported("test") - run
+    launched = {i.package for path in LAUNCH_SOURCES for i in started(path)} - {PKG}
+    assert run == imported(PKG, "launch") | launched, (
+        "exec_depend must match the run-time imports and the packages launch files start"
+    )
+    # Tools the tests run rather than import: colcon (test_package_layout's builds), the AVR
+    # compiler and its C library (conftest builds the firmware with them).
+    tools = {"python3-colcon-common-extensions", "gcc-avr", "avr-libc"}
+    assert test | run >= imported("test") and tools <= test
+    assert test - tools <= imported("test") - run
 
 
 def test_launch_files_compile() -> None:
     for path in (ROOT / "launch").glob("*.launch.py"):
         py_compile.compile(str(path), doraise=True)
-
-
-def test_launch_files_start_the_driver_as_a_lifecycle_node() -> None:
-    for path in (ROOT / "launch").glob("*.launch.py"):
-        calls = [
-            node
-            for node in ast.walk(ast.parse(path.read_text()))
-            if isinstance(node, ast.Call)
-            and any(
-                kw.arg == "executable" and getattr(kw.value, "value", None) == "driver_node"
-                for kw in node.keywords
-            )
-        ]
-        for call in calls:
-            assert getattr(call.func, "id", "") == "LifecycleNode", path.name
-            assert any(kw.arg == "namespace" for kw in call.keywords), path.name
-        assert calls or "driver_node" not in path.read_text(), path.name
 
 
 def test_the_readme_layout_says_what_every_top_level_module_is() -> None:
