@@ -196,3 +196,22 @@ def test_link_cut_mid_goal_aborts_with_the_reason(tmp_path: Path) -> None:
         assert outcome.status == "aborted" and not outcome.result.reached_goal
         wait_until(lambda: diagnostics.get("last_reason") == "link_lost", 3.0, "reason")
         assert g.phase() == "fault"
+
+
+def test_release_then_grip_at_once_attaches_afresh_and_holds(tmp_path: Path) -> None:
+    """Issue 17 item 2: the grip used to join the release, do nothing and abort after 30 s."""
+    with graph(scene_file(tmp_path, "sheet", contact_delay_s=0.5), fast_profile(tmp_path)) as g:
+        client = g.gripper
+        assert client.outcome(client.send(1.0)).status == "succeeded"
+        assert g.phase() == "hold"
+        release = client.send(0.0)
+        grip = client.send(1.0)  # as soon as the release is accepted
+        assert release.accepted and grip.accepted
+        assert client.outcome(release).status == "aborted"  # preempted by the grip
+        # Well inside the 30 s grip_timeout_s: the fresh attempt's own phases end it.
+        outcome = client.outcome(grip, timeout=10.0)
+        assert outcome.status == "succeeded" and outcome.result.reached_goal
+        assert g.phase() == "hold" and g.task.core.machine.status().attempt_id == 2
+        after_hold = g.phases[g.phases.index("hold") + 1 :]
+        assert "attach" in after_hold  # a fresh attach ran, after the release began
+        assert g.board.world.contact.state == "sealed"

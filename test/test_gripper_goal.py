@@ -6,19 +6,12 @@ import itertools
 import math
 
 import pytest
+from goal_plant import DT, EFFORT, Plant
 
-from octogripper_ros.model.geometry import Design
 from octogripper_ros.task.config import TaskConfig
-from octogripper_ros.task.contact import ContactConfig
-from octogripper_ros.task.core import TaskCore
-from octogripper_ros.task.effort import EffortModel
 from octogripper_ros.task.events import (
-    ArmResult,
-    Decision,
     DriverFault,
-    Finished,
     LinkLost,
-    LinkRestored,
     Phase,
     Reason,
     Request,
@@ -26,89 +19,7 @@ from octogripper_ros.task.events import (
     SetVacuum,
     Vent,
 )
-from octogripper_ros.task.gripper_goal import GoalEnd, GoalSettings, GoalStatus, GripperGoals
-
-DT = 0.01
-EFFORT = EffortModel(Design(alpha_deg=4.5))
-
-
-class Plant:
-    """Task core + first-order lines + the node's routing, stepped in simulated time."""
-
-    def __init__(
-        self,
-        seal_after_s: float | None = 0.5,
-        settings: GoalSettings | None = None,
-        slip_after_s: float | None = None,
-        wrap_s: float = 0.3,
-    ) -> None:
-        config = TaskConfig(
-            seal_settle_s=0.1, wrap_s=wrap_s, wrap_timeout_s=wrap_s + 3.0,
-            attach_timeout_s=3.0, release_s=0.5,
-        )  # fmt: skip
-        self.slip_after_s = slip_after_s  # from vacuum-on: the object lets go
-        self.t = 0.0
-        self.core = TaskCore(config, ContactConfig(), self.t)
-        self.seal_after_s = seal_after_s
-        self.vacuum_on_at: float | None = None
-        self.vac = self.infl = self.infl_sp = 0.0
-        self.commands: list[object] = []
-        self.ends: list[GoalEnd] = []
-        self.goals = GripperGoals(self.core, settings or GoalSettings(), EFFORT, self.submit)
-
-    def submit(self, request: Request, wrap_kpa: float | None) -> Decision:
-        decision = self.core.request(request, self.t, wrap_kpa)
-        self.apply(decision.actions)
-        return decision
-
-    def apply(self, actions: list) -> None:
-        for a in actions:
-            if isinstance(a, SetVacuum):
-                self.vacuum_on_at = self.t if a.on else None
-            elif isinstance(a, SetInflation):
-                self.infl_sp = a.kpa
-            elif isinstance(a, Vent):
-                self.infl_sp = 0.0
-            elif isinstance(a, Finished):
-                self.ends += self.goals.on_finished(a)
-            if isinstance(a, SetVacuum | SetInflation | Vent):
-                self.commands.append(a)
-
-    def start(self, goal: str, position: float, max_effort: float = 0.0) -> None:
-        self.ends += self.goals.start(goal, position, max_effort, self.t)
-
-    def event(self, event: ArmResult | DriverFault | LinkLost | LinkRestored) -> None:
-        self.apply(self.core.on_event(event, self.t))
-
-    def run(self, seconds: float, until: str | None = None) -> None:
-        """Step the lines; stop early once goal `until` has ended."""
-        for _ in range(round(seconds / DT)):
-            self.t += DT
-            since = None if self.vacuum_on_at is None else self.t - self.vacuum_on_at
-            on = since is not None
-            sealed = (
-                since is not None and self.seal_after_s is not None and since >= self.seal_after_s
-            )
-            slipped = (
-                since is not None and self.slip_after_s is not None and since >= self.slip_after_s
-            )
-            target = -80.0 if sealed and not slipped else (-60.0 if on else 0.0)
-            self.vac += (target - self.vac) * (1 - math.exp(-DT / 0.05))
-            self.infl += (self.infl_sp - self.infl) * (1 - math.exp(-DT / 0.05))
-            self.apply(self.core.on_pressures(self.t, self.infl, self.vac))
-            self.apply(self.core.tick(self.t))
-            self.ends += self.goals.poll(self.t)
-            if until and self.ended(until):
-                return
-
-    def ended(self, goal: str) -> GoalEnd | None:
-        return next((e for e in self.ends if e.goal_id == goal), None)
-
-    def end_of(self, goal: str) -> GoalEnd:
-        """How `goal` ended (the test fails here if it has not)."""
-        end = self.ended(goal)
-        assert end is not None, f"goal {goal} has not ended"
-        return end
+from octogripper_ros.task.gripper_goal import GoalKind, GoalSettings, GoalStatus
 
 
 def test_check_rejects_bad_numbers_and_grips_during_the_task_sequence() -> None:
@@ -165,7 +76,7 @@ def test_cancel_makes_safe_and_ends_canceled(phase: Phase) -> None:
             break
     assert p.core.machine.phase is phase
     p.commands.clear()
-    p.ends += p.goals.cancel("a")
+    p.cancel("a")
     (end,) = p.ends
     assert end.status is GoalStatus.CANCELED and not end.state.reached_goal
     assert SetInflation(0.0) in p.commands and Vent() in p.commands
@@ -288,3 +199,45 @@ def test_the_machine_takes_a_lower_wrap_never_a_higher_one() -> None:
         with pytest.raises(ValueError, match="wrap_kpa"):
             p.core.request(Request.GRIP, p.t, bad)
     assert p.core.machine.phase is Phase.IDLE  # refused before anything changed
+
+
+def test_a_grip_goal_after_a_failed_task_is_a_fresh_attempt_not_busy() -> None:
+    p = Plant(seal_after_s=None)
+    p.submit(Request.START_TASK, None)
+    p.run(5.0)  # no object: attach_timeout, the task's flow stays on record in fault
+    assert p.core.machine.phase is Phase.FAULT
+    assert p.goals.check(1.0, 0.0) == ""  # not "busy: the start_task sequence is in fault"
+    p.seal_after_s = 0.3
+    p.start("a", 1.0)
+    p.run(p.goals.bound_s(GoalKind.GRIP), until="a")
+    assert p.end_of("a").status is GoalStatus.SUCCEEDED
+
+
+def test_a_release_goal_overtaken_by_the_grip_service_ends_at_once() -> None:
+    p = Plant(seal_after_s=None)
+    p.start("r", 0.0)  # idle: waits for ambient readings
+    p.submit(Request.GRIP, None)  # another client, through the service
+    p.run(DT)
+    end = p.end_of("r")
+    assert (end.status, end.reason) == (GoalStatus.ABORTED, "preempted")
+    assert "grip attempt 1" in end.text and p.core.machine.phase is Phase.ATTACH
+
+
+def test_a_grip_that_ends_inside_its_own_request_ends_its_goal() -> None:
+    # An attach timeout so short that it is due at the request itself.
+    config = TaskConfig(attach_timeout_s=1e-12, seal_settle_s=0.1, wrap_s=0.3)
+    p = Plant(seal_after_s=None, config=config)
+    p.start("a", 1.0)
+    end = p.end_of("a")
+    assert (end.status, end.reason) == (GoalStatus.ABORTED, "attach_timeout")
+
+
+def test_a_grip_goal_s_bound_is_the_sum_of_its_phases_timeouts() -> None:
+    p = Plant()
+    cfg = p.core.machine.config
+    assert p.goals.bound_s(GoalKind.GRIP) == pytest.approx(
+        cfg.attach_timeout_s + cfg.seal_settle_s + cfg.wrap_timeout_s
+    )
+    assert p.goals.bound_s(GoalKind.RELEASE) == p.goals.settings.release_timeout_s
+    short = Plant(settings=GoalSettings(grip_timeout_s=1.0))
+    assert short.goals.bound_s(GoalKind.GRIP) == 1.0

@@ -25,6 +25,7 @@ from octogripper_ros.task.events import (
     Pressures,
     Reason,
     Request,
+    SetVacuum,
 )
 from octogripper_ros.task.machine import TaskMachine
 
@@ -98,3 +99,24 @@ def test_release_needs_a_reading_after_the_vent():
     assert m.phase is Phase.RELEASE
     m.handle(Pressures(1.0, -1.0), 8.2)
     assert m.phase is Phase.IDLE and m.status().reason is Reason.VENTED
+
+
+@pytest.mark.parametrize("req", [Request.GRIP, Request.START_TASK])
+def test_a_new_attempt_cuts_letting_go_short_with_a_fresh_attach(req):
+    p = drive_to(Phase.HOLD)
+    p.request(Request.RELEASE)
+    assert p.m.phase is Phase.RELEASE and not p.m.status().attempt_open
+    again = p.request(Request.RELEASE)
+    assert not again.accepted and "already releasing" in again.text
+    d = p.request(req)
+    assert d.accepted and d.attempt_id == 2 and p.m.phase is Phase.ATTACH
+    assert d.actions[0] == SetVacuum(True)  # the vent was done on entering release
+    p.run_until(Phase.HOLD if req is Request.GRIP else Phase.IDLE)
+
+
+def test_the_task_s_own_release_is_not_cut_short():
+    p = drive_to(Phase.RELEASE)  # the end of start_task: its attempt is still open
+    assert p.m.status().attempt_open
+    for req in (Request.GRIP, Request.START_TASK):
+        d = p.request(req)
+        assert not d.accepted and d.reason is Reason.BUSY and p.m.phase is Phase.RELEASE

@@ -205,7 +205,11 @@ class TaskNode(Node):
             waiting: tuple[int, Future] | None = None  # a grip's attempt and its answer
             if decision.accepted and request is Request.GRIP and decision.attempt_id is not None:
                 waiting = (decision.attempt_id, Future())
-                self._waiters[waiting[0]] = waiting[1]
+                last = self.core.machine.last_finished
+                if last is not None and last.attempt_id == decision.attempt_id:
+                    waiting[1].set_result(last)  # it ended inside its own request
+                else:
+                    self._waiters[waiting[0]] = waiting[1]
         if not decision.accepted:
             response.success = False
             response.message = f"refused ({decision.reason}): {decision.text}"

@@ -25,11 +25,18 @@ Meaning for this gripper (the action's fields were made for jaws):
 
 One goal is active at a time. A newer goal preempts it, as ros2_control's gripper action
 controller does (MoveIt's simple controller manager is built against it): the older goal ends
-aborted ("preempted") and the newer one takes over. A grip goal during a running grip attempt
-(from a goal or the grip service) joins that attempt: nothing is vented or restarted. A grip
-goal while holding succeeds at once. A release goal always acts: from hold or fault through the
-machine's release, from any working phase through abort. Cancel does what `abort` does
-(inflation vented, vacuum off: an attached object is let go) and ends the goal canceled.
+aborted ("preempted") and the newer one takes over. A grip goal during a grip attempt that has
+not finished yet (from a goal or the grip service) joins that attempt: nothing is vented or
+restarted. A grip goal while holding succeeds at once; anywhere else (idle, fault, letting go
+after a release) it starts a fresh attempt, attach first. A release goal always acts: from hold
+or fault through the machine's release, from any working phase through abort. Cancel does what
+`abort` does (inflation vented, vacuum off: an attached object is let go) and ends the goal
+canceled. A release goal that a new attempt overtakes (the grip service, start_task) ends
+aborted ("preempted") at once rather than waiting out its timeout.
+
+Every goal ends, with a status and a reason, within its bound (`bound_s`): a grip within the
+machine's attach, settle and wrap timeouts (or `grip_timeout_s`, if shorter), a release within
+`release_timeout_s`, a preempted or canceled goal at once.
 """
 
 from __future__ import annotations
@@ -95,7 +102,9 @@ class _Goal:
     goal_id: str
     kind: GoalKind
     started: float
-    attempt_id: int | None = None  # grip: the machine attempt it follows
+    # grip: the machine attempt it follows; release: the last one when it began (a newer
+    # attempt, from a service call, overtakes the release)
+    attempt_id: int | None = None
     samples_at_start: tuple[int, int] = (0, 0)  # release: readings must be newer than this
     # Set when this object stops the goal itself (cancel, timeout) before it aborts the
     # machine: how the goal ends once the abort's Finished (or nothing, for a release) comes.
@@ -126,9 +135,20 @@ class GripperGoals:
         if max_effort < 0:
             return f"command.max_effort must be >= 0 N, 0 = no limit (got {max_effort!r})"
         status = self.core.machine.status()
-        if self.kind_of(position) is GoalKind.GRIP and status.flow is Flow.TASK:
+        task_runs = status.flow is Flow.TASK and status.attempt_open
+        if self.kind_of(position) is GoalKind.GRIP and task_runs:
             return f"busy: the start_task sequence is in {status.phase} (abort it first)"
         return ""
+
+    def bound_s(self, kind: GoalKind) -> float:
+        """The longest a goal of `kind` can run before it ends (ticks aside): a grip's attempt
+        fails by the machine's own phase timeouts, a release by `release_timeout_s`."""
+        if kind is GoalKind.RELEASE:
+            return self.settings.release_timeout_s
+        cfg = self.core.machine.config
+        attempt = cfg.attach_timeout_s + cfg.seal_settle_s
+        attempt += cfg.wrap_timeout_s if cfg.grip_wraps else 0.0
+        return min(attempt, self.settings.grip_timeout_s)
 
     def start(self, goal_id: str, position: float, max_effort: float, now: float) -> list[GoalEnd]:
         """Take over as the active goal (preempting the previous one) and act on it."""
@@ -142,7 +162,7 @@ class GripperGoals:
         if kind is GoalKind.GRIP:
             if status.phase is Phase.HOLD:
                 return [*ends, self._end(GoalStatus.SUCCEEDED, "held", "already holding")]
-            if status.flow is Flow.GRIP and status.phase in ACTIVE_PHASES:
+            if status.flow is Flow.GRIP and status.attempt_open:
                 goal.attempt_id = status.attempt_id  # join the running attempt
                 return ends
             wrap = self.effort.capped_wrap_kpa(max_effort, self.core.machine.config.wrap_kpa)
@@ -150,8 +170,14 @@ class GripperGoals:
             if not decision.accepted:
                 return [*ends, self._end(GoalStatus.ABORTED, decision.reason, decision.text)]
             goal.attempt_id = decision.attempt_id
+            # An attempt can end inside its own request (a timeout already due): its Finished
+            # went by before this goal knew the attempt's id.
+            last = self.core.machine.last_finished
+            if last is not None and last.attempt_id == goal.attempt_id:
+                return [*ends, *self.on_finished(last)]
             return ends
         goal.samples_at_start = self.core.sample_counts
+        goal.attempt_id = self.core.machine.status().attempt_id  # a newer one overtakes it
         if status.phase in (Phase.HOLD, Phase.FAULT):
             request = TaskRequest.RELEASE
         elif status.phase in ACTIVE_PHASES and status.phase is not Phase.RELEASE:
@@ -191,6 +217,10 @@ class GripperGoals:
                 return []
             text = f"no outcome within grip_timeout_s {self.settings.grip_timeout_s:g} s: aborted"
             return self._stop(goal, GoalStatus.ABORTED, "grip_timeout", text)
+        status = self.core.machine.status()
+        if status.attempt_id != goal.attempt_id:
+            text = f"preempted by {status.flow} attempt {status.attempt_id} (a service call)"
+            return [self._end(GoalStatus.ABORTED, "preempted", text)]
         if self._vented(goal):
             return [self._end(GoalStatus.SUCCEEDED, "vented", "both lines near ambient")]
         if elapsed >= self.settings.release_timeout_s:

@@ -14,8 +14,10 @@ still sees that the last attempt failed, and `status()` keeps the reason. Enteri
 sets inflation 0 and vents; the vacuum is switched off unless the failure is listed in
 `TaskConfig.hold_vacuum_on` (arm stopped mid-motion: keep the object rather than drop it).
 `fault` is a resting phase like `idle`: a new grip/start_task leaves it, release lets go of a
-held object (through `release`), abort acknowledges it (to `idle`). Abort is accepted in every
-phase, makes everything safe and lands in `idle` at once.
+held object (through `release`), abort acknowledges it (to `idle`). A `release` that ends no
+attempt (after hold or a fault) is letting go, not work: a new grip/start_task cuts it short
+with a fresh attach. Abort is accepted in every phase, makes everything safe and lands in
+`idle` at once.
 """
 
 from __future__ import annotations
@@ -99,6 +101,7 @@ class Status:
     vacuum_on: bool  # as last commanded
     inflation_setpoint_kpa: float  # as last commanded
     link_ok: bool
+    attempt_open: bool  # the last attempt has not finished yet (no `Finished` for it so far)
 
 
 class TaskMachine:
@@ -141,13 +144,20 @@ class TaskMachine:
     def status(self) -> Status:
         return Status(
             self._phase, self._flow, self._attempt, self._reason, self._text, self._entered,
-            self._vacuum_on, self._inflation_sp, self._link_ok,
+            self._vacuum_on, self._inflation_sp, self._link_ok, self._attempt_open,
         )  # fmt: skip
 
     def can(self, request: Request) -> bool:
         """Would `request` be accepted now?"""
         needs_link = request in (Request.GRIP, Request.START_TASK)
-        return self._phase in _ACCEPTS[request] and (self._link_ok or not needs_link)
+        return self._accepts(request) and (self._link_ok or not needs_link)
+
+    def _accepts(self, request: Request) -> bool:
+        if self._phase in _ACCEPTS[request]:
+            return True
+        # Letting go after hold or a fault is no attempt's work: a new attempt cuts it short.
+        new_attempt = request in (Request.GRIP, Request.START_TASK)
+        return new_attempt and self._phase is Phase.RELEASE and not self._attempt_open
 
     # -- inputs ---------------------------------------------------------------------------
     def request(self, request: Request, now: float, wrap_kpa: float | None = None) -> Decision:
@@ -164,9 +174,12 @@ class TaskMachine:
             )
         if request is Request.ABORT:
             return self._abort(now)
-        if self._phase not in _ACCEPTS[request]:
+        if not self._accepts(request):
             code = Reason.NOTHING_TO_RELEASE if request is Request.RELEASE else Reason.BUSY
-            what = "nothing is held" if request is Request.RELEASE else "busy"
+            what = "busy"
+            if request is Request.RELEASE:
+                releasing = self._phase is Phase.RELEASE
+                what = "already releasing" if releasing else "nothing is held"
             return Decision(False, code, f"{request.value} refused in phase {self._phase}: {what}")
         if request is Request.RELEASE:
             actions = self._enter(Phase.RELEASE, Reason.RELEASE_REQUESTED, "release requested", now)
