@@ -55,7 +55,12 @@ def test_grip_with_feedback_then_release(tmp_path: Path) -> None:
         assert g.phase() == "hold" and g.board.world.contact.state == "sealed"
         assert grip.result.position == pytest.approx(1.0, abs=0.06)  # wrapped at 250 kPa
         model = EffortModel(Design(alpha_deg=4.5))
-        assert grip.result.effort == pytest.approx(model.force_n(250.0), rel=0.1)
+        # The effort is the model's force at the inflation the result reports (hold comes at
+        # 95 % of the wrap; on a loaded machine the last reading may be a little below 250).
+        assert grip.result.effort == pytest.approx(
+            model.force_n(grip.result.position * 250.0), rel=0.02
+        )
+        assert grip.result.effort > model.force_n(0.9 * 250.0)
         # Feedback all through the attempt (attach 0.8 s + settle + wrap: over 1.5 s at
         # 20 Hz; its rate and latency are figures of bench/gripper_action.py).
         feedback = client.feedback_since(t0)
