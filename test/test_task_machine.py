@@ -238,10 +238,11 @@ def test_abort_in_every_phase(phase):
     assert p.m.phase is Phase.IDLE
 
 
-def test_fault_in_idle_is_logged_only():
+def test_a_fault_in_idle_changes_nothing_and_says_nothing():
     p = Plant()
-    acts = p.event(DriverFault("over-pressure"))
-    assert p.m.phase is Phase.IDLE and not any(isinstance(a, PhaseChanged) for a in acts)
+    # The node hears the driver's cause once and logs it itself: the machine adds no line.
+    assert p.event(DriverFault("over-pressure")) == [] and p.event(LinkLost("cable")) == []
+    assert p.m.phase is Phase.IDLE and not p.m.status().link_ok
 
 
 def test_link_loss_in_fault_switches_held_vacuum_off():
@@ -250,4 +251,5 @@ def test_link_loss_in_fault_switches_held_vacuum_off():
     assert p.m.status().vacuum_on
     acts = p.event(LinkLost())
     assert SetVacuum(False) in acts and p.m.phase is Phase.FAULT
+    assert "vacuum switched off" in acts[0].text  # what it did, said once
     assert p.m.status().reason is Reason.ARM_FAILED  # the first cause stays on record

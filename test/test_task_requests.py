@@ -54,6 +54,9 @@ def test_start_refused_while_link_down_and_accepted_after_restore():
     assert not p.m.can(Request.GRIP)
     d = p.request(Request.GRIP)
     assert not d.accepted and d.reason is Reason.LINK_DOWN and d.actions == []
+    assert d.text == "grip refused: link to the board lost"
+    p.event(LinkLost("driver is connected but not active"))
+    assert p.request(Request.GRIP).text == "grip refused: driver is connected but not active"
     p.event(LinkRestored())
     assert p.request(Request.GRIP).accepted
 

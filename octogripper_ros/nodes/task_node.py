@@ -7,9 +7,10 @@ link health and arm answers, and carries out its actions through the driver's to
   action     gripper_cmd (control_msgs/action/GripperCommand, nodes/gripper_action.py)
   publishes  task_phase (std_msgs/String, transient-local), inflation_setpoint (to the driver),
              /diagnostics (task health)
-  subscribes inflation_pressure, vacuum_pressure, driver_state (link and board faults: see
-             nodes/driver_state.py), joy (sensor_msgs/Joy: two-button teleop like the
-             paper's handheld bulb handle)
+  subscribes inflation_pressure, vacuum_pressure, driver_state (link, lifecycle and board
+             faults: see nodes/driver_state.py; task/driver_watch.py turns them into one cause,
+             told once), joy (sensor_msgs/Joy: two-button teleop like the paper's handheld
+             bulb handle)
 """
 
 from __future__ import annotations
@@ -28,7 +29,7 @@ from sensor_msgs.msg import FluidPressure, Joy
 from std_msgs.msg import Float64, String
 from std_srvs.srv import SetBool, Trigger
 
-from ..reporting import CauseLog
+from ..reporting import CauseLog, LogLine
 from ..task import (
     Action,
     ArmResult,
@@ -36,8 +37,6 @@ from ..task import (
     Decision,
     DriverFault,
     Finished,
-    LinkLost,
-    LinkRestored,
     Log,
     Phase,
     PhaseChanged,
@@ -48,6 +47,7 @@ from ..task import (
     TaskCore,
     Vent,
 )
+from ..task.driver_watch import DriverWatch, Report
 from . import driver_state
 from .common import check_no_unknown_parameters, declare_all, run_node, steady_clock, steady_now
 from .gripper_action import ACTION_PARAMS, GripperAction
@@ -69,11 +69,10 @@ class TaskNode(Node):
         # The core is single-threaded: one caller at a time (the gripper action shares it).
         self._lock = threading.RLock()
         self._waiters: dict[int, Future] = {}  # grip attempt -> its pending answer
-        self._last_sample: float | None = None
-        self._link_lost = False
         self._joy_buttons: tuple[bool, bool] = (False, False)
-        self._diag_fault = ""
-        self._causes = CauseLog()  # a Joy stream at 50 Hz must not log 50 lines a second
+        # A Joy stream at 50 Hz, or the driver's 1 Hz state, must not log a line each.
+        self._causes = CauseLog()
+        self.driver = DriverWatch(v["link_timeout_s"], self._causes)
         # The same requests as a standard action, made before any callback can reach it.
         self.gripper_action = GripperAction(
             self, self.core, self._lock, self.submit, self.not_ready
@@ -147,46 +146,29 @@ class TaskNode(Node):
         # simulator's /clock with use_sim_time), the detector's debounce must not.
         t = self._now()
         with self._lock:
-            self._last_sample = t
-            actions = []
-            if self._link_lost:
-                self._link_lost = False
-                actions += self.core.on_event(LinkRestored(), self._now())
-            actions += self.core.on_pressures(
-                t, kpa if inflation else None, None if inflation else kpa
+            self._follow_driver(self.driver.on_sample(t), t)
+            self._execute(
+                self.core.on_pressures(t, kpa if inflation else None, None if inflation else kpa)
             )
-            self._execute(actions)
 
     def _on_driver_state(self, msg: DiagnosticStatus) -> None:
-        """The driver's own word on its link and the board's faults, whatever its name."""
-        state = driver_state.read(msg)
-        if state.get("link") != "connected":
-            event: LinkLost | DriverFault = LinkLost(f"driver reports the link down: {msg.message}")
-        elif state.get("faults", "none") != "none":
-            event = DriverFault(f"driver reports: {msg.message}")
-        else:
-            return
+        """The driver's own word on its link, lifecycle and the board's faults, whatever its
+        name (at 1 Hz: DriverWatch tells a cause once, and the machine gets it once)."""
+        now = self._now()
         with self._lock:
-            self._link_lost = self._link_lost or isinstance(event, LinkLost)
-            self._diag_fault = msg.message
-            self._execute(self.core.on_event(event, self._now()))
+            self._follow_driver(self.driver.on_state(driver_state.read(msg), now), now)
 
     def _tick(self) -> None:
         now = self._now()
         with self._lock:
-            actions = []
-            last = self._last_sample
-            if (
-                not self._link_lost
-                and last is not None
-                and (now - last > self.values["link_timeout_s"])
-            ):
-                self._link_lost = True
-                actions += self.core.on_event(
-                    LinkLost(f"no pressure from the driver for {now - last:.2f} s"), now
-                )
-            actions += self.core.tick(now)
-            self._execute(actions)
+            self._follow_driver(self.driver.tick(now), now)
+            self._execute(self.core.tick(now))
+
+    def _follow_driver(self, report: Report, now: float) -> None:
+        for line in report.lines:
+            self._log(line)
+        for event in report.events:
+            self._execute(self.core.on_event(event, now))
 
     def _handler(
         self, request: Request
@@ -249,8 +231,8 @@ class TaskNode(Node):
 
     def not_ready(self) -> str:
         """Why an attempt cannot start now ('' if it can): it needs the driver's interface."""
-        if self._last_sample is None:
-            return "no pressure readings from the driver yet"
+        if why := self.driver.why_not_ready(self._now()):
+            return why
         missing = [
             c.srv_name for c in (self.vacuum_client, self.vent_client) if not c.service_is_ready()
         ]
@@ -272,11 +254,9 @@ class TaskNode(Node):
             phase = self.core.machine.phase
         if phase not in (Phase.IDLE, Phase.FAULT):
             text = f"joy ignored: task is in phase {phase}"
-            if line := self._causes.report("joy", str(phase), self._now(), "warn", text):
-                self.get_logger().warning(line.text)
+            self._log(self._causes.report("joy", str(phase), self._now(), "warn", text))
             return
-        if line := self._causes.clear("joy", self._now(), "joy accepted again"):
-            self.get_logger().info(line.text)
+        self._log(self._causes.clear("joy", self._now(), "joy accepted again"))
         bend, suction = buttons
         if bend != self._joy_buttons[0]:
             kpa = self.task_config.wrap_kpa if bend else 0.0
@@ -314,10 +294,19 @@ class TaskNode(Node):
                         outcome.set_result(action)
                     self.gripper_action.on_finished(action)
                 case Log(level=level, text=text):
-                    if level == "warn":
-                        self.get_logger().warning(text)
-                    else:
-                        self.get_logger().info(text)
+                    self._log(LogLine(level, text))
+
+    def _log(self, line: LogLine | None) -> None:
+        """Log a line (None: a repeat a CauseLog counted instead)."""
+        if line is None:
+            return
+        # rclpy fixes a call site's severity at its first call: one call site per severity.
+        if line.level == "info":
+            self.get_logger().info(line.text)
+        elif line.level == "warn":
+            self.get_logger().warning(line.text)
+        else:
+            self.get_logger().error(line.text)
 
     def _call_driver(self, client: Client, request: object, name: str) -> None:
         if not client.service_is_ready():
@@ -370,8 +359,8 @@ class TaskNode(Node):
             status = task_status(
                 self.get_fully_qualified_name(),
                 self.core,
-                not self._link_lost,
-                self._diag_fault,
+                self.core.machine.status().link_ok,
+                self.driver.last_problem,
                 self.values["profile"],
             )
         array = DiagnosticArray(status=[status])

@@ -18,6 +18,10 @@ held object (through `release`), abort acknowledges it (to `idle`). A `release` 
 attempt (after hold or a fault) is letting go, not work: a new grip/start_task cuts it short
 with a fresh attach. Abort is accepted in every phase, makes everything safe and lands in
 `idle` at once.
+
+A driver fault or link loss comes as one event when it starts or changes (the node logs the
+cause itself); in a resting phase the machine speaks only when it acts on one (a vacuum kept
+on is switched off).
 """
 
 from __future__ import annotations
@@ -122,6 +126,7 @@ class TaskMachine:
         self._vacuum_on = False
         self._inflation_sp = 0.0
         self._link_ok = True
+        self._link_text = ""  # the last LinkLost's words: why an attempt is refused
         self._call_id = 0
         self._arm_call: int | None = None  # call the current arm phase waits for
         self._sealed_at: float | None = None
@@ -187,9 +192,7 @@ class TaskMachine:
                 True, Reason.RELEASE_REQUESTED, "releasing", None, actions + self._poll(now)
             )
         if not self._link_ok:
-            return Decision(
-                False, Reason.LINK_DOWN, f"{request.value} refused: link to the board is down"
-            )
+            return Decision(False, Reason.LINK_DOWN, f"{request.value} refused: {self._link_text}")
         flow = Flow.GRIP if request is Request.GRIP else Flow.TASK
         code = Reason.GRIP_REQUESTED if flow is Flow.GRIP else Reason.TASK_STARTED
         self._wrap_kpa = self.config.wrap_kpa if wrap_kpa is None else wrap_kpa
@@ -229,11 +232,11 @@ class TaskMachine:
         if isinstance(event, DriverFault):
             return self._external_fault(Reason.DRIVER_FAULT, event.text, now)
         if isinstance(event, LinkLost):
-            self._link_ok = False
+            self._link_ok, self._link_text = False, event.text
             return self._external_fault(Reason.LINK_LOST, event.text, now)
         if isinstance(event, LinkRestored):
             self._link_ok = True
-            return [Log("info", "link to the board restored")]
+            return []
         raise TypeError(f"TaskMachine cannot handle {type(event).__name__}")
 
     def _pressures(self, p: Pressures, now: float) -> None:
@@ -268,12 +271,12 @@ class TaskMachine:
     def _external_fault(self, reason: Reason, text: str, now: float) -> list[Action]:
         if self._phase in _FAILS_IN[reason]:
             return self._fail(reason, text, now)
-        actions: list[Action] = [Log("warn", f"{reason.value} in {self._phase}: {text}")]
-        if self._vacuum_on:
-            # A vacuum kept on through a fault is pointless once the driver/link cannot be
-            # trusted (the board's watchdog vents anyway): switch it off too.
-            actions += self._make_safe(vacuum_off=True)
-        return actions
+        if not self._vacuum_on:
+            return []  # nothing to do; the node has logged the cause
+        # A vacuum kept on through a fault is pointless once the driver/link cannot be
+        # trusted (the board's watchdog vents anyway): switch it off too.
+        text = f"{reason.value} in {self._phase}: {text}; vacuum switched off"
+        return [Log("warn", text), *self._make_safe(vacuum_off=True)]
 
     # -- phase logic ----------------------------------------------------------------------
     def _poll(self, now: float) -> list[Action]:
