@@ -52,7 +52,8 @@ def test_grip_with_feedback_then_release(tmp_path: Path) -> None:
         grip = client.outcome(handle)
         assert grip.status == "succeeded"
         assert grip.result.reached_goal and grip.result.stalled  # held: pressing, not moving
-        assert g.phase() == "hold" and g.board.world.contact.state == "sealed"
+        g.wait_phase("hold", 3.0)
+        assert g.board.world.contact.state == "sealed"
         assert grip.result.position == pytest.approx(1.0, abs=0.06)  # wrapped at 250 kPa
         model = EffortModel(Design(alpha_deg=4.5))
         # The effort is the model's force at the inflation the result reports (hold comes at
@@ -89,6 +90,10 @@ def test_max_effort_caps_the_wrap_through_the_model(tmp_path: Path) -> None:
         client = g.gripper
         grip = client.outcome(client.send(1.0, max_effort=cap_n))
         assert grip.status == "succeeded" and grip.result.reached_goal
+        # Held at 95 % of the capped wrap; the line goes on to the cap and no further.
+        wait_until(
+            lambda: g.board.max_inflation_seen_kpa > capped_kpa - 6.0, 3.0, "the capped wrap"
+        )
         assert g.board.max_inflation_seen_kpa == pytest.approx(capped_kpa, abs=6.0)
         assert grip.result.effort <= cap_n * 1.05
         assert g.board.world.vacuum.level_kpa < -50.0  # the vacuum is never capped
@@ -128,7 +133,7 @@ def test_a_newer_goal_preempts_the_active_one(tmp_path: Path) -> None:
         assert client.outcome(first).status == "aborted"  # preempted
         assert g.phase() == "attach"  # nothing vented or restarted
         assert client.outcome(second).status == "succeeded"
-        assert g.phase() == "hold"
+        g.wait_phase("hold", 3.0)
         # A grip goal while holding succeeds at once; a release takes over from it.
         again = client.outcome(client.send(1.0), timeout=2.0)
         assert again.status == "succeeded" and again.result.stalled
@@ -145,7 +150,8 @@ def test_a_newer_goal_preempts_the_active_one(tmp_path: Path) -> None:
 
 
 def test_a_grip_goal_during_the_task_sequence_is_rejected(tmp_path: Path) -> None:
-    with graph(scene_file(tmp_path, "sheet", contact_delay_s=0.5), fast_profile(tmp_path)) as g:
+    profile = fast_profile(tmp_path, lift_s=10.0)  # the rejection lands inside the lift
+    with graph(scene_file(tmp_path, "sheet", contact_delay_s=0.5), profile) as g:
         client = g.gripper
         assert g.trigger("start_task").success
         g.wait_phase("lift", 10.0)
@@ -208,7 +214,7 @@ def test_release_then_grip_at_once_attaches_afresh_and_holds(tmp_path: Path) -> 
     with graph(scene_file(tmp_path, "sheet", contact_delay_s=0.5), fast_profile(tmp_path)) as g:
         client = g.gripper
         assert client.outcome(client.send(1.0)).status == "succeeded"
-        assert g.phase() == "hold"
+        g.wait_phase("hold", 3.0)  # the phase topic, not the result, says so
         release = client.send(0.0)
         grip = client.send(1.0)  # as soon as the release is accepted
         assert release.accepted and grip.accepted
@@ -216,7 +222,12 @@ def test_release_then_grip_at_once_attaches_afresh_and_holds(tmp_path: Path) -> 
         # Well inside the 30 s grip_timeout_s: the fresh attempt's own phases end it.
         outcome = client.outcome(grip, timeout=10.0)
         assert outcome.status == "succeeded" and outcome.result.reached_goal
-        assert g.phase() == "hold" and g.task.core.machine.status().attempt_id == 2
-        after_hold = g.phases[g.phases.index("hold") + 1 :]
-        assert "attach" in after_hold  # a fresh attach ran, after the release began
+        assert g.task.core.machine.status().attempt_id == 2
+
+        def held_again_after_a_fresh_attach() -> bool:
+            with g.lock:
+                phases = list(g.phases)
+            return phases[-1:] == ["hold"] and "attach" in phases[phases.index("hold") + 1 :]
+
+        wait_until(held_again_after_a_fresh_attach, 3.0, "hold after a fresh attach")
         assert g.board.world.contact.state == "sealed"
