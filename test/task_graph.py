@@ -61,6 +61,7 @@ class Graph:
         latched = QoSProfile(depth=1, durability=DurabilityPolicy.TRANSIENT_LOCAL)
         user.create_subscription(String, "task_phase", self._on_phase, latched)
         self.gripper = GripperClient(user)  # the gripper_cmd action, as MoveIt drives it
+        self.other_gripper = GripperClient(user)  # a second client (a BT beside MoveIt)
 
     def _on_phase(self, msg: String) -> None:
         with self.lock:

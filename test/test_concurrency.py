@@ -65,3 +65,31 @@ def test_release_and_abort_racing_during_transitions_leave_a_consistent_machine(
         assert g.task.core.machine.phase == "idle"
         assert_safe(g)
         assert g.trigger("grip").success  # and it still works afterwards
+
+
+def test_a_storm_of_100_calls_from_two_clients_answers_every_one(tmp_path: Path) -> None:
+    """grip/release/abort/start_task, 100 in well under a second: none vanish unanswered (the
+    default service history kept 10), each answer says what happened or why not."""
+    with graph(scene_file(tmp_path, "sheet", contact_delay_s=0.3), fast_profile(tmp_path)) as g:
+        users = [Node(f"storm{i}", context=g.user.context) for i in range(2)]
+        g.executor_add(users)
+        names = ["grip", "release", "abort", "start_task"]
+        clients = [[user.create_client(Trigger, name) for name in names] for user in users]
+        assert all(c.wait_for_service(timeout_sec=5.0) for row in clients for c in row)
+        lock, answers = threading.Lock(), []
+        all_answered = threading.Event()
+
+        def on_answer(future) -> None:
+            with lock:
+                answers.append(future.result())
+                if len(answers) == 100:
+                    all_answered.set()
+
+        for i in range(100):
+            client = clients[i % 2][(i * 7 // 3) % 4]
+            client.call_async(Trigger.Request()).add_done_callback(on_answer)
+        assert all_answered.wait(60.0), f"{len(answers)} of 100 answered"
+        assert all(a.success or "refused" in a.message or "aborted" in a.message for a in answers)
+        assert g.trigger("abort").success
+        g.wait_phase("idle", 5.0)
+        assert_safe(g)

@@ -25,9 +25,11 @@ from rclpy.action.server import ServerGoalHandle
 from rclpy.callback_groups import ReentrantCallbackGroup
 from rclpy.clock import Clock, ClockType
 from rclpy.node import Node
+from rclpy.qos import QoSProfile
 from rclpy.task import Future
 
 from ..model.geometry import Design
+from ..reporting import CauseLog
 from ..task import Finished, TaskCore
 from ..task.effort import EffortModel
 from ..task.gripper_goal import GoalEnd, GoalKind, GoalSettings, GoalStatus, GripperGoals, Submit
@@ -51,6 +53,13 @@ ACTION_PARAMS = [
         600.0,
     ),
 ]
+
+
+# Requests queue rather than vanish in a storm (100 goals or calls in a second, several
+# clients): the services' default history keeps 10, and while the executor worked through the
+# first ones the rest were dropped unanswered (measured: 28 of 63 goals never reached the
+# server, their clients waiting for ever). Reliable and volatile, as the default.
+REQUESTS_QOS = QoSProfile(depth=1000)
 
 
 def goal_key(handle: ServerGoalHandle) -> str:
@@ -82,6 +91,8 @@ class GripperAction:
         self._ends: dict[str, Future] = {}  # accepted goal -> its GoalEnd
         self._handles: dict[str, ServerGoalHandle] = {}
         self._last: GoalEnd | None = None  # how the last goal ended
+        # A client retrying a refused goal at 10 Hz must not log 10 lines a second.
+        self._rejections = CauseLog()
         self.name = values["gripper_action"]
         self.server = ActionServer(
             node,
@@ -92,6 +103,9 @@ class GripperAction:
             handle_accepted_callback=self._on_accepted,
             cancel_callback=self._on_cancel,
             callback_group=ReentrantCallbackGroup(),  # an executing goal is a coroutine
+            goal_service_qos_profile=REQUESTS_QOS,
+            cancel_service_qos_profile=REQUESTS_QOS,
+            result_service_qos_profile=REQUESTS_QOS,
         )
         steady = Clock(clock_type=ClockType.STEADY_TIME)
         node.create_timer(1.0 / values["feedback_rate_hz"], self._tick, clock=steady)
@@ -109,9 +123,17 @@ class GripperAction:
             why = self.goals.check(position, effort)
             if not why and self.goals.kind_of(position) is GoalKind.GRIP:
                 why = self.not_ready()
+        now = _now()
         if why:
-            self.node.get_logger().warning(f"gripper goal rejected: {why}")
+            cause = why.split(" (got ")[0]  # the rule broken, whatever the value
+            line = self._rejections.report(
+                "goal", cause, now, "warn", f"gripper goal rejected: {why}"
+            )
+            if line is not None:
+                self.node.get_logger().warning(line.text)
             return GoalResponse.REJECT
+        if line := self._rejections.clear("goal", now, "gripper goals accepted again"):
+            self.node.get_logger().info(line.text)
         return GoalResponse.ACCEPT
 
     def _on_accepted(self, handle: ServerGoalHandle) -> None:
@@ -145,13 +167,14 @@ class GripperAction:
         text = f"gripper goal {key[:8]}: {end.status} ({end.reason}): {end.text}"
         if end.status is GoalStatus.SUCCEEDED:
             handle.succeed()
-            self.node.get_logger().info(text)
         elif end.status is GoalStatus.CANCELED and handle.is_cancel_requested:
             handle.canceled()
-            self.node.get_logger().info(text)
         else:
             handle.abort()
-            self.node.get_logger().warning(text)
+        if end.status is GoalStatus.ABORTED and end.reason != "preempted":
+            self.node.get_logger().warning(text)  # a failure: why is worth a warning
+        else:
+            self.node.get_logger().info(text)  # preemption is how clients steer a gripper
         return result
 
     # --- from the task node and the timer -----------------------------------------------

@@ -47,10 +47,11 @@ from ..task import (
     TaskCore,
     Vent,
 )
+from ..task.driver_calls import Call, CallKind, DriverCalls
 from ..task.driver_watch import DriverWatch, Report
 from . import driver_state
 from .common import check_no_unknown_parameters, declare_all, run_node, steady_clock, steady_now
-from .gripper_action import ACTION_PARAMS, GripperAction
+from .gripper_action import ACTION_PARAMS, REQUESTS_QOS, GripperAction
 from .task_diagnostics import task_status
 from .task_params import PARAMS, task_profile, wrap_for_object
 
@@ -73,6 +74,7 @@ class TaskNode(Node):
         # A Joy stream at 50 Hz, or the driver's 1 Hz state, must not log a line each.
         self._causes = CauseLog()
         self.driver = DriverWatch(v["link_timeout_s"], self._causes)
+        self.driver_calls = DriverCalls()  # vent and set_vacuum, in the machine's order
         # The same requests as a standard action, made before any callback can reach it.
         self.gripper_action = GripperAction(
             self, self.core, self._lock, self.submit, self.not_ready
@@ -115,6 +117,7 @@ class TaskNode(Node):
                 Trigger,
                 request.value,
                 self._handler(request),
+                qos_profile=REQUESTS_QOS,
                 callback_group=services,
             )
         # Phase timeouts and the detector's debounce are hardware timing: the steady clock,
@@ -162,6 +165,10 @@ class TaskNode(Node):
         now = self._now()
         with self._lock:
             self._follow_driver(self.driver.tick(now), now)
+            calls, failures = self.driver_calls.tick(now)
+            self._call_driver(calls)
+            for failure in failures:
+                self._report_driver_failure(failure)
             self._execute(self.core.tick(now))
 
     def _follow_driver(self, report: Report, now: float) -> None:
@@ -262,7 +269,8 @@ class TaskNode(Node):
             kpa = self.task_config.wrap_kpa if bend else 0.0
             self.setpoint_pub.publish(Float64(data=kpa * 1000.0))
         if suction != self._joy_buttons[1]:
-            self._call_driver(self.vacuum_client, SetBool.Request(data=suction), "set_vacuum")
+            with self._lock:
+                self._call_driver(self.driver_calls.vacuum(suction, self._now()))
         self._joy_buttons = buttons
 
     # --- actions ------------------------------------------------------------------------
@@ -271,11 +279,11 @@ class TaskNode(Node):
         for action in actions:
             match action:
                 case SetVacuum(on=on):
-                    self._call_driver(self.vacuum_client, SetBool.Request(data=on), "set_vacuum")
+                    self._call_driver(self.driver_calls.vacuum(on, self._now()))
                 case SetInflation(kpa=kpa):
                     self.setpoint_pub.publish(Float64(data=kpa * 1000.0))
                 case Vent():
-                    self._call_driver(self.vent_client, Trigger.Request(), "vent")
+                    self._call_driver(self.driver_calls.vent(self._now()))
                 case CallArm():
                     self._call_arm(action)
                 case PhaseChanged():
@@ -308,19 +316,31 @@ class TaskNode(Node):
         else:
             self.get_logger().error(line.text)
 
-    def _call_driver(self, client: Client, request: object, name: str) -> None:
-        if not client.service_is_ready():
-            self._report_driver_failure(f"driver service {name} is not available")
-            return
-        future = client.call_async(request)
+    def _call_driver(self, calls: list[Call]) -> None:
+        """Make the calls DriverCalls let out now (called with the lock held)."""
+        for call in calls:
+            vacuum = call.kind is CallKind.VACUUM
+            client: Client = self.vacuum_client if vacuum else self.vent_client
+            if not client.service_is_ready():
+                self._on_driver_answer(call, False, "the service is not available")
+                continue
+            request = SetBool.Request(data=call.on) if vacuum else Trigger.Request()
+            future = client.call_async(request)
+            future.add_done_callback(lambda f, call=call: self._on_answer_future(call, f))
 
-        def done(f: Future) -> None:
-            result = f.result()
-            if result is None or not result.success:
-                why = "no answer" if result is None else result.message
-                self._report_driver_failure(f"driver {name} failed: {why}")
+    def _on_answer_future(self, call: Call, future: Future) -> None:
+        result = future.result()
+        with self._lock:
+            if result is None:
+                self._on_driver_answer(call, False, "no answer")
+            else:
+                self._on_driver_answer(call, result.success, result.message)
 
-        future.add_done_callback(done)
+    def _on_driver_answer(self, call: Call, ok: bool, text: str) -> None:
+        calls, failure = self.driver_calls.answered(call.call_id, ok, text, self._now())
+        self._call_driver(calls)
+        if failure:
+            self._report_driver_failure(failure)
 
     def _report_driver_failure(self, text: str) -> None:
         self.get_logger().error(text)
