@@ -83,8 +83,9 @@ class Plant:
     def event(self, event: ArmResult | DriverFault | LinkLost | LinkRestored) -> None:
         self.apply(self.core.on_event(event, self.t))
 
-    def run(self, seconds: float, until: str | None = None) -> None:
-        """Step the lines; stop early once goal `until` has ended."""
+    def run(self, seconds: float, until: str | None = None, readings: bool = True) -> None:
+        """Step the lines; stop early once goal `until` has ended. `readings=False`: the
+        driver publishes nothing (deactivated, cable pulled)."""
         for _ in range(round(seconds / DT)):
             self.t += DT
             since = None if self.vacuum_on_at is None else self.t - self.vacuum_on_at
@@ -98,7 +99,8 @@ class Plant:
             target = -80.0 if sealed and not slipped else (-60.0 if on else 0.0)
             self.vac += (target - self.vac) * (1 - math.exp(-DT / 0.05))
             self.infl += (self.infl_sp - self.infl) * (1 - math.exp(-DT / 0.05))
-            self.apply(self.core.on_pressures(self.t, self.infl, self.vac))
+            if readings:
+                self.apply(self.core.on_pressures(self.t, self.infl, self.vac))
             self.apply(self.core.tick(self.t))
             self._ended(self.goals.poll(self.t))
             if until and self.ended(until):

@@ -241,3 +241,14 @@ def test_a_grip_goal_s_bound_is_the_sum_of_its_phases_timeouts() -> None:
     assert p.goals.bound_s(GoalKind.RELEASE) == p.goals.settings.release_timeout_s
     short = Plant(settings=GoalSettings(grip_timeout_s=1.0))
     assert short.goals.bound_s(GoalKind.GRIP) == 1.0
+
+
+def test_a_release_with_no_readings_says_so_not_the_stale_ones() -> None:
+    p = Plant(settings=GoalSettings(release_timeout_s=0.5))
+    p.start("a", 1.0)
+    p.run(5.0, until="a")  # held at 250 kPa
+    p.start("b", 0.0)
+    p.run(1.0, until="b", readings=False)  # the driver stopped publishing (deactivated)
+    end = p.end_of("b")
+    assert (end.status, end.reason) == (GoalStatus.ABORTED, "release_timeout")
+    assert end.text == "no pressure readings within 0.5 s to confirm the lines vented"

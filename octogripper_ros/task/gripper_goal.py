@@ -224,11 +224,13 @@ class GripperGoals:
         if self._vented(goal):
             return [self._end(GoalStatus.SUCCEEDED, "vented", "both lines near ambient")]
         if elapsed >= self.settings.release_timeout_s:
-            r = self.core.readings
+            r, within = self.core.readings, f"within {self.settings.release_timeout_s:g} s"
             text = (
-                f"lines not near ambient within {self.settings.release_timeout_s:g} s "
+                f"lines not near ambient {within} "
                 f"(inflation {_kpa(r.inflation_kpa)}, vacuum {_kpa(r.vacuum_kpa)})"
             )
+            if not self._fresh(goal):  # the last readings are from before: say what is true
+                text = f"no pressure readings {within} to confirm the lines vented"
             return [self._end(GoalStatus.ABORTED, "release_timeout", text)]
         return []
 
@@ -252,12 +254,14 @@ class GripperGoals:
     def _vented(self, goal: _Goal) -> bool:
         if self.core.machine.phase in ACTIVE_PHASES:
             return False
-        fresh = all(
-            n > n0 for n, n0 in zip(self.core.sample_counts, goal.samples_at_start, strict=True)
-        )
         r, tol = self.core.readings, self.core.machine.config.ambient_tol_kpa
         lines = (r.inflation_kpa, r.vacuum_kpa)
-        return fresh and all(v is not None and abs(v) <= tol for v in lines)
+        return self._fresh(goal) and all(v is not None and abs(v) <= tol for v in lines)
+
+    def _fresh(self, goal: _Goal) -> bool:
+        """Both lines have been read since the goal began."""
+        counts = zip(self.core.sample_counts, goal.samples_at_start, strict=True)
+        return all(n > n0 for n, n0 in counts)
 
     def _state(self, stalled: bool, reached: bool) -> GripperState:
         inflation = self.core.readings.inflation_kpa
