@@ -1,4 +1,5 @@
-"""Vocabulary of the task machine: phases, reason codes, input events and output actions.
+"""Vocabulary of the task machine: phases, reason codes, its status snapshot, input events and
+output actions.
 
 Inputs are what the node observes (contact events come from `contact.ContactEvent`); actions are
 what the node must do, in list order. All are small frozen dataclasses; enums are StrEnums so the
@@ -86,6 +87,22 @@ class Outcome(StrEnum):
     DELIVERED = "delivered"  # task attempt: released at the end, back in idle
     FAILED = "failed"  # see reason; the machine is in fault
     ABORTED = "aborted"  # abort request; the machine is in idle
+
+
+@dataclass(frozen=True)
+class Status:
+    """Snapshot for diagnostics and for answering service calls."""
+
+    phase: Phase
+    flow: Flow | None
+    attempt_id: int  # last attempt started (0: none yet)
+    reason: Reason  # why the machine is in this phase
+    text: str
+    since: float  # time the phase was entered
+    vacuum_on: bool  # as last commanded
+    inflation_setpoint_kpa: float  # as last commanded
+    link_ok: bool
+    attempt_open: bool  # the last attempt has not finished yet (no `Finished` for it so far)
 
 
 # ---- inputs ------------------------------------------------------------------------------

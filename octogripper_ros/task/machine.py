@@ -27,7 +27,6 @@ on is switched off).
 from __future__ import annotations
 
 import math
-from dataclasses import dataclass
 
 from octogripper_ros.task.config import TaskConfig
 from octogripper_ros.task.contact import ContactEvent, ContactEventKind
@@ -51,8 +50,11 @@ from octogripper_ros.task.events import (
     Request,
     SetInflation,
     SetVacuum,
+    Status,
     Vent,
 )
+
+__all__ = ["Event", "Status", "TaskMachine"]
 
 Event = ContactEvent | Pressures | ArmResult | DriverFault | LinkLost | LinkRestored
 
@@ -90,22 +92,6 @@ _ACCEPTS: dict[Request, frozenset[Phase]] = {
 }
 _ARM_MOTION = {Phase.LIFT: "lift", Phase.TRANSPORT: "transport", Phase.DELIVER: "deliver"}
 _EPS = 1e-9  # s
-
-
-@dataclass(frozen=True)
-class Status:
-    """Snapshot for diagnostics and for answering service calls."""
-
-    phase: Phase
-    flow: Flow | None
-    attempt_id: int  # last attempt started (0: none yet)
-    reason: Reason  # why the machine is in this phase
-    text: str
-    since: float  # time the phase was entered
-    vacuum_on: bool  # as last commanded
-    inflation_setpoint_kpa: float  # as last commanded
-    link_ok: bool
-    attempt_open: bool  # the last attempt has not finished yet (no `Finished` for it so far)
 
 
 class TaskMachine:
