@@ -89,7 +89,9 @@ def test_a_storm_of_100_calls_from_two_clients_answers_every_one(tmp_path: Path)
             client = clients[i % 2][(i * 7 // 3) % 4]
             client.call_async(Trigger.Request()).add_done_callback(on_answer)
         assert all_answered.wait(60.0), f"{len(answers)} of 100 answered"
-        assert all(a.success or "refused" in a.message or "aborted" in a.message for a in answers)
+        # Each says what happened: done, refused and why, or how a grip attempt ended.
+        endings = ("refused (", "aborted (", "failed (", "no outcome within")
+        assert all(a.success or a.message.startswith(endings) for a in answers), answers
         assert g.trigger("abort").success
         g.wait_phase("idle", 5.0)
         assert_safe(g)
