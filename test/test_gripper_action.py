@@ -8,6 +8,8 @@ import time
 from pathlib import Path
 
 import pytest
+from action_client import STATUS
+from control_msgs.action import GripperCommand
 from diagnostic_msgs.msg import DiagnosticArray
 from helpers import wait_until
 from ros_helpers import hardware_of
@@ -52,10 +54,16 @@ def test_grip_with_feedback_then_release(tmp_path: Path) -> None:
         grip = client.outcome(handle)
         assert grip.status == "succeeded"
         assert grip.result.reached_goal and grip.result.stalled  # held: pressing, not moving
-        assert g.phase() == "hold" and g.board.world.contact.state == "sealed"
+        g.wait_phase("hold", 3.0)
+        assert g.board.world.contact.state == "sealed"
         assert grip.result.position == pytest.approx(1.0, abs=0.06)  # wrapped at 250 kPa
         model = EffortModel(Design(alpha_deg=4.5))
-        assert grip.result.effort == pytest.approx(model.force_n(250.0), rel=0.1)
+        # The effort is the model's force at the inflation the result reports (hold comes at
+        # 95 % of the wrap; on a loaded machine the last reading may be a little below 250).
+        assert grip.result.effort == pytest.approx(
+            model.force_n(grip.result.position * 250.0), rel=0.02
+        )
+        assert grip.result.effort > model.force_n(0.9 * 250.0)
         # Feedback all through the attempt (attach 0.8 s + settle + wrap: over 1.5 s at
         # 20 Hz; its rate and latency are figures of bench/gripper_action.py).
         feedback = client.feedback_since(t0)
@@ -84,6 +92,10 @@ def test_max_effort_caps_the_wrap_through_the_model(tmp_path: Path) -> None:
         client = g.gripper
         grip = client.outcome(client.send(1.0, max_effort=cap_n))
         assert grip.status == "succeeded" and grip.result.reached_goal
+        # Held at 95 % of the capped wrap; the line goes on to the cap and no further.
+        wait_until(
+            lambda: g.board.max_inflation_seen_kpa > capped_kpa - 6.0, 3.0, "the capped wrap"
+        )
         assert g.board.max_inflation_seen_kpa == pytest.approx(capped_kpa, abs=6.0)
         assert grip.result.effort <= cap_n * 1.05
         assert g.board.world.vacuum.level_kpa < -50.0  # the vacuum is never capped
@@ -123,7 +135,7 @@ def test_a_newer_goal_preempts_the_active_one(tmp_path: Path) -> None:
         assert client.outcome(first).status == "aborted"  # preempted
         assert g.phase() == "attach"  # nothing vented or restarted
         assert client.outcome(second).status == "succeeded"
-        assert g.phase() == "hold"
+        g.wait_phase("hold", 3.0)
         # A grip goal while holding succeeds at once; a release takes over from it.
         again = client.outcome(client.send(1.0), timeout=2.0)
         assert again.status == "succeeded" and again.result.stalled
@@ -140,7 +152,8 @@ def test_a_newer_goal_preempts_the_active_one(tmp_path: Path) -> None:
 
 
 def test_a_grip_goal_during_the_task_sequence_is_rejected(tmp_path: Path) -> None:
-    with graph(scene_file(tmp_path, "sheet", contact_delay_s=0.5), fast_profile(tmp_path)) as g:
+    profile = fast_profile(tmp_path, lift_s=10.0)  # the rejection lands inside the lift
+    with graph(scene_file(tmp_path, "sheet", contact_delay_s=0.5), profile) as g:
         client = g.gripper
         assert g.trigger("start_task").success
         g.wait_phase("lift", 10.0)
@@ -196,3 +209,67 @@ def test_link_cut_mid_goal_aborts_with_the_reason(tmp_path: Path) -> None:
         assert outcome.status == "aborted" and not outcome.result.reached_goal
         wait_until(lambda: diagnostics.get("last_reason") == "link_lost", 3.0, "reason")
         assert g.phase() == "fault"
+
+
+def test_release_then_grip_at_once_attaches_afresh_and_holds(tmp_path: Path) -> None:
+    """Issue 17 item 2: the grip used to join the release, do nothing and abort after 30 s."""
+    with graph(scene_file(tmp_path, "sheet", contact_delay_s=0.5), fast_profile(tmp_path)) as g:
+        client = g.gripper
+        assert client.outcome(client.send(1.0)).status == "succeeded"
+        g.wait_phase("hold", 3.0)  # the phase topic, not the result, says so
+        release = client.send(0.0)
+        grip = client.send(1.0)  # as soon as the release is accepted
+        assert release.accepted and grip.accepted
+        assert client.outcome(release).status == "aborted"  # preempted by the grip
+        # Well inside the 30 s grip_timeout_s: the fresh attempt's own phases end it.
+        outcome = client.outcome(grip, timeout=10.0)
+        assert outcome.status == "succeeded" and outcome.result.reached_goal
+        assert g.task.core.machine.status().attempt_id == 2
+
+        def held_again_after_a_fresh_attach() -> bool:
+            with g.lock:
+                phases = list(g.phases)
+            return phases[-1:] == ["hold"] and "attach" in phases[phases.index("hold") + 1 :]
+
+        wait_until(held_again_after_a_fresh_attach, 3.0, "hold after a fresh attach")
+        assert g.board.world.contact.state == "sealed"
+
+
+def test_a_storm_of_100_goals_from_two_clients_answers_and_ends_every_goal(tmp_path: Path) -> None:
+    """100 goals in well under a second, grips and releases, from two clients: none may vanish
+    unanswered (the default service history kept 10 and dropped the rest), each one taken ends."""
+    with graph(scene_file(tmp_path, "sheet", contact_delay_s=0.3), fast_profile(tmp_path)) as g:
+        clients = [g.gripper.client, g.other_gripper.client]
+        assert all(c.wait_for_server(timeout_sec=5.0) for c in clients)
+        lock = threading.Lock()
+        answers: list[bool] = []  # accepted?
+        results: list[int] = []  # action_msgs GoalStatus of each taken goal
+        settled = threading.Event()
+
+        def check_settled() -> None:
+            if len(answers) == 100 and len(results) == sum(answers):
+                settled.set()
+
+        def on_result(future) -> None:
+            with lock:
+                results.append(future.result().status)
+                check_settled()
+
+        def on_answer(future) -> None:
+            handle = future.result()
+            with lock:
+                answers.append(handle.accepted)
+                check_settled()
+            if handle.accepted:
+                handle.get_result_async().add_done_callback(on_result)  # at once: results expire
+
+        for i in range(100):
+            goal = GripperCommand.Goal()
+            goal.command.position = 0.0 if i % 3 == 0 else 1.0
+            clients[i % 2].send_goal_async(goal).add_done_callback(on_answer)
+        assert settled.wait(60.0), f"{len(answers)} answered, {len(results)} ended"
+        # Nothing runs a task: every goal is taken (a grip is refused only if the driver is
+        # not ready, e.g. a board watchdog tripped on a starved machine).
+        assert sum(answers) >= 50 and {STATUS[s] for s in results} <= {"succeeded", "aborted"}
+        wait_until(lambda: g.phase() in ("hold", "idle", "fault"), 10.0, "the gripper at rest")
+        assert g.task.gripper_action.goals.active_id is None

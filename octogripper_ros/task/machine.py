@@ -14,14 +14,19 @@ still sees that the last attempt failed, and `status()` keeps the reason. Enteri
 sets inflation 0 and vents; the vacuum is switched off unless the failure is listed in
 `TaskConfig.hold_vacuum_on` (arm stopped mid-motion: keep the object rather than drop it).
 `fault` is a resting phase like `idle`: a new grip/start_task leaves it, release lets go of a
-held object (through `release`), abort acknowledges it (to `idle`). Abort is accepted in every
-phase, makes everything safe and lands in `idle` at once.
+held object (through `release`), abort acknowledges it (to `idle`). A `release` that ends no
+attempt (after hold or a fault) is letting go, not work: a new grip/start_task cuts it short
+with a fresh attach. Abort is accepted in every phase, makes everything safe and lands in
+`idle` at once.
+
+A driver fault or link loss comes as one event when it starts or changes (the node logs the
+cause itself); in a resting phase the machine speaks only when it acts on one (a vacuum kept
+on is switched off).
 """
 
 from __future__ import annotations
 
 import math
-from dataclasses import dataclass
 
 from octogripper_ros.task.config import TaskConfig
 from octogripper_ros.task.contact import ContactEvent, ContactEventKind
@@ -45,8 +50,11 @@ from octogripper_ros.task.events import (
     Request,
     SetInflation,
     SetVacuum,
+    Status,
     Vent,
 )
+
+__all__ = ["Event", "Status", "TaskMachine"]
 
 Event = ContactEvent | Pressures | ArmResult | DriverFault | LinkLost | LinkRestored
 
@@ -86,21 +94,6 @@ _ARM_MOTION = {Phase.LIFT: "lift", Phase.TRANSPORT: "transport", Phase.DELIVER: 
 _EPS = 1e-9  # s
 
 
-@dataclass(frozen=True)
-class Status:
-    """Snapshot for diagnostics and for answering service calls."""
-
-    phase: Phase
-    flow: Flow | None
-    attempt_id: int  # last attempt started (0: none yet)
-    reason: Reason  # why the machine is in this phase
-    text: str
-    since: float  # time the phase was entered
-    vacuum_on: bool  # as last commanded
-    inflation_setpoint_kpa: float  # as last commanded
-    link_ok: bool
-
-
 class TaskMachine:
     def __init__(self, config: TaskConfig | None = None, now: float = 0.0) -> None:
         self.config = config or TaskConfig()
@@ -119,6 +112,7 @@ class TaskMachine:
         self._vacuum_on = False
         self._inflation_sp = 0.0
         self._link_ok = True
+        self._link_text = ""  # the last LinkLost's words: why an attempt is refused
         self._call_id = 0
         self._arm_call: int | None = None  # call the current arm phase waits for
         self._sealed_at: float | None = None
@@ -141,13 +135,20 @@ class TaskMachine:
     def status(self) -> Status:
         return Status(
             self._phase, self._flow, self._attempt, self._reason, self._text, self._entered,
-            self._vacuum_on, self._inflation_sp, self._link_ok,
+            self._vacuum_on, self._inflation_sp, self._link_ok, self._attempt_open,
         )  # fmt: skip
 
     def can(self, request: Request) -> bool:
         """Would `request` be accepted now?"""
         needs_link = request in (Request.GRIP, Request.START_TASK)
-        return self._phase in _ACCEPTS[request] and (self._link_ok or not needs_link)
+        return self._accepts(request) and (self._link_ok or not needs_link)
+
+    def _accepts(self, request: Request) -> bool:
+        if self._phase in _ACCEPTS[request]:
+            return True
+        # Letting go after hold or a fault is no attempt's work: a new attempt cuts it short.
+        new_attempt = request in (Request.GRIP, Request.START_TASK)
+        return new_attempt and self._phase is Phase.RELEASE and not self._attempt_open
 
     # -- inputs ---------------------------------------------------------------------------
     def request(self, request: Request, now: float, wrap_kpa: float | None = None) -> Decision:
@@ -164,9 +165,12 @@ class TaskMachine:
             )
         if request is Request.ABORT:
             return self._abort(now)
-        if self._phase not in _ACCEPTS[request]:
+        if not self._accepts(request):
             code = Reason.NOTHING_TO_RELEASE if request is Request.RELEASE else Reason.BUSY
-            what = "nothing is held" if request is Request.RELEASE else "busy"
+            what = "busy"
+            if request is Request.RELEASE:
+                releasing = self._phase is Phase.RELEASE
+                what = "already releasing" if releasing else "nothing is held"
             return Decision(False, code, f"{request.value} refused in phase {self._phase}: {what}")
         if request is Request.RELEASE:
             actions = self._enter(Phase.RELEASE, Reason.RELEASE_REQUESTED, "release requested", now)
@@ -174,9 +178,7 @@ class TaskMachine:
                 True, Reason.RELEASE_REQUESTED, "releasing", None, actions + self._poll(now)
             )
         if not self._link_ok:
-            return Decision(
-                False, Reason.LINK_DOWN, f"{request.value} refused: link to the board is down"
-            )
+            return Decision(False, Reason.LINK_DOWN, f"{request.value} refused: {self._link_text}")
         flow = Flow.GRIP if request is Request.GRIP else Flow.TASK
         code = Reason.GRIP_REQUESTED if flow is Flow.GRIP else Reason.TASK_STARTED
         self._wrap_kpa = self.config.wrap_kpa if wrap_kpa is None else wrap_kpa
@@ -216,11 +218,11 @@ class TaskMachine:
         if isinstance(event, DriverFault):
             return self._external_fault(Reason.DRIVER_FAULT, event.text, now)
         if isinstance(event, LinkLost):
-            self._link_ok = False
+            self._link_ok, self._link_text = False, event.text
             return self._external_fault(Reason.LINK_LOST, event.text, now)
         if isinstance(event, LinkRestored):
             self._link_ok = True
-            return [Log("info", "link to the board restored")]
+            return []
         raise TypeError(f"TaskMachine cannot handle {type(event).__name__}")
 
     def _pressures(self, p: Pressures, now: float) -> None:
@@ -255,12 +257,12 @@ class TaskMachine:
     def _external_fault(self, reason: Reason, text: str, now: float) -> list[Action]:
         if self._phase in _FAILS_IN[reason]:
             return self._fail(reason, text, now)
-        actions: list[Action] = [Log("warn", f"{reason.value} in {self._phase}: {text}")]
-        if self._vacuum_on:
-            # A vacuum kept on through a fault is pointless once the driver/link cannot be
-            # trusted (the board's watchdog vents anyway): switch it off too.
-            actions += self._make_safe(vacuum_off=True)
-        return actions
+        if not self._vacuum_on:
+            return []  # nothing to do; the node has logged the cause
+        # A vacuum kept on through a fault is pointless once the driver/link cannot be
+        # trusted (the board's watchdog vents anyway): switch it off too.
+        text = f"{reason.value} in {self._phase}: {text}; vacuum switched off"
+        return [Log("warn", text), *self._make_safe(vacuum_off=True)]
 
     # -- phase logic ----------------------------------------------------------------------
     def _poll(self, now: float) -> list[Action]:
