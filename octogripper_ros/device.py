@@ -69,6 +69,7 @@ class DeviceClient:
         self._connected = threading.Event()
         self._thread: threading.Thread | None = None
         self._port_open = False
+        self._flushed = False  # the thread made its last write after stop() asked it to
 
     # --- what the engine knows ------------------------------------------------------------------
 
@@ -100,6 +101,7 @@ class DeviceClient:
 
     def start(self) -> None:
         self._stop.clear()
+        self._flushed = False
         self._thread = threading.Thread(target=self._run, name=f"link {self.port}", daemon=True)
         self._thread.start()
 
@@ -110,10 +112,14 @@ class DeviceClient:
             self.vent()
         self._stop.set()
         self._wake()
-        if self._thread is not None:
-            self._thread.join(timeout=2.0)
-        elif self._port_open:
-            self._iterate(wait=False)  # stepped by hand: write what is queued now
+        thread = self._thread
+        if thread is not None:
+            thread.join(timeout=2.0)
+        ended = thread is None or not (thread.is_alive() or self._flushed)
+        if ended and self._port_open:
+            # Stepped by hand, or the thread died before its last write: write what is queued
+            # now (the VENT above).
+            self._flush()
         self._perform(self.engine.shutdown("stopped"))
         while self._inbox:  # submitted as it stopped: fails now rather than never
             self.engine.submit(self._inbox.popleft())
@@ -168,7 +174,14 @@ class DeviceClient:
         while not self._stop.is_set():
             self._iterate(wait=True)
         if self._port_open:
-            self._iterate(wait=False)  # a last VENT asked for by stop() goes on the wire
+            self._flush()  # a last VENT asked for by stop() goes on the wire
+        self._flushed = True
+
+    def _flush(self) -> None:
+        """Put what is queued on the wire now, reading nothing."""
+        while self._inbox:
+            self.engine.submit(self._inbox.popleft())
+        self._perform(self.engine.poll(self.clock()))
 
     def _wake(self) -> None:
         self._wakeup.set()
@@ -217,15 +230,24 @@ class DeviceClient:
                     self.transport.close()
                 case TelemetryReceived(telemetry=tel, host_time=host_time):
                     if self.on_telemetry is not None:
-                        self.on_telemetry(tel, host_time)
+                        self._call("telemetry", self.on_telemetry, tel, host_time)
                 case StateChanged(state=state, message=message):
                     if state is not LinkState.CONNECTED:
                         self._connected.clear()
                     if self.on_state is not None:
-                        self.on_state(state, message)
+                        self._call("state", self.on_state, state, message)
                     # Whoever waits for a connected link finds its listeners already told.
                     if state is LinkState.CONNECTED:
                         self._connected.set()
+
+    def _call(self, what: str, callback: Callable[..., None], *args: object) -> None:
+        """A listener's failure is counted, never the end of this thread: the thread carries
+        every VENT, the last one at stop() too."""
+        try:
+            callback(*args)
+        except Exception as exc:
+            self.engine.stats.callback_errors += 1
+            self.engine.stats.last_callback_error = f"{what} callback: {type(exc).__name__}: {exc}"
 
     def _open(self) -> list[Event]:
         try:

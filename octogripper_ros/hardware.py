@@ -425,6 +425,8 @@ class GripperHardware:
                     "reconnects": str(max(0, st.connects - 1)),
                     "faults": p.flag_names(self.board_faults[client.port]),
                     "last_error": st.last_error,
+                    "callback_errors": str(st.callback_errors),
+                    "last_callback_error": st.last_callback_error,
                     "board": client.identity.model if client.identity else "",
                 }
             )

@@ -52,6 +52,8 @@ class LinkStats:
     restarts: int = 0  # board reboots detected from its telemetry clock
     completed: int = 0  # requests answered by their own OK or ERR
     last_error: str = ""
+    callback_errors: int = 0  # a listener (telemetry, state) raised: counted, the link goes on
+    last_callback_error: str = ""
 
 
 @dataclass(frozen=True)

@@ -2,6 +2,7 @@
 
 import errno
 import os
+import threading
 from collections.abc import Iterator
 from typing import Any
 
@@ -10,8 +11,16 @@ from helpers import serial_client, sim_runner, wait_until
 
 from octogripper_ros import protocol as p
 from octogripper_ros.device import DeviceClient
-from octogripper_ros.link import LinkState, NoAnswer, RequestRefused, describe_open_error
+from octogripper_ros.link import (
+    BoardLimits,
+    LinkSettings,
+    LinkState,
+    NoAnswer,
+    RequestRefused,
+    describe_open_error,
+)
 from octogripper_ros.sim.pty_runner import PtyBoardRunner
+from octogripper_ros.transport import SerialTransport
 
 
 @pytest.fixture
@@ -190,3 +199,76 @@ def test_no_telemetry_reaches_the_user_before_the_handshake_is_done(
     finally:
         runner.board.faults_injected.response_delay_s = 0.0
         client.stop()
+
+
+def vent_on_the_wire(runner: PtyBoardRunner) -> bool:
+    return b",VENT*" in b"".join(data for _t, data in list(runner.wire_log or []))
+
+
+def test_a_listener_that_raises_is_counted_and_the_last_vent_still_goes_out(
+    runner: PtyBoardRunner,
+) -> None:
+    # rclpy's context gone under a publishing listener (RCLError) killed the link thread at
+    # Ctrl-C, and stop()'s VENT with it: the board stayed inflated until its own watchdog.
+    def publish_on_a_dead_context(_tel: p.Telemetry, _t: float) -> None:
+        raise RuntimeError("Failed to publish: publisher's context is invalid")
+
+    client = connect(str(runner.link_path), on_telemetry=publish_on_a_dead_context)
+    try:
+        assert client.wait_connected(3.0)
+        assert client.set_inflation(80.0).result(2.0) == 80.0
+        wait_until(lambda: client.stats.callback_errors >= 5, 2.0, "listener errors")
+        assert "telemetry callback: RuntimeError: Failed to publish" in (
+            client.stats.last_callback_error
+        )
+        runner.wire_log = []
+    finally:
+        client.stop(vent=True)
+    wait_until(lambda: vent_on_the_wire(runner), 2.0, "the VENT on the wire")
+    wait_until(lambda: runner.board.inflation_setpoint_kpa == 0.0, 2.0, "vented")
+
+
+class FailingReads:
+    """A serial transport whose reads raise something no link expects, once told to: the
+    link thread dies of it (a bug, a library's surprise), with the port still open."""
+
+    def __init__(self, port: str) -> None:
+        self.inner = SerialTransport(port, 115200)
+        self.name = port
+        self.failing = False
+        self.failed = threading.Event()
+
+    def open(self) -> None:
+        self.inner.open()
+
+    def close(self) -> None:
+        self.inner.close()
+
+    def read(self, timeout: float) -> bytes:
+        if self.failing:
+            self.failed.set()
+            raise RuntimeError("a surprise in the I/O thread")
+        return self.inner.read(timeout)
+
+    def write(self, data: bytes) -> None:
+        self.inner.write(data)
+
+    def wake(self) -> None:
+        self.inner.wake()
+
+
+@pytest.mark.filterwarnings("ignore::pytest.PytestUnhandledThreadExceptionWarning")  # on purpose
+def test_stop_writes_the_vent_itself_when_the_link_thread_has_died(
+    runner: PtyBoardRunner,
+) -> None:
+    transport = FailingReads(str(runner.link_path))
+    client = DeviceClient(transport, LinkSettings(), BoardLimits())
+    client.start()
+    assert client.wait_connected(3.0)
+    assert client.set_inflation(60.0).result(2.0) == 60.0
+    transport.failing = True
+    assert transport.failed.wait(2.0)  # the thread is gone, the link still says connected
+    runner.wire_log = []
+    client.stop(vent=True)
+    wait_until(lambda: vent_on_the_wire(runner), 2.0, "the VENT on the wire")
+    wait_until(lambda: runner.board.inflation_setpoint_kpa == 0.0, 2.0, "vented")
