@@ -7,6 +7,10 @@ ramp, dwell), refuses what a board with a latched fault could not do, forgets ev
 when a link drops or a board vents by itself (nothing stale is ever replayed), and hands each
 pressure sample to a callback. Nothing here waits on the wire: commands return futures. The ROS
 node only converts between this and messages.
+
+It commands the board only between `start_commanding()` and `stop_commanding()` (the driver's
+lifecycle 'active'): outside that window nothing but VENT, LIM and the link's own housekeeping
+(the handshake, heartbeats) reaches the wire, whatever the caller does.
 """
 
 from __future__ import annotations
@@ -15,7 +19,7 @@ import math
 import threading
 import time
 from collections.abc import Callable
-from concurrent.futures import Future
+from concurrent.futures import Future, wait
 from dataclasses import dataclass, field, replace
 from enum import StrEnum
 
@@ -48,6 +52,10 @@ WIRE_LINE = {Line.INFLATION: "INF", Line.VACUUM: "VAC"}
 
 class FaultLatched(DeviceError):
     """A command the board would refuse: it has a fault latched (clear_faults first)."""
+
+
+class NotCommanding(DeviceError):
+    """A command while the hardware is not commanding the board (the driver is not active)."""
 
 
 @dataclass(frozen=True)
@@ -136,6 +144,7 @@ class GripperHardware:
         self.clients: dict[Line, DeviceClient] = {}
         self.board_faults: dict[str, p.Fault] = {}  # per port, as its telemetry last said
         self._stopping = False
+        self._commanding = False  # start_commanding() .. stop_commanding(): setpoints may go out
         self._build_links()
 
     # --- construction -----------------------------------------------------------------------
@@ -176,22 +185,51 @@ class GripperHardware:
     def wait_connected(self, timeout: float) -> bool:
         return all(c.wait_connected(timeout) for c in self.unique_clients)
 
-    def stop(self) -> None:
+    def stop(self, confirm_s: float = 0.0) -> str:
+        """Stop commanding, vent, close every link; say what became of the vent.
+
+        The VENT is on the wire before the ports close; with `confirm_s` > 0 the boards' answers
+        are awaited that long first (a process that ends says whether they came)."""
         self._stopping = True
-        self.forget_setpoints()
+        vent = self.stop_commanding()
+        if confirm_s > 0:
+            wait([vent], timeout=confirm_s)
+        outcome = vent_outcome(vent)
         for client in self.unique_clients:
-            client.stop(vent=True)
+            client.stop(vent=False)  # the VENT above is queued: it goes before the port closes
         self.transports.close()
+        return outcome
 
     @property
     def connected(self) -> bool:
         return all(c.state is LinkState.CONNECTED for c in self.unique_clients)
+
+    @property
+    def commanding(self) -> bool:
+        """Setpoints may reach the board (between start_commanding and stop_commanding)."""
+        return self._commanding
+
+    def start_commanding(self) -> None:
+        """From now on setpoints may reach the board (the driver's lifecycle 'active')."""
+        with self._lock:
+            self._commanding = True
+
+    def stop_commanding(self) -> Future[str]:
+        """From now on only VENT, LIM and the link's housekeeping reach the board; vent now."""
+        with self._lock:
+            self._commanding = False
+        return self.vent()
+
+    def _check_commanding(self, what: str) -> None:
+        if not self._commanding:
+            raise NotCommanding(f"{what} refused: the driver is not commanding the board")
 
     # --- commands (validated; nothing outside the envelope is ever sent) --------------------
 
     def set_inflation_target(self, kpa: float) -> None:
         """Accept a new inflation target or raise EnvelopeError/DeviceError, changing nothing."""
         self.envelope.check_inflation(kpa)
+        self._check_commanding(f"inflation setpoint {kpa!r} kPa")
         client = self.clients[Line.INFLATION]
         if client.state is not LinkState.CONNECTED:
             raise DeviceError(f"inflation line is not connected: {self._link_text(Line.INFLATION)}")
@@ -209,9 +247,10 @@ class GripperHardware:
         """Vacuum generator on (at vacuum_level_kpa) or off; the future says what was done."""
         level = self.settings.vacuum_level_kpa if on else 0.0
         try:
+            self._check_commanding(f"vacuum {'on' if on else 'off'}")
             if on:
                 self._check_no_fault(Line.VACUUM, "vacuum on")
-        except FaultLatched as exc:
+        except DeviceError as exc:
             return failed(exc)
 
         def answered(value: float) -> str:
@@ -233,6 +272,10 @@ class GripperHardware:
 
     def clear_faults(self) -> Future[str]:
         """Clear every board's latched faults; say which were set. The lines stay at zero."""
+        try:
+            self._check_commanding("clear_faults")
+        except NotCommanding as exc:
+            return failed(exc)
         futures = []
         for client in self.unique_clients:
 
@@ -251,6 +294,9 @@ class GripperHardware:
         with self._lock:
             self.inflation_target_kpa = 0.0
             self._sent_inflation_kpa = math.nan  # the next step tells the board 0 again
+            # A setpoint still on its way is void too (a VENT overtakes it, a lost link fails
+            # it): nothing may be judged against it any more.
+            self._inflight = None
             self.ramp.reset()
 
     def control_step(self, now: float) -> None:
@@ -280,7 +326,8 @@ class GripperHardware:
     def _send_inflation(self, value: float) -> None:
         client = self.clients[Line.INFLATION]
         with self._lock:
-            if client.state is not LinkState.CONNECTED:
+            # The one way an INF reaches the wire: only while commanding, on a link that is up.
+            if not self._commanding or client.state is not LinkState.CONNECTED:
                 return
             future = client.set_inflation(value)
             self._inflight = (future, value)
@@ -289,6 +336,9 @@ class GripperHardware:
     def lower_max_inflation(self, kpa: float) -> Future[str]:
         """Tighten max inflation now (loosening it takes a new configure); the host's envelope
         at once, the board's own LIM next (after lowering its setpoint, which LIM requires).
+        Lowering never raises the setpoint: one the board was told above the new maximum comes
+        down to it, one not known (after a vent) goes to 0. While not commanding the board was
+        vented, and only the LIM goes out.
 
         Raises EnvelopeError, changing nothing, for a value above the present maximum."""
         if kpa > self.envelope.max_inflation_kpa:
@@ -296,13 +346,17 @@ class GripperHardware:
                 f"max_inflation_kpa can only be lowered while configured "
                 f"({self.envelope.max_inflation_kpa!r} -> {kpa!r})"
             )
-        envelope = replace(self.envelope, max_inflation_kpa=kpa)
+        envelope = self.envelope.lowered(kpa)
         with self._lock:
             self.envelope = self.dwell.envelope = envelope
             self._wire_max_kpa = wire_max = math.floor(kpa * 10 + 1e-9) / 10
             self.inflation_target_kpa = min(self.inflation_target_kpa, kpa)
-            sent = self._sent_inflation_kpa
-        if math.isnan(sent) or sent > wire_max:  # unknown counts as above
+            inflight = self._inflight
+            # What the board was last told: still on its way, or acknowledged.
+            told = inflight[1] if inflight is not None else self._sent_inflation_kpa
+        if math.isnan(told):
+            self._send_inflation(0.0)  # what the next control step would tell it anyway
+        elif told > wire_max:
             self._send_inflation(wire_max)  # queued ahead of the LIM
         client = self.clients[Line.INFLATION]
         limits = replace(self.settings.board_limits, max_inflation_kpa=kpa)
@@ -433,6 +487,15 @@ class GripperHardware:
         return report
 
 
+def vent_outcome(vent: Future[str]) -> str:
+    """What became of a vent, in words for a log line."""
+    if not vent.done():
+        return "VENT sent, not yet confirmed by the board"
+    if (error := vent.exception()) is not None:
+        return f"not vented ({error}): the board vents by its own watchdog"
+    return "vented (the board confirmed)"
+
+
 __all__ = [
     "DriverState",
     "EnvelopeError",
@@ -440,5 +503,7 @@ __all__ = [
     "GripperHardware",
     "HardwareSettings",
     "Line",
+    "NotCommanding",
     "Sample",
+    "vent_outcome",
 ]

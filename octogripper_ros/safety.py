@@ -6,10 +6,17 @@ Pressures are gauge kPa on the wire and here; the ROS interface converts to pasc
 from __future__ import annotations
 
 import math
-from dataclasses import dataclass
+from dataclasses import dataclass, replace
 
 HARD_CAP_INFLATION_KPA = 300.0  # the regulator's and the actuator's absolute ceiling
 HARD_FLOOR_VACUUM_KPA = -90.0  # deeper than the vacuum generator can reach
+DWELL_THRESHOLD_KPA = 20.0  # inflation above this counts as dwelling (a low maximum: see below)
+
+
+def dwell_threshold_for(max_inflation_kpa: float) -> float:
+    """The dwell threshold that goes with a maximum: 20 kPa, or half the maximum if that is
+    lower (a maximum of 15 kPa dwells above 7.5 kPa), as the board sets it at LIM."""
+    return min(DWELL_THRESHOLD_KPA, max_inflation_kpa / 2)
 
 
 class EnvelopeError(ValueError):
@@ -28,7 +35,7 @@ class SafetyEnvelope:
     min_vacuum_kpa: float = -80.0  # deepest vacuum that may be commanded
     ramp_kpa_per_s: float = 2000.0  # fastest allowed change of the inflation setpoint
     max_dwell_s: float = 120.0  # longest the arm may stay inflated before it is vented
-    dwell_threshold_kpa: float = 20.0  # inflation above this counts as dwelling
+    dwell_threshold_kpa: float = DWELL_THRESHOLD_KPA  # inflation above this counts as dwelling
 
     def __post_init__(self) -> None:
         checks = {
@@ -42,6 +49,11 @@ class SafetyEnvelope:
             value = getattr(self, name)
             if not ok or not math.isfinite(value):
                 raise EnvelopeError(f"{name}={value!r} is outside its allowed range")
+
+    def lowered(self, max_inflation_kpa: float) -> SafetyEnvelope:
+        """This envelope with a lower maximum, its dwell threshold following (never raised)."""
+        threshold = min(self.dwell_threshold_kpa, dwell_threshold_for(max_inflation_kpa))
+        return replace(self, max_inflation_kpa=max_inflation_kpa, dwell_threshold_kpa=threshold)
 
     def check_inflation(self, kpa: float) -> float:
         """Return the setpoint if it is inside the envelope, else raise EnvelopeError.

@@ -118,6 +118,7 @@ class Rig:
             on_link=self._on_link if self.link_callback else None,
             clock=self.clock,
         )
+        self.hw.start_commanding()  # what driver_node does at activate
         self._host_dec, self._board_dec = p.FrameDecoder(), p.FrameDecoder()
         self.next_control = 0.0
         for board in self.boards.values():

@@ -25,6 +25,7 @@ def driver() -> Iterator[tuple[GripperHardware, EmulatedBoards, list[str]]]:
     assert isinstance(boards, EmulatedBoards)
     events: list[str] = []
     hw = GripperHardware(settings.hardware, transports, on_event=lambda _s, m: events.append(m))
+    hw.start_commanding()
     stop = threading.Event()
 
     def control() -> None:  # what driver_node's 50 Hz timer does

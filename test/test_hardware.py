@@ -380,6 +380,7 @@ def test_before_the_link_is_up_nothing_is_latched_and_commands_fail_as_not_conne
     tmp_path,
 ) -> None:
     hw = GripperHardware(HardwareSettings(port=str(tmp_path / "none")), SerialPorts(115200))
+    hw.start_commanding()
     assert hw.latched_faults == p.Fault(0)
     state = hw.state()
     assert (state.link, state.faults, state.refused_setpoints) == (

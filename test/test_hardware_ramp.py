@@ -14,6 +14,7 @@ def test_a_ramp_ending_a_hair_short_still_sends_the_exact_target() -> None:
     settings = HardwareSettings(envelope=SafetyEnvelope(ramp_kpa_per_s=2000.0))
     boards = SimBoards(SimSettings(scene="empty"), baud=115200)
     hw = GripperHardware(settings, boards)
+    hw.start_commanding()
     hw.start()
     try:
         assert hw.wait_connected(5.0)

@@ -16,7 +16,7 @@ from hypothesis import strategies as st
 from hypothesis_profiles import examples
 from sim_rig import Rig
 
-from octogripper_ros.hardware import FaultLatched, Line
+from octogripper_ros.hardware import FaultLatched, Line, NotCommanding
 from octogripper_ros.link import DeviceError, LinkState
 from octogripper_ros.safety import EnvelopeError, SafetyEnvelope
 
@@ -32,6 +32,8 @@ def user_setpoint(rig: Rig, kpa: float) -> None:
     except FaultLatched as exc:
         assert rig.hw.latched_faults, "refused for a fault the host has not seen"
         rig.hw.refuse(str(exc))
+    except NotCommanding:
+        assert not rig.hw.commanding, "refused as not commanding while commanding"
     except DeviceError:
         assert rig.hw.clients[Line.INFLATION].state is not LinkState.CONNECTED
     else:

@@ -42,7 +42,7 @@ from std_msgs.msg import Float64
 
 from ..driver_settings import transports_for
 from ..hardware import GripperHardware
-from ..link import DeviceError, LinkState
+from ..link import DeviceError, LinkLost, LinkState
 from ..reporting import CauseLog, LogLine
 from ..safety import EnvelopeError
 from ..sim.factory import SimBoards
@@ -72,6 +72,8 @@ SUCCESS, FAILURE, ERROR = (
 
 
 Transition = Callable[["DriverNode", LifecycleState], TransitionCallbackReturn]
+# How long a driver that ends waits for the board to confirm its last VENT (it says which).
+STOP_CONFIRM_S = 0.5
 
 
 def transition(body: Transition) -> Transition:
@@ -194,6 +196,8 @@ class DriverNode(LifecycleNode):
 
     @transition
     def on_activate(self, state: LifecycleState) -> TransitionCallbackReturn:
+        if self.hardware is not None:
+            self.hardware.start_commanding()
         self._active = True
         self._start_activity_timers()
         self.get_logger().info("active: commanding and publishing")
@@ -205,7 +209,9 @@ class DriverNode(LifecycleNode):
         self._stop_activity_timers()
         super().on_deactivate(state)
         if self.hardware is not None:
-            vent = self.hardware.vent()  # on the wire at once; its answer is not awaited here
+            # Nothing but VENT and LIM from now on; the VENT is on the wire at once, its answer
+            # is not awaited here.
+            vent = self.hardware.stop_commanding()
             if vent.done() and (exc := vent.exception()) is not None:
                 # The link is down, nothing went out: on_error closes the port, and a board
                 # that no longer hears the host vents by its own watchdog.
@@ -224,17 +230,18 @@ class DriverNode(LifecycleNode):
 
     @transition
     def on_cleanup(self, state: LifecycleState) -> TransitionCallbackReturn:
-        self._release()
-        self.get_logger().info("unconfigured: port closed")
+        vented = self._release()
+        self.get_logger().info(f"unconfigured: {vented}, port closed")
         return SUCCESS
 
     @transition
     def on_shutdown(self, state: LifecycleState) -> TransitionCallbackReturn:
-        self._release()
+        # The process ends next: worth waiting a moment to say whether the board vented.
+        vented = self._release(confirm_s=STOP_CONFIRM_S)
         self._stop_autostart()
         if not self.finished.done():
             self.finished.set_result(True)
-        self.get_logger().info("shut down: vented, port closed")
+        self.get_logger().info(f"shut down: {vented}, port closed")
         return SUCCESS
 
     def on_error(self, state: LifecycleState) -> TransitionCallbackReturn:
@@ -249,17 +256,19 @@ class DriverNode(LifecycleNode):
     def _vent_for_error(self) -> str:
         if self.hardware is None:
             return "no port was open"
-        vent = self.hardware.vent()
+        vent = self.hardware.stop_commanding()
         if vent.done() and vent.exception() is not None:
             return "not vented: the board vents by its own watchdog once the port closes"
         return "vent sent"
 
-    def _release(self) -> None:
-        """Stop commanding, vent, close the port(s), drop the lifecycle publishers."""
+    def _release(self, confirm_s: float = 0.0) -> str:
+        """Stop commanding, vent, close the port(s), drop the lifecycle publishers; say what
+        became of the vent."""
         self._active = False
         self._stop_activity_timers()
-        self.close()
+        vented = self.close(confirm_s)
         self.outputs.close()
+        return vented
 
     def destroy_node(self) -> None:
         """Also free the lifecycle state machine: rclpy leaves it holding the node's handle
@@ -277,12 +286,24 @@ class DriverNode(LifecycleNode):
         sims = transports.find(SimBoards) if isinstance(transports, PortRouter) else None
         return sims.runners if isinstance(sims, SimBoards) else []
 
-    def close(self) -> None:
-        """Vent and release the port(s); safe to call more than once."""
+    def end(self, why: str) -> None:
+        """The process ends (`why`: SIGINT, SIGTERM, an exception...): vent, wait a moment for
+        the board to confirm, close the port(s), and log what happened while /rosout still
+        carries it. run_node calls it before the ROS context goes."""
+        self._stop_autostart()
+        if self.hardware is None:
+            return
+        vented = self._release(confirm_s=STOP_CONFIRM_S)
+        self.get_logger().info(f"stopping on {why}: {vented}, port closed")
+
+    def close(self, confirm_s: float = 0.0) -> str:
+        """Vent and release the port(s); say what became of the vent (with `confirm_s`, after
+        waiting that long for the board's answer). Safe to call more than once."""
         hardware, self.hardware = self.hardware, None
         self._active = False
-        if hardware is not None:
-            hardware.stop()
+        if hardware is None:
+            return "no port open"
+        return hardware.stop(confirm_s)
 
     def _start_activity_timers(self) -> None:
         self._stop_activity_timers()
@@ -313,9 +334,16 @@ class DriverNode(LifecycleNode):
         self.causes.reminder_s = self.values["log_reminder_s"]
         hw = self.hardware
         if hw is not None and "max_inflation_kpa" in changed:
-            hw.lower_max_inflation(self.values["max_inflation_kpa"])
+            lowered = hw.lower_max_inflation(self.values["max_inflation_kpa"])
+            lowered.add_done_callback(self._report_lowered)
         if self._active and changed & {"control_rate_hz", "shape_rate_hz"}:
             self._start_activity_timers()
+
+    def _report_lowered(self, future: ConcurrentFuture[str]) -> None:
+        # A link that is down sends the new limit with its next handshake: not an error.
+        if (error := future.exception()) is not None and not isinstance(error, LinkLost):
+            text = f"the board did not take the lowered max_inflation_kpa: {error}"
+            self.log(LogLine("error", text))
 
     # --- ROS callbacks ----------------------------------------------------------------------
 
@@ -329,7 +357,7 @@ class DriverNode(LifecycleNode):
         received = f"inflation_setpoint {msg.data!r} Pa"
         if hw is None or not self._active:
             why = f"{received} ignored: the driver is {self.state_label}"
-            self.log(self.causes.report("setpoint", "inactive", now, "warn", why))
+            self.log(self.causes.report("setpoint", self.state_label, now, "warn", why))
             return
         try:
             hw.set_inflation_target(msg.data / 1000.0)
