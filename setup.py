@@ -30,9 +30,9 @@ setup(
     license="Apache-2.0",
     entry_points={
         "console_scripts": [
-            f"driver_node = {PACKAGE}.nodes.driver_node:main",
-            f"sim_board_node = {PACKAGE}.nodes.sim_board_node:main",
-            f"task_node = {PACKAGE}.nodes.task_node:main",
+            f"driver_node = {PACKAGE}.nodes.entry:driver_node",
+            f"sim_board_node = {PACKAGE}.nodes.entry:sim_board_node",
+            f"task_node = {PACKAGE}.nodes.entry:task_node",
             "octogripper-model = octogripper_ros.model.cli:main",
         ],
     },

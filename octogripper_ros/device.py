@@ -106,8 +106,9 @@ class DeviceClient:
         self._thread.start()
 
     def stop(self, vent: bool = True) -> None:
-        """Close the port; with `vent`, a VENT goes on the wire first if the link is up (its
-        answer is not awaited: the board's watchdog vents anyway once the host is gone)."""
+        """Close the port; with `vent`, a VENT goes on the wire first if the port is open, the
+        link up or still in its handshake (its answer is not awaited: the board's watchdog
+        vents anyway once the host is gone)."""
         if vent and self.state is LinkState.CONNECTED:
             self.vent()
         self._stop.set()
@@ -120,7 +121,7 @@ class DeviceClient:
             # Stepped by hand, or the thread died before its last write: write what is queued
             # now (the VENT above).
             self._flush()
-        self._perform(self.engine.shutdown("stopped"))
+        self._perform(self.engine.shutdown("stopped", vent=vent))
         while self._inbox:  # submitted as it stopped: fails now rather than never
             self.engine.submit(self._inbox.popleft())
 

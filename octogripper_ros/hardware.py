@@ -191,14 +191,23 @@ class GripperHardware:
         The VENT is on the wire before the ports close; with `confirm_s` > 0 the boards' answers
         are awaited that long first (a process that ends says whether they came)."""
         self._stopping = True
-        vent = self.stop_commanding()
+        with self._lock:
+            self._commanding = False
+        self.forget_setpoints()
+        clients = self.unique_clients
+        states = [client.state for client in clients]
+        vents = [client.vent() for client in clients]  # fails at once where the link is not up
         if confirm_s > 0:
-            wait([vent], timeout=confirm_s)
-        outcome = vent_outcome(vent)
-        for client in self.unique_clients:
-            client.stop(vent=False)  # the VENT above is queued: it goes before the port closes
+            wait(vents, timeout=confirm_s)
+        outcomes = [vent_outcome(v, s) for v, s in zip(vents, states, strict=True)]
+        for client, state in zip(clients, states, strict=True):
+            # A connected link's VENT above is queued: it goes before the port closes. One
+            # still in its handshake gets its VENT from the engine as it stops.
+            client.stop(vent=state is not LinkState.CONNECTED)
         self.transports.close()
-        return outcome
+        if len(clients) == 1:
+            return outcomes[0]
+        return "; ".join(f"{c.port}: {o}" for c, o in zip(clients, outcomes, strict=True))
 
     @property
     def connected(self) -> bool:
@@ -487,12 +496,16 @@ class GripperHardware:
         return report
 
 
-def vent_outcome(vent: Future[str]) -> str:
-    """What became of a vent, in words for a log line."""
+def vent_outcome(vent: Future[p.Frame], link: LinkState) -> str:
+    """What became of a stop's VENT on a link that was `link`, in words for a log line."""
+    if link is LinkState.CONNECTING:
+        return "VENT sent during the link's handshake, not confirmed"
+    if link is LinkState.DISCONNECTED:
+        return "not vented (the link is down): the board vents by its own watchdog"
     if not vent.done():
         return "VENT sent, not yet confirmed by the board"
     if (error := vent.exception()) is not None:
-        return f"not vented ({error}): the board vents by its own watchdog"
+        return f"VENT sent, not confirmed ({error})"
     return "vented (the board confirmed)"
 
 

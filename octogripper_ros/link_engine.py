@@ -176,9 +176,13 @@ class LinkEngine:
             self._drop(reason, now, events)
         return events
 
-    def shutdown(self, reason: str = "stopped") -> list[Event]:
-        """Stop for good: fail everything, close the port, never reopen it."""
+    def shutdown(self, reason: str = "stopped", vent: bool = False) -> list[Event]:
+        """Stop for good: fail everything, close the port, never reopen it. With `vent`, a
+        port still in its handshake gets a last VENT first (a connected one gets the caller's
+        own, which can be answered)."""
         events: list[Event] = []
+        if vent and self._port_open and self.state is LinkState.CONNECTING:
+            self._send(Request(p.Kind.VENT, role=Role.HANDSHAKE), math.inf, events)
         self._drop(reason, math.inf, events)
         return events
 

@@ -432,3 +432,26 @@ def test_stopping_vents_the_board_and_says_nothing_more() -> None:
     assert rig.board.inflation_setpoint_kpa == 0.0
     assert rig.events[events:] == [] and not rig.hw.connected
     assert not rig.hw.wait_connected(0.01)
+
+
+def test_stopping_in_the_middle_of_a_reconnect_still_vents_and_says_so() -> None:
+    rig = Rig()
+    user_setpoint(rig, 100.0)
+    rig.wait(0.3)
+    rig.plugged = False  # the cable out and back: the board kept its 100 kPa
+    rig.wait(0.05)
+    rig.board.faults_injected.frozen = True  # and it does not answer the ID yet
+    rig.plugged = True
+    rig.wait(0.6)
+    assert rig.hw.state().link is LinkState.CONNECTING and rig.host_frames[-1].kind == "ID"
+    assert rig.hw.stop() == "VENT sent during the link's handshake, not confirmed"
+    assert rig.host_frames[-1].kind == "VENT"
+
+
+def test_stopping_with_the_link_down_says_it_could_not_vent() -> None:
+    rig = Rig()
+    rig.plugged = False
+    rig.wait(0.05)
+    sent = len(rig.host_frames)
+    assert rig.hw.stop().startswith("not vented (the link is down)")
+    assert rig.host_frames[sent:] == []

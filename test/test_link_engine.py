@@ -109,6 +109,30 @@ def test_shutdown_fails_everything_and_never_reopens() -> None:
     assert wire.engine.poll(100.0) == [] and wire.engine.state is LinkState.DISCONNECTED
 
 
+def test_a_stop_in_the_middle_of_the_handshake_vents_the_board_before_closing() -> None:
+    # A board being identified (after a replug, say) may still hold pressure from before: the
+    # handshake's own VENT has not gone yet, and the stopping user's VENT is refused (not
+    # connected). The engine sends one itself.
+    wire = Wire()
+    assert wire.engine.poll(0.0) == [Open()]
+    assert [f.kind for f in wire.run(wire.engine.opened(0.0))] == ["ID"]
+    events = wire.engine.shutdown(vent=True)
+    assert [f.kind for f in wire.run(events)] == ["VENT"]
+    assert isinstance(events[-1], Close)  # written before the port closes
+
+
+@pytest.mark.parametrize("state", ["connected", "handshake without vent", "closed"])
+def test_a_stop_adds_no_vent_of_its_own_where_none_is_due(state: str) -> None:
+    wire = Wire()
+    if state == "connected":
+        wire.connect()  # the caller's own VENT, which can be answered, is the one
+    elif state == "handshake without vent":
+        wire.engine.poll(0.0)
+        wire.run(wire.engine.opened(0.0))
+    vent = state != "handshake without vent"
+    assert wire.run(wire.engine.shutdown(vent=vent)) == []
+
+
 def test_a_port_that_cannot_be_opened_is_tried_again_after_the_reconnect_period() -> None:
     engine = LinkEngine("test", SETTINGS, LIMITS, BOTH)
     assert engine.poll(0.0) == [Open()]

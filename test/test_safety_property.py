@@ -23,7 +23,8 @@ from octogripper_ros.safety import EnvelopeError, SafetyEnvelope
 
 def user_setpoint(rig: Rig, kpa: float) -> None:
     """What driver_node does with a setpoint message: accept it, or refuse it and count."""
-    inside = math.isfinite(kpa) and 0.0 <= kpa <= rig.envelope.max_inflation_kpa
+    # The envelope in force: the rig's, or lower if the test lowered the maximum since.
+    inside = math.isfinite(kpa) and 0.0 <= kpa <= rig.hw.envelope.max_inflation_kpa
     try:
         rig.hw.set_inflation_target(kpa)
     except EnvelopeError as exc:

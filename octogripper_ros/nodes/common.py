@@ -22,6 +22,8 @@ from rclpy.exceptions import (
 )
 from rclpy.node import Node
 
+from .stop_signals import StopSignals
+
 # Declared by rclpy itself on every node; a parameter file may set them.
 RCLPY_PARAMETERS = frozenset({"use_sim_time", "start_type_description_service"})
 
@@ -195,10 +197,15 @@ def params_file_problem(path: str) -> str:
 def run_node(make: Callable[[], Node]) -> int:
     """Start rclpy, build the node, spin it until it is shut down (a lifecycle `shutdown` too).
 
-    A bad parameter or parameter file ends it with one clear line and exit status 2.
+    SIGINT and SIGTERM stop it the same orderly way (nodes/stop_signals.py), exit status 0: the
+    node ends first (the driver vents and says so), the ROS context after it. So does an
+    exception, which is then raised. A bad parameter or parameter file ends it with one clear
+    line and exit status 2.
     """
     import rclpy
     from rclpy.executors import ExternalShutdownException
+    from rclpy.signals import SignalHandlerOptions
+    from rclpy.task import Future
 
     name = getattr(make, "__name__", "node")
     confine_dds_to_localhost()
@@ -209,32 +216,51 @@ def run_node(make: Callable[[], Node]) -> int:
     # A thread woken by serial data waits for the GIL up to the switch interval (5 ms by
     # default), which alone would blow the telemetry latency budget; 0.5 ms keeps it small.
     sys.setswitchinterval(float(os.environ.get("OCTOGRIPPER_SWITCH_INTERVAL_S", "0.0005")))
+    signals = StopSignals.install()
+    if signals.received:  # during the imports: nothing was started, nothing to stop
+        signals.uninstall()
+        return 0
+    stop: Future[str] = Future()
+    signals.when_stopped(lambda signame: stop.done() or stop.set_result(signame))
     try:
-        rclpy.init(args=sys.argv)
+        rclpy.init(args=sys.argv, signal_handler_options=SignalHandlerOptions.NO)
     except RuntimeError as exc:  # rcl's RCLError: a parameter file rcl could not use
         print(f"[{name}] error: {str(exc).split(', at ')[0]}", file=sys.stderr)
+        signals.uninstall()
         return 2
     node: Node | None = None
+    why = "an exception"
     try:
         node = make()
+        finished = getattr(node, "finished", None)  # a lifecycle node's shutdown transition
+        if finished is not None:
+            finished.add_done_callback(lambda _f: stop.done() or stop.set_result("shutdown"))
         executor = make_executor()
         executor.add_node(node)
-        finished = getattr(node, "finished", None)  # a lifecycle node's shutdown
-        if finished is not None:
-            executor.spin_until_future_complete(finished)
-        else:
-            executor.spin()
+        executor.spin_until_future_complete(stop)  # at once if a signal came meanwhile
+        why = stop.result() if stop.done() else "the ROS context shut down"
     except ParameterError as exc:
         print(f"[{name}] error: {exc}", file=sys.stderr)
+        why = "a bad parameter"
         return 2
-    except (KeyboardInterrupt, ExternalShutdownException):
-        pass
+    except ExternalShutdownException:
+        why = "the ROS context shut down"
     finally:
         if node is not None:
-            close = getattr(node, "close", None)
-            if close is not None:
-                close()
-            node.destroy_node()
+            _end(node, signals.received or why)
         if rclpy.ok():
             rclpy.shutdown()
+        signals.uninstall()
     return 0
+
+
+def _end(node: Node, why: str) -> None:
+    """The node's own ending while the ROS context is still up (`end(why)`: the driver vents
+    and logs it), then its destruction."""
+    end = getattr(node, "end", None)
+    close = getattr(node, "close", None)
+    if end is not None:
+        end(why)
+    elif close is not None:
+        close()
+    node.destroy_node()
