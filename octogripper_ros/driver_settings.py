@@ -14,7 +14,7 @@ from typing import TYPE_CHECKING, Any, TypeVar
 from .emulated.factory import EMULATED_PORTS, EmulatedBoards
 from .hardware import HardwareSettings
 from .link import LinkSettings
-from .safety import EnvelopeError, SafetyEnvelope
+from .safety import EnvelopeError, SafetyEnvelope, dwell_threshold_for
 from .sim.factory import SimBoards, SimSettings
 from .sim.scene import SceneError
 from .transport import PortRouter, SerialPorts, TransportFactory
@@ -55,15 +55,21 @@ def _by_name(cls: type[T], values: Mapping[str, Any], prefix: str = "", **nested
 
 def driver_settings(values: Mapping[str, Any]) -> DriverSettings:
     """Build and cross-check the settings; raise SettingsError naming the culprit."""
+    # The dwell threshold is no parameter: it follows the maximum (safety.dwell_threshold_for),
+    # so no maximum in the parameter's range is refused for it.
+    default_max = SafetyEnvelope().max_inflation_kpa
+    threshold = dwell_threshold_for(values.get("max_inflation_kpa", default_max))
     try:
-        envelope = _by_name(SafetyEnvelope, values)
+        envelope = _by_name(SafetyEnvelope, values, dwell_threshold_kpa=threshold)
     except EnvelopeError as exc:
         raise SettingsError(f"parameter {exc}") from exc
     link = _by_name(LinkSettings, values)
     hardware = _by_name(HardwareSettings, values, link=link, envelope=envelope)
     if link.heartbeat_period_s * 1000.0 >= hardware.watchdog_timeout_ms / 2:
         raise SettingsError(
-            "parameter 'heartbeat_period_s' must be under half of 'watchdog_timeout_ms'"
+            f"parameter 'heartbeat_period_s' ({link.heartbeat_period_s!r} s) must be under half "
+            f"of 'watchdog_timeout_ms' ({hardware.watchdog_timeout_ms!r} ms): one lost heartbeat "
+            "must not trip the board's watchdog"
         )
     try:
         envelope.check_vacuum(hardware.vacuum_level_kpa)

@@ -18,8 +18,9 @@ def config_dir(*parts: str) -> Path:
 
 
 def config_file(kind: str, name_or_path: str) -> Path:
-    """A YAML path as given, or `name` looked up in config/<kind>/<name>.yaml."""
+    """A path as given (a YAML name or any name with a '/'), or `name` looked up in
+    config/<kind>/<name>.yaml."""
     path = Path(name_or_path)
-    if path.suffix in (".yaml", ".yml"):
+    if path.suffix in (".yaml", ".yml") or "/" in name_or_path:
         return path
     return config_dir(kind) / f"{name_or_path}.yaml"

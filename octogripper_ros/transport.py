@@ -15,6 +15,7 @@ import fcntl
 import glob
 import os
 import select
+import stat
 from collections.abc import Callable
 from typing import Protocol
 
@@ -63,6 +64,49 @@ def present_ports() -> list[str]:
     return by_id + sorted(port.device for port in list_ports.comports())
 
 
+def not_a_serial_port(path: str) -> str:
+    """Why the existing `path` cannot be a serial port ('' if it may be one), told without
+    opening it (opening a serial port resets many boards): a directory, a FIFO, a regular file,
+    or a character device whose kernel driver is no tty's (/dev/null)."""
+    try:
+        st = os.stat(path)
+    except OSError:
+        return ""  # missing or unreadable: opening it says which
+    kinds = {
+        stat.S_ISDIR: "a directory",
+        stat.S_ISFIFO: "a FIFO",
+        stat.S_ISREG: "a regular file",
+        stat.S_ISSOCK: "a socket",
+        stat.S_ISBLK: "a block device",
+    }
+    kind = next((text for test, text in kinds.items() if test(st.st_mode)), "")
+    if not kind and (driver := _char_driver(st.st_rdev)) not in ("", "tty", "pts"):
+        kind = f"a '{driver}' character device"
+    if not kind:
+        return ""
+    return f"{path} is {kind}, not a serial port (a tty): check the 'port' parameter"
+
+
+def _char_driver(rdev: int) -> str:
+    """The kernel subsystem of a character device ('tty' for serial ports), from sysfs, else
+    the driver name of its major number (/proc/devices: 'pts' for ptys); '' if neither tells."""
+    major, minor = os.major(rdev), os.minor(rdev)
+    subsystem = f"/sys/dev/char/{major}:{minor}/subsystem"
+    if os.path.exists(subsystem):
+        return os.path.basename(os.path.realpath(subsystem))
+    try:
+        with open("/proc/devices", encoding="ascii") as devices:
+            for line in devices:
+                if line.startswith("Block"):
+                    break
+                number, _, name = line.strip().partition(" ")
+                if number == str(major):
+                    return name
+    except OSError:
+        pass
+    return ""
+
+
 def refuse_stale_link(path: str) -> None:
     """A published pty link whose owner is gone may point at a pty another process now holds.
 
@@ -103,6 +147,8 @@ class SerialTransport:
             raise FileNotFoundError(errno.ENOENT, "No such file or directory", self.name)
         if path == self.name:
             refuse_stale_link(path)
+        if why := not_a_serial_port(path):
+            raise TransportError(errno.ENOTTY, why)
         self._serial = serial.Serial(path, self.baud, timeout=0, write_timeout=0.5, exclusive=True)
 
     def close(self) -> None:

@@ -4,6 +4,7 @@ from __future__ import annotations
 
 import errno
 import os
+import re
 from typing import Any
 
 from ..driver_settings import SIMULATED_PORTS, DriverSettings, SettingsError, driver_settings
@@ -12,6 +13,7 @@ from ..link import LinkSettings, describe_open_error
 from ..safety import HARD_CAP_INFLATION_KPA, SafetyEnvelope
 from ..sim.factory import SimSettings
 from ..sim.grippers import FILL_TIME_S
+from ..transport import not_a_serial_port, present_ports
 from .common import Change, Param, ParameterError, coerce
 
 CONFIGURE, LIVE, STARTUP = Change.CONFIGURE, Change.LIVE, Change.STARTUP
@@ -213,6 +215,8 @@ SPECS = {spec.name: spec for spec in PARAMS}
 
 def settings_from(v: dict[str, Any]) -> DriverSettings:
     """The one typed settings object the parameters make; ParameterError names the culprit."""
+    if why := frame_id_problem(v["frame_id"]):
+        raise ParameterError(why)
     try:
         return driver_settings(v)
     except SettingsError as exc:
@@ -225,7 +229,10 @@ def port_problem(port: str) -> str:
     if not port or port in SIMULATED_PORTS:
         return ""
     if not os.path.exists(port):
-        return describe_open_error(port, FileNotFoundError(errno.ENOENT, "No such file"))
+        missing = FileNotFoundError(errno.ENOENT, "No such file")
+        return describe_open_error(port, missing, present_ports())
+    if why := not_a_serial_port(port):
+        return why
     if not os.access(port, os.R_OK | os.W_OK):
         return describe_open_error(port, PermissionError(errno.EACCES, "Permission denied"))
     return ""
@@ -251,6 +258,29 @@ def change_refusal(name: str, old: Any, new: Any, configured_as: str) -> str:
             "(deactivate, cleanup, set it, configure)"
         )
     return ""
+
+
+# A frame name as tf2 and the ROS name rules take it: '/'-separated parts of letters, digits and
+# '_', none starting with a digit; no leading '/' (tf2 refuses one), none trailing, none doubled.
+FRAME_ID = re.compile(r"[A-Za-z_][A-Za-z0-9_]*(/[A-Za-z_][A-Za-z0-9_]*)*")
+FRAME_ID_MAX = 255  # a ROS name's length limit
+SHOWN_MAX = 40  # characters of a refused value quoted in a message
+
+
+def frame_id_problem(value: str) -> str:
+    """Why `value` cannot be the frame_id ('' = fine; '' itself means <namespace>/octogripper)."""
+    if not value or (len(value) <= FRAME_ID_MAX and FRAME_ID.fullmatch(value)):
+        return ""
+    shown = (
+        repr(value)
+        if len(value) <= SHOWN_MAX
+        else f"{value[:SHOWN_MAX]!r}... ({len(value)} characters)"
+    )
+    return (
+        f"parameter 'frame_id' = {shown} is not a frame name: '/'-separated parts of letters, "
+        f"digits and '_', none starting with a digit, no leading '/', at most {FRAME_ID_MAX} "
+        "characters (or '' for <namespace>/octogripper)"
+    )
 
 
 def frame_id(value: str, namespace: str) -> str:

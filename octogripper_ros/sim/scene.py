@@ -215,7 +215,9 @@ def load_scene(name_or_path: str) -> Scene:
     """Load a scene by file path, or by name from the package's config/scenes."""
     path = config_file("scenes", name_or_path)
     if not path.is_file():
-        raise SceneError(f"scene file {path} does not exist")
+        what = "is a directory" if path.is_dir() else "is no file" if path.exists() else ""
+        what = f"{what}, not a scene file" if what else "does not exist"
+        raise SceneError(f"scene file {path} {what}")
     try:
         data = yaml.safe_load(path.read_text(encoding="utf-8"))
     except UnicodeDecodeError:
