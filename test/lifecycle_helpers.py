@@ -24,9 +24,11 @@ TRANSITIONS = {
 
 
 def change_state(user: Node, node: str, transition: str, timeout: float = 10.0) -> bool:
-    """`ros2 lifecycle set <node> <transition>`; True if the transition succeeded."""
+    """`ros2 lifecycle set <node> <transition>`; True if the transition succeeded. By label
+    too, as the CLI picks it: 'shutdown' is the one the present state offers."""
     request = ChangeState.Request()
     request.transition.id = TRANSITIONS[transition]
+    request.transition.label = transition
     return call(user, ChangeState, f"{node}/change_state", request, timeout).success
 
 

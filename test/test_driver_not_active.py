@@ -101,7 +101,8 @@ def every_input(drive: Drive, state: str) -> tuple[int, float]:
     assert drive.set_all(atomically=True) == [True]
     lowered = drive.driver.values["max_inflation_kpa"]
     raised = set_parameter(drive.user, DRIVER, "max_inflation_kpa", lowered + 10.0)
-    assert raised[0] is (state == "unconfigured"), raised  # the next configure's, then
+    port_closed = state in ("unconfigured", "finalized")
+    assert raised[0] is port_closed, raised  # the next configure's, then
     if raised[0]:
         assert set_parameter(drive.user, DRIVER, "max_inflation_kpa", lowered) == (True, "")
     answers = drive.services()
@@ -118,7 +119,7 @@ def every_input(drive: Drive, state: str) -> tuple[int, float]:
             5.0,
             "the setpoint's refusal",
         )
-    if state != "unconfigured":
+    if not port_closed:
         wait_until(lambda: drive.limit_on_the_wire(mark, lowered), 5.0, "the lowered LIM")
     else:  # raising is for the next configure: back to the default for the next state
         assert set_parameter(drive.user, DRIVER, "max_inflation_kpa", DEFAULT_MAX_KPA)[0]
@@ -254,3 +255,7 @@ def test_in_no_state_but_active_does_any_input_command_the_board(drive: Drive) -
     wait_until(lambda: link_up(drive), 10.0, "connected")
     mark, started = every_input(drive, "inactive")
     assert_nothing_commanded(drive, mark, started, port_open=True)
+
+    transition("shutdown")  # finalized: the node lives on in a process that hosts others
+    mark, started = every_input(drive, "finalized")
+    assert_nothing_commanded(drive, mark, started, port_open=False)

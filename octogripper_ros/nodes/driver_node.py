@@ -121,7 +121,10 @@ class DriverNode(LifecycleNode):
 
     @property
     def state_label(self) -> str:
-        """'unconfigured', 'inactive' or 'active' (what `ros2 lifecycle get` says)."""
+        """'unconfigured', 'inactive', 'active' or 'finalized' (what `ros2 lifecycle get`
+        says)."""
+        if self.finished.done():
+            return "finalized"
         if self.hardware is None:
             return "unconfigured"
         return "active" if self._active else "inactive"
@@ -148,7 +151,7 @@ class DriverNode(LifecycleNode):
         self.trigger_activate()
 
     def _autostart_retry(self) -> None:
-        if self.state_label != "unconfigured" or self.finished.done():
+        if self.state_label != "unconfigured":
             self._stop_autostart()  # someone else drives the lifecycle now
             return
         self._autostart()

@@ -62,13 +62,14 @@ class DriverServices:
     ) -> SetBool.Response | Trigger.Response:
         """Answer a service: refused (saying the state) unless active, else the action's text
         or its error, once the board has answered."""
-        hw = self.node.hardware
+        hw, state = self.node.hardware, self.node.state_label
         if hw is None or (needs_active and not self.node.active):
             response.success = False
-            response.message = (
-                f"driver is {self.node.state_label}: "
-                f"{'configure and ' if hw is None else ''}activate it first"
-            )
+            todo = {
+                "finalized": "it has shut down",
+                "unconfigured": "configure and activate it first",
+            }
+            response.message = f"driver is {state}: {todo.get(state, 'activate it first')}"
             return response
         try:
             response.message = await self._answer(action(hw))
