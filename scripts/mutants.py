@@ -38,6 +38,7 @@ TESTS = [
     "test/test_fuzz_device.py",
     "test/test_hardware.py",
     "test/test_hardware_ramp.py",
+    "test/test_hardware_commanding.py",
 ]
 COPIED = ["octogripper_ros", "test", "config", "pyproject.toml", "setup.py", "package.xml"]
 
