@@ -4,6 +4,7 @@ Each case runs in a process of its own: the handlers belong to a process's main 
 
 from __future__ import annotations
 
+import signal
 import subprocess
 import sys
 import textwrap
@@ -62,3 +63,24 @@ def test_a_signal_before_anyone_listens_is_told_to_the_first_listener() -> None:
     )
     assert done.returncode == 0, done.stderr
     assert done.stdout.strip() == "['SIGTERM']"
+
+
+def test_a_hang_up_stops_too_unless_the_process_was_started_ignoring_it() -> None:
+    script = """
+        import os, signal, threading
+        from octogripper_ros.nodes.stop_signals import StopSignals
+        stopped = threading.Event()
+        StopSignals.install().when_stopped(lambda name: stopped.set())
+        os.kill(os.getpid(), signal.SIGHUP)  # ignored under nohup: the process lives on
+        print(stopped.wait(1.0))
+        """
+    assert run(script).stdout.strip() == "True"
+    ignored = subprocess.run(
+        [sys.executable, "-c", textwrap.dedent(script)],
+        env=checkout_env(),
+        capture_output=True,
+        text=True,
+        timeout=30,
+        preexec_fn=lambda: signal.signal(signal.SIGHUP, signal.SIG_IGN),  # as nohup starts it
+    )
+    assert ignored.returncode == 0 and ignored.stdout.strip() == "False"

@@ -1,4 +1,4 @@
-"""SIGINT and SIGTERM as a request to stop, never as an exception in the middle of the code.
+"""SIGINT, SIGTERM and SIGHUP as a request to stop, never as an exception anywhere in the code.
 
 rclpy's own handlers shut the ROS context down from a thread of their own the moment a signal
 arrives, then raise KeyboardInterrupt wherever the main thread happens to be: the link thread
@@ -18,12 +18,14 @@ import threading
 from collections.abc import Callable
 from types import FrameType
 
-STOP_SIGNALS = (signal.SIGINT, signal.SIGTERM)
+# Ctrl-C, what launch and systemd send, and a terminal that closes under `ros2 run`.
+STOP_SIGNALS = (signal.SIGINT, signal.SIGTERM, signal.SIGHUP)
 
 
 class StopSignals:
-    """While installed (main thread only), SIGINT and SIGTERM call `on_stop(signal name)` once,
-    on a thread of this object's; a repeat is ignored (the stop is already under way)."""
+    """While installed (main thread only), SIGINT, SIGTERM and SIGHUP call `on_stop(signal
+    name)` once, on a thread of this object's; a repeat is ignored (the stop is already under
+    way). A signal the process was started ignoring (`nohup`, a background job) stays ignored."""
 
     _installed: StopSignals | None = None
 
@@ -42,7 +44,11 @@ class StopSignals:
         self._read, self._write = os.pipe()
         os.set_blocking(self._write, False)
         self._previous_fd = signal.set_wakeup_fd(self._write, warn_on_full_buffer=False)
-        self._previous = {signum: signal.signal(signum, _ignore) for signum in STOP_SIGNALS}
+        self._previous = {
+            signum: signal.signal(signum, _ignore)
+            for signum in STOP_SIGNALS
+            if signal.getsignal(signum) is not signal.SIG_IGN
+        }
         self._thread = threading.Thread(target=self._watch, name="stop signals", daemon=True)
         self._thread.start()
 
