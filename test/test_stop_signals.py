@@ -66,6 +66,8 @@ def test_a_signal_before_anyone_listens_is_told_to_the_first_listener() -> None:
 
 
 def test_a_hang_up_stops_too_unless_the_process_was_started_ignoring_it() -> None:
+    # SIGINT and SIGTERM are taken even when ignored at the start (a background job ignores
+    # SIGINT, yet launch stops its processes with it); see the last case below.
     script = """
         import os, signal, threading
         from octogripper_ros.nodes.stop_signals import StopSignals
@@ -84,3 +86,28 @@ def test_a_hang_up_stops_too_unless_the_process_was_started_ignoring_it() -> Non
         preexec_fn=lambda: signal.signal(signal.SIGHUP, signal.SIG_IGN),  # as nohup starts it
     )
     assert ignored.returncode == 0 and ignored.stdout.strip() == "False"
+
+
+def test_sigint_stops_even_a_process_started_ignoring_it() -> None:
+    done = subprocess.run(
+        [
+            sys.executable,
+            "-c",
+            textwrap.dedent(
+                """
+                import os, signal, threading
+                from octogripper_ros.nodes.stop_signals import StopSignals
+                stopped = threading.Event()
+                StopSignals.install().when_stopped(lambda name: stopped.set())
+                os.kill(os.getpid(), signal.SIGINT)
+                print(stopped.wait(5.0))
+                """
+            ),
+        ],
+        env=checkout_env(),
+        capture_output=True,
+        text=True,
+        timeout=30,
+        preexec_fn=lambda: signal.signal(signal.SIGINT, signal.SIG_IGN),  # a background job
+    )
+    assert done.returncode == 0 and done.stdout.strip() == "True", done.stderr

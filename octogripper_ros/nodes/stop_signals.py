@@ -18,14 +18,18 @@ import threading
 from collections.abc import Callable
 from types import FrameType
 
-# Ctrl-C, what launch and systemd send, and a terminal that closes under `ros2 run`.
+# Ctrl-C, what launch and systemd send, and a terminal that closes under `ros2 run`. SIGINT and
+# SIGTERM are taken even when the process started with them ignored (a background job ignores
+# SIGINT, yet launch stops its processes with it, as rclpy's own handlers assume); SIGHUP only if
+# not (`nohup` ignores it so the process outlives its terminal).
 STOP_SIGNALS = (signal.SIGINT, signal.SIGTERM, signal.SIGHUP)
+ALWAYS_TAKEN = (signal.SIGINT, signal.SIGTERM)
 
 
 class StopSignals:
     """While installed (main thread only), SIGINT, SIGTERM and SIGHUP call `on_stop(signal
     name)` once, on a thread of this object's; a repeat is ignored (the stop is already under
-    way). A signal the process was started ignoring (`nohup`, a background job) stays ignored."""
+    way). A SIGHUP the process was started ignoring (`nohup`) stays ignored."""
 
     _installed: StopSignals | None = None
 
@@ -47,7 +51,7 @@ class StopSignals:
         self._previous = {
             signum: signal.signal(signum, _ignore)
             for signum in STOP_SIGNALS
-            if signal.getsignal(signum) is not signal.SIG_IGN
+            if signum in ALWAYS_TAKEN or signal.getsignal(signum) is not signal.SIG_IGN
         }
         self._thread = threading.Thread(target=self._watch, name="stop signals", daemon=True)
         self._thread.start()
