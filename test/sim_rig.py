@@ -17,6 +17,7 @@ from __future__ import annotations
 import errno
 import math
 from dataclasses import dataclass, field
+from typing import Any
 
 from octogripper_ros import protocol as p
 from octogripper_ros.hardware import GripperHardware, HardwareSettings
@@ -187,6 +188,29 @@ class Rig:
                     self.hw.control_step(now)
             if check:
                 self._check_board()
+
+    def play(self, name: str, *args: Any) -> bool:
+        """One of the operations the property tests share (the user's vacuum, vent and
+        clear_faults, time passing, the host stalling, the cable); False if `name` is none."""
+        hw = self.hw
+        match name:
+            case "vacuum":
+                hw.set_vacuum(args[0])  # refused or failed: the service reports it
+            case "vent":
+                hw.vent()
+            case "clear_faults":
+                hw.clear_faults()
+            case "wait":
+                self.wait(args[0])
+            case "stall":
+                self.wait(args[0], host_alive=False)
+            case "unplug":
+                self.plugged = False
+            case "plug":
+                self.plugged = True
+            case _:
+                return False
+        return True
 
     # --- the verdict --------------------------------------------------------------------------
 

@@ -185,22 +185,8 @@ def test_outside_commanding_no_operation_sequence_commands_the_board(sequence: l
         match name:
             case "setpoint":
                 user_setpoint(rig, hw.envelope.max_inflation_kpa * args[0])
-            case "vacuum":
-                hw.set_vacuum(args[0])
-            case "clear_faults":
-                hw.clear_faults()
-            case "vent":
-                hw.vent()
             case "lower":
                 hw.lower_max_inflation(max(1.0, round(hw.envelope.max_inflation_kpa * args[0])))
-            case "wait":
-                rig.wait(args[0])
-            case "stall":
-                rig.wait(args[0], host_alive=False)
-            case "unplug":
-                rig.plugged = False
-            case "plug":
-                rig.plugged = True
             case "activate":
                 hw.start_commanding()
                 if quiet_from is not None:
@@ -213,6 +199,8 @@ def test_outside_commanding_no_operation_sequence_commands_the_board(sequence: l
                 rig.wait(0.1)
                 if quiet_from is None:
                     quiet_from = len(rig.host_frames)
+            case _:
+                assert rig.play(name, *args), name
         rig.wait(0.005)
         rig.check()
         if quiet_from is not None:

@@ -88,20 +88,8 @@ def test_no_command_sequence_drives_the_board_past_its_limits(
             case "hold":
                 user_setpoint(rig, envelope.max_inflation_kpa * args[0])
                 rig.wait(args[1])
-            case "vacuum":
-                hw.set_vacuum(args[0])  # refused or failed: the service reports it
-            case "vent":
-                hw.vent()
-            case "clear_faults":
-                hw.clear_faults()
-            case "wait":
-                rig.wait(args[0])
-            case "stall":
-                rig.wait(args[0], host_alive=False)
-            case "unplug":
-                rig.plugged = False
-            case "plug":
-                rig.plugged = True
+            case _:
+                assert rig.play(name, *args), name
         rig.wait(0.005)  # the I/O loops run between two user commands
         rig.check()
     rig.wait(0.5)  # whatever was commanded last has time to act

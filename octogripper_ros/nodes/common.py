@@ -221,7 +221,18 @@ def run_node(make: Callable[[], Node]) -> int:
         signals.uninstall()
         return 0
     stop: Future[str] = Future()
-    signals.when_stopped(lambda signame: stop.done() or stop.set_result(signame))
+    made: list[Node] = []  # the node, once there is one, for the signal's thread
+
+    def on_signal(signame: str) -> None:
+        # On the signal's own thread: a node that can make itself safe at once does (the driver
+        # vents: a busy executor must not delay that), then the spin ends and the node ends.
+        halt = getattr(made[0], "halt", None) if made else None
+        if halt is not None:
+            halt(signame)
+        if not stop.done():
+            stop.set_result(signame)
+
+    signals.when_stopped(on_signal)
     try:
         rclpy.init(args=sys.argv, signal_handler_options=SignalHandlerOptions.NO)
     except RuntimeError as exc:  # rcl's RCLError: a parameter file rcl could not use
@@ -232,6 +243,9 @@ def run_node(make: Callable[[], Node]) -> int:
     why = "an exception"
     try:
         node = make()
+        made.append(node)
+        if signals.received:  # while it was being made
+            on_signal(signals.received)
         finished = getattr(node, "finished", None)  # a lifecycle node's shutdown transition
         if finished is not None:
             finished.add_done_callback(lambda _f: stop.done() or stop.set_result("shutdown"))

@@ -289,6 +289,13 @@ class DriverNode(LifecycleNode):
         sims = transports.find(SimBoards) if isinstance(transports, PortRouter) else None
         return sims.runners if isinstance(sims, SimBoards) else []
 
+    def halt(self, why: str) -> None:
+        """From a signal's thread, before the executor gets to end(): stop commanding and put
+        a VENT on the wire now (both thread-safe), so a busy executor cannot delay it."""
+        hardware = self.hardware
+        if hardware is not None:
+            hardware.stop_commanding()
+
     def end(self, why: str) -> None:
         """The process ends (`why`: SIGINT, SIGTERM, an exception...): vent, wait a moment for
         the board to confirm, close the port(s), and log what happened while /rosout still
