@@ -21,31 +21,33 @@ from wire_tap import commands
 
 from octogripper_ros import protocol as p
 from octogripper_ros.hardware import GripperHardware, HardwareSettings, NotCommanding
-from octogripper_ros.safety import SafetyEnvelope
 from octogripper_ros.sim.factory import SimBoards, SimSettings
 
 
-def inflated_then_stopped(max_kpa: float = 250.0) -> Rig:
-    """Commanding at 200 kPa, then stop_commanding (deactivate): the board vented."""
-    rig = Rig(SafetyEnvelope(max_inflation_kpa=max_kpa))
+def inflated_then_stopped() -> tuple[Rig, int]:
+    """Commanding at 200 kPa (answered: nothing on its way), then stop_commanding (deactivate):
+    the board vented. Returns the rig and where the wire stood at the stop."""
+    rig = Rig()
     user_setpoint(rig, 200.0)
     rig.wait(0.3)
     assert rig.board.inflation_setpoint_kpa == 200.0
+    stopped = len(rig.host_frames)
     rig.hw.stop_commanding()
     rig.wait(0.05)
     assert rig.board.inflation_setpoint_kpa == 0.0
-    return rig
+    assert [f.kind for f in rig.host_frames[stopped:]][:1] == [p.Kind.VENT]
+    return rig, stopped
 
 
 def test_lowering_the_max_while_not_commanding_sends_the_limit_and_nothing_else() -> None:
     # The red team's find: after deactivate's vent, lowering 250 -> 150 sent INF,150.0 and the
     # board inflated to 150 kPa while the driver was inactive.
-    rig = inflated_then_stopped()
+    rig, stopped = inflated_then_stopped()
     sent = len(rig.host_frames)
     answer = rig.hw.lower_max_inflation(150.0)
     rig.wait(0.3)
     assert answer.result(0) == "max inflation 150.0 kPa"
-    assert commands(rig.host_frames[sent:]) == []
+    assert commands(rig.host_frames[stopped:], zero_setpoints=False) == []
     assert [f.kind for f in rig.host_frames[sent:] if f.kind != p.Kind.HEARTBEAT] == ["LIM"]
     assert rig.board.inflation_setpoint_kpa == 0.0
     assert rig.board.envelope.max_inflation_kpa == 150.0  # the board's own limit follows
@@ -53,8 +55,8 @@ def test_lowering_the_max_while_not_commanding_sends_the_limit_and_nothing_else(
 
 
 def test_while_not_commanding_every_command_is_refused_and_nothing_reaches_the_board() -> None:
-    rig = inflated_then_stopped()
-    hw, sent = rig.hw, len(rig.host_frames)
+    rig, sent = inflated_then_stopped()  # from the stop on, the control loop playing all along
+    hw = rig.hw
     with pytest.raises(NotCommanding, match="not commanding"):
         hw.set_inflation_target(100.0)
     for refused in (hw.set_vacuum(True), hw.set_vacuum(False), hw.clear_faults()):
@@ -63,7 +65,7 @@ def test_while_not_commanding_every_command_is_refused_and_nothing_reaches_the_b
     for t in (10.0, 10.5, 11.0):
         hw.control_step(t)  # a control loop still running must not matter either
     rig.wait(0.3)
-    assert commands(rig.host_frames[sent:]) == []
+    assert commands(rig.host_frames[sent:], zero_setpoints=False) == []
     sent = len(rig.host_frames)
     vent = hw.vent()  # venting is always allowed
     rig.wait(0.05)
@@ -73,7 +75,7 @@ def test_while_not_commanding_every_command_is_refused_and_nothing_reaches_the_b
 
 
 def test_a_reconnect_while_not_commanding_runs_the_handshake_only() -> None:
-    rig = inflated_then_stopped()
+    rig, stopped = inflated_then_stopped()
     sent = len(rig.host_frames)
     rig.plugged = False
     rig.wait(0.1)
@@ -81,11 +83,11 @@ def test_a_reconnect_while_not_commanding_runs_the_handshake_only() -> None:
     rig.wait(1.0)
     kinds = [f.kind for f in rig.host_frames[sent:] if f.kind != p.Kind.HEARTBEAT]
     assert kinds == ["ID", "VENT", "LIM", "CLR", "RATE"] and rig.hw.connected
-    assert commands(rig.host_frames[sent:]) == []
+    assert commands(rig.host_frames[stopped:], zero_setpoints=False) == []
 
 
 def test_commanding_again_replays_nothing_from_before() -> None:
-    rig = inflated_then_stopped()
+    rig, _ = inflated_then_stopped()
     with pytest.raises(NotCommanding):
         rig.hw.set_inflation_target(120.0)  # refused: not remembered for later
     rig.hw.start_commanding()
@@ -190,7 +192,7 @@ def test_outside_commanding_no_operation_sequence_commands_the_board(sequence: l
             case "activate":
                 hw.start_commanding()
                 if quiet_from is not None:
-                    assert commands(rig.host_frames[quiet_from:]) == []
+                    assert commands(rig.host_frames[quiet_from:], zero_setpoints=False) == []
                 quiet_from = None
             case "deactivate":
                 hw.stop_commanding()
@@ -204,12 +206,12 @@ def test_outside_commanding_no_operation_sequence_commands_the_board(sequence: l
         rig.wait(0.005)
         rig.check()
         if quiet_from is not None:
-            assert commands(rig.host_frames[quiet_from:]) == []
+            assert commands(rig.host_frames[quiet_from:], zero_setpoints=False) == []
     rig.plugged = True
     rig.wait(1.0)  # whatever was asked last has acted; a pulled cable is back
     rig.check()
     if quiet_from is not None:
-        assert commands(rig.host_frames[quiet_from:]) == []
+        assert commands(rig.host_frames[quiet_from:], zero_setpoints=False) == []
     # The board holds the lowered maximum as its own limit, and nothing above it.
     assert rig.board.envelope.max_inflation_kpa == hw.envelope.max_inflation_kpa
     assert rig.board.inflation_setpoint_kpa <= hw.envelope.max_inflation_kpa

@@ -25,20 +25,22 @@ HANDSHAKE_ONLY = {p.Kind.CLEAR_FAULTS, p.Kind.SET_RATE}  # the engine's own, aft
 SETPOINTS = {p.Kind.SET_INFLATION, p.Kind.SET_VACUUM}
 
 
-def commands(frames: list[p.Frame]) -> list[str]:
+def commands(frames: list[p.Frame], zero_setpoints: bool = True) -> list[str]:
     """The frames among `frames` (host to board) that command the board: anything but VENT,
-    LIM, heartbeats, a handshake (ID, then its VENT, LIM, CLR, RATE) and a setpoint of zero.
+    LIM, heartbeats, a handshake (ID, then its VENT, LIM, CLR, RATE) and, with
+    `zero_setpoints`, a setpoint of zero.
 
     A zero setpoint is a vent of one line; one issued before the driver stopped commanding may
     still follow its VENT (the link resends a request a VENT interrupted, and zero is the
-    vent's own direction, so the VENT does not void it)."""
+    vent's own direction, so the VENT does not void it). Once what was queued has drained,
+    not even that may come (`zero_setpoints=False`)."""
     found, handshake = [], False
     for frame in frames:
         if frame.kind == p.Kind.IDENTIFY:
             handshake = True
         elif frame.kind in HANDSHAKE_ONLY and handshake:
             handshake = frame.kind != p.Kind.SET_RATE  # RATE ends it
-        elif frame.kind in SETPOINTS and frame.fields in (("0.0",), ("-0.0",)):
+        elif zero_setpoints and frame.kind in SETPOINTS and frame.fields in (("0.0",), ("-0.0",)):
             continue
         elif frame.kind not in ALWAYS:
             found.append(p.encode(frame).decode().strip())
