@@ -191,23 +191,20 @@ class GripperHardware:
         The VENT is on the wire before the ports close; with `confirm_s` > 0 the boards' answers
         are awaited that long first (a process that ends says whether they came)."""
         self._stopping = True
-        with self._lock:
-            self._commanding = False
+        self._hold()
         self.forget_setpoints()
-        clients = self.unique_clients
-        states = [client.state for client in clients]
-        vents = [client.vent() for client in clients]  # fails at once where the link is not up
-        if confirm_s > 0:
-            wait(vents, timeout=confirm_s)
-        outcomes = [vent_outcome(v, s) for v, s in zip(vents, states, strict=True)]
-        for client, state in zip(clients, states, strict=True):
+        # Each link as it was, and its VENT (failed at once where the link is not up).
+        links = [(client, client.state, client.vent()) for client in self.unique_clients]
+        wait([vent for _client, _state, vent in links], timeout=confirm_s)
+        outcomes = [(client.port, vent_outcome(vent, state)) for client, state, vent in links]
+        for client, state, _vent in links:
             # A connected link's VENT above is queued: it goes before the port closes. One
             # still in its handshake gets its VENT from the engine as it stops.
             client.stop(vent=state is not LinkState.CONNECTED)
         self.transports.close()
-        if len(clients) == 1:
-            return outcomes[0]
-        return "; ".join(f"{c.port}: {o}" for c, o in zip(clients, outcomes, strict=True))
+        if len(outcomes) == 1:
+            return outcomes[0][1]
+        return "; ".join(f"{port}: {outcome}" for port, outcome in outcomes)
 
     @property
     def connected(self) -> bool:
@@ -225,9 +222,12 @@ class GripperHardware:
 
     def stop_commanding(self) -> Future[str]:
         """From now on only VENT, LIM and the link's housekeeping reach the board; vent now."""
+        self._hold()
+        return self.vent()
+
+    def _hold(self) -> None:
         with self._lock:
             self._commanding = False
-        return self.vent()
 
     def _check_commanding(self, what: str) -> None:
         if not self._commanding:

@@ -391,6 +391,7 @@ def test_before_the_link_is_up_nothing_is_latched_and_commands_fail_as_not_conne
     assert state.link_message == "not started" and not state.healthy
     [report] = hw.link_report()
     assert report["lines"] == "inflation+vacuum" and report["board"] == ""
+    assert report["callback_errors"] == "0" and report["last_callback_error"] == ""
     assert report["reconnects"] == "0" and report["faults"] == "none"
     with pytest.raises(LinkLost):
         hw.set_vacuum(True).result(0)
@@ -426,7 +427,7 @@ def test_stopping_vents_the_board_and_says_nothing_more() -> None:
     rig.wait(0.3)
     assert rig.hw.wait_connected(0.0)
     events = len(rig.events)
-    rig.hw.stop()
+    assert rig.hw.stop() == "VENT sent, not yet confirmed by the board"  # none awaited
     assert rig.host_frames[-1].kind == "VENT"  # the last word on the wire
     rig.wait(0.05, check=False)
     assert rig.board.inflation_setpoint_kpa == 0.0
@@ -455,3 +456,11 @@ def test_stopping_with_the_link_down_says_it_could_not_vent() -> None:
     sent = len(rig.host_frames)
     assert rig.hw.stop().startswith("not vented (the link is down)")
     assert rig.host_frames[sent:] == []
+
+
+def test_stopping_two_boards_says_what_became_of_each_vent() -> None:
+    rig = Rig(split=True)
+    rig.plugged = False  # both links down: neither can be vented
+    rig.wait(0.05)
+    down = "not vented (the link is down): the board vents by its own watchdog"
+    assert rig.hw.stop() == f"inf: {down}; vac: {down}"

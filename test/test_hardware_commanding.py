@@ -153,13 +153,21 @@ def test_stopping_says_whether_the_board_confirmed_the_vent() -> None:
     board.wire_log = []
     assert hw.stop(confirm_s=2.0) == "vented (the board confirmed)"
     assert b",VENT*" in b"".join(data for _t, data in board.wire_log)
+    silent = SimBoards(SimSettings(scene="empty"), baud=115200)
+    hw = GripperHardware(HardwareSettings(), silent)
+    hw.start()
+    assert hw.wait_connected(5.0)
+    silent.runners[0].board.faults_injected.frozen = True  # hears nothing, answers nothing
+    assert hw.stop(confirm_s=0.3) == "VENT sent, not yet confirmed by the board"
     cut = SimBoards(SimSettings(scene="empty"), baud=115200)
     hw = GripperHardware(HardwareSettings(), cut)
     hw.start()
     assert hw.wait_connected(5.0)
     cut.runners[0].cut_link()
     wait_until(lambda: not hw.connected, 3.0, "the link lost")
-    assert hw.stop(confirm_s=2.0).startswith("not vented (")
+    assert hw.stop(confirm_s=2.0) == (
+        "not vented (the link is down): the board vents by its own watchdog"
+    )
 
 
 OPERATIONS = st.one_of(
