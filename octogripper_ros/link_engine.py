@@ -182,7 +182,7 @@ class LinkEngine:
         own, which can be answered)."""
         events: list[Event] = []
         if vent and self._port_open and self.state is LinkState.CONNECTING:
-            self._send(Request(p.Kind.VENT, role=Role.HANDSHAKE), math.inf, events)
+            self._send(Request(p.Kind.VENT), math.inf, events)  # never answered: the port closes
         self._drop(reason, math.inf, events)
         return events
 
