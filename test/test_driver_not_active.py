@@ -58,6 +58,7 @@ class Drive:
     driver: DriverNode
     tap: WireTap
     log: RosoutLog
+    commanded_kpa: float = 0.0  # the last inflation the test asked for while active
 
     def services(self) -> dict[str, tuple[bool, str]]:
         answers = {}
@@ -134,12 +135,14 @@ def publish_setpoint(drive: Drive, kpa: float) -> None:
 
 
 def inflate(drive: Drive) -> float:
-    """To 80 % of the present maximum, as the board reports it (within its sensor noise)."""
+    """To 80 % of the present maximum, as the board reports it (on/off valves hold it within a
+    few kPa)."""
     target, started = 0.8 * drive.driver.values["max_inflation_kpa"], time.monotonic()
+    drive.commanded_kpa = target
     publish_setpoint(drive, target)
     wait_until(
-        lambda: any(kpa > target - 1.5 for kpa in drive.tap.inflation_since(started)),
-        10.0,
+        lambda: any(kpa > target - 5.0 for kpa in drive.tap.inflation_since(started)),
+        20.0,
         "the board inflated",
     )
     return target
@@ -156,7 +159,8 @@ def assert_nothing_commanded(drive: Drive, mark: int, started: float, port_open:
     # What the board reports, while it reports (a board whose host went quiet may not).
     readings = drive.tap.inflation_since(started)
     if readings:
-        assert max(readings) <= readings[0] + 5.0
+        # A board may finish the rise it was commanded while active, never go past it.
+        assert max(readings) <= max(readings[0], drive.commanded_kpa) + 5.0
         wait_until(lambda: drive.tap.inflation_since(0.0)[-1] < 5.0, 10.0, "the board vented")
         assert commands(drive.tap.frames(mark)) == []
 

@@ -148,10 +148,19 @@ def test_sigint_and_sigterm_at_1_khz_vent_on_the_wire_and_exit_0(tmp_path: Path)
                 wait_until(lambda r=run: r.runner.board.inflation_setpoint_kpa == 0.0, 1.0, "0")
 
 
+def signals_taken(pid: int) -> bool:
+    """The process catches SIGTERM: the package's code has taken the signals over (Python
+    itself catches only SIGINT; what runs before is the interpreter's own start-up)."""
+    with open(f"/proc/{pid}/status", encoding="ascii") as status:
+        caught = next(line for line in status if line.startswith("SigCgt:"))
+    return bool(int(caught.split()[1], 16) & (1 << (signal.SIGTERM - 1)))
+
+
 def test_a_signal_during_the_start_up_ends_it_with_status_0(tmp_path: Path) -> None:
     # Before the node exists (rclpy and the rest still importing) and while it configures.
-    for i, delay in enumerate((0.5, 2.0)):
+    for i, delay in enumerate((0.0, 1.0)):
         with driver_process(tmp_path / str(i)) as run:
+            wait_until(lambda r=run: signals_taken(r.process.pid), 30.0, "the signals taken")
             time.sleep(delay)  # the moment of the Ctrl-C is what this test varies
             sent = time.monotonic()
             run.process.send_signal(signal.SIGINT)

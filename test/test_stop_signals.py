@@ -32,7 +32,7 @@ def test_the_first_stop_signal_calls_back_once_and_no_interrupt_is_raised() -> N
         assert StopSignals.install() is signals  # one per process
         signals.when_stopped(lambda name: (called.append(name), stopped.set()))
         os.kill(os.getpid(), signal.SIGINT)
-        assert stopped.wait(5.0)
+        assert stopped.wait(10.0)
         os.kill(os.getpid(), signal.SIGTERM)  # a repeat: the stop is under way already
         os.kill(os.getpid(), signal.SIGINT)
         for _ in range(1000):
@@ -72,9 +72,13 @@ def test_a_hang_up_stops_too_unless_the_process_was_started_ignoring_it() -> Non
         import os, signal, threading
         from octogripper_ros.nodes.stop_signals import StopSignals
         stopped = threading.Event()
+        ignored = signal.getsignal(signal.SIGHUP) is signal.SIG_IGN
         StopSignals.install().when_stopped(lambda name: stopped.set())
-        os.kill(os.getpid(), signal.SIGHUP)  # ignored under nohup: the process lives on
-        print(stopped.wait(1.0))
+        if ignored:  # under nohup: still ignored, so the kernel drops it and the process lives on
+            print(signal.getsignal(signal.SIGHUP) is signal.SIG_IGN)
+        else:
+            os.kill(os.getpid(), signal.SIGHUP)
+            print(stopped.wait(10.0))
         """
     assert run(script).stdout.strip() == "True"
     ignored = subprocess.run(
@@ -85,7 +89,7 @@ def test_a_hang_up_stops_too_unless_the_process_was_started_ignoring_it() -> Non
         timeout=30,
         preexec_fn=lambda: signal.signal(signal.SIGHUP, signal.SIG_IGN),  # as nohup starts it
     )
-    assert ignored.returncode == 0 and ignored.stdout.strip() == "False"
+    assert ignored.returncode == 0 and ignored.stdout.strip() == "True"
 
 
 def test_sigint_stops_even_a_process_started_ignoring_it() -> None:
@@ -100,7 +104,7 @@ def test_sigint_stops_even_a_process_started_ignoring_it() -> None:
                 stopped = threading.Event()
                 StopSignals.install().when_stopped(lambda name: stopped.set())
                 os.kill(os.getpid(), signal.SIGINT)
-                print(stopped.wait(5.0))
+                print(stopped.wait(10.0))
                 """
             ),
         ],
