@@ -198,6 +198,7 @@ def test_after_clear_faults_a_fresh_command_needs_no_wait_for_telemetry() -> Non
     while not answer.done():
         rig.wait(0.005)
     assert answer.result(0) == "WATCHDOG"
+    assert rig.hw.latched_faults == p.Fault(0)  # the board said so: no frame needed
     rig.hw.set_inflation_target(80.0)  # at 1 Hz no telemetry has come since the clear
 
 

@@ -74,6 +74,22 @@ def test_while_not_commanding_every_command_is_refused_and_nothing_reaches_the_b
     assert hw.inflation_target_kpa == 0.0 and not hw.commanding
 
 
+def test_each_refusal_names_the_command_and_why() -> None:
+    rig, _ = inflated_then_stopped()
+    why = "refused: the driver is not commanding the board"
+    with pytest.raises(NotCommanding) as refused:
+        rig.hw.set_inflation_target(100.0)
+    texts = [str(refused.value)]
+    texts += [str(f.exception(0)) for f in (rig.hw.set_vacuum(True), rig.hw.set_vacuum(False))]
+    texts.append(str(rig.hw.clear_faults().exception(0)))
+    assert texts == [
+        f"inflation setpoint 100.0 kPa {why}",
+        f"vacuum on {why}",
+        f"vacuum off {why}",
+        f"clear_faults {why}",
+    ]
+
+
 def test_a_reconnect_while_not_commanding_runs_the_handshake_only() -> None:
     rig, stopped = inflated_then_stopped()
     sent = len(rig.host_frames)
