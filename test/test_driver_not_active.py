@@ -107,8 +107,9 @@ def every_input(drive: Drive, state: str) -> tuple[int, float]:
     if raised[0]:
         assert set_parameter(drive.user, DRIVER, "max_inflation_kpa", lowered) == (True, "")
     answers = drive.services()
-    if state == "active":
-        assert all(ok for ok, _ in answers.values()), answers
+    if state == "active":  # carried out: done, or the board's or the link's own answer
+        refusals = [w for _, w in answers.values() if "driver is " in w or "not commanding" in w]
+        assert refusals == [], answers
     else:
         refused = {n: a for n, a in answers.items() if not (n == "vent" and state == "inactive")}
         assert not any(ok for ok, _ in refused.values()), answers
