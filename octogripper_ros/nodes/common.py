@@ -197,8 +197,8 @@ def params_file_problem(path: str) -> str:
 def run_node(make: Callable[[], Node]) -> int:
     """Start rclpy, build the node, spin it until it is shut down (a lifecycle `shutdown` too).
 
-    SIGINT and SIGTERM stop it the same orderly way (nodes/stop_signals.py), exit status 0: the
-    node ends first (the driver vents and says so), the ROS context after it. So does an
+    SIGINT, SIGTERM and SIGHUP stop it the same orderly way (nodes/stop_signals.py), exit status
+    0: the node ends first (the driver vents and says so), the ROS context after it. So does an
     exception, which is then raised. A bad parameter or parameter file ends it with one clear
     line and exit status 2.
     """
@@ -255,7 +255,6 @@ def run_node(make: Callable[[], Node]) -> int:
         why = stop.result() if stop.done() else "the ROS context shut down"
     except ParameterError as exc:
         print(f"[{name}] error: {exc}", file=sys.stderr)
-        why = "a bad parameter"
         return 2
     except ExternalShutdownException:
         why = "the ROS context shut down"
