@@ -88,6 +88,7 @@ class Rig:
     link: LinkSettings = field(default_factory=LinkSettings)
     control: bool = True  # play the node's 50 Hz control timer (False: the test calls it)
     link_callback: bool = False  # link changes to `links` (on_link), else among `events`
+    commanding: bool = True  # start commanding once built, as driver_node does at activate
     clock: Clock = field(default_factory=Clock)
     plugged: bool = True
     host_inf: list[float] = field(default_factory=list)  # every INF value the host sent
@@ -119,7 +120,8 @@ class Rig:
             on_link=self._on_link if self.link_callback else None,
             clock=self.clock,
         )
-        self.hw.start_commanding()  # what driver_node does at activate
+        if self.commanding:
+            self.hw.start_commanding()
         self._host_dec, self._board_dec = p.FrameDecoder(), p.FrameDecoder()
         self.next_control = 0.0
         for board in self.boards.values():

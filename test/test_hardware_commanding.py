@@ -39,6 +39,17 @@ def inflated_then_stopped() -> tuple[Rig, int]:
     return rig, stopped
 
 
+def test_a_new_hardware_does_not_command_until_told_to() -> None:
+    rig = Rig(commanding=False)  # configured, never activated
+    assert not rig.hw.commanding and rig.hw.connected
+    with pytest.raises(NotCommanding):
+        rig.hw.set_inflation_target(50.0)
+    rig.hw.lower_max_inflation(200.0)
+    rig.wait(0.3)
+    assert commands(rig.host_frames, zero_setpoints=False) == []  # the handshake, LIM, HB
+    assert rig.board.envelope.max_inflation_kpa == 200.0
+
+
 def test_lowering_the_max_while_not_commanding_sends_the_limit_and_nothing_else() -> None:
     # The red team's find: after deactivate's vent, lowering 250 -> 150 sent INF,150.0 and the
     # board inflated to 150 kPa while the driver was inactive.
