@@ -17,6 +17,7 @@ from __future__ import annotations
 import errno
 import math
 from dataclasses import dataclass, field
+from typing import Any
 
 from octogripper_ros import protocol as p
 from octogripper_ros.hardware import GripperHardware, HardwareSettings
@@ -87,6 +88,7 @@ class Rig:
     link: LinkSettings = field(default_factory=LinkSettings)
     control: bool = True  # play the node's 50 Hz control timer (False: the test calls it)
     link_callback: bool = False  # link changes to `links` (on_link), else among `events`
+    commanding: bool = True  # start commanding once built, as driver_node does at activate
     clock: Clock = field(default_factory=Clock)
     plugged: bool = True
     host_inf: list[float] = field(default_factory=list)  # every INF value the host sent
@@ -118,6 +120,8 @@ class Rig:
             on_link=self._on_link if self.link_callback else None,
             clock=self.clock,
         )
+        if self.commanding:
+            self.hw.start_commanding()
         self._host_dec, self._board_dec = p.FrameDecoder(), p.FrameDecoder()
         self.next_control = 0.0
         for board in self.boards.values():
@@ -186,6 +190,29 @@ class Rig:
                     self.hw.control_step(now)
             if check:
                 self._check_board()
+
+    def play(self, name: str, *args: Any) -> bool:
+        """One of the operations the property tests share (the user's vacuum, vent and
+        clear_faults, time passing, the host stalling, the cable); False if `name` is none."""
+        hw = self.hw
+        match name:
+            case "vacuum":
+                hw.set_vacuum(args[0])  # refused or failed: the service reports it
+            case "vent":
+                hw.vent()
+            case "clear_faults":
+                hw.clear_faults()
+            case "wait":
+                self.wait(args[0])
+            case "stall":
+                self.wait(args[0], host_alive=False)
+            case "unplug":
+                self.plugged = False
+            case "plug":
+                self.plugged = True
+            case _:
+                return False
+        return True
 
     # --- the verdict --------------------------------------------------------------------------
 

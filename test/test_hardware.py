@@ -198,6 +198,7 @@ def test_after_clear_faults_a_fresh_command_needs_no_wait_for_telemetry() -> Non
     while not answer.done():
         rig.wait(0.005)
     assert answer.result(0) == "WATCHDOG"
+    assert rig.hw.latched_faults == p.Fault(0)  # the board said so: no frame needed
     rig.hw.set_inflation_target(80.0)  # at 1 Hz no telemetry has come since the clear
 
 
@@ -380,6 +381,7 @@ def test_before_the_link_is_up_nothing_is_latched_and_commands_fail_as_not_conne
     tmp_path,
 ) -> None:
     hw = GripperHardware(HardwareSettings(port=str(tmp_path / "none")), SerialPorts(115200))
+    hw.start_commanding()
     assert hw.latched_faults == p.Fault(0)
     state = hw.state()
     assert (state.link, state.faults, state.refused_setpoints) == (
@@ -390,6 +392,7 @@ def test_before_the_link_is_up_nothing_is_latched_and_commands_fail_as_not_conne
     assert state.link_message == "not started" and not state.healthy
     [report] = hw.link_report()
     assert report["lines"] == "inflation+vacuum" and report["board"] == ""
+    assert report["callback_errors"] == "0" and report["last_callback_error"] == ""
     assert report["reconnects"] == "0" and report["faults"] == "none"
     with pytest.raises(LinkLost):
         hw.set_vacuum(True).result(0)
@@ -425,9 +428,40 @@ def test_stopping_vents_the_board_and_says_nothing_more() -> None:
     rig.wait(0.3)
     assert rig.hw.wait_connected(0.0)
     events = len(rig.events)
-    rig.hw.stop()
+    assert rig.hw.stop() == "VENT sent, not yet confirmed by the board"  # none awaited
     assert rig.host_frames[-1].kind == "VENT"  # the last word on the wire
     rig.wait(0.05, check=False)
     assert rig.board.inflation_setpoint_kpa == 0.0
     assert rig.events[events:] == [] and not rig.hw.connected
     assert not rig.hw.wait_connected(0.01)
+
+
+def test_stopping_in_the_middle_of_a_reconnect_still_vents_and_says_so() -> None:
+    rig = Rig()
+    user_setpoint(rig, 100.0)
+    rig.wait(0.3)
+    rig.plugged = False  # the cable out and back: the board kept its 100 kPa
+    rig.wait(0.05)
+    rig.board.faults_injected.frozen = True  # and it does not answer the ID yet
+    rig.plugged = True
+    rig.wait(0.6)
+    assert rig.hw.state().link is LinkState.CONNECTING and rig.host_frames[-1].kind == "ID"
+    assert rig.hw.stop() == "VENT sent during the link's handshake, not confirmed"
+    assert rig.host_frames[-1].kind == "VENT"
+
+
+def test_stopping_with_the_link_down_says_it_could_not_vent() -> None:
+    rig = Rig()
+    rig.plugged = False
+    rig.wait(0.05)
+    sent = len(rig.host_frames)
+    assert rig.hw.stop().startswith("not vented (the link is down)")
+    assert rig.host_frames[sent:] == []
+
+
+def test_stopping_two_boards_says_what_became_of_each_vent() -> None:
+    rig = Rig(split=True)
+    rig.plugged = False  # both links down: neither can be vented
+    rig.wait(0.05)
+    down = "not vented (the link is down): the board vents by its own watchdog"
+    assert rig.hw.stop() == f"inf: {down}; vac: {down}"

@@ -16,14 +16,15 @@ from hypothesis import strategies as st
 from hypothesis_profiles import examples
 from sim_rig import Rig
 
-from octogripper_ros.hardware import FaultLatched, Line
+from octogripper_ros.hardware import FaultLatched, Line, NotCommanding
 from octogripper_ros.link import DeviceError, LinkState
 from octogripper_ros.safety import EnvelopeError, SafetyEnvelope
 
 
 def user_setpoint(rig: Rig, kpa: float) -> None:
     """What driver_node does with a setpoint message: accept it, or refuse it and count."""
-    inside = math.isfinite(kpa) and 0.0 <= kpa <= rig.envelope.max_inflation_kpa
+    # The envelope in force: the rig's, or lower if the test lowered the maximum since.
+    inside = math.isfinite(kpa) and 0.0 <= kpa <= rig.hw.envelope.max_inflation_kpa
     try:
         rig.hw.set_inflation_target(kpa)
     except EnvelopeError as exc:
@@ -32,6 +33,8 @@ def user_setpoint(rig: Rig, kpa: float) -> None:
     except FaultLatched as exc:
         assert rig.hw.latched_faults, "refused for a fault the host has not seen"
         rig.hw.refuse(str(exc))
+    except NotCommanding:
+        assert not rig.hw.commanding, "refused as not commanding while commanding"
     except DeviceError:
         assert rig.hw.clients[Line.INFLATION].state is not LinkState.CONNECTED
     else:
@@ -85,20 +88,8 @@ def test_no_command_sequence_drives_the_board_past_its_limits(
             case "hold":
                 user_setpoint(rig, envelope.max_inflation_kpa * args[0])
                 rig.wait(args[1])
-            case "vacuum":
-                hw.set_vacuum(args[0])  # refused or failed: the service reports it
-            case "vent":
-                hw.vent()
-            case "clear_faults":
-                hw.clear_faults()
-            case "wait":
-                rig.wait(args[0])
-            case "stall":
-                rig.wait(args[0], host_alive=False)
-            case "unplug":
-                rig.plugged = False
-            case "plug":
-                rig.plugged = True
+            case _:
+                assert rig.play(name, *args), name
         rig.wait(0.005)  # the I/O loops run between two user commands
         rig.check()
     rig.wait(0.5)  # whatever was commanded last has time to act
