@@ -10,6 +10,9 @@ machine's load does not enter it. For each scenario a fresh emulated board runs 
   limit at 115200 8N1 for 42-byte frames (274/s) and against simavr's own UART ceiling;
 - MCU load: the share of cycles awake, and the control cycle's cost in cycles (the probe pin
   D12 is high while it runs, interrupts included), idle and while both loops are working;
+- a flood: 0.5 s of back-to-back HB at wire speed while holding 100 kPa: the control cycle's
+  period and cost while it lasts, the answers dropped (the firmware's own count) and sent, the
+  telemetry rate;
 - latency: from a setpoint frame's last byte arriving to the valve output changing;
 - a chart (bench/out/firmware_boards.png): one command script on the simulated board and on
   both firmware builds, so the on-off valves' steps at low pressure can be seen.
@@ -18,6 +21,7 @@ machine's load does not enter it. For each scenario a fresh emulated board runs 
 from __future__ import annotations
 
 import argparse
+import itertools
 import statistics
 import tempfile
 import threading
@@ -84,6 +88,10 @@ class Trace:
                 case "s":
                     t.total, t.sleeping = numbers
         return t
+
+    def cycle_starts(self, start: int, end: int) -> list[int]:
+        """Cycles at which the probe pin rose (a control cycle began) within [start, end]."""
+        return [c for c, level in self.probe if level and start <= c <= end]
 
     def control_cycles(self, start: int = 0) -> list[int]:
         """Cycles the probe pin stayed high, per control cycle after `start`."""
@@ -155,7 +163,7 @@ class Host:
         raise TimeoutError("the board does not stream")
 
 
-def run(scenario, seconds: float) -> tuple[Trace, list[p.Frame]]:
+def run(scenario, seconds: float, board_out: list | None = None) -> tuple[Trace, list[p.Frame]]:
     with tempfile.TemporaryDirectory() as tmp:
         trace = Path(tmp) / "trace.txt"
         with EmulatedBoard(scene="empty", noise_kpa=0.3, seed=1, trace=trace) as board:
@@ -163,6 +171,8 @@ def run(scenario, seconds: float) -> tuple[Trace, list[p.Frame]]:
             try:
                 host.wait_streaming()
                 scenario(host, seconds)
+                if board_out is not None:
+                    board_out.append(board.answers_dropped())
             finally:
                 host.close()
         return Trace.read(trace), host.frames
@@ -221,6 +231,54 @@ def load(seconds: float) -> None:
             f"p99 {sorted(cycles)[int(0.99 * len(cycles))]}, max {max(cycles)} cycles "
             f"({100 * share:.1f} % of the MCU); awake {100 * awake:.1f} % of all cycles"
         )
+
+
+def flood() -> None:
+    print("== a flood: 0.5 s of back-to-back HB at wire speed, holding INF 100 kPa")
+    sent: list[int] = []
+
+    def scenario(host: Host, _s: float) -> None:
+        host.request("INF", "100.0")
+        host.heartbeat(0.5)
+        data = bytearray()
+        while len(data) < 0.5 * WIRE_BAUD / 10:
+            host.seq += 1
+            sent.append(host.seq)
+            data += p.encode(p.Frame(host.seq, "HB"))
+        host.port.write(data)
+        time.sleep(1.0)  # the emulated UART takes ~0.55 s to deliver it
+        host.heartbeat(0.3)
+
+    dropped: list[int] = []
+    trace, frames = run(scenario, 0.0, dropped)
+    # The flood: the longest run of host LFs that came back to back (a frame's byte time apart).
+    runs: list[list[int]] = [[]]
+    for lf in trace.host_lf:
+        if runs[-1] and lf - runs[-1][-1] > 20 * SIMAVR_BYTE_CYCLES:
+            runs.append([])
+        runs[-1].append(lf)
+    flood_lfs = max(runs, key=len)
+    start, end = flood_lfs[0], flood_lfs[-1]
+    starts = trace.cycle_starts(start, end)
+    periods = [b - a for a, b in itertools.pairwise(starts)]
+    costs = trace.control_cycles(start)[: len(starts)]
+    answered = sum(1 for f in frames if f.kind == "OK" and f.seq in set(sent))
+    tels = [
+        p.Telemetry.from_frame(f)
+        for f in frames
+        if f.kind == "TEL" and start <= int(f.fields[0]) * F_CPU // 1000 <= end
+    ]
+    span_s = (end - start) / F_CPU
+    print(
+        f"  {len(sent)} frames over {span_s:.2f} s of emulated UART: {answered} answered, "
+        f"{dropped[0]} dropped (the firmware's count), {len(sent) - answered - dropped[0]} lost"
+    )
+    print(
+        f"  control cycle period median {statistics.median(periods) / F_CPU * 1e6:.0f} us, "
+        f"max {max(periods) / F_CPU * 1e6:.0f} us; its cost median "
+        f"{statistics.median(costs):.0f}, max {max(costs)} cycles; "
+        f"{len(tels) / span_s:.0f} TEL/s meanwhile (RATE 100)"
+    )
 
 
 def latency(trials: int) -> None:
@@ -333,6 +391,7 @@ def main() -> None:
     args = parser.parse_args()
     telemetry(args.seconds)
     load(args.seconds)
+    flood()
     latency(args.trials)
     boards_chart()
 

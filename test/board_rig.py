@@ -68,6 +68,10 @@ class BoardUnderTest:
     def reboot(self) -> None:
         raise NotImplementedError
 
+    def answers_dropped(self) -> int:
+        """Answers the board dropped for want of room to send them, since its boot."""
+        raise NotImplementedError
+
     def stop(self) -> None:
         raise NotImplementedError
 
@@ -82,6 +86,9 @@ class SimUnderTest(BoardUnderTest):
 
     def reboot(self) -> None:
         self.board.reboot()
+
+    def answers_dropped(self) -> int:
+        return 0  # the simulated board has no transmit ring to fill: it answers every frame
 
     def stop(self) -> None:
         self.runner.stop()
@@ -98,6 +105,9 @@ class FirmwareUnderTest(BoardUnderTest):
 
     def reboot(self) -> None:
         self.board.reset()
+
+    def answers_dropped(self) -> int:
+        return self.board.answers_dropped()
 
     def rig(self, command: str) -> None:
         self.board.rig(command)
@@ -173,6 +183,17 @@ class WireHost:
 
     def write(self, data: bytes) -> None:
         self.port.write(data)
+
+    def flood(self, kind: str, seconds: float, baud: int = 115200) -> list[int]:
+        """Requests back to back, as many as `seconds` of the line at `baud` 8N1 carry, in one
+        write (the pty takes them at once; an emulated board's UART at its byte time)."""
+        seqs, data = [], bytearray()
+        while len(data) < seconds * baud / 10:
+            self.seq = p.next_seq(self.seq)
+            seqs.append(self.seq)
+            data += p.encode(p.Frame(self.seq, kind))
+        self.port.write(data)
+        return seqs
 
     def request(self, kind: str, *fields: str, timeout: float = 1.0) -> p.Frame:
         mark = self.mark()

@@ -256,3 +256,45 @@ def test_hostile_frames_are_never_answered_and_never_arm_the_watchdog(host: Wire
         else:
             assert answer.fields[0] in ("UNKNOWN", "ARGS"), (request, answer)
     assert ok(host, "HB") == ("HB",)
+
+
+def test_a_flood_at_wire_speed_keeps_the_loop_the_telemetry_and_whole_frames(
+    rig: tuple[BoardUnderTest, WireHost], host: WireHost
+) -> None:
+    # Answers are longer than requests: 0.5 s of back-to-back HB is more than the line can
+    # answer. The board must drop (and count) what it cannot send, never stall its loop.
+    board, _ = rig
+    ok(host, "LIM", "250", "1000", "120", "500")
+    ok(host, "INF", "100.0")
+    host.heartbeat_for(0.8)
+    ok(host, "HB")  # answers come in order: every earlier one is in
+    rejected = host.decoder.stats.rejected
+    mark = host.mark()
+    sent = host.flood("HB", 0.5)
+    for _ in range(5):  # the first answers after the flood may find the ring full too
+        sent.append(host.send("HB"))
+        try:
+            host.wait_answer(sent[-1], 1.5, mark)
+            break
+        except AssertionError:
+            continue
+    else:
+        raise AssertionError("no answer after the flood")
+    frames = host.since(mark)
+    answered = [r.frame for r in frames if r.frame.kind in ("OK", "ERR")]
+    assert all(a.kind == "OK" and a.fields == ("HB",) for a in answered)
+    seqs = [a.seq for a in answered]
+    assert seqs == sorted(set(seqs)) and set(seqs) <= set(sent)  # in order, once each
+    assert host.decoder.stats.rejected == rejected  # every frame sent went out whole
+    assert len(seqs) + board.answers_dropped() == len(sent)  # each unanswered one counted
+    host.heartbeat_for(0.5)  # the rate is read over the flood and a little after
+    tels = host.telemetry_since(mark)
+    # No reboot (the board clock and the TEL seq run on), the pressure held, the rate kept.
+    assert all(p.seq_distance(b.seq, a.seq) == 1 for a, b in itertools.pairwise(tels))
+    bad = [t for t in tels if not (t.status == INFLATING | ARMED and t.faults == 0)]
+    bad += [t for t in tels if abs(t.inflation_kpa - 100.0) >= 5.0]
+    assert not bad, bad
+    assert rate_hz(tels) >= 90.0
+    # And the host falls silent after it: the watchdog still vents.
+    tripped = host.wait_telemetry(lambda t: t.faults & 0x02, 2.0, "WATCHDOG latched")
+    assert tripped.status == VENTED

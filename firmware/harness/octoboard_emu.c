@@ -17,6 +17,8 @@
  * LF the firmware sent, "z C" a reset, and at the end "s TOTAL SLEEPING" cycles. */
 #define _GNU_SOURCE
 #include <errno.h>
+#include <fcntl.h>
+#include <gelf.h>
 #include <poll.h>
 #include <signal.h>
 #include <stdint.h>
@@ -50,6 +52,7 @@ static uint64_t sleeping_cycles;
 static int64_t wall_anchor_ns; /* wall time at emulated cycle 0 */
 static uint64_t lag_resets;
 static avr_irq_t *adc_irq;
+static uint32_t answers_dropped_addr; /* the firmware's tx_share.answers_dropped in data space */
 
 uint64_t now_cycles(void) { return cycle_base + avr->cycle; }
 
@@ -68,6 +71,43 @@ void die(const char *what)
     exit(1);
 }
 
+/* --- the firmware's own counters ------------------------------------------------------ */
+
+/* Data-space address of a global of the ELF (avr-gcc links RAM at 0x800000), 0 if absent. */
+static uint32_t data_symbol(const char *elf_path, const char *name)
+{
+    uint32_t addr = 0;
+    int fd = open(elf_path, O_RDONLY);
+    if (fd < 0 || elf_version(EV_CURRENT) == EV_NONE)
+        return 0;
+    Elf *e = elf_begin(fd, ELF_C_READ, NULL);
+    for (Elf_Scn *scn = NULL; e && (scn = elf_nextscn(e, scn)) != NULL;) {
+        GElf_Shdr sh;
+        if (!gelf_getshdr(scn, &sh) || sh.sh_type != SHT_SYMTAB)
+            continue;
+        Elf_Data *data = elf_getdata(scn, NULL);
+        for (size_t i = 0; data && i < sh.sh_size / sh.sh_entsize; i++) {
+            GElf_Sym sym;
+            const char *sym_name;
+            if (gelf_getsym(data, (int)i, &sym) && (sym_name = elf_strptr(e, sh.sh_link, sym.st_name))
+                && !strcmp(sym_name, name))
+                addr = (uint32_t)(sym.st_value & 0xFFFF);
+        }
+    }
+    if (e)
+        elf_end(e);
+    close(fd);
+    return addr;
+}
+
+static uint32_t answers_dropped(void)
+{
+    if (!answers_dropped_addr)
+        return 0;
+    const uint8_t *b = &avr->data[answers_dropped_addr]; /* little-endian, as the AVR stores it */
+    return (uint32_t)b[0] | (uint32_t)b[1] << 8 | (uint32_t)b[2] << 16 | (uint32_t)b[3] << 24;
+}
+
 /* --- plant ---------------------------------------------------------------------------- */
 
 #pragma pack(push, 1)
@@ -76,6 +116,7 @@ typedef struct {
     uint8_t valves; /* bit 0 fill, 1 exhaust closed, 2 vacuum generator, 3 vent closed */
     uint8_t reserved;
     float pwm_duty;
+    uint32_t answers_dropped; /* the firmware's count, for the rig's `counters` command */
 } plant_request_t;
 typedef struct {
     float inflation_ratio; /* sensor output / supply */
@@ -119,6 +160,7 @@ static void exchange_with_plant(void)
         .time_s = (double)now_cycles() / avr->frequency,
         .valves = wire_valves(),
         .pwm_duty = (float)wire_pwm_duty(),
+        .answers_dropped = answers_dropped(),
     };
     plant_reply_t rep;
     full_io(plant_fd, &req, sizeof(req), 1);
@@ -236,6 +278,7 @@ int main(int argc, char **argv)
     avr->vcc = avr->avcc = avr->aref = (uint32_t)SUPPLY_MV;
     avr->log = LOG_ERROR;
     avr->sleep = sleep_cb;
+    answers_dropped_addr = data_symbol(elf, "tx_share");
 
     wire_attach();
     adc_irq = avr_io_getirq(avr, AVR_IOCTL_ADC_GETIRQ, 0);
@@ -285,9 +328,11 @@ int main(int argc, char **argv)
         fclose(trace);
     }
     fprintf(stderr, "octoboard-emu: %.3f s emulated, %.1f %% asleep, %llu lag resets, "
-            "%llu bytes to nobody\n", (double)now_cycles() / avr->frequency,
+            "%llu bytes to nobody, %lu answers dropped since the last reset\n",
+            (double)now_cycles() / avr->frequency,
             100.0 * (double)sleeping_cycles / (double)(now_cycles() ? now_cycles() : 1),
-            (unsigned long long)lag_resets, (unsigned long long)wire_bytes_dropped());
+            (unsigned long long)lag_resets, (unsigned long long)wire_bytes_dropped(),
+            (unsigned long)answers_dropped());
     wire_close();
     return exit_code;
 }

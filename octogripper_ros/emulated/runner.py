@@ -105,14 +105,21 @@ class EmulatedBoard:
         """Press the MCU's reset button: the firmware restarts from its reset vector."""
         self.rig("reset")
 
-    def rig(self, command: str) -> None:
-        """Disturb the rig: 'sensor inflation open', 'fill-stuck on', 'leak 0.5', ..."""
+    def answers_dropped(self) -> int:
+        """Answers the firmware dropped for want of TX room since its last reset (its own
+        counter, read from the emulated MCU's RAM)."""
+        return int(self.rig("counters").split()[-1])
+
+    def rig(self, command: str) -> str:
+        """Disturb the rig: 'sensor inflation open', 'fill-stuck on', 'leak 0.5', ...; returns
+        the answer ('ok ...')."""
         if self._process is None or self._process.stdin is None:
             raise RuntimeError("the emulated board is not running")
         self._process.stdin.write(command.encode() + b"\n")
         answer = self._read_line(COMMAND_TIMEOUT_S)
         if not answer.startswith("ok"):
             raise RuntimeError(f"rig command {command!r}: {answer or 'no answer'}")
+        return answer
 
     def _read_line(self, timeout: float) -> str:
         assert self._process is not None and self._process.stdout is not None

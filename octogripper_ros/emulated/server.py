@@ -5,7 +5,9 @@ with the emulator never waits for another program's interpreter lock. The harnes
 socket pair every 0.5 ms of emulated time: "time, valves, PWM" -> "both sensors' outputs".
 Lines on stdin drive the rig (not the board): `reset` (the MCU's reset button), `sensor
 inflation|vacuum open|ok` (a cut wire), `fill-stuck on|off`, `exhaust-blocked on|off`,
-`leak <fraction per s>`; each is answered on stdout with `ok ...` or `error ...`.
+`leak <fraction per s>`; `counters` reads the firmware's own (`ok answers_dropped N`: answers it
+dropped for want of TX room since its last reset). Each is answered on stdout with `ok ...` or
+`error ...`.
 """
 
 from __future__ import annotations
@@ -29,7 +31,8 @@ from . import paths
 from .calibration import load_calibration
 from .plant import OUTPUTS, BoardPlant
 
-REQUEST = struct.Struct("<dBBf")  # emulated time s, valve bits, reserved, PWM duty 0..1
+# emulated time s, valve bits, reserved, PWM duty 0..1, the firmware's dropped-answer count
+REQUEST = struct.Struct("<dBBfI")
 REPLY = struct.Struct("<ff")  # inflation and vacuum sensor outputs / supply
 READY_TIMEOUT_S = 10.0
 
@@ -55,6 +58,7 @@ class Rig:
         self, plant: BoardPlant, harness: subprocess.Popen[bytes], sock: socket.socket
     ) -> None:
         self.plant, self.harness, self.sock = plant, harness, sock
+        self.answers_dropped = 0  # as the harness last read it from the firmware's RAM
 
     def serve(self) -> None:
         request = bytearray(REQUEST.size)
@@ -67,7 +71,7 @@ class Rig:
                 if n == 0:
                     return  # the harness ended
                 got += n
-            time_s, valves, _, duty = REQUEST.unpack(request)
+            time_s, valves, _, duty, self.answers_dropped = REQUEST.unpack(request)
             sock.sendall(REPLY.pack(*plant.step(time_s, valves, duty)))
 
     def command(self, line: str) -> str:
@@ -84,6 +88,8 @@ class Rig:
                 faults.exhaust_blocked = state == "on"
             case ["leak", rate]:
                 self.plant.world.set_leak(float(rate))
+            case ["counters"]:
+                return f"ok answers_dropped {self.answers_dropped}"
             case _:
                 return f"error unknown command {line.strip()!r}"
         return f"ok {line.strip()}"

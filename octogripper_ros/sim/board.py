@@ -9,6 +9,7 @@ when the host's heartbeat stops.
 
 from __future__ import annotations
 
+import bisect
 import math
 import struct
 from collections import deque
@@ -305,8 +306,7 @@ class SimBoard:
             flipped[len(flipped) // 2] ^= 0x04
             data = bytes(flipped)
         release = now + (self.faults_injected.response_delay_s if frame.kind != "TEL" else 0.0)
-        self._outbox.append((release, data))
-        self._outbox.sort(key=lambda item: item[0])
+        bisect.insort(self._outbox, (release, data), key=lambda item: item[0])  # after equals
 
     def _release(self, now: float) -> bytes:
         due = [data for t, data in self._outbox if t <= now]

@@ -26,7 +26,9 @@ void uart_init(void);
 bool uart_read(uint8_t *byte);
 bool uart_rx_pending(void);
 uint16_t uart_tx_free(void);
-void uart_write(const char *data, uint8_t len); /* waits for room if the ring is full */
+bool uart_write(const char *data, uint8_t len); /* all of it, or nothing if there is no room */
+uint16_t uart_tx_written(void);      /* where the next byte written goes, counted since boot */
+bool uart_tx_queued(uint16_t end);   /* the bytes written before `end` are not all gone yet */
 
 /* outputs.c: valves, PWM, probe, LED */
 void outputs_init(void); /* safe state: every valve de-energised */

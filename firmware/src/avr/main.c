@@ -12,10 +12,7 @@
 #include "control.h"
 #include "frame.h"
 #include "hw.h"
-
-/* A TEL goes out only if this much room is left in the TX ring, so an answer never waits
- * behind more than about two frames of telemetry. */
-#define TEL_ROOM (FRAME_MAX_LEN + 48)
+#include "tx_share.h"
 
 /* A hung loop must not leave valves energised: the MCU's own watchdog resets it (into the
  * safe state) if no control cycle has run for this long. */
@@ -26,6 +23,10 @@ static loop_state_t loops;
 static frame_decoder_t decoder;
 static measurement_t measured;
 static char answer[FRAME_MAX_LEN + 8];
+/* Answers dropped for want of TX room are counted in tx_share.answers_dropped (read it with a
+ * debugger; the emulator prints it when it stops). */
+tx_share_t tx_share;
+static uint16_t answer_end; /* uart_tx_written() after the last answer */
 
 /* After a watchdog reset the watchdog stays enabled at its shortest period: turn it off before
  * main() so start-up cannot be reset mid-way. */
@@ -50,15 +51,25 @@ static void control_cycle(void)
     probe(false);
 }
 
+/* Bytes until one frame is handled, or until the next control cycle is due: a stream of input,
+ * however fast, holds the cycle up by one request's work at most, and an answer that finds the
+ * TX ring full is dropped, never waited for. */
 static void handle_input(void)
 {
     uint8_t byte;
     frame_t frame;
-    while (uart_read(&byte)) {
+    while (!sensors_ready_pending() && uart_read(&byte)) {
         if (frame_decoder_feed(&decoder, byte, &frame)) {
-            uint8_t len = board_handle(&board, &frame, clock_ms(), clock_us(), answer,
+            uint32_t now_us = clock_us();
+            uint8_t len = board_handle(&board, &frame, clock_ms(), now_us, answer,
                                        sizeof(answer));
-            uart_write(answer, len);
+            bool tel_due = board_telemetry_due(&board, now_us);
+            bool queued = uart_tx_queued(answer_end);
+            if (tx_share_answer(&tx_share, uart_tx_free(), len, tel_due, queued)) {
+                uart_write(answer, len);
+                answer_end = uart_tx_written();
+            }
+            return;
         }
     }
 }
@@ -66,7 +77,7 @@ static void handle_input(void)
 static void send_telemetry(void)
 {
     uint32_t now_us = clock_us();
-    if (!board_telemetry_due(&board, now_us) || uart_tx_free() < TEL_ROOM)
+    if (!board_telemetry_due(&board, now_us) || !tx_share_telemetry(&tx_share, uart_tx_free()))
         return;
     uint8_t len = board_telemetry(&board, clock_ms(), now_us, &measured, answer, sizeof(answer));
     uart_write(answer, len);

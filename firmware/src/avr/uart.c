@@ -12,6 +12,8 @@ static volatile uint8_t rx_buf[RX_SIZE];
 static volatile uint8_t rx_head, rx_tail;
 static volatile uint8_t tx_buf[TX_SIZE];
 static volatile uint8_t tx_head, tx_tail; /* 8-bit indices: TX_SIZE 256 wraps by itself */
+static volatile uint16_t tx_moved;        /* bytes handed to the UART since boot (wraps) */
+static uint16_t tx_written;               /* bytes put in the ring since boot (wraps) */
 volatile uint16_t uart_rx_dropped;       /* ring full: bytes lost, as on any UART */
 
 void uart_init(void)
@@ -46,6 +48,7 @@ ISR(USART0_UDRE_vect)
     }
     UDR0 = tx_buf[tx_tail];
     tx_tail++;
+    tx_moved++;
 }
 
 bool uart_rx_pending(void)
@@ -69,17 +72,31 @@ uint16_t uart_tx_free(void)
     return (uint16_t)(TX_SIZE - 1 - used);
 }
 
-void uart_write(const char *data, uint8_t len)
+bool uart_write(const char *data, uint8_t len)
 {
-    for (uint8_t i = 0; i < len; i++) {
-        while (uart_tx_free() == 0) {
-            /* the UDRE interrupt drains the ring */
-        }
-        tx_buf[tx_head] = (uint8_t)data[i];
-        ATOMIC_BLOCK(ATOMIC_RESTORESTATE)
-        {
-            tx_head++;
-            UCSR0B |= (1 << UDRIE0);
-        }
+    /* Never waits for room: a frame goes in whole or not at all (only the main loop writes, so
+     * the room can only grow between this check and the copy). */
+    if (uart_tx_free() < len)
+        return false;
+    for (uint8_t i = 0; i < len; i++)
+        tx_buf[(uint8_t)(tx_head + i)] = (uint8_t)data[i];
+    ATOMIC_BLOCK(ATOMIC_RESTORESTATE)
+    {
+        tx_head = (uint8_t)(tx_head + len);
+        UCSR0B |= (1 << UDRIE0);
     }
+    tx_written = (uint16_t)(tx_written + len);
+    return true;
+}
+
+uint16_t uart_tx_written(void)
+{
+    return tx_written;
+}
+
+bool uart_tx_queued(uint16_t end)
+{
+    uint16_t moved;
+    ATOMIC_BLOCK(ATOMIC_RESTORESTATE) { moved = tx_moved; }
+    return (int16_t)(end - moved) > 0;
 }
