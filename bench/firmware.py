@@ -10,7 +10,8 @@ machine's load does not enter it. For each scenario a fresh emulated board runs 
   limit at 115200 8N1 for 42-byte frames (274/s) and against simavr's own UART ceiling;
 - MCU load: the share of cycles awake, and the control cycle's cost in cycles (the probe pin
   D12 is high while it runs, interrupts included), idle and while both loops are working;
-- a flood: 0.5 s of back-to-back HB at wire speed while holding 100 kPa: the control cycle's
+- floods: 0.5 s of back-to-back HB (answers longer than requests) and of LIM frames whose four
+  fields take the longest arithmetic, at wire speed while holding 100 kPa: the control cycle's
   period and cost while it lasts, the answers dropped (the firmware's own count) and sent, the
   telemetry rate;
 - latency: from a setpoint frame's last byte arriving to the valve output changing;
@@ -153,6 +154,19 @@ class Host:
             self.request("HB")
             time.sleep(0.1)
 
+    def board_time_ms(self) -> int:
+        """The board clock of the newest TEL frame."""
+        with self._lock:
+            tel = next(f for f in reversed(self.frames) if f.kind == "TEL")
+        return p.Telemetry.from_frame(tel).board_time_ms
+
+    def wait_board_time(self, ms: float, timeout: float = 60.0) -> None:
+        deadline = time.monotonic() + timeout
+        while self.board_time_ms() < ms:
+            if time.monotonic() > deadline:
+                raise TimeoutError(f"the board's clock did not reach {ms:.0f} ms")
+            time.sleep(0.02)
+
     def wait_streaming(self) -> None:
         deadline = time.monotonic() + 5.0
         while time.monotonic() < deadline:
@@ -233,20 +247,26 @@ def load(seconds: float) -> None:
         )
 
 
-def flood() -> None:
-    print("== a flood: 0.5 s of back-to-back HB at wire speed, holding INF 100 kPa")
+HOSTILE = "1.234567890123456789e-38"  # 19 digits, far below 1: the longest arithmetic a field asks
+
+
+def flood(kind: str = "HB", fields: tuple[str, ...] = (), seconds: float = 0.5) -> None:
+    print(f"== a flood: {seconds} s of back-to-back {kind} {','.join(fields)} at wire speed")
     sent: list[int] = []
 
     def scenario(host: Host, _s: float) -> None:
         host.request("INF", "100.0")
         host.heartbeat(0.5)
         data = bytearray()
-        while len(data) < 0.5 * WIRE_BAUD / 10:
+        while len(data) < seconds * WIRE_BAUD / 10:
             host.seq += 1
             sent.append(host.seq)
-            data += p.encode(p.Frame(host.seq, "HB"))
+            data += p.encode(p.Frame(host.seq, kind, fields))
+        before = host.board_time_ms()
         host.port.write(data)
-        time.sleep(1.0)  # the emulated UART takes ~0.55 s to deliver it
+        # The emulated UART delivers 10 695 bytes/s of emulated time; a loaded machine runs the
+        # emulation slower than the wall: wait for the board's own clock.
+        host.wait_board_time(before + 1000 * len(data) / (F_CPU / SIMAVR_BYTE_CYCLES) + 200)
         host.heartbeat(0.3)
 
     dropped: list[int] = []
@@ -254,7 +274,7 @@ def flood() -> None:
     # The flood: the longest run of host LFs that came back to back (a frame's byte time apart).
     runs: list[list[int]] = [[]]
     for lf in trace.host_lf:
-        if runs[-1] and lf - runs[-1][-1] > 20 * SIMAVR_BYTE_CYCLES:
+        if runs[-1] and lf - runs[-1][-1] > 2 * p.MAX_FRAME_LEN * SIMAVR_BYTE_CYCLES:
             runs.append([])
         runs[-1].append(lf)
     flood_lfs = max(runs, key=len)
@@ -262,7 +282,7 @@ def flood() -> None:
     starts = trace.cycle_starts(start, end)
     periods = [b - a for a, b in itertools.pairwise(starts)]
     costs = trace.control_cycles(start)[: len(starts)]
-    answered = sum(1 for f in frames if f.kind == "OK" and f.seq in set(sent))
+    answered = sum(1 for f in frames if f.kind in ("OK", "ERR") and f.seq in set(sent))
     tels = [
         p.Telemetry.from_frame(f)
         for f in frames
@@ -271,7 +291,8 @@ def flood() -> None:
     span_s = (end - start) / F_CPU
     print(
         f"  {len(sent)} frames over {span_s:.2f} s of emulated UART: {answered} answered, "
-        f"{dropped[0]} dropped (the firmware's count), {len(sent) - answered - dropped[0]} lost"
+        f"{dropped[0]} dropped (the firmware's count), {len(sent) - answered - dropped[0]} lost "
+        f"(bytes past a full RX ring: the board was busy)"
     )
     print(
         f"  control cycle period median {statistics.median(periods) / F_CPU * 1e6:.0f} us, "
@@ -392,6 +413,7 @@ def main() -> None:
     telemetry(args.seconds)
     load(args.seconds)
     flood()
+    flood("LIM", (HOSTILE,) * 4)
     latency(args.trials)
     boards_chart()
 

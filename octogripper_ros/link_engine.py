@@ -356,7 +356,7 @@ class LinkEngine:
         if frame.kind == p.Kind.ERROR:
             self.stats.refused += 1
             code = frame.fields[0] if frame.fields else "?"
-            text = frame.fields[1] if len(frame.fields) > 1 else ""
+            text = ",".join(frame.fields[1:])  # a board that put ',' in its text: read it all
             refused = RequestRefused(
                 f"board on {self.port} refused {current.kind}: {code} {text}".rstrip(), code
             )

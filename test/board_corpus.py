@@ -34,6 +34,18 @@ HARMLESS = (
 )
 
 
+# Fields at the edges, for both boards' answers: rounding ties of "%.1f" and "%g", each limit
+# and a hair past it, the ends of a 32-bit float's range, digits a float cannot hold, the
+# syntax's corners.
+FIELD_EDGES = (
+    "0.25", "0.35", "0.45", "-0.04", "-0.05", "250.05", "0.1000005", "3.14159265358979",
+    "300", "300.00001", "300.0001", "-80.00001", "-80.0001", "2000.0001", "49.99999", "50",
+    "10000.001", "5000.0001", "120.00001", "999999.5", "16777217", "1e-39", "-1e-39", "-0",
+    "1.1754943e-38", "3.4028235e38", "3.40282357e38", "-3.4028235e38", "1.2345678901234567891",
+    "0" * 30 + "1", "1" + "0" * 30, "1e99999", " 5 ", "1_0", "+.5", "5.", "", "1e", "1__0",
+)  # fmt: skip
+
+
 @dataclass(frozen=True)
 class Piece:
     data: bytes

@@ -13,7 +13,7 @@ import time
 from collections.abc import Iterator
 
 import pytest
-from board_corpus import corpus, reference_decode
+from board_corpus import FIELD_EDGES, corpus, reference_decode
 from board_rig import (
     BoardUnderTest,
     FirmwareUnderTest,
@@ -25,6 +25,9 @@ from board_rig import (
 )
 
 from octogripper_ros import protocol as p
+from octogripper_ros.sim.board import SimBoard
+from octogripper_ros.sim.scene import load_scene
+from octogripper_ros.sim.world import GripperParams, SimWorld
 
 INFLATING, VACUUM_ON, VENTED, ARMED = 0x01, 0x02, 0x04, 0x08
 
@@ -298,3 +301,34 @@ def test_a_flood_at_wire_speed_keeps_the_loop_the_telemetry_and_whole_frames(
     # And the host falls silent after it: the watchdog still vents.
     tripped = host.wait_telemetry(lambda t: t.faults & 0x02, 2.0, "WATCHDOG latched")
     assert tripped.status == VENTED
+
+
+def field_edge_requests() -> list[tuple[str, tuple[str, ...]]]:
+    """Every request kind with every field edge, and every LIM field past its bound: under a
+    LIM of 100 kPa, so no INF the board takes inflates the rig far."""
+    requests: list[tuple[str, tuple[str, ...]]] = [("LIM", ("100", "1000", "120", "500"))]
+    requests += [(kind, (text,)) for kind in ("INF", "VAC", "RATE") for text in FIELD_EDGES]
+    requests += [("RATE", ("100",)), ("INF", ("50",))]
+    for position in range(4):
+        for text in ("0", "-1", "301", "5001", "121", "49", "10001", "abc", "1e39", "40", "60"):
+            fields = ["100", "1000", "120", "500"]
+            fields[position] = text
+            requests.append(("LIM", tuple(fields)))
+    requests += [("ID", ()), ("CLR", ()), ("HB", ("1",)), ("VENT", ("x",)), ("NOPE", ())]
+    return [*requests, ("VENT", ())]
+
+
+def test_every_field_edge_and_refusal_is_answered_word_for_word_as_the_simulated_board(
+    host: WireHost,
+) -> None:
+    # The firmware's answers over the wire, from the ELF that is flashed (not the host build):
+    # the same fields, the same digits, the same error texts as the simulated board's.
+    reference = SimBoard(SimWorld(GripperParams(), load_scene("empty")))
+    for kind, fields in field_edge_requests():
+        reference.receive(p.encode(p.Frame(1, kind, fields)), 0.0)
+        (expected,) = [f for f in p.FrameDecoder().feed(reference.tick(0.0)) if f.kind != "TEL"]
+        got = host.request(kind, *fields)
+        if kind == "ID":  # the model names the board
+            expected = p.Frame(1, "OK", expected.fields[:1] + expected.fields[2:])
+            got = p.Frame(got.seq, got.kind, got.fields[:1] + got.fields[2:])
+        assert (got.kind, got.fields) == (expected.kind, expected.fields), (kind, fields)

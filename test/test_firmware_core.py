@@ -12,14 +12,14 @@ import re
 import subprocess
 
 import pytest
-from board_corpus import corpus, reference_decode
+from board_corpus import FIELD_EDGES, corpus, reference_decode
 from firmware_core import CBoard, CDecoder, library, protocol_md
 from hypothesis import given, settings
 from hypothesis import strategies as st
 
 from octogripper_ros import protocol as p
 from octogripper_ros.emulated.paths import OUTPUTS, built, firmware_dir
-from octogripper_ros.sim.board import MAX_ERROR_TEXT, SimBoard, fit_text
+from octogripper_ros.sim.board import MAX_ERROR_TEXT, BoardConfig, SimBoard, fit_text
 from octogripper_ros.sim.scene import load_scene
 from octogripper_ros.sim.world import GripperParams, SensorParams, SimWorld
 
@@ -116,16 +116,25 @@ kpa = st.floats(-120.0, 350.0, width=32).map(lambda v: f"{v:.1f}")
 # The board computes in 32-bit floats: values it cannot hold are outside this comparison.
 g = st.floats(-10.0, 12_000.0, width=32).map(lambda v: f"{v:g}")
 texts = st.text(st.sampled_from("0123456789.-+eE_ abc"), max_size=6)
+float32s = st.floats(width=32, allow_nan=False, allow_infinity=False)
+edge = st.one_of(
+    st.sampled_from(FIELD_EDGES),
+    float32s.map(repr),
+    float32s.map(lambda v: f"{v:.9g}"),
+    st.floats(-100.0, 400.0, width=32).map(lambda v: f"{v:.2f}"),
+)
+field = st.one_of(kpa, g, edge)
+SILENCE = ("WAIT", ())  # no frame for 600 ms: the watchdog trips, and INF/VAC meet FAULT
 requests = st.one_of(
-    st.tuples(st.just("INF"), st.tuples(kpa)),
-    st.tuples(st.just("VAC"), st.tuples(kpa)),
-    st.tuples(st.just("RATE"), st.tuples(g)),
-    st.tuples(st.just("LIM"), st.tuples(g, g, g, g)),
+    st.tuples(st.sampled_from(["INF", "VAC", "RATE"]), st.tuples(field)),
+    st.tuples(st.just("LIM"), st.tuples(field, field, field, field)),
     st.tuples(st.just("LIM"), st.tuples(kpa, st.just("1000"), st.just("120"), st.just("500"))),
+    st.tuples(st.just("LIM"), st.tuples(st.just("250"), g, g, g)),
     st.tuples(st.sampled_from(["ID", "HB", "VENT", "CLR"]), st.just(())),
+    st.just(SILENCE),
     st.tuples(
-        st.sampled_from(["INF", "VAC", "RATE", "LIM", "HB", "NOPE", "OK"]),
-        st.lists(texts, max_size=4).map(tuple),
+        st.sampled_from(["INF", "VAC", "RATE", "LIM", "HB", "CLR", "NOPE", "OK", "ERR", "TEL"]),
+        st.lists(texts, max_size=5).map(tuple),
     ),
 )
 
@@ -135,40 +144,64 @@ def _answers(data: bytes) -> list[p.Frame]:
 
 
 def _comparable(frame: p.Frame) -> tuple:
-    if frame.kind == "ERR":
-        return frame.seq, "ERR", frame.fields[0]  # the host acts on the code, not the text
-    if frame.fields[:1] == ("ID",):
+    if frame.fields[:1] == ("ID",):  # the model names the board; the rest is the same
         model, *rest = frame.fields[1:]
         return frame.seq, "OK", "ID", model.startswith("octoboard"), *rest
-    return frame.seq, "OK", *frame.fields
+    return frame.seq, frame.kind, *frame.fields  # an ERR's text included, word for word
 
 
-def _assert_both_boards_answer_alike(sequence: list[tuple[str, tuple[str, ...]]]) -> None:
+BUILDS = {"INF+VAC": LIB, "VAC": library("libocto_core_vac.so")}
+
+
+def _assert_both_boards_answer_alike(
+    sequence: list[tuple[str, tuple[str, ...]]], lines: str = "INF+VAC"
+) -> None:
     world = SimWorld(GripperParams(), load_scene("empty"), inflation_sensor=SensorParams(0.0))
-    sim, c = SimBoard(world), CBoard(LIB)
+    sim = SimBoard(world, BoardConfig(lines=frozenset(lines.split("+"))))
+    sim.faults_injected.no_dwell_limit = True  # the C board's rig reads 0 kPa: no dwell there
+    c = CBoard(BUILDS[lines])
+    now_ms = 0
     for seq, (kind, fields) in enumerate(sequence, start=1):
+        if (kind, fields) == SILENCE:
+            now_ms += 600
+            sim.tick(now_ms / 1000.0)
+            c.control(now_ms)
+            continue
         data = p.encode(p.Frame(seq, kind, fields))
-        sim.receive(data, 0.0)
-        expected = [_comparable(f) for f in _answers(sim.tick(0.0))]
-        got = [_comparable(f) for f in _answers(c.receive(data))]
+        sim.receive(data, now_ms / 1000.0)
+        expected = [_comparable(f) for f in _answers(sim.tick(now_ms / 1000.0))]
+        got = [_comparable(f) for f in _answers(c.receive(data, now_ms))]
         assert got == expected, (kind, fields)
 
 
-@settings(max_examples=150, deadline=None)
-@given(st.lists(requests, min_size=1, max_size=25))
+@settings(max_examples=300, deadline=None)
+@given(st.lists(requests, min_size=1, max_size=25), st.sampled_from(sorted(BUILDS)))
 def test_the_c_board_answers_every_request_as_the_simulated_board(
-    sequence: list[tuple[str, tuple[str, ...]]],
+    sequence: list[tuple[str, tuple[str, ...]]], lines: str
 ) -> None:
-    _assert_both_boards_answer_alike(sequence)
+    _assert_both_boards_answer_alike(sequence, lines)
 
 
 @pytest.mark.parametrize("kind", ["INF", "VAC", "RATE"])
-@pytest.mark.parametrize(
-    "text", ["1E100", "-1e400", "1e-50", "-1e-50", "1e-40", "1.2e-38", "3.4e38", "inf", "nan"]
-)
-def test_numbers_at_the_edges_of_a_32_bit_float_are_answered_alike(kind: str, text: str) -> None:
-    # Hypothesis once found INF 1E100 answered ARGS by the C board and RANGE by the sim.
+@pytest.mark.parametrize("text", [*FIELD_EDGES, "1E100", "-1e400", "1e-50", "3.4e38", "inf", "nan"])
+def test_numbers_at_the_edges_are_answered_alike(kind: str, text: str) -> None:
+    # Hypothesis once found INF 1E100 answered ARGS by the C board and RANGE by the sim; an
+    # outside check INF 0.25 echoed 0.2 and 0.3, INF 3.4028235e38 RANGE and ARGS.
     _assert_both_boards_answer_alike([(kind, (text,))])
+
+
+@pytest.mark.parametrize("position", range(4))
+@pytest.mark.parametrize("text", ["0", "-1", "301", "5001", "121", "49", "10001", "abc", "1e39"])
+def test_every_lim_field_is_refused_alike(position: int, text: str) -> None:
+    fields = ["250", "1000", "120", "500"]
+    fields[position] = text
+    _assert_both_boards_answer_alike([("INF", ("120.0",)), ("LIM", tuple(fields))])
+
+
+def test_latched_faults_are_named_alike() -> None:
+    _assert_both_boards_answer_alike(
+        [("HB", ()), SILENCE, ("INF", ("1.0",)), ("VAC", ("-1.0",)), ("INF", ("0",)), ("CLR", ())]
+    )
 
 
 def _refusal_text(kind: str, *fields: str) -> str:
@@ -183,13 +216,13 @@ def _refusal_text(kind: str, *fields: str) -> str:
 )
 def test_a_long_refusal_text_is_cut_at_a_word_as_the_simulated_board_cuts_it(field: str) -> None:
     text = _refusal_text("INF", field)
-    assert text == fit_text(f"value {field} is not a finite number")
+    assert text == fit_text(f"value '{field}' is not a decimal number")
     assert len(text) <= MAX_ERROR_TEXT
 
 
-@pytest.mark.parametrize("value, shown", [("1e30", "1e+30"), ("-2.5e7", "-2.5e+07")])
-def test_a_huge_value_is_named_as_it_was_sent_not_saturated(value: str, shown: str) -> None:
-    assert f"setpoint {shown} kPa" in _refusal_text("INF", value)
+@pytest.mark.parametrize("value", ["1e30", "-2.5e7", "300.0001", "1_000"])
+def test_a_refused_value_is_named_as_it_was_sent_not_rounded(value: str) -> None:
+    assert _refusal_text("INF", f" {value} ").startswith(f"INF {value} kPa ")
 
 
 @pytest.mark.parametrize(

@@ -145,6 +145,20 @@ def test_refusals_are_counted_and_name_the_code_and_the_text() -> None:
     assert wire.engine.stats.refused == 3
 
 
+def test_a_refusal_text_with_a_comma_in_it_is_read_whole() -> None:
+    # PROTOCOL.md forbids ',' in the text; a board that sends one anyway (the reference firmware
+    # once did) splits it into fields, and the reason must not be cut at the first.
+    wire = Wire()
+    wire.connect()
+    request = wire.request("INF", "10.0")
+    [frame] = wire.poll(0.001)
+    reason = ("RANGE", "max", " ramp and dwell must be above 0")
+    wire.answer(frame, p.Frame(frame.seq, p.Kind.ERROR, reason))
+    error = request.future.exception(timeout=0)
+    assert isinstance(error, RequestRefused) and error.code == "RANGE"
+    assert str(error) == "board on test refused INF: RANGE max, ramp and dwell must be above 0"
+
+
 def test_a_request_resent_after_a_vent_gets_all_its_tries_again() -> None:
     wire = Wire()
     wire.connect()

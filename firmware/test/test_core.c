@@ -75,7 +75,7 @@ static const struct {
     {"$9,VAC,-60.0*A774\n", "9 VAC 1"},
     {"$9,OK,VAC,-60.0*E73E\n", "9 OK 2"},
     {"$10,INF,320.0*BD0C\n", "10 INF 1"},
-    {"$10,ERR,RANGE,inflation setpoint 320.0 kPa exceeds the hard cap 300 kPa*CA4C\n",
+    {"$10,ERR,RANGE,INF 320.0 kPa exceeds the hard cap 300 kPa*3DB5\n",
      "10 ERR 2"},
     {"$202,TEL,2019,250.0,-40.9,0B,00*19CA\n", "202 TEL 5"},
     {"$203,TEL,2029,236.7,-34.9,04,02*7AE8\n", "203 TEL 5"},
@@ -163,9 +163,9 @@ static void test_numbers(void)
                                 "1e999", "1__0", "_1", "1_", "1 0", "- 1"};
     float v;
     for (size_t i = 0; i < sizeof(GOOD) / sizeof(GOOD[0]); i++)
-        CHECK(parse_number(GOOD[i], &v), "refused '%s'", GOOD[i]);
+        CHECK(parse_number(GOOD[i], &v) == NUMBER_OK, "refused '%s'", GOOD[i]);
     for (size_t i = 0; i < sizeof(BAD) / sizeof(BAD[0]); i++)
-        CHECK(!parse_number(BAD[i], &v), "accepted '%s'", BAD[i]);
+        CHECK(parse_number(BAD[i], &v) != NUMBER_OK, "accepted '%s'", BAD[i]);
 }
 
 int main(void)

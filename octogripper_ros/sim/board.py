@@ -10,25 +10,18 @@ when the host's heartbeat stops.
 from __future__ import annotations
 
 import bisect
-import math
-import struct
 from collections import deque
 from dataclasses import dataclass, field, replace
 
 from .. import protocol as p
-from ..safety import (
-    HARD_CAP_INFLATION_KPA,
-    DwellMonitor,
-    EnvelopeError,
-    RampLimiter,
-    SafetyEnvelope,
-)
+from ..safety import HARD_CAP_INFLATION_KPA, DwellMonitor, RampLimiter, SafetyEnvelope
+from . import float32
+from .float32 import format_g, format_tenths
 from .world import SimWorld
-
-FLOAT32_MIN_NORMAL = 1.1754943508222875e-38  # FLT_MIN: the smallest normal 32-bit float
 
 FIRMWARE_VERSION = "1.0.0"
 MAX_TELEMETRY_HZ = 2000.0
+WATCHDOG_MIN_MS, WATCHDOG_MAX_MS = 50.0, 10_000.0
 OVERPRESSURE_MARGIN_KPA = 10.0
 FIRMWARE_RAMP_KPA_PER_S = 5000.0  # fast enough for the paper's 0.3 s full bend
 
@@ -127,84 +120,109 @@ class SimBoard:
             case p.Kind.HEARTBEAT:
                 return (kind,)
             case p.Kind.SET_INFLATION:
-                self._need_line("INF")
-                if values[0] != 0.0:  # zero is always allowed: it is the safe direction
-                    self._need_no_fault(kind)
-                try:
-                    self.inflation_setpoint_kpa = self.envelope.check_inflation(values[0])
-                except EnvelopeError as exc:
-                    raise _Refusal(p.ErrorCode.RANGE, str(exc)) from exc
-                return (kind, p.format_kpa(self.inflation_setpoint_kpa))
+                self.inflation_setpoint_kpa = self._inflation(values[0], args[0])
+                return (kind, format_tenths(self.inflation_setpoint_kpa))
             case p.Kind.SET_VACUUM:
-                self._need_line("VAC")
-                if values[0] != 0.0:
-                    self._need_no_fault(kind)
-                try:
-                    self.vacuum_setpoint_kpa = self.envelope.check_vacuum(values[0])
-                except EnvelopeError as exc:
-                    raise _Refusal(p.ErrorCode.RANGE, str(exc)) from exc
+                self.vacuum_setpoint_kpa = self._vacuum(values[0], args[0])
                 self.world.vacuum.level_kpa = self.vacuum_setpoint_kpa
-                return (kind, p.format_kpa(self.vacuum_setpoint_kpa))
+                return (kind, format_tenths(self.vacuum_setpoint_kpa))
             case p.Kind.VENT:
                 self._vent()
                 return (kind,)
             case p.Kind.SET_RATE:
                 if not 0.0 <= values[0] <= MAX_TELEMETRY_HZ:
-                    raise _Refusal(p.ErrorCode.RANGE, f"rate must be 0..{MAX_TELEMETRY_HZ:.0f} Hz")
+                    raise _Refusal(
+                        p.ErrorCode.RANGE,
+                        f"rate {_sent(args[0])} Hz is outside 0..{format_g(MAX_TELEMETRY_HZ)} Hz",
+                    )
                 self.publish_rate_hz = values[0]
                 self._next_telemetry = now
-                return (kind, f"{self.publish_rate_hz:g}")
+                return (kind, format_g(self.publish_rate_hz))
             case p.Kind.SET_LIMITS:
-                return self._set_limits(values)
+                return self._set_limits(values, args)
             case p.Kind.CLEAR_FAULTS:
                 cleared, self.faults = self.faults, p.Fault(0)
                 return (kind, f"{int(cleared):02X}")
         raise _Refusal(p.ErrorCode.UNKNOWN, f"unknown request {kind}")  # pragma: no cover
 
-    def _set_limits(self, values: tuple[float, ...]) -> tuple[str, ...]:
+    def _inflation(self, kpa: float, sent: str) -> float:
+        """The setpoint if this board may take it; the checks and texts of board.c."""
+        self._need_line("INF")
+        if kpa != 0.0:  # zero is always allowed: it is the safe direction
+            self._need_no_fault(p.Kind.SET_INFLATION)
+        what = f"INF {_sent(sent)} kPa"
+        if kpa < 0.0:
+            raise _Refusal(p.ErrorCode.RANGE, f"{what} is below 0 (gauge)")
+        if kpa > HARD_CAP_INFLATION_KPA:
+            cap = format_g(HARD_CAP_INFLATION_KPA)
+            raise _Refusal(p.ErrorCode.RANGE, f"{what} exceeds the hard cap {cap} kPa")
+        if kpa > self.envelope.max_inflation_kpa:
+            most = format_g(self.envelope.max_inflation_kpa)
+            raise _Refusal(p.ErrorCode.RANGE, f"{what} exceeds the LIM maximum {most} kPa")
+        return kpa
+
+    def _vacuum(self, kpa: float, sent: str) -> float:
+        self._need_line("VAC")
+        if kpa != 0.0:
+            self._need_no_fault(p.Kind.SET_VACUUM)
+        what = f"VAC {_sent(sent)} kPa"
+        if kpa > 0.0:
+            raise _Refusal(p.ErrorCode.RANGE, f"{what} is above 0 (gauge)")
+        floor = format_g(self.envelope.min_vacuum_kpa)
+        if kpa < self.envelope.min_vacuum_kpa:
+            raise _Refusal(p.ErrorCode.RANGE, f"{what} is deeper than the floor {floor} kPa")
+        return kpa
+
+    def _set_limits(self, values: tuple[float, ...], sent: tuple[str, ...]) -> tuple[str, ...]:
         max_kpa, ramp, dwell, watchdog_timeout_ms = values
         base = self.config.envelope
         # The host may tighten the board's limits, never loosen them past the firmware's own.
-        if (
-            max_kpa > base.max_inflation_kpa
-            or ramp > base.ramp_kpa_per_s
-            or (dwell > base.max_dwell_s)
-        ):
-            raise _Refusal(p.ErrorCode.RANGE, "limits may only be tightened")
-        if not 50.0 <= watchdog_timeout_ms <= 10_000.0:
-            raise _Refusal(p.ErrorCode.RANGE, "watchdog timeout must be 50..10000 ms")
-        if self.inflation_setpoint_kpa > max_kpa:
-            raise _Refusal(p.ErrorCode.RANGE, "inflation setpoint is above the new maximum")
-        try:
-            envelope = replace(
-                base,
-                max_inflation_kpa=max_kpa,
-                ramp_kpa_per_s=ramp,
-                max_dwell_s=dwell,
-                dwell_threshold_kpa=min(base.dwell_threshold_kpa, max_kpa / 2),
+        fields = (
+            ("max inflation", max_kpa, sent[0], "kPa", base.max_inflation_kpa),
+            ("ramp", ramp, sent[1], "kPa/s", base.ramp_kpa_per_s),
+            ("max dwell", dwell, sent[2], "s", base.max_dwell_s),
+        )
+        for what, value, text, unit, most in fields:
+            if value > most:
+                raise _Refusal(
+                    p.ErrorCode.RANGE,
+                    f"{what} {_sent(text)} {unit} exceeds the board's {format_g(most)} {unit}",
+                )
+        if not WATCHDOG_MIN_MS <= watchdog_timeout_ms <= WATCHDOG_MAX_MS:
+            raise _Refusal(
+                p.ErrorCode.RANGE,
+                f"watchdog timeout {_sent(sent[3])} ms is outside "
+                f"{format_g(WATCHDOG_MIN_MS)}..{format_g(WATCHDOG_MAX_MS)} ms",
             )
-        except EnvelopeError as exc:
-            raise _Refusal(p.ErrorCode.RANGE, str(exc)) from exc
+        if self.inflation_setpoint_kpa > max_kpa:
+            raise _Refusal(
+                p.ErrorCode.RANGE,
+                f"INF setpoint {format_g(self.inflation_setpoint_kpa)} kPa is above the "
+                f"new maximum {_sent(sent[0])} kPa",
+            )
+        for what, value, text, unit, _ in fields:
+            if not value > 0.0:
+                raise _Refusal(p.ErrorCode.RANGE, f"{what} {_sent(text)} {unit} must be above 0")
+        envelope = replace(
+            base,
+            max_inflation_kpa=max_kpa,
+            ramp_kpa_per_s=ramp,
+            max_dwell_s=dwell,
+            dwell_threshold_kpa=min(base.dwell_threshold_kpa, max_kpa / 2),
+        )
         self.envelope = envelope
         self.ramp.ramp_kpa_per_s = ramp
         self.dwell.envelope = envelope  # keeps its timer: repeating LIM cannot reset the dwell
         self.watchdog_timeout_ms = watchdog_timeout_ms
-        return (p.Kind.SET_LIMITS, *(f"{v:g}" for v in values))
+        return (p.Kind.SET_LIMITS, *(format_g(v) for v in values))
 
     @staticmethod
     def _number(text: str) -> float:
-        """A field as a board that computes in 32-bit floats (the reference firmware) takes it:
-        a number too large for one is refused, one below its normal range is a signed zero."""
+        """A field as a board that computes in 32-bit floats (the reference firmware) takes it."""
         try:
-            value = p.parse_number(text, "value")
-            (single,) = struct.unpack("<f", struct.pack("<f", value))
-        except p.ProtocolError as exc:
-            raise _Refusal(p.ErrorCode.ARGS, str(exc)) from exc
-        except OverflowError:
-            raise _Refusal(p.ErrorCode.ARGS, f"value {text!r} is too large for the board") from None
-        if abs(single) < FLOAT32_MIN_NORMAL:  # subnormal digits differ between boards
-            return math.copysign(0.0, single)
-        return value
+            return float32.parse(text)
+        except float32.NumberError as exc:
+            raise _Refusal(p.ErrorCode.ARGS, str(exc)) from None
 
     def _need_line(self, line: str) -> None:
         if line not in self.config.lines:
@@ -325,6 +343,12 @@ def fit_text(text: str) -> str:
         return text
     cut = text[: MAX_ERROR_TEXT - 2].rsplit(" ", 1)[0].rstrip(" .;:")
     return cut + " ~"
+
+
+def _sent(field: str) -> str:
+    """A value the host sent, as it sent it (without surrounding spaces), for a refusal's text:
+    never rounded into looking legal."""
+    return field.strip(" ")
 
 
 class _Refusal(Exception):

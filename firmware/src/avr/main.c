@@ -13,6 +13,7 @@
 #include "frame.h"
 #include "hw.h"
 #include "tx_share.h"
+#include "yield.h"
 
 /* A hung loop must not leave valves energised: the MCU's own watchdog resets it (into the
  * safe state) if no control cycle has run for this long. */
@@ -23,6 +24,7 @@ static loop_state_t loops;
 static frame_decoder_t decoder;
 static measurement_t measured;
 static char answer[FRAME_MAX_LEN + 8];
+static char telemetry[FRAME_MAX_LEN + 8]; /* its own: a TEL may go out while an answer is built */
 /* Answers dropped for want of TX room are counted in tx_share.answers_dropped (read it with a
  * debugger; the emulator prints it when it stops). */
 tx_share_t tx_share;
@@ -79,8 +81,27 @@ static void send_telemetry(void)
     uint32_t now_us = clock_us();
     if (!board_telemetry_due(&board, now_us) || !tx_share_telemetry(&tx_share, uart_tx_free()))
         return;
-    uint8_t len = board_telemetry(&board, clock_ms(), now_us, &measured, answer, sizeof(answer));
-    uart_write(answer, len);
+    uint8_t len = board_telemetry(&board, clock_ms(), now_us, &measured, telemetry,
+                                  sizeof(telemetry));
+    uart_write(telemetry, len);
+}
+
+/* The 1 ms work, when the ADC has handed over a sequence. Also run between the steps of a
+ * request's work (core_yield, yield.h): its answer has a buffer of its own. */
+static void run_cycle_if_due(void)
+{
+    static bool running; /* a TEL's own checksum yields too: no cycle inside a cycle */
+    if (running || !sensors_take_ready()) /* once a millisecond, on samples a few 100 us old */
+        return;
+    running = true;
+    control_cycle();
+    send_telemetry(); /* checked once a cycle: the schedule keeps microseconds */
+    running = false;
+}
+
+void core_yield(void)
+{
+    run_cycle_if_due();
 }
 
 static void idle(void)
@@ -112,10 +133,7 @@ int main(void)
     sei();
     for (;;) {
         handle_input();
-        if (sensors_take_ready()) { /* once a millisecond, on samples a few 100 us old */
-            control_cycle();
-            send_telemetry(); /* checked once a cycle: the schedule keeps microseconds */
-        }
+        run_cycle_if_due();
         idle();
     }
 }

@@ -1,12 +1,10 @@
 #include "board.h"
 
-#include <math.h>
 #include <string.h>
 
+#include "err_text.h"
 #include "number.h"
-
-#define ERR_TEXT_MAX 60       /* PROTOCOL.md §6 */
-#define ERR_TEXT_WORK 127     /* built in full first (a field quoted in it is < 120), then fit */
+#include "yield.h"
 
 void board_init(board_t *b, uint32_t now_us)
 {
@@ -42,67 +40,6 @@ uint8_t board_status(const board_t *b)
     return s;
 }
 
-/* --- error text ------------------------------------------------------------------------ */
-
-typedef struct {
-    char buf[ERR_TEXT_WORK + 1];
-    uint8_t len;
-} text_t;
-
-static void text_add(text_t *t, const char *s)
-{
-    while (*s && t->len < ERR_TEXT_WORK)
-        t->buf[t->len++] = *s++;
-    t->buf[t->len] = '\0';
-}
-
-/* At most ERR_TEXT_MAX characters; a longer text is cut at a word boundary and ends in " ~"
- * (as the simulated board's fit_text), never in the middle of a word or a number. */
-static void text_fit(text_t *t)
-{
-    if (t->len <= ERR_TEXT_MAX)
-        return;
-    uint8_t cut = ERR_TEXT_MAX - 2; /* room for " ~" */
-    for (uint8_t i = cut; i-- > 0;) { /* the last word started before the cut is dropped */
-        if (t->buf[i] == ' ') {
-            cut = i;
-            break;
-        }
-    }
-    while (cut > 0 && (t->buf[cut - 1] == ' ' || t->buf[cut - 1] == '.' ||
-                       t->buf[cut - 1] == ';' || t->buf[cut - 1] == ':'))
-        cut--;
-    t->buf[cut] = ' ';
-    t->buf[cut + 1] = '~';
-    t->len = cut + 2;
-    t->buf[t->len] = '\0';
-}
-
-static void text_kpa(text_t *t, float v)
-{
-    char num[16];
-    if (fabsf(v) < 1.0e6f)
-        format_tenths(num, v);
-    else /* %.1f of a huge value would not fit (and format_tenths saturates) */
-        format_g(num, v);
-    text_add(t, num);
-}
-
-static const char *const FAULT_NAMES[] = {"OVERPRESSURE", "WATCHDOG", "SENSOR", "LEAK", "DWELL"};
-
-static void text_faults(text_t *t, uint8_t faults)
-{
-    bool first = true;
-    for (uint8_t i = 0; i < 5; i++) {
-        if (faults & (1u << i)) {
-            if (!first)
-                text_add(t, "+");
-            text_add(t, FAULT_NAMES[i]);
-            first = false;
-        }
-    }
-}
-
 /* --- requests -------------------------------------------------------------------------- */
 
 typedef struct {
@@ -135,6 +72,7 @@ static void ok_kpa(answer_t *a, float v)
 static void ok_g(answer_t *a, float v)
 {
     char num[16];
+    core_yield(); /* LIM prints four */
     format_g(num, v);
     frame_field(&a->w, num);
 }
@@ -151,7 +89,7 @@ static bool need_no_fault(board_t *b, answer_t *a, const char *kind, float value
     return false;
 }
 
-static void set_inflation(board_t *b, answer_t *a, float v)
+static void set_inflation(board_t *b, answer_t *a, float v, const char *sent)
 {
     if (!BOARD_HAS_INFLATION) {
         refuse(a, "NOLINE");
@@ -160,8 +98,8 @@ static void set_inflation(board_t *b, answer_t *a, float v)
     }
     if (!need_no_fault(b, a, "INF", v))
         return;
-    text_add(&a->text, "inflation setpoint ");
-    text_kpa(&a->text, v);
+    text_add(&a->text, "INF ");
+    text_sent(&a->text, sent);
     if (v < 0.0f) {
         refuse(a, "RANGE");
         text_add(&a->text, " kPa is below 0 (gauge)");
@@ -169,13 +107,15 @@ static void set_inflation(board_t *b, answer_t *a, float v)
     }
     if (v > HARD_CAP_INFLATION_KPA) {
         refuse(a, "RANGE");
-        text_add(&a->text, " kPa exceeds the hard cap 300 kPa");
+        text_add(&a->text, " kPa exceeds the hard cap ");
+        text_g(&a->text, HARD_CAP_INFLATION_KPA);
+        text_add(&a->text, " kPa");
         return;
     }
     if (v > b->max_inflation_kpa) {
         refuse(a, "RANGE");
-        text_add(&a->text, " kPa exceeds max_inflation ");
-        text_kpa(&a->text, b->max_inflation_kpa);
+        text_add(&a->text, " kPa exceeds the LIM maximum ");
+        text_g(&a->text, b->max_inflation_kpa);
         text_add(&a->text, " kPa");
         return;
     }
@@ -183,7 +123,7 @@ static void set_inflation(board_t *b, answer_t *a, float v)
     ok_kpa(a, v);
 }
 
-static void set_vacuum(board_t *b, answer_t *a, float v)
+static void set_vacuum(board_t *b, answer_t *a, float v, const char *sent)
 {
     if (!BOARD_HAS_VACUUM) {
         refuse(a, "NOLINE");
@@ -192,8 +132,8 @@ static void set_vacuum(board_t *b, answer_t *a, float v)
     }
     if (!need_no_fault(b, a, "VAC", v))
         return;
-    text_add(&a->text, "vacuum setpoint ");
-    text_kpa(&a->text, v);
+    text_add(&a->text, "VAC ");
+    text_sent(&a->text, sent);
     if (v > 0.0f) {
         refuse(a, "RANGE");
         text_add(&a->text, " kPa is above 0 (gauge)");
@@ -201,18 +141,24 @@ static void set_vacuum(board_t *b, answer_t *a, float v)
     }
     if (v < VACUUM_FLOOR_KPA) {
         refuse(a, "RANGE");
-        text_add(&a->text, " kPa is deeper than min_vacuum -80.0 kPa");
+        text_add(&a->text, " kPa is deeper than the floor ");
+        text_g(&a->text, VACUUM_FLOOR_KPA);
+        text_add(&a->text, " kPa");
         return;
     }
     b->vacuum_setpoint_kpa = v;
     ok_kpa(a, v);
 }
 
-static void set_rate(board_t *b, answer_t *a, float hz, uint32_t now_us)
+static void set_rate(board_t *b, answer_t *a, float hz, const char *sent, uint32_t now_us)
 {
     if (!(hz >= 0.0f && hz <= MAX_TELEMETRY_HZ)) {
         refuse(a, "RANGE");
-        text_add(&a->text, "rate must be 0..2000 Hz");
+        text_add(&a->text, "rate ");
+        text_sent(&a->text, sent);
+        text_add(&a->text, " Hz is outside 0..");
+        text_g(&a->text, MAX_TELEMETRY_HZ);
+        text_add(&a->text, " Hz");
         return;
     }
     b->telemetry_hz = hz;
@@ -222,30 +168,63 @@ static void set_rate(board_t *b, answer_t *a, float hz, uint32_t now_us)
     ok_g(a, hz);
 }
 
-static void set_limits(board_t *b, answer_t *a, const float *v)
+/* One LIM field against its bound: "<what> <sent> <unit> <why> [<bound> <unit>]". */
+static bool limit_refused(answer_t *a, bool refused, const char *what, const char *sent,
+                          const char *unit, const char *why, const float *bound)
 {
-    float max_kpa = v[0], ramp = v[1], dwell = v[2], watchdog_ms = v[3];
-    if (max_kpa > HARD_CAP_INFLATION_KPA || ramp > FIRMWARE_RAMP_KPA_PER_S ||
-        dwell > FIRMWARE_MAX_DWELL_S) {
-        refuse(a, "RANGE");
-        text_add(&a->text, "limits may only be tightened");
-        return;
+    if (!refused)
+        return false;
+    refuse(a, "RANGE");
+    text_add(&a->text, what);
+    text_add(&a->text, " ");
+    text_sent(&a->text, sent);
+    text_add(&a->text, unit);
+    text_add(&a->text, why);
+    if (bound != NULL) {
+        text_g(&a->text, *bound);
+        text_add(&a->text, unit);
     }
+    return true;
+}
+
+static void set_limits(board_t *b, answer_t *a, const float *v, const char *const *sent)
+{
+    static const float cap = HARD_CAP_INFLATION_KPA, ramp_cap = FIRMWARE_RAMP_KPA_PER_S,
+                       dwell_cap = FIRMWARE_MAX_DWELL_S;
+    float max_kpa = v[0], ramp = v[1], dwell = v[2], watchdog_ms = v[3];
+    /* LIM may only tighten the board's own limits. */
+    if (limit_refused(a, max_kpa > cap, "max inflation", sent[0], " kPa", " exceeds the board's ",
+                      &cap) ||
+        limit_refused(a, ramp > ramp_cap, "ramp", sent[1], " kPa/s", " exceeds the board's ",
+                      &ramp_cap) ||
+        limit_refused(a, dwell > dwell_cap, "max dwell", sent[2], " s", " exceeds the board's ",
+                      &dwell_cap))
+        return;
     if (!(watchdog_ms >= WATCHDOG_MIN_MS && watchdog_ms <= WATCHDOG_MAX_MS)) {
         refuse(a, "RANGE");
-        text_add(&a->text, "watchdog timeout must be 50..10000 ms");
+        text_add(&a->text, "watchdog timeout ");
+        text_sent(&a->text, sent[3]);
+        text_add(&a->text, " ms is outside ");
+        text_g(&a->text, WATCHDOG_MIN_MS);
+        text_add(&a->text, "..");
+        text_g(&a->text, WATCHDOG_MAX_MS);
+        text_add(&a->text, " ms");
         return;
     }
     if (b->inflation_setpoint_kpa > max_kpa) {
         refuse(a, "RANGE");
-        text_add(&a->text, "inflation setpoint is above the new maximum");
+        text_add(&a->text, "INF setpoint ");
+        text_g(&a->text, b->inflation_setpoint_kpa);
+        text_add(&a->text, " kPa is above the new maximum ");
+        text_sent(&a->text, sent[0]);
+        text_add(&a->text, " kPa");
         return;
     }
-    if (!(max_kpa > 0.0f && ramp > 0.0f && dwell > 0.0f)) {
-        refuse(a, "RANGE");
-        text_add(&a->text, "max, ramp and dwell must be above 0");
+    if (limit_refused(a, !(max_kpa > 0.0f), "max inflation", sent[0], " kPa", " must be above 0",
+                      NULL) ||
+        limit_refused(a, !(ramp > 0.0f), "ramp", sent[1], " kPa/s", " must be above 0", NULL) ||
+        limit_refused(a, !(dwell > 0.0f), "max dwell", sent[2], " s", " must be above 0", NULL))
         return;
-    }
     b->max_inflation_kpa = max_kpa;
     b->ramp_kpa_per_s = ramp;
     b->ramp_kpa_per_ms = ramp * 0.001f;
@@ -294,11 +273,23 @@ static void dispatch(board_t *b, const frame_t *req, uint32_t now_us, answer_t *
     }
     float v[4];
     for (uint8_t i = 0; i < kind->arity; i++) {
-        if (!parse_number(req->fields[i], &v[i])) {
+        core_yield(); /* LIM reads four */
+        number_status_t status = parse_number(req->fields[i], &v[i]);
+        if (status != NUMBER_OK) {
             refuse(a, "ARGS");
-            text_add(&a->text, "value ");
+            text_add(&a->text, "value '");
             text_add(&a->text, req->fields[i]);
-            text_add(&a->text, " is not a finite number");
+            if (status == NUMBER_TOO_LARGE) {
+                text_add(&a->text, "' is too large for a 32-bit float");
+            } else if (status == NUMBER_TOO_PRECISE) {
+                char n[4];
+                format_uint(n, NUMBER_MAX_DIGITS);
+                text_add(&a->text, "' has over ");
+                text_add(&a->text, n);
+                text_add(&a->text, " significant digits");
+            } else {
+                text_add(&a->text, "' is not a decimal number");
+            }
             return;
         }
     }
@@ -310,19 +301,19 @@ static void dispatch(board_t *b, const frame_t *req, uint32_t now_us, answer_t *
     case 1: /* HB: feeding the watchdog is all it does */
         break;
     case 2:
-        set_inflation(b, a, v[0]);
+        set_inflation(b, a, v[0], req->fields[0]);
         break;
     case 3:
-        set_vacuum(b, a, v[0]);
+        set_vacuum(b, a, v[0], req->fields[0]);
         break;
     case 4:
         vent(b);
         break;
     case 5:
-        set_rate(b, a, v[0], now_us);
+        set_rate(b, a, v[0], req->fields[0], now_us);
         break;
     case 6:
-        set_limits(b, a, v);
+        set_limits(b, a, v, req->fields);
         break;
     default: { /* CLR */
         char hex[3];
