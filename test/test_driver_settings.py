@@ -116,8 +116,7 @@ def test_the_vacuum_level_range_is_what_the_board_accepts(end: str) -> None:
         answer = host.send("VAC", p.format_kpa(level - 0.1))
         assert answer.kind == p.Kind.ERROR and answer.fields[0] == "RANGE"
         assert (
-            answer.fields[1]
-            == f"vacuum setpoint {level - 0.1:.1f} kPa is below the floor {level!r} kPa"
+            answer.fields[1] == f"VAC {level - 0.1:.1f} kPa is deeper than the floor {level:g} kPa"
         )
 
 
