@@ -55,7 +55,7 @@ emulator: $(BUILD)/octoboard-emu
 
 HARNESS_SRC := harness/octoboard_emu.c harness/wire.c
 
-$(BUILD)/octoboard-emu: $(HARNESS_SRC) harness/emu.h include/pins.h | $(BUILD)
+$(BUILD)/octoboard-emu: $(HARNESS_SRC) harness/wire.h include/pins.h | $(BUILD)
 	gcc $(SIMAVR_CFLAGS) $(HARNESS_SRC) -o $@ $(SIMAVR_LIBS)
 
 host: $(BUILD)/libocto_core.so $(BUILD)/libocto_core_vac.so $(BUILD)/test_core

@@ -249,3 +249,15 @@ def test_a_vacuum_only_build_refuses_inflation_and_leaves_its_field_empty() -> N
     assert _answers(c.receive(p.encode(p.Frame(4, "VAC", ("-80.0",)))))[0].kind == "OK"
     (tel,) = c.telemetry(0)
     assert tel.inflation_kpa is None and tel.vacuum_kpa is not None
+
+
+def test_the_harness_wire_knows_nothing_of_the_harness() -> None:
+    # octoboard_emu.c calls wire.c, never the other way: wire.c includes no header of the
+    # harness but its own, and the harness shares no global (all static but main).
+    harness = firmware_dir() / "harness"
+    local = set(re.findall(r'#include "([^"]+)"', (harness / "wire.c").read_text()))
+    assert local - {"wire.h", "pins.h"} <= {"avr_ioport.h", "avr_uart.h", "sim_cycle_timers.h"}
+    emu = (harness / "octoboard_emu.c").read_text()
+    shared = r"^(?!static|typedef|#|\s|}|/|int main)(\w[^;(]*?\b\w+)\s*[;=(]"
+    assert re.findall(shared, emu, re.M) == []
+    assert not (harness / "emu.h").exists()

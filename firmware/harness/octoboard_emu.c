@@ -33,16 +33,16 @@
 #include "sim_elf.h"
 #include "sim_time.h"
 
-#include "emu.h"
 #include "pins.h"
+#include "wire.h"
 
 #define PLANT_PERIOD_US 500
 #define SUPPLY_MV 5000.0
 #define LAG_RESET_NS 200000000LL /* further behind than this: re-anchor, do not race to catch up */
 #define PACE_SLACK_NS 300000LL
 
-avr_t *avr;
-FILE *trace;
+static avr_t *avr;
+static FILE *trace; /* NULL unless --trace */
 static int plant_fd = -1;
 static char link_path[512];
 static volatile sig_atomic_t reset_requested, stop_requested;
@@ -54,7 +54,7 @@ static uint64_t lag_resets;
 static avr_irq_t *adc_irq;
 static uint32_t answers_dropped_addr; /* the firmware's tx_share.answers_dropped in data space */
 
-uint64_t now_cycles(void) { return cycle_base + avr->cycle; }
+static uint64_t now_cycles(void) { return cycle_base + avr->cycle; }
 
 static int64_t wall_ns(void)
 {
@@ -65,7 +65,7 @@ static int64_t wall_ns(void)
 
 static int64_t cycles_to_ns(uint64_t c) { return (int64_t)((double)c * 1e9 / avr->frequency); }
 
-void die(const char *what)
+static void die(const char *what)
 {
     fprintf(stderr, "octoboard-emu: %s: %s\n", what, strerror(errno));
     exit(1);
@@ -280,18 +280,19 @@ int main(int argc, char **argv)
     avr->sleep = sleep_cb;
     answers_dropped_addr = data_symbol(elf, "tx_share");
 
-    wire_attach();
     adc_irq = avr_io_getirq(avr, AVR_IOCTL_ADC_GETIRQ, 0);
 
     if (trace_path && !(trace = fopen(trace_path, "w")))
         die(trace_path);
+    wire_attach(&(wire_setup_t){.avr = avr, .trace = trace, .now_cycles = now_cycles});
     signal(SIGPIPE, SIG_IGN);
     struct sigaction sa = {.sa_handler = on_signal};
     sigaction(SIGTERM, &sa, NULL);
     sigaction(SIGINT, &sa, NULL);
     sigaction(SIGUSR1, &sa, NULL);
 
-    wire_open(link_path);
+    if (!wire_open(link_path))
+        return 1;
     exchange_with_plant(); /* sensors read the rig before the first instruction */
     start_timers();
     wall_anchor_ns = wall_ns();

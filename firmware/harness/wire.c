@@ -1,5 +1,4 @@
-/* The wire between the host and the emulated MCU: a pty at a path of this run's own, bytes into
- * USART0 at its byte time, bytes out of it to the pty, and the output pins read for the plant.
+/* The wire between the host and the emulated MCU (wire.h).
  *
  * The parts library's uart_pty was not used: it links the same /tmp/simavr-uartN for every
  * process (two runs collide) and raises UART interrupts from a thread of its own. */
@@ -17,13 +16,22 @@
 #include "avr_uart.h"
 #include "sim_cycle_timers.h"
 
-#include "emu.h"
 #include "pins.h"
+#include "wire.h"
 
 #define STR_(x) #x
 #define STR(x) STR_(x)
 #define RX_QUEUE 8192
 
+/* ATmega2560 data-space addresses (datasheet, register summary). */
+enum {
+    R_DDRA = 0x21, R_PORTA = 0x22, R_DDRB = 0x24, R_PORTB = 0x25, R_TCCR1A = 0x80,
+    R_OCR1AL = 0x88, R_OCR1AH = 0x89, R_UCSR0A = 0xC0, R_UBRR0L = 0xC4, R_UBRR0H = 0xC5,
+};
+
+static avr_t *avr;
+static FILE *trace;
+static uint64_t (*now_cycles)(void);
 static char link_copy[512];
 static int pty_master = -1, pty_slave = -1;
 static uint8_t rx_queue[RX_QUEUE];
@@ -44,23 +52,30 @@ static avr_irq_t *uart_in_irq;
 static int lock_fd = -1;
 static char lock_path[600];
 
-static void take_link_lock(const char *link_path)
+static bool failed(const char *what)
+{
+    fprintf(stderr, "octoboard-emu: %s: %s\n", what, strerror(errno));
+    return false;
+}
+
+static bool take_link_lock(const char *link_path)
 {
     snprintf(lock_path, sizeof(lock_path), "%s.lock", link_path);
     lock_fd = open(lock_path, O_CREAT | O_RDWR | O_CLOEXEC, 0644);
     if (lock_fd < 0)
-        die(lock_path);
+        return failed(lock_path);
     if (flock(lock_fd, LOCK_EX | LOCK_NB) < 0) {
         fprintf(stderr, "octoboard-emu: another board already serves %s\n", link_path);
-        exit(1);
+        return false;
     }
+    return true;
 }
 
-static void open_pty(const char *link_path)
+static bool open_pty(const char *link_path)
 {
     char name[256];
     if (openpty(&pty_master, &pty_slave, name, NULL, NULL) < 0)
-        die("openpty");
+        return failed("openpty");
     struct termios tio;
     tcgetattr(pty_slave, &tio);
     cfmakeraw(&tio); /* no echo, no line discipline: bytes pass as they are */
@@ -70,7 +85,8 @@ static void open_pty(const char *link_path)
     snprintf(tmp, sizeof(tmp), "%s.new", link_path);
     unlink(tmp);
     if (symlink(name, tmp) < 0 || rename(tmp, link_path) < 0) /* atomic, as pty_runner does */
-        die(link_path);
+        return failed(link_path);
+    return true;
 }
 
 void wire_read_host(void)
@@ -208,11 +224,10 @@ double wire_pwm_duty(void)
 
 /* --- the wire's API -------------------------------------------------------------------- */
 
-void wire_open(const char *link_path)
+bool wire_open(const char *link_path)
 {
     snprintf(link_copy, sizeof(link_copy), "%s", link_path);
-    take_link_lock(link_path);
-    open_pty(link_path);
+    return take_link_lock(link_path) && open_pty(link_path);
 }
 
 void wire_close(void)
@@ -222,8 +237,11 @@ void wire_close(void)
     close(lock_fd);
 }
 
-void wire_attach(void)
+void wire_attach(const wire_setup_t *setup)
 {
+    avr = setup->avr;
+    trace = setup->trace;
+    now_cycles = setup->now_cycles;
     /* The UART's console echo would print every frame: off. */
     uint32_t flags = 0;
     avr_ioctl(avr, AVR_IOCTL_UART_GET_FLAGS('0'), &flags);
