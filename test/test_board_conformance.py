@@ -29,7 +29,8 @@ from octogripper_ros.sim.board import SimBoard
 from octogripper_ros.sim.scene import load_scene
 from octogripper_ros.sim.world import GripperParams, SimWorld
 
-INFLATING, VACUUM_ON, VENTED, ARMED = 0x01, 0x02, 0x04, 0x08
+INFLATING, VACUUM_ON, VENTED = p.Status.INFLATING, p.Status.VACUUM_ON, p.Status.VENTED
+ARMED = p.Status.WATCHDOG_ARMED
 
 
 @pytest.fixture(scope="module", params=["sim", "firmware"])
@@ -168,9 +169,9 @@ def test_watchdog_vents_when_the_host_stops(host: WireHost) -> None:
     host.heartbeat_for(0.6)
     mark = host.mark()
     last = host.wait_answer(host.send("HB"), start=mark)  # the last frame the board hears
-    tripped = host.wait_telemetry(lambda t: t.faults & 0x02, 2.0, "WATCHDOG latched")
+    tripped = host.wait_telemetry(lambda t: t.faults & p.Fault.WATCHDOG, 2.0, "WATCHDOG latched")
     assert tripped.status == VENTED  # disarmed, both setpoints zero
-    silence = host.wait_telemetry(lambda t: t.faults & 0x02, 0.1, "trip", start=0)
+    silence = host.wait_telemetry(lambda t: t.faults & p.Fault.WATCHDOG, 0.1, "trip", start=0)
     assert silence.board_time_ms - host_board_time(host, last) >= 200
     host.wait_telemetry(lambda t: t.inflation_kpa < 5.0 and t.vacuum_kpa > -5.0, 2.0, "vented")
     assert refused(host, "INF", "50.0") == "FAULT"
@@ -198,7 +199,7 @@ def test_dwell_vents_the_inflation_line_only(host: WireHost) -> None:
     host.heartbeat_for(1.1)
     tels = host.telemetry_since(mark)
     over = next(t for t in tels if t.inflation_kpa > 20.0)
-    trip = next(t for t in tels if t.faults & 0x10)
+    trip = next(t for t in tels if t.faults & p.Fault.DWELL)
     assert 480 <= trip.board_time_ms - over.board_time_ms <= 600
     assert not trip.status & INFLATING and trip.status & VACUUM_ON  # vacuum untouched
     assert tels[-1].inflation_kpa < 15.0 and tels[-1].vacuum_kpa < -40.0
@@ -299,7 +300,7 @@ def test_a_flood_at_wire_speed_keeps_the_loop_the_telemetry_and_whole_frames(
     assert not bad, bad
     assert rate_hz(tels) >= 90.0
     # And the host falls silent after it: the watchdog still vents.
-    tripped = host.wait_telemetry(lambda t: t.faults & 0x02, 2.0, "WATCHDOG latched")
+    tripped = host.wait_telemetry(lambda t: t.faults & p.Fault.WATCHDOG, 2.0, "WATCHDOG latched")
     assert tripped.status == VENTED
 
 

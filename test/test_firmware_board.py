@@ -9,8 +9,10 @@ from collections.abc import Iterator
 import pytest
 from board_rig import FirmwareUnderTest, WireHost, fresh_start, wired
 
-INFLATING, VACUUM_ON, VENTED, ARMED = 0x01, 0x02, 0x04, 0x08
-OVERPRESSURE, WATCHDOG, SENSOR = 0x01, 0x02, 0x04
+from octogripper_ros import protocol as p
+
+VENTED, ARMED = p.Status.VENTED, p.Status.WATCHDOG_ARMED
+OVERPRESSURE, SENSOR = p.Fault.OVERPRESSURE, p.Fault.SENSOR
 
 
 @pytest.fixture(scope="module")

@@ -19,7 +19,8 @@ from hypothesis import strategies as st
 
 from octogripper_ros import protocol as p
 from octogripper_ros.emulated.paths import OUTPUTS, built, firmware_dir
-from octogripper_ros.sim.board import MAX_ERROR_TEXT, BoardConfig, SimBoard, fit_text
+from octogripper_ros.sim.board import BoardConfig, SimBoard, fit_text
+from octogripper_ros.sim.board_spec import MAX_ERROR_TEXT
 from octogripper_ros.sim.scene import load_scene
 from octogripper_ros.sim.world import GripperParams, SensorParams, SimWorld
 

@@ -9,7 +9,7 @@ from firmware_core import CBoard, library
 from octogripper_ros import protocol as p
 
 LIB = library()
-WATCHDOG, OVERPRESSURE, DWELL = 0x02, 0x01, 0x10
+WATCHDOG, OVERPRESSURE, DWELL = p.Fault.WATCHDOG, p.Fault.OVERPRESSURE, p.Fault.DWELL
 
 
 def test_the_watchdog_trips_one_millisecond_after_its_timeout() -> None:
@@ -65,7 +65,7 @@ def test_a_sensor_out_of_range_vents_and_latches_sensor() -> None:
     assert board.target_kpa > 0.0
     board.sensor_fault()
     board.control(2)
-    assert board.faults == 0x04 and board.target_kpa == 0.0
+    assert board.faults == p.Fault.SENSOR and board.target_kpa == 0.0
 
 
 def test_the_ramp_rises_at_its_rate_and_falls_at_once() -> None:

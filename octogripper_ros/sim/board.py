@@ -14,16 +14,14 @@ from collections import deque
 from dataclasses import dataclass, field, replace
 
 from .. import protocol as p
-from ..safety import HARD_CAP_INFLATION_KPA, DwellMonitor, RampLimiter, SafetyEnvelope
+from ..safety import DwellMonitor, RampLimiter, SafetyEnvelope
+from . import board_spec as spec
 from . import float32
+from .board_spec import MAX_ERROR_TEXT
 from .float32 import format_g, format_tenths
 from .world import SimWorld
 
-FIRMWARE_VERSION = "1.0.0"
-MAX_TELEMETRY_HZ = 2000.0
-WATCHDOG_MIN_MS, WATCHDOG_MAX_MS = 50.0, 10_000.0
-OVERPRESSURE_MARGIN_KPA = 10.0
-FIRMWARE_RAMP_KPA_PER_S = 5000.0  # fast enough for the paper's 0.3 s full bend
+__all__ = ["MAX_ERROR_TEXT", "BoardConfig", "FaultInjection", "SimBoard", "fit_text"]
 
 
 @dataclass(frozen=True)
@@ -33,11 +31,15 @@ class BoardConfig:
     envelope: SafetyEnvelope = field(
         # The firmware's own ceilings; the host tightens them with LIM.
         default_factory=lambda: SafetyEnvelope(
-            max_inflation_kpa=HARD_CAP_INFLATION_KPA, ramp_kpa_per_s=FIRMWARE_RAMP_KPA_PER_S
+            max_inflation_kpa=spec.MAX_INFLATION_KPA,
+            min_vacuum_kpa=spec.VACUUM_FLOOR_KPA,
+            ramp_kpa_per_s=spec.RAMP_KPA_PER_S,
+            max_dwell_s=spec.MAX_DWELL_S,
+            dwell_threshold_kpa=spec.DWELL_THRESHOLD_KPA,
         )
     )
-    watchdog_timeout_ms: float = 500.0
-    publish_rate_hz: float = 100.0  # TEL rate from boot, until the host sends RATE
+    watchdog_timeout_ms: float = spec.DEFAULT_WATCHDOG_MS
+    publish_rate_hz: float = spec.DEFAULT_TELEMETRY_HZ  # TEL rate from boot, until RATE
 
 
 @dataclass
@@ -102,17 +104,16 @@ class SimBoard:
 
     def _dispatch(self, frame: p.Frame, now: float) -> tuple[str, ...]:
         kind, args = frame.kind, frame.fields
-        arity = {"ID": 0, "HB": 0, "INF": 1, "VAC": 1, "VENT": 0, "RATE": 1, "LIM": 4, "CLR": 0}
-        if kind not in arity:
+        if kind not in spec.REQUEST_FIELDS:
             raise _Refusal(p.ErrorCode.UNKNOWN, f"unknown request {kind}")
-        if len(args) != arity[kind]:
-            raise _Refusal(p.ErrorCode.ARGS, f"{kind} takes {arity[kind]} field(s)")
+        if len(args) != spec.REQUEST_FIELDS[kind]:
+            raise _Refusal(p.ErrorCode.ARGS, f"{kind} takes {spec.REQUEST_FIELDS[kind]} field(s)")
         values = tuple(self._number(a) for a in args)
         match kind:
             case p.Kind.IDENTIFY:
                 identity = p.Identity(
                     self.faults_injected.identity_model or self.config.model,
-                    FIRMWARE_VERSION,
+                    spec.FIRMWARE_VERSION,
                     p.PROTOCOL_VERSION,
                     self.config.lines,
                 )
@@ -130,10 +131,10 @@ class SimBoard:
                 self._vent()
                 return (kind,)
             case p.Kind.SET_RATE:
-                if not 0.0 <= values[0] <= MAX_TELEMETRY_HZ:
+                if not 0.0 <= values[0] <= spec.MAX_TELEMETRY_HZ:
+                    most = format_g(spec.MAX_TELEMETRY_HZ)
                     raise _Refusal(
-                        p.ErrorCode.RANGE,
-                        f"rate {_sent(args[0])} Hz is outside 0..{format_g(MAX_TELEMETRY_HZ)} Hz",
+                        p.ErrorCode.RANGE, f"rate {_sent(args[0])} Hz is outside 0..{most} Hz"
                     )
                 self.publish_rate_hz = values[0]
                 self._next_telemetry = now
@@ -153,8 +154,8 @@ class SimBoard:
         what = f"INF {_sent(sent)} kPa"
         if kpa < 0.0:
             raise _Refusal(p.ErrorCode.RANGE, f"{what} is below 0 (gauge)")
-        if kpa > HARD_CAP_INFLATION_KPA:
-            cap = format_g(HARD_CAP_INFLATION_KPA)
+        if kpa > spec.MAX_INFLATION_KPA:
+            cap = format_g(spec.MAX_INFLATION_KPA)
             raise _Refusal(p.ErrorCode.RANGE, f"{what} exceeds the hard cap {cap} kPa")
         if kpa > self.envelope.max_inflation_kpa:
             most = format_g(self.envelope.max_inflation_kpa)
@@ -188,11 +189,11 @@ class SimBoard:
                     p.ErrorCode.RANGE,
                     f"{what} {_sent(text)} {unit} exceeds the board's {format_g(most)} {unit}",
                 )
-        if not WATCHDOG_MIN_MS <= watchdog_timeout_ms <= WATCHDOG_MAX_MS:
+        if not spec.WATCHDOG_MIN_MS <= watchdog_timeout_ms <= spec.WATCHDOG_MAX_MS:
             raise _Refusal(
                 p.ErrorCode.RANGE,
                 f"watchdog timeout {_sent(sent[3])} ms is outside "
-                f"{format_g(WATCHDOG_MIN_MS)}..{format_g(WATCHDOG_MAX_MS)} ms",
+                f"{format_g(spec.WATCHDOG_MIN_MS)}..{format_g(spec.WATCHDOG_MAX_MS)} ms",
             )
         if self.inflation_setpoint_kpa > max_kpa:
             raise _Refusal(
@@ -280,7 +281,7 @@ class SimBoard:
             return  # the regulator is another board's (they may share one world)
         measured = world.inflation.pressure_kpa
         self.max_inflation_seen_kpa = max(self.max_inflation_seen_kpa, measured)
-        if measured > HARD_CAP_INFLATION_KPA + OVERPRESSURE_MARGIN_KPA:
+        if measured > spec.MAX_INFLATION_KPA + spec.OVERPRESSURE_MARGIN_KPA:
             self._vent()
             self.faults |= p.Fault.OVERPRESSURE
         if self.dwell.exceeded(measured, now) and not self.faults_injected.no_dwell_limit:
@@ -330,9 +331,6 @@ class SimBoard:
         due = [data for t, data in self._outbox if t <= now]
         self._outbox = [(t, data) for t, data in self._outbox if t > now]
         return b"".join(due)
-
-
-MAX_ERROR_TEXT = 60  # characters of an ERR frame's text (docs/PROTOCOL.md section 6)
 
 
 def fit_text(text: str) -> str:

@@ -1,7 +1,9 @@
 /* The board's side of protocol v1, as octogripper_ros/sim/board.py does it: requests and their
- * answers, the host watchdog, overpressure, dwell, the ramp, latched faults and the telemetry
- * schedule. Pure logic over frames, times and measurements (no registers), so it builds for
- * the host too; main.c feeds it from the UART, the clock and the ADC. */
+ * answers (requests.c), the host watchdog, overpressure, dwell, the ramp, latched faults and the
+ * telemetry schedule (board.c). Pure logic over frames, times and measurements (no registers),
+ * so it builds for the host too; main.c feeds it from the UART, the clock and the ADC. Its
+ * facts (limits, bits, versions) are the simulated board's too: test/test_board_spec.py holds
+ * octogripper_ros/sim/board_spec.py to this file. */
 #ifndef OCTO_BOARD_H
 #define OCTO_BOARD_H
 
@@ -87,7 +89,7 @@ typedef struct {
 void board_init(board_t *b, uint32_t now_us);
 
 /* A frame that passed the decoder: feeds the watchdog, executes, writes the one answer (OK or
- * ERR, same seq) into out. Returns the answer's length. */
+ * ERR, same seq) into out. Returns the answer's length. (requests.c) */
 uint8_t board_handle(board_t *b, const frame_t *req, uint32_t now_ms, uint32_t now_us,
                      char *out, uint8_t cap);
 
@@ -101,5 +103,8 @@ uint8_t board_telemetry(board_t *b, uint32_t now_ms, uint32_t now_us, const meas
                         char *out, uint8_t cap);
 
 uint8_t board_status(const board_t *b);
+
+/* Both setpoints to 0: VENT, and the watchdog's, overpressure's and a sensor fault's action. */
+void board_vent(board_t *b);
 
 #endif
