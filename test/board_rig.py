@@ -195,10 +195,19 @@ class WireHost:
         self.port.write(data)
         return seqs
 
-    def request(self, kind: str, *fields: str, timeout: float = 1.0) -> p.Frame:
-        mark = self.mark()
-        seq = self.send(kind, *fields)
-        return self.wait_answer(seq, timeout, mark).frame
+    def request(self, kind: str, *fields: str, timeout: float = 1.0, tries: int = 3) -> p.Frame:
+        """Send, wait for the answer, and send again under a new seq if none came, as the
+        driver does: a board drops an answer it has no room to send (PROTOCOL.md section 9),
+        which a stalled machine's burst of queued heartbeats can cause."""
+        for attempt in range(tries):
+            mark = self.mark()
+            seq = self.send(kind, *fields)
+            try:
+                return self.wait_answer(seq, timeout, mark).frame
+            except AssertionError:
+                if attempt == tries - 1:
+                    raise
+        raise AssertionError("unreachable")
 
     def wait_answer(self, seq: int, timeout: float = 1.0, start: int = -1) -> Received:
         """The answer to request `seq`, among the frames from `start` on (a mark)."""
