@@ -164,6 +164,16 @@ class WireHost:
         self._thread.join(timeout=2.0)
         self.port.close()
 
+    def stop_reading(self, seconds: float) -> None:
+        """Read nothing for `seconds` (a host that stalls), then read on from where the port
+        left off."""
+        self._stop.set()
+        self._thread.join(timeout=2.0)
+        time.sleep(seconds)
+        self._stop.clear()
+        self._thread = threading.Thread(target=self._read, daemon=True)
+        self._thread.start()
+
     def _read(self) -> None:
         while not self._stop.is_set():
             data = self.port.read(4096)

@@ -333,3 +333,17 @@ def test_every_field_edge_and_refusal_is_answered_word_for_word_as_the_simulated
             expected = p.Frame(1, "OK", expected.fields[:1] + expected.fields[2:])
             got = p.Frame(got.seq, got.kind, got.fields[:1] + got.fields[2:])
         assert (got.kind, got.fields) == (expected.kind, expected.fields), (kind, fields)
+
+
+def test_a_host_that_stops_reading_loses_whole_frames_never_part_of_one(host: WireHost) -> None:
+    # At RATE 2000 the board fills the pty in well under 3 s; what it cannot send is lost, as on
+    # a UART, but the host must see no frame cut in two when it reads again.
+    ok(host, "RATE", "2000")
+    host.request("HB")
+    rejected, skipped = host.decoder.stats.rejected, host.decoder.stats.bytes_skipped
+    host.stop_reading(3.0)
+    mark = host.mark()
+    host.heartbeat_for(0.5)
+    assert (host.decoder.stats.rejected, host.decoder.stats.bytes_skipped) == (rejected, skipped)
+    assert len(host.telemetry_since(mark)) > 100
+    assert ok(host, "RATE", "100") == ("RATE", "100")

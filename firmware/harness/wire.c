@@ -38,8 +38,11 @@ static uint8_t rx_queue[RX_QUEUE];
 static size_t rx_head, rx_tail;
 static int inject_scheduled;
 static int uart_xoff;
-static uint8_t tx_buf[512];
+static uint8_t tx_buf[512]; /* the frame the UART is sending, or the rest of one the pty cut */
 static size_t tx_len;
+static bool tx_stalled;   /* tx_buf holds the rest of a frame the full pty took part of */
+static bool tx_dropping;  /* the frame now coming out of the UART is dropped whole */
+static bool tx_at_start = true;
 static uint64_t tx_dropped;
 static uint8_t valves, last_valves = 0xFF;
 static int probe_level = -1;
@@ -105,6 +108,9 @@ void wire_read_host(void)
     }
 }
 
+/* Nobody reading and the pty full: frames are lost, as on a UART, but only whole ones (the host
+ * sees no cut frame): the rest of one the pty took part of waits in tx_buf, and the frames the
+ * UART sends meanwhile are dropped. */
 void wire_flush(void)
 {
     if (!tx_len)
@@ -112,8 +118,9 @@ void wire_flush(void)
     ssize_t n = write(pty_master, tx_buf, tx_len);
     if (n < 0)
         n = 0;
-    tx_dropped += tx_len - (size_t)n; /* nobody reading: lost, as on a UART */
-    tx_len = 0;
+    tx_len -= (size_t)n;
+    memmove(tx_buf, tx_buf + n, tx_len);
+    tx_stalled = tx_len > 0;
 }
 
 /* --- UART: the wire into the firmware ------------------------------------------------- */
@@ -157,14 +164,26 @@ static void on_uart_out(avr_irq_t *irq, uint32_t value, void *param)
 {
     (void)irq;
     (void)param;
+    if (tx_at_start && tx_stalled)
+        wire_flush(); /* the cut frame's rest first */
+    if (tx_at_start)
+        tx_dropping = tx_stalled;
+    tx_at_start = value == '\n';
+    if (value == '\n' && trace)
+        fprintf(trace, "t %llu\n", (unsigned long long)now_cycles());
+    if (tx_dropping) {
+        tx_dropped++;
+        return;
+    }
     if (tx_len == sizeof(tx_buf))
         wire_flush();
-    tx_buf[tx_len++] = (uint8_t)value;
-    if (value == '\n') {
-        if (trace)
-            fprintf(trace, "t %llu\n", (unsigned long long)now_cycles());
-        wire_flush();
+    if (tx_len == sizeof(tx_buf)) { /* a frame is < 128 bytes: only garbage gets here */
+        tx_dropped++;
+        return;
     }
+    tx_buf[tx_len++] = (uint8_t)value;
+    if (value == '\n')
+        wire_flush();
 }
 
 static void on_xoff(avr_irq_t *irq, uint32_t value, void *param)

@@ -27,7 +27,9 @@ from typing import IO
 from ..transport import LOCK_SUFFIX
 from .board import SimBoard
 
-READ_CHUNK = 4096
+# Read at most this much before the board's periodic work runs again: a flood of requests costs
+# the telemetry a few milliseconds at most (4096 bytes of ID frames took ~90 ms to answer).
+READ_CHUNK = 512
 
 
 class PtyBoardRunner:
@@ -46,7 +48,10 @@ class PtyBoardRunner:
         self._slave: int | None = None
         self._stop = threading.Event()
         self._thread: threading.Thread | None = None
-        self.bytes_dropped = 0  # written while nobody read the port: lost, as on a UART
+        # Bytes of whole frames the pty had no room for while nobody read it: lost, as on a UART
+        # (but never part of a frame: one the pty took half of goes out whole first).
+        self.bytes_dropped = 0
+        self._unsent = b""  # the rest of the frame a full pty cut
         # set to a list to record (arrival time, bytes) of everything the host wrote, as the
         # wire carried it: the board itself may be frozen and ignore it
         self.wire_log: list[tuple[float, bytes]] | None = None
@@ -119,6 +124,7 @@ class PtyBoardRunner:
         with self._lock:
             master, slave = self._master, self._slave
             self._master = self._slave = None
+            self._unsent = b""  # a new pty starts at a frame's start
         with contextlib.suppress(FileNotFoundError):
             self.link_path.unlink()
         for fd in (master, slave):
@@ -137,7 +143,8 @@ class PtyBoardRunner:
                 self._stop.wait(timeout)
                 continue
             try:
-                ready, _, _ = select.select([master], [], [], timeout)
+                wait_write = [master] if self._unsent else []
+                ready, _, _ = select.select([master], wait_write, [], timeout)
             except (OSError, ValueError):
                 continue  # the pty was closed under us by cut_link
             now = time.monotonic()
@@ -152,18 +159,35 @@ class PtyBoardRunner:
                     if self.wire_log is not None:
                         self.wire_log.append((now, data))
                     board.receive(data, now)
-            out = board.tick(now)
-            if out:
-                self._write(master, out)
+            self._send(master, board.tick(now))
 
-    def _write(self, master: int, data: bytes) -> None:
+    def _send(self, master: int, data: bytes) -> None:
+        """Whole frames only: the rest of a frame the pty cut goes first; while the pty cannot
+        take it, what the board sends meanwhile is dropped, frame by frame."""
+        if self._unsent:
+            self._unsent = self._unsent[self._write(master, self._unsent) :]
+            if self._unsent:
+                self.bytes_dropped += len(data)
+                return
+        if not data:
+            return
+        n = self._write(master, data)
+        if n < len(data):
+            cut = n > 0 and data[n - 1] != ord("\n")
+            end = data.find(b"\n", n) + 1 if cut else n
+            self._unsent = data[n:end]
+            self.bytes_dropped += len(data) - end
+
+    @staticmethod
+    def _write(master: int, data: bytes) -> int:
         try:
-            self.bytes_dropped += len(data) - os.write(master, data)
+            return os.write(master, data)
         except BlockingIOError:
-            self.bytes_dropped += len(data)
+            return 0
         except OSError as exc:
             if exc.errno not in (errno.EBADF, errno.EIO):
                 raise
+            return len(data)  # the link was cut: gone, as with the cable
 
 
 def _remove(link_path: Path, tmpdir: str | None) -> None:
