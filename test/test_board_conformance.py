@@ -275,10 +275,10 @@ def test_a_flood_at_wire_speed_keeps_the_loop_the_telemetry_and_whole_frames(
     rejected = host.decoder.stats.rejected
     mark = host.mark()
     sent = host.flood("HB", 0.5)
-    for _ in range(5):  # the first answers after the flood may find the ring full too
-        sent.append(host.send("HB"))
+    for _ in range(20):  # the first answers after the flood may find the ring full too; a
+        sent.append(host.send("HB"))  # heartbeat well inside the watchdog's 500 ms meanwhile
         try:
-            host.wait_answer(sent[-1], 1.5, mark)
+            host.wait_answer(sent[-1], 0.25, mark)
             break
         except AssertionError:
             continue
@@ -298,7 +298,10 @@ def test_a_flood_at_wire_speed_keeps_the_loop_the_telemetry_and_whole_frames(
     bad = [t for t in tels if not (t.status == INFLATING | ARMED and t.faults == 0)]
     bad += [t for t in tels if abs(t.inflation_kpa - 100.0) >= 5.0]
     assert not bad, bad
-    assert rate_hz(tels) >= 90.0
+    # The firmware's clock is emulated: its rate is exact whatever the machine does. The simulated
+    # board runs on the wall clock: a loaded machine that wakes its thread late costs it periods
+    # (PROTOCOL.md section 9), so it is held only to keep streaming.
+    assert rate_hz(tels) >= (90.0 if board.name == "firmware" else 50.0)
     # And the host falls silent after it: the watchdog still vents.
     tripped = host.wait_telemetry(lambda t: t.faults & p.Fault.WATCHDOG, 2.0, "WATCHDOG latched")
     assert tripped.status == VENTED
