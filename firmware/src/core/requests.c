@@ -53,93 +53,8 @@ static bool need_no_fault(board_t *b, answer_t *a, const char *kind, float value
     return false;
 }
 
-static void set_inflation(board_t *b, answer_t *a, const request_t *r)
-{
-    float v = r->values[0];
-    const char *sent = r->fields[0];
-    if (!BOARD_HAS_INFLATION) {
-        refuse(a, "NOLINE");
-        text_add(&a->text, "this board has no INF line");
-        return;
-    }
-    if (!need_no_fault(b, a, "INF", v))
-        return;
-    text_add(&a->text, "INF ");
-    text_sent(&a->text, sent);
-    if (v < 0.0f) {
-        refuse(a, "RANGE");
-        text_add(&a->text, " kPa is below 0 (gauge)");
-        return;
-    }
-    if (v > HARD_CAP_INFLATION_KPA) {
-        refuse(a, "RANGE");
-        text_add(&a->text, " kPa exceeds the hard cap ");
-        text_g(&a->text, HARD_CAP_INFLATION_KPA);
-        text_add(&a->text, " kPa");
-        return;
-    }
-    if (v > b->max_inflation_kpa) {
-        refuse(a, "RANGE");
-        text_add(&a->text, " kPa exceeds the LIM maximum ");
-        text_g(&a->text, b->max_inflation_kpa);
-        text_add(&a->text, " kPa");
-        return;
-    }
-    b->inflation_setpoint_kpa = v;
-    ok_kpa(a, v);
-}
-
-static void set_vacuum(board_t *b, answer_t *a, const request_t *r)
-{
-    float v = r->values[0];
-    const char *sent = r->fields[0];
-    if (!BOARD_HAS_VACUUM) {
-        refuse(a, "NOLINE");
-        text_add(&a->text, "this board has no VAC line");
-        return;
-    }
-    if (!need_no_fault(b, a, "VAC", v))
-        return;
-    text_add(&a->text, "VAC ");
-    text_sent(&a->text, sent);
-    if (v > 0.0f) {
-        refuse(a, "RANGE");
-        text_add(&a->text, " kPa is above 0 (gauge)");
-        return;
-    }
-    if (v < VACUUM_FLOOR_KPA) {
-        refuse(a, "RANGE");
-        text_add(&a->text, " kPa is deeper than the floor ");
-        text_g(&a->text, VACUUM_FLOOR_KPA);
-        text_add(&a->text, " kPa");
-        return;
-    }
-    b->vacuum_setpoint_kpa = v;
-    ok_kpa(a, v);
-}
-
-static void set_rate(board_t *b, answer_t *a, const request_t *r)
-{
-    float hz = r->values[0];
-    const char *sent = r->fields[0];
-    if (!(hz >= 0.0f && hz <= MAX_TELEMETRY_HZ)) {
-        refuse(a, "RANGE");
-        text_add(&a->text, "rate ");
-        text_sent(&a->text, sent);
-        text_add(&a->text, " Hz is outside 0..");
-        text_g(&a->text, MAX_TELEMETRY_HZ);
-        text_add(&a->text, " Hz");
-        return;
-    }
-    b->telemetry_hz = hz;
-    /* Periods past ~17 min are treated as 17 min: the schedule's clock is 32-bit microseconds. */
-    b->telemetry_period_us = hz > 0.001f ? (uint32_t)(1e6f / hz) : 1000000000u;
-    b->next_telemetry_us = r->now_us; /* restarts the schedule: a TEL follows at once */
-    ok_g(a, hz);
-}
-
-/* One LIM field against its bound: "<what> <sent> <unit> <why> [<bound> <unit>]". */
-static bool limit_refused(answer_t *a, bool refused, const char *what, const char *sent,
+/* A RANGE refusal, "<what> <sent><unit><why>[<bound><unit>]", if `refused`. */
+static bool range_refused(answer_t *a, bool refused, const char *what, const char *sent,
                           const char *unit, const char *why, const float *bound)
 {
     if (!refused)
@@ -157,6 +72,61 @@ static bool limit_refused(answer_t *a, bool refused, const char *what, const cha
     return true;
 }
 
+/* What INF and VAC check first: the board carries the line, and no fault blocks the value. */
+static bool setpoint_allowed(board_t *b, answer_t *a, bool has_line, const char *kind, float v)
+{
+    if (!has_line) {
+        refuse(a, "NOLINE");
+        text_add(&a->text, "this board has no ");
+        text_add(&a->text, kind);
+        text_add(&a->text, " line");
+        return false;
+    }
+    return need_no_fault(b, a, kind, v);
+}
+
+static void set_inflation(board_t *b, answer_t *a, const request_t *r)
+{
+    static const float cap = HARD_CAP_INFLATION_KPA;
+    float v = r->values[0];
+    const char *sent = r->fields[0];
+    if (!setpoint_allowed(b, a, BOARD_HAS_INFLATION, "INF", v) ||
+        range_refused(a, v < 0.0f, "INF", sent, " kPa", " is below 0 (gauge)", NULL) ||
+        range_refused(a, v > cap, "INF", sent, " kPa", " exceeds the hard cap ", &cap) ||
+        range_refused(a, v > b->max_inflation_kpa, "INF", sent, " kPa",
+                      " exceeds the LIM maximum ", &b->max_inflation_kpa))
+        return;
+    b->inflation_setpoint_kpa = v;
+    ok_kpa(a, v);
+}
+
+static void set_vacuum(board_t *b, answer_t *a, const request_t *r)
+{
+    static const float deepest = VACUUM_FLOOR_KPA;
+    float v = r->values[0];
+    const char *sent = r->fields[0];
+    if (!setpoint_allowed(b, a, BOARD_HAS_VACUUM, "VAC", v) ||
+        range_refused(a, v > 0.0f, "VAC", sent, " kPa", " is above 0 (gauge)", NULL) ||
+        range_refused(a, v < deepest, "VAC", sent, " kPa", " is deeper than the floor ", &deepest))
+        return;
+    b->vacuum_setpoint_kpa = v;
+    ok_kpa(a, v);
+}
+
+static void set_rate(board_t *b, answer_t *a, const request_t *r)
+{
+    static const float most = MAX_TELEMETRY_HZ;
+    float hz = r->values[0];
+    if (range_refused(a, !(hz >= 0.0f && hz <= most), "rate", r->fields[0], " Hz",
+                      " is outside 0..", &most))
+        return;
+    b->telemetry_hz = hz;
+    /* Periods past ~17 min are treated as 17 min: the schedule's clock is 32-bit microseconds. */
+    b->telemetry_period_us = hz > 0.001f ? (uint32_t)(1e6f / hz) : 1000000000u;
+    b->next_telemetry_us = r->now_us; /* restarts the schedule: a TEL follows at once */
+    ok_g(a, hz);
+}
+
 static void set_limits(board_t *b, answer_t *a, const request_t *r)
 {
     const float *v = r->values;
@@ -165,11 +135,11 @@ static void set_limits(board_t *b, answer_t *a, const request_t *r)
                        dwell_cap = FIRMWARE_MAX_DWELL_S;
     float max_kpa = v[0], ramp = v[1], dwell = v[2], watchdog_ms = v[3];
     /* LIM may only tighten the board's own limits. */
-    if (limit_refused(a, max_kpa > cap, "max inflation", sent[0], " kPa", " exceeds the board's ",
+    if (range_refused(a, max_kpa > cap, "max inflation", sent[0], " kPa", " exceeds the board's ",
                       &cap) ||
-        limit_refused(a, ramp > ramp_cap, "ramp", sent[1], " kPa/s", " exceeds the board's ",
+        range_refused(a, ramp > ramp_cap, "ramp", sent[1], " kPa/s", " exceeds the board's ",
                       &ramp_cap) ||
-        limit_refused(a, dwell > dwell_cap, "max dwell", sent[2], " s", " exceeds the board's ",
+        range_refused(a, dwell > dwell_cap, "max dwell", sent[2], " s", " exceeds the board's ",
                       &dwell_cap))
         return;
     if (!(watchdog_ms >= WATCHDOG_MIN_MS && watchdog_ms <= WATCHDOG_MAX_MS)) {
@@ -192,10 +162,10 @@ static void set_limits(board_t *b, answer_t *a, const request_t *r)
         text_add(&a->text, " kPa");
         return;
     }
-    if (limit_refused(a, !(max_kpa > 0.0f), "max inflation", sent[0], " kPa", " must be above 0",
+    if (range_refused(a, !(max_kpa > 0.0f), "max inflation", sent[0], " kPa", " must be above 0",
                       NULL) ||
-        limit_refused(a, !(ramp > 0.0f), "ramp", sent[1], " kPa/s", " must be above 0", NULL) ||
-        limit_refused(a, !(dwell > 0.0f), "max dwell", sent[2], " s", " must be above 0", NULL))
+        range_refused(a, !(ramp > 0.0f), "ramp", sent[1], " kPa/s", " must be above 0", NULL) ||
+        range_refused(a, !(dwell > 0.0f), "max dwell", sent[2], " s", " must be above 0", NULL))
         return;
     b->max_inflation_kpa = max_kpa;
     b->ramp_kpa_per_s = ramp;
