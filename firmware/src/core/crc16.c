@@ -5,10 +5,14 @@
 uint16_t crc16(const uint8_t *data, size_t len)
 {
     uint16_t crc = CRC16_INIT;
-    for (size_t i = 0; i < len; i++) {
-        crc = crc16_update(crc, data[i]);
-        if ((i & 15) == 15) /* about 1 100 AVR cycles per 16 bytes: a long frame yields */
-            core_yield();
+    while (len >= 16) { /* about 1 100 AVR cycles a block: a long frame yields between them */
+        for (uint8_t i = 0; i < 16; i++)
+            crc = crc16_update(crc, data[i]);
+        data += 16;
+        len -= 16;
+        core_yield();
     }
+    while (len--)
+        crc = crc16_update(crc, *data++);
     return crc;
 }
