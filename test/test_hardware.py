@@ -229,7 +229,7 @@ def test_lowering_to_the_same_max_or_off_the_wire_grid() -> None:
     assert rig.board.inflation_setpoint_kpa == 200.0
     rig.hw.lower_max_inflation(100.1)
     rig.wait(0.2)
-    assert rig.board.inflation_setpoint_kpa == 100.1
+    assert rig.board.inflation_setpoint_kpa == pytest.approx(100.1)  # a 32-bit board's float
 
 
 def test_an_unanswered_setpoint_is_reported_once_the_lost_link_only_as_lost() -> None:
@@ -277,7 +277,7 @@ def test_the_ramps_last_step_goes_out_though_smaller_than_the_resend_step() -> N
     rig.wait(0.01)  # answered
     hw.control_step(t0 + 0.09999)  # 199.98: 0.08 more, not the end: not worth a frame
     rig.wait(0.05)
-    assert rig.host_inf == [199.9] and rig.board.inflation_setpoint_kpa == 199.9
+    assert rig.host_inf == [199.9] and rig.board.inflation_setpoint_kpa == pytest.approx(199.9)
     hw.control_step(rig.clock.now)  # 200.0: only 0.06 more, but the ramp's end
     rig.wait(0.05)
     assert rig.host_inf == [199.9, 200.0] and rig.board.inflation_setpoint_kpa == 200.0
