@@ -88,7 +88,7 @@ static void send_telemetry(void)
 
 /* The 1 ms work, when the ADC has handed over a sequence. Also run between the steps of a
  * request's work (core_yield, yield.h): its answer has a buffer of its own. */
-static void run_cycle_if_due(void)
+static void run_cycle(void)
 {
     static bool running; /* a TEL's own checksum yields too: no cycle inside a cycle */
     if (running || !sensors_take_ready()) /* once a millisecond, on samples a few 100 us old */
@@ -97,6 +97,14 @@ static void run_cycle_if_due(void)
     control_cycle();
     send_telemetry(); /* checked once a cycle: the schedule keeps microseconds */
     running = false;
+}
+
+/* Asked ~10 times a millisecond (each wake-up, each yield): the test comes before the call, whose
+ * register saves alone cost 4 % of the MCU. */
+static inline void run_cycle_if_due(void)
+{
+    if (sensors_ready_pending())
+        run_cycle();
 }
 
 void core_yield(void)
