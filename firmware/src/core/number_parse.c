@@ -221,6 +221,16 @@ number_status_t parse_number(const char *text, float *out)
         *out = d.negative ? -0.0f : 0.0f;
         return NUMBER_OK;
     }
+    if (d.exp10 >= 0 && magnitude <= 7) { /* an integer below 10^7 < 2^24: exact (250.0, 120) */
+        uint32_t v = 0;
+        for (uint8_t i = 0; i < d.count; i++)
+            v = v * 10 + (uint32_t)(d.digits[i] - '0');
+        for (int16_t e = 0; e < d.exp10; e++)
+            v *= 10;
+        int16_t up = (int16_t)(24 - bits32(v));
+        *out = join(d.negative, v << up, (int16_t)-up);
+        return NUMBER_OK;
+    }
     int16_t shift;
     quotient_t div = divide_decimal(&d, &shift);
     uint32_t q = div.q;

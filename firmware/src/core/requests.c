@@ -252,7 +252,8 @@ static void dispatch(board_t *b, const frame_t *req, uint32_t now_us, answer_t *
     r.fields = req->fields;
     r.now_us = now_us;
     for (uint8_t i = 0; i < REQUESTS[k].fields; i++) {
-        core_yield(); /* LIM reads four */
+        if (i) /* between LIM's four; not before the first: a cycle run here would miss a new */
+            core_yield(); /* INF or VAC setpoint by a whole millisecond */
         number_status_t status = parse_number(req->fields[i], &r.values[i]);
         if (status != NUMBER_OK) {
             refuse(a, "ARGS");
