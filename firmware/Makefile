@@ -12,7 +12,9 @@ ifeq ($(filter valves proportional,$(OUTPUT)),)
 $(error OUTPUT=$(OUTPUT): must be valves (on-off fill/exhaust valves, the default) or proportional)
 endif
 
-CORE_SRC := src/core/crc16.c src/core/frame.c src/core/number.c src/core/board.c src/core/control.c
+CORE_SRC := src/core/crc16.c src/core/frame.c src/core/bignum.c src/core/number_parse.c \
+	src/core/number_print.c src/core/err_text.c src/core/requests.c src/core/board.c \
+	src/core/control.c src/core/tx_share.c
 AVR_SRC := src/avr/main.c src/avr/clock.c src/avr/sensors.c src/avr/uart.c src/avr/outputs.c
 HEADERS := $(wildcard include/*.h src/core/*.h src/avr/*.h)
 INCLUDES := -Iinclude -Isrc/core -Isrc/avr
@@ -53,7 +55,7 @@ emulator: $(BUILD)/octoboard-emu
 
 HARNESS_SRC := harness/octoboard_emu.c harness/wire.c
 
-$(BUILD)/octoboard-emu: $(HARNESS_SRC) harness/emu.h include/pins.h | $(BUILD)
+$(BUILD)/octoboard-emu: $(HARNESS_SRC) harness/wire.h include/pins.h | $(BUILD)
 	gcc $(SIMAVR_CFLAGS) $(HARNESS_SRC) -o $@ $(SIMAVR_LIBS)
 
 host: $(BUILD)/libocto_core.so $(BUILD)/libocto_core_vac.so $(BUILD)/test_core

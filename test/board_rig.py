@@ -68,6 +68,10 @@ class BoardUnderTest:
     def reboot(self) -> None:
         raise NotImplementedError
 
+    def answers_dropped(self) -> int:
+        """Answers the board dropped for want of room to send them, since its boot."""
+        raise NotImplementedError
+
     def stop(self) -> None:
         raise NotImplementedError
 
@@ -82,6 +86,9 @@ class SimUnderTest(BoardUnderTest):
 
     def reboot(self) -> None:
         self.board.reboot()
+
+    def answers_dropped(self) -> int:
+        return 0  # the simulated board has no transmit ring to fill: it answers every frame
 
     def stop(self) -> None:
         self.runner.stop()
@@ -98,6 +105,9 @@ class FirmwareUnderTest(BoardUnderTest):
 
     def reboot(self) -> None:
         self.board.reset()
+
+    def answers_dropped(self) -> int:
+        return self.board.answers_dropped()
 
     def rig(self, command: str) -> None:
         self.board.rig(command)
@@ -154,6 +164,16 @@ class WireHost:
         self._thread.join(timeout=2.0)
         self.port.close()
 
+    def stop_reading(self, seconds: float) -> None:
+        """Read nothing for `seconds` (a host that stalls), then read on from where the port
+        left off."""
+        self._stop.set()
+        self._thread.join(timeout=2.0)
+        time.sleep(seconds)
+        self._stop.clear()
+        self._thread = threading.Thread(target=self._read, daemon=True)
+        self._thread.start()
+
     def _read(self) -> None:
         while not self._stop.is_set():
             data = self.port.read(4096)
@@ -174,10 +194,30 @@ class WireHost:
     def write(self, data: bytes) -> None:
         self.port.write(data)
 
-    def request(self, kind: str, *fields: str, timeout: float = 1.0) -> p.Frame:
-        mark = self.mark()
-        seq = self.send(kind, *fields)
-        return self.wait_answer(seq, timeout, mark).frame
+    def flood(self, kind: str, seconds: float, baud: int = 115200) -> list[int]:
+        """Requests back to back, as many as `seconds` of the line at `baud` 8N1 carry, in one
+        write (the pty takes them at once; an emulated board's UART at its byte time)."""
+        seqs, data = [], bytearray()
+        while len(data) < seconds * baud / 10:
+            self.seq = p.next_seq(self.seq)
+            seqs.append(self.seq)
+            data += p.encode(p.Frame(self.seq, kind))
+        self.port.write(data)
+        return seqs
+
+    def request(self, kind: str, *fields: str, timeout: float = 1.0, tries: int = 3) -> p.Frame:
+        """Send, wait for the answer, and send again under a new seq if none came, as the
+        driver does: a board drops an answer it has no room to send (PROTOCOL.md section 9),
+        which a stalled machine's burst of queued heartbeats can cause."""
+        for attempt in range(tries):
+            mark = self.mark()
+            seq = self.send(kind, *fields)
+            try:
+                return self.wait_answer(seq, timeout, mark).frame
+            except AssertionError:
+                if attempt == tries - 1:
+                    raise
+        raise AssertionError("unreachable")
 
     def wait_answer(self, seq: int, timeout: float = 1.0, start: int = -1) -> Received:
         """The answer to request `seq`, among the frames from `start` on (a mark)."""

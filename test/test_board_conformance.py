@@ -13,7 +13,7 @@ import time
 from collections.abc import Iterator
 
 import pytest
-from board_corpus import corpus, reference_decode
+from board_corpus import FIELD_EDGES, corpus, reference_decode
 from board_rig import (
     BoardUnderTest,
     FirmwareUnderTest,
@@ -25,8 +25,12 @@ from board_rig import (
 )
 
 from octogripper_ros import protocol as p
+from octogripper_ros.sim.board import SimBoard
+from octogripper_ros.sim.scene import load_scene
+from octogripper_ros.sim.world import GripperParams, SimWorld
 
-INFLATING, VACUUM_ON, VENTED, ARMED = 0x01, 0x02, 0x04, 0x08
+INFLATING, VACUUM_ON, VENTED = p.Status.INFLATING, p.Status.VACUUM_ON, p.Status.VENTED
+ARMED = p.Status.WATCHDOG_ARMED
 
 
 @pytest.fixture(scope="module", params=["sim", "firmware"])
@@ -165,9 +169,9 @@ def test_watchdog_vents_when_the_host_stops(host: WireHost) -> None:
     host.heartbeat_for(0.6)
     mark = host.mark()
     last = host.wait_answer(host.send("HB"), start=mark)  # the last frame the board hears
-    tripped = host.wait_telemetry(lambda t: t.faults & 0x02, 2.0, "WATCHDOG latched")
+    tripped = host.wait_telemetry(lambda t: t.faults & p.Fault.WATCHDOG, 2.0, "WATCHDOG latched")
     assert tripped.status == VENTED  # disarmed, both setpoints zero
-    silence = host.wait_telemetry(lambda t: t.faults & 0x02, 0.1, "trip", start=0)
+    silence = host.wait_telemetry(lambda t: t.faults & p.Fault.WATCHDOG, 0.1, "trip", start=0)
     assert silence.board_time_ms - host_board_time(host, last) >= 200
     host.wait_telemetry(lambda t: t.inflation_kpa < 5.0 and t.vacuum_kpa > -5.0, 2.0, "vented")
     assert refused(host, "INF", "50.0") == "FAULT"
@@ -195,7 +199,7 @@ def test_dwell_vents_the_inflation_line_only(host: WireHost) -> None:
     host.heartbeat_for(1.1)
     tels = host.telemetry_since(mark)
     over = next(t for t in tels if t.inflation_kpa > 20.0)
-    trip = next(t for t in tels if t.faults & 0x10)
+    trip = next(t for t in tels if t.faults & p.Fault.DWELL)
     assert 480 <= trip.board_time_ms - over.board_time_ms <= 600
     assert not trip.status & INFLATING and trip.status & VACUUM_ON  # vacuum untouched
     assert tels[-1].inflation_kpa < 15.0 and tels[-1].vacuum_kpa < -40.0
@@ -256,3 +260,93 @@ def test_hostile_frames_are_never_answered_and_never_arm_the_watchdog(host: Wire
         else:
             assert answer.fields[0] in ("UNKNOWN", "ARGS"), (request, answer)
     assert ok(host, "HB") == ("HB",)
+
+
+def test_a_flood_at_wire_speed_keeps_the_loop_the_telemetry_and_whole_frames(
+    rig: tuple[BoardUnderTest, WireHost], host: WireHost
+) -> None:
+    # Answers are longer than requests: 0.5 s of back-to-back HB is more than the line can
+    # answer. The board must drop (and count) what it cannot send, never stall its loop.
+    board, _ = rig
+    ok(host, "LIM", "250", "1000", "120", "500")
+    ok(host, "INF", "100.0")
+    host.heartbeat_for(0.8)
+    ok(host, "HB")  # answers come in order: every earlier one is in
+    rejected = host.decoder.stats.rejected
+    mark = host.mark()
+    sent = host.flood("HB", 0.5)
+    for _ in range(20):  # the first answers after the flood may find the ring full too; a
+        sent.append(host.send("HB"))  # heartbeat well inside the watchdog's 500 ms meanwhile
+        try:
+            host.wait_answer(sent[-1], 0.25, mark)
+            break
+        except AssertionError:
+            continue
+    else:
+        raise AssertionError("no answer after the flood")
+    frames = host.since(mark)
+    answered = [r.frame for r in frames if r.frame.kind in ("OK", "ERR")]
+    assert all(a.kind == "OK" and a.fields == ("HB",) for a in answered)
+    seqs = [a.seq for a in answered]
+    assert seqs == sorted(set(seqs)) and set(seqs) <= set(sent)  # in order, once each
+    assert host.decoder.stats.rejected == rejected  # every frame sent went out whole
+    assert len(seqs) + board.answers_dropped() == len(sent)  # each unanswered one counted
+    host.heartbeat_for(0.5)  # the rate is read over the flood and a little after
+    tels = host.telemetry_since(mark)
+    # No reboot (the board clock and the TEL seq run on), the pressure held, the rate kept.
+    assert all(p.seq_distance(b.seq, a.seq) == 1 for a, b in itertools.pairwise(tels))
+    bad = [t for t in tels if not (t.status == INFLATING | ARMED and t.faults == 0)]
+    bad += [t for t in tels if abs(t.inflation_kpa - 100.0) >= 5.0]
+    assert not bad, bad
+    # The firmware's clock is emulated: its rate is exact whatever the machine does. The simulated
+    # board runs on the wall clock: a loaded machine that wakes its thread late costs it periods
+    # (PROTOCOL.md section 9), so it is held only to keep streaming.
+    assert rate_hz(tels) >= (90.0 if board.name == "firmware" else 50.0)
+    # And the host falls silent after it: the watchdog still vents.
+    tripped = host.wait_telemetry(lambda t: t.faults & p.Fault.WATCHDOG, 2.0, "WATCHDOG latched")
+    assert tripped.status == VENTED
+
+
+def field_edge_requests() -> list[tuple[str, tuple[str, ...]]]:
+    """Every request kind with every field edge, and every LIM field past its bound: under a
+    LIM of 100 kPa, so no INF the board takes inflates the rig far."""
+    requests: list[tuple[str, tuple[str, ...]]] = [("LIM", ("100", "1000", "120", "500"))]
+    requests += [(kind, (text,)) for kind in ("INF", "VAC", "RATE") for text in FIELD_EDGES]
+    requests += [("RATE", ("100",)), ("INF", ("50",))]
+    for position in range(4):
+        for text in ("0", "-1", "301", "5001", "121", "49", "10001", "abc", "1e39", "40", "60"):
+            fields = ["100", "1000", "120", "500"]
+            fields[position] = text
+            requests.append(("LIM", tuple(fields)))
+    requests += [("ID", ()), ("CLR", ()), ("HB", ("1",)), ("VENT", ("x",)), ("NOPE", ())]
+    return [*requests, ("VENT", ())]
+
+
+def test_every_field_edge_and_refusal_is_answered_word_for_word_as_the_simulated_board(
+    host: WireHost,
+) -> None:
+    # The firmware's answers over the wire, from the ELF that is flashed (not the host build):
+    # the same fields, the same digits, the same error texts as the simulated board's.
+    reference = SimBoard(SimWorld(GripperParams(), load_scene("empty")))
+    for kind, fields in field_edge_requests():
+        reference.receive(p.encode(p.Frame(1, kind, fields)), 0.0)
+        (expected,) = [f for f in p.FrameDecoder().feed(reference.tick(0.0)) if f.kind != "TEL"]
+        got = host.request(kind, *fields)
+        if kind == "ID":  # the model names the board
+            expected = p.Frame(1, "OK", expected.fields[:1] + expected.fields[2:])
+            got = p.Frame(got.seq, got.kind, got.fields[:1] + got.fields[2:])
+        assert (got.kind, got.fields) == (expected.kind, expected.fields), (kind, fields)
+
+
+def test_a_host_that_stops_reading_loses_whole_frames_never_part_of_one(host: WireHost) -> None:
+    # At RATE 2000 the board fills the pty in well under 3 s; what it cannot send is lost, as on
+    # a UART, but the host must see no frame cut in two when it reads again.
+    ok(host, "RATE", "2000")
+    host.request("HB")
+    rejected, skipped = host.decoder.stats.rejected, host.decoder.stats.bytes_skipped
+    host.stop_reading(3.0)
+    mark = host.mark()
+    host.heartbeat_for(0.5)
+    assert (host.decoder.stats.rejected, host.decoder.stats.bytes_skipped) == (rejected, skipped)
+    assert len(host.telemetry_since(mark)) > 100
+    assert ok(host, "RATE", "100") == ("RATE", "100")

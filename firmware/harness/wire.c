@@ -1,5 +1,4 @@
-/* The wire between the host and the emulated MCU: a pty at a path of this run's own, bytes into
- * USART0 at its byte time, bytes out of it to the pty, and the output pins read for the plant.
+/* The wire between the host and the emulated MCU (wire.h).
  *
  * The parts library's uart_pty was not used: it links the same /tmp/simavr-uartN for every
  * process (two runs collide) and raises UART interrupts from a thread of its own. */
@@ -17,21 +16,33 @@
 #include "avr_uart.h"
 #include "sim_cycle_timers.h"
 
-#include "emu.h"
 #include "pins.h"
+#include "wire.h"
 
 #define STR_(x) #x
 #define STR(x) STR_(x)
 #define RX_QUEUE 8192
 
+/* ATmega2560 data-space addresses (datasheet, register summary). */
+enum {
+    R_DDRA = 0x21, R_PORTA = 0x22, R_DDRB = 0x24, R_PORTB = 0x25, R_TCCR1A = 0x80,
+    R_OCR1AL = 0x88, R_OCR1AH = 0x89, R_UCSR0A = 0xC0, R_UBRR0L = 0xC4, R_UBRR0H = 0xC5,
+};
+
+static avr_t *avr;
+static FILE *trace;
+static uint64_t (*now_cycles)(void);
 static char link_copy[512];
 static int pty_master = -1, pty_slave = -1;
 static uint8_t rx_queue[RX_QUEUE];
 static size_t rx_head, rx_tail;
 static int inject_scheduled;
 static int uart_xoff;
-static uint8_t tx_buf[512];
+static uint8_t tx_buf[512]; /* the frame the UART is sending, or the rest of one the pty cut */
 static size_t tx_len;
+static bool tx_stalled;   /* tx_buf holds the rest of a frame the full pty took part of */
+static bool tx_dropping;  /* the frame now coming out of the UART is dropped whole */
+static bool tx_at_start = true;
 static uint64_t tx_dropped;
 static uint8_t valves, last_valves = 0xFF;
 static int probe_level = -1;
@@ -44,23 +55,30 @@ static avr_irq_t *uart_in_irq;
 static int lock_fd = -1;
 static char lock_path[600];
 
-static void take_link_lock(const char *link_path)
+static bool failed(const char *what)
+{
+    fprintf(stderr, "octoboard-emu: %s: %s\n", what, strerror(errno));
+    return false;
+}
+
+static bool take_link_lock(const char *link_path)
 {
     snprintf(lock_path, sizeof(lock_path), "%s.lock", link_path);
     lock_fd = open(lock_path, O_CREAT | O_RDWR | O_CLOEXEC, 0644);
     if (lock_fd < 0)
-        die(lock_path);
+        return failed(lock_path);
     if (flock(lock_fd, LOCK_EX | LOCK_NB) < 0) {
         fprintf(stderr, "octoboard-emu: another board already serves %s\n", link_path);
-        exit(1);
+        return false;
     }
+    return true;
 }
 
-static void open_pty(const char *link_path)
+static bool open_pty(const char *link_path)
 {
     char name[256];
     if (openpty(&pty_master, &pty_slave, name, NULL, NULL) < 0)
-        die("openpty");
+        return failed("openpty");
     struct termios tio;
     tcgetattr(pty_slave, &tio);
     cfmakeraw(&tio); /* no echo, no line discipline: bytes pass as they are */
@@ -70,7 +88,8 @@ static void open_pty(const char *link_path)
     snprintf(tmp, sizeof(tmp), "%s.new", link_path);
     unlink(tmp);
     if (symlink(name, tmp) < 0 || rename(tmp, link_path) < 0) /* atomic, as pty_runner does */
-        die(link_path);
+        return failed(link_path);
+    return true;
 }
 
 void wire_read_host(void)
@@ -89,6 +108,9 @@ void wire_read_host(void)
     }
 }
 
+/* Nobody reading and the pty full: frames are lost, as on a UART, but only whole ones (the host
+ * sees no cut frame): the rest of one the pty took part of waits in tx_buf, and the frames the
+ * UART sends meanwhile are dropped. */
 void wire_flush(void)
 {
     if (!tx_len)
@@ -96,8 +118,9 @@ void wire_flush(void)
     ssize_t n = write(pty_master, tx_buf, tx_len);
     if (n < 0)
         n = 0;
-    tx_dropped += tx_len - (size_t)n; /* nobody reading: lost, as on a UART */
-    tx_len = 0;
+    tx_len -= (size_t)n;
+    memmove(tx_buf, tx_buf + n, tx_len);
+    tx_stalled = tx_len > 0;
 }
 
 /* --- UART: the wire into the firmware ------------------------------------------------- */
@@ -141,14 +164,26 @@ static void on_uart_out(avr_irq_t *irq, uint32_t value, void *param)
 {
     (void)irq;
     (void)param;
+    if (tx_at_start && tx_stalled)
+        wire_flush(); /* the cut frame's rest first */
+    if (tx_at_start)
+        tx_dropping = tx_stalled;
+    tx_at_start = value == '\n';
+    if (value == '\n' && trace)
+        fprintf(trace, "t %llu\n", (unsigned long long)now_cycles());
+    if (tx_dropping) {
+        tx_dropped++;
+        return;
+    }
     if (tx_len == sizeof(tx_buf))
         wire_flush();
-    tx_buf[tx_len++] = (uint8_t)value;
-    if (value == '\n') {
-        if (trace)
-            fprintf(trace, "t %llu\n", (unsigned long long)now_cycles());
-        wire_flush();
+    if (tx_len == sizeof(tx_buf)) { /* a frame is < 128 bytes: only garbage gets here */
+        tx_dropped++;
+        return;
     }
+    tx_buf[tx_len++] = (uint8_t)value;
+    if (value == '\n')
+        wire_flush();
 }
 
 static void on_xoff(avr_irq_t *irq, uint32_t value, void *param)
@@ -208,11 +243,10 @@ double wire_pwm_duty(void)
 
 /* --- the wire's API -------------------------------------------------------------------- */
 
-void wire_open(const char *link_path)
+bool wire_open(const char *link_path)
 {
     snprintf(link_copy, sizeof(link_copy), "%s", link_path);
-    take_link_lock(link_path);
-    open_pty(link_path);
+    return take_link_lock(link_path) && open_pty(link_path);
 }
 
 void wire_close(void)
@@ -222,8 +256,11 @@ void wire_close(void)
     close(lock_fd);
 }
 
-void wire_attach(void)
+void wire_attach(const wire_setup_t *setup)
 {
+    avr = setup->avr;
+    trace = setup->trace;
+    now_cycles = setup->now_cycles;
     /* The UART's console echo would print every frame: off. */
     uint32_t flags = 0;
     avr_ioctl(avr, AVR_IOCTL_UART_GET_FLAGS('0'), &flags);
