@@ -23,3 +23,12 @@ def config_file(kind: str, name_or_path: str) -> Path:
     if path.suffix in (".yaml", ".yml"):
         return path
     return config_dir(kind) / f"{name_or_path}.yaml"
+
+
+def missing_name(kind: str, name_or_path: str) -> str:
+    """'' unless `name_or_path` is a name config/<kind> has no file for; then why, with the
+    names it has."""
+    if Path(name_or_path).suffix in (".yaml", ".yml") or config_file(kind, name_or_path).exists():
+        return ""
+    names = sorted(p.stem for p in config_dir(kind).glob("*.yaml"))
+    return f"does not exist; config/{kind} has: {', '.join(names)}"

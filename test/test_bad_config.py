@@ -160,3 +160,18 @@ def test_malformed_profile_is_refused_naming_the_file(tmp_path: Path) -> None:
     profile.write_text("task: {lift_s: [1\n")
     with ros_context() as context, pytest.raises(ParameterError, match=r"bad_profile\.yaml"):
         task_node.TaskNode(context=context, parameter_overrides=overrides(profile=str(profile)))
+
+
+def test_a_number_beyond_float_range_on_the_command_line_says_why() -> None:
+    # rcl reads -p max_inflation_kpa:=1e400 as the text '1e400' (strtod overflows)
+    with ros_context() as context, pytest.raises(ParameterError) as caught:
+        driver_node.DriverNode(context=context, parameter_overrides=overrides(baud="1e400"))
+    assert "'baud'" in str(caught.value) and "beyond the largest number" in str(caught.value)
+
+
+def test_a_scene_name_that_is_no_string_is_refused_quoted_short(tmp_path: Path) -> None:
+    scene = tmp_path / "named.yaml"
+    scene.write_text(f"name: [{', '.join(['x'] * 5000)}]\n")
+    with ros_context() as context, pytest.raises(ParameterError) as caught:
+        driver_node.DriverNode(context=context, parameter_overrides=overrides(sim_scene=str(scene)))
+    assert "'name' must be a string" in str(caught.value) and len(str(caught.value)) < 250

@@ -78,7 +78,7 @@ def test_bad_profile_names_file_and_field(tmp_path, text, field, words):
 
 def test_unreadable_and_malformed_files(tmp_path):
     missing = tmp_path / "nope.yaml"
-    with pytest.raises(ProfileError, match=r"nope\.yaml: cannot read"):
+    with pytest.raises(ProfileError, match=r"nope\.yaml: does not exist"):
         load_profile(missing)
     with pytest.raises(ProfileError, match=r"bad\.yaml: not valid YAML"):
         load_profile(write(tmp_path, "task: [unclosed\n"))

@@ -9,10 +9,8 @@ import time
 from collections.abc import Callable, Sequence
 from dataclasses import dataclass
 from enum import StrEnum
-from pathlib import Path
 from typing import Any
 
-import yaml
 from rcl_interfaces.msg import FloatingPointRange, IntegerRange, ParameterDescriptor
 from rclpy.clock import Clock, ClockType
 from rclpy.exceptions import (
@@ -21,6 +19,9 @@ from rclpy.exceptions import (
     ParameterException,
 )
 from rclpy.node import Node
+
+from ..quote import number_hint, quote
+from ..yaml_file import YamlFileError, read_yaml, shown
 
 # Declared by rclpy itself on every node; a parameter file may set them.
 RCLPY_PARAMETERS = frozenset({"use_sim_time", "start_type_description_service"})
@@ -86,7 +87,8 @@ def coerce(spec: Param, value: Any) -> Any:
         value = float(value)
     if type(value) is not kind:
         raise ParameterError(
-            f"parameter '{spec.name}' must be of type {kind.__name__}, got {value!r}"
+            f"parameter '{spec.name}' must be of type {kind.__name__}, "
+            f"got {quote(value)}{number_hint(value)}"
         )
     if spec.low is not None and spec.high is not None and not spec.low <= value <= spec.high:
         raise ParameterError(
@@ -94,7 +96,7 @@ def coerce(spec: Param, value: Any) -> Any:
         )
     if spec.choices and value not in spec.choices:
         raise ParameterError(
-            f"parameter '{spec.name}' is {value!r}; expected one of {list(spec.choices)}"
+            f"parameter '{spec.name}' is {quote(value)}; expected one of {list(spec.choices)}"
         )
     return value
 
@@ -170,23 +172,15 @@ def params_files(argv: Sequence[str]) -> list[str]:
 
 
 def params_file_problem(path: str) -> str:
-    """Why rcl could not read this parameter file, in one line ('' if it looks readable)."""
+    """Why rcl could not (or should not) read this parameter file, in one line ('' if it looks
+    readable): read first by yaml_file.read_yaml, so a hostile file never reaches rcl."""
     try:
-        text = Path(path).read_bytes().decode("utf-8")
-    except OSError as exc:
-        return f"parameter file {path}: cannot read it: {exc.strerror or exc}"
-    except UnicodeDecodeError:
-        return f"parameter file {path}: not a text file (not UTF-8)"
-    try:
-        data = yaml.safe_load(text)
-    except yaml.YAMLError as exc:
-        mark = getattr(exc, "problem_mark", None)
-        where = f" at line {mark.line + 1}, column {mark.column + 1}" if mark else ""
-        problem = getattr(exc, "problem", None) or str(exc).splitlines()[0]
-        return f"parameter file {path}: not valid YAML{where}: {problem}"
+        data = read_yaml(path)
+    except YamlFileError as exc:
+        return f"parameter file {exc}"
     if not isinstance(data, dict):
         return (
-            f"parameter file {path}: expected node names mapping to 'ros__parameters', "
+            f"parameter file {shown(path)}: expected node names mapping to 'ros__parameters', "
             f"got {type(data).__name__}"
         )
     return ""
@@ -212,7 +206,8 @@ def run_node(make: Callable[[], Node]) -> int:
     try:
         rclpy.init(args=sys.argv)
     except RuntimeError as exc:  # rcl's RCLError: a parameter file rcl could not use
-        print(f"[{name}] error: {str(exc).split(', at ')[0]}", file=sys.stderr)
+        problem = " ".join(str(exc).split(", at ")[0].split())  # rcl ends lines in '\n'
+        print(f"[{name}] error: {problem}", file=sys.stderr)
         return 2
     node: Node | None = None
     try:

@@ -22,10 +22,14 @@ from sensor_msgs.msg import FluidPressure
 from std_msgs.msg import String
 from std_srvs.srv import Trigger
 
+from ..sim.scene import SceneError, load_scene
+from ..task import ProfileError
 from ..timeline import PhaseSpan, plot_timeline
+from ..yaml_file import shown
 from .common import confine_dds_to_localhost, make_executor
 from .driver_node import DriverNode
 from .task_node import TaskNode
+from .task_params import named_profile
 
 AMBIENT_PA = 101325.0
 BOARD_PORTS = {"sim": "sim", "firmware": "emulated"}  # --board -> the driver's port
@@ -88,6 +92,9 @@ def main(argv: list[str] | None = None) -> int:
         help="the simulated board, or the reference firmware on an emulated MCU (docs/FIRMWARE.md)",
     )
     args = parser.parse_args(argv)
+    profile = args.profile or args.gripper
+    if problem := file_problem(args.scene, profile, Path(args.out)):
+        parser.exit(2, f"{parser.prog}: error: {problem}\n")  # before anything starts
 
     confine_dds_to_localhost()
     rclpy.init()
@@ -99,7 +106,6 @@ def main(argv: list[str] | None = None) -> int:
             Parameter("sim_gripper", value=args.gripper),
         ]
     )
-    profile = args.profile or args.gripper
     task = TaskNode(parameter_overrides=[Parameter("profile", value=profile)])
     recorder = Recorder(t0)
     executor = make_executor()
@@ -114,6 +120,18 @@ def main(argv: list[str] | None = None) -> int:
         for node in (driver, task, recorder):
             node.destroy_node()
         rclpy.try_shutdown()
+
+
+def file_problem(scene: str, profile: str, out: Path) -> str:
+    """Why the demo cannot use these files, in one line ('' if it can)."""
+    try:
+        load_scene(scene)
+        named_profile(profile)
+    except (SceneError, ProfileError) as exc:
+        return str(exc)
+    if out.is_dir():
+        return f"--out {shown(out)} is a directory, not a file to write the chart to"
+    return ""
 
 
 def run(recorder: Recorder, driver: DriverNode, args: argparse.Namespace) -> int:

@@ -8,8 +8,9 @@ from typing import Any
 from ..model.errors import ModelError
 from ..model.geometry import Design
 from ..model.tables import wrap_pressure_kpa
-from ..resources import config_file
+from ..resources import config_file, missing_name
 from ..task import ContactConfig, ProfileError, TaskConfig, load_profile
+from ..yaml_file import shown
 from .common import Param, ParameterError
 
 PARAMS = [
@@ -48,12 +49,21 @@ def wrap_for_object(task: TaskConfig, radius_mm: float) -> TaskConfig:
     return replace(task, wrap_kpa=round(kpa, 1))
 
 
+def named_profile(name_or_path: str) -> tuple[TaskConfig, ContactConfig]:
+    """The profile config/profiles/<name>.yaml, or the one at a YAML path; ProfileError if
+    there is none (naming the profiles there are) or it is bad."""
+    path = config_file("profiles", name_or_path)
+    if missing := missing_name("profiles", name_or_path):
+        raise ProfileError(shown(path), "", missing)
+    return load_profile(path)
+
+
 def task_profile(values: dict[str, Any]) -> tuple[TaskConfig, ContactConfig]:
     """The profile the parameters name, its wrap pressure chosen for `object_radius_mm` if
     set; ParameterError names the parameter at fault."""
     try:
-        task, contact = load_profile(config_file("profiles", values["profile"]))
-    except (ProfileError, OSError) as exc:
+        task, contact = named_profile(values["profile"])
+    except ProfileError as exc:
         raise ParameterError(f"parameter 'profile': {exc}") from exc
     if values["object_radius_mm"] > 0:
         task = wrap_for_object(task, values["object_radius_mm"])

@@ -27,10 +27,10 @@ from enum import StrEnum
 from pathlib import Path
 from typing import Any
 
-import yaml
-
 from ..model.errors import ModelError
-from ..resources import config_file
+from ..quote import number_hint, quote
+from ..resources import config_file, missing_name
+from ..yaml_file import YamlFileError, read_yaml, shown
 from . import levels
 from .contact_geometry import TouchTable
 
@@ -91,7 +91,9 @@ class Scene:
 def _number(source: str, data: dict[str, Any], key: str, default: float, lo: float) -> float:
     value = data.get(key, default)
     if isinstance(value, bool) or not isinstance(value, int | float) or not math.isfinite(value):
-        raise SceneError(f"{source}: '{key}' must be a number, got {value!r}")
+        raise SceneError(
+            f"{source}: '{key}' must be a number, got {quote(value)}{number_hint(value)}"
+        )
     if value < lo:
         raise SceneError(f"{source}: '{key}' must be >= {lo}, got {value!r}")
     return float(value)
@@ -105,10 +107,12 @@ def _needs(source: str, data: dict[str, Any]) -> tuple[str, ...]:
         )
     raw = data.get("needs", [])
     if not isinstance(raw, list) or not all(isinstance(n, str) for n in raw):
-        raise SceneError(f"{source}: 'needs' must be a list of names, got {raw!r}")
+        raise SceneError(f"{source}: 'needs' must be a list of names, got {quote(raw)}")
     unknown = sorted(set(raw) - set(levels.NEEDS))
     if unknown:
-        raise SceneError(f"{source}: 'needs' has unknown {unknown}; expected {list(levels.NEEDS)}")
+        raise SceneError(
+            f"{source}: 'needs' has unknown {quote(unknown)}; expected {list(levels.NEEDS)}"
+        )
     return tuple(n for n in levels.NEEDS if n in raw or n == "gas_volume")
 
 
@@ -118,16 +122,19 @@ def scene_from_dict(data: Any, source: str = "scene") -> Scene:
     known = {"name", "description", "needs", "object"}
     unknown = set(data) - known - {"model"}
     if unknown:
-        raise SceneError(f"{source}: unknown key(s) {sorted(unknown)}; expected {sorted(known)}")
-    name = data.get("name", Path(source).stem)
+        raise SceneError(
+            f"{source}: unknown key(s) {quote(sorted(map(str, unknown)))}; expected {sorted(known)}"
+        )
+    name, description = data.get("name", Path(source).stem), data.get("description", "")
+    for key, text in (("name", name), ("description", description)):
+        if not isinstance(text, str):
+            raise SceneError(f"{source}: '{key}' must be a string, got {quote(text)}")
     needs = _needs(source, data)
     obj = data.get("object")
     if obj is None:
         if set(needs) - {"gas_volume"}:
             raise SceneError(f"{source}: 'needs' {list(needs)} need an 'object'")
-        return Scene(
-            name=str(name), description=str(data.get("description", "")), object_present=False
-        )
+        return Scene(name=name, description=description, object_present=False)
     if not isinstance(obj, dict):
         raise SceneError(f"{source}: 'object' must be a mapping or null")
     obj_keys = {
@@ -141,10 +148,12 @@ def scene_from_dict(data: Any, source: str = "scene") -> Scene:
     }
     unknown = set(obj) - obj_keys
     if unknown:
-        raise SceneError(f"{source}: unknown object key(s) {sorted(unknown)}")
+        raise SceneError(f"{source}: unknown object key(s) {quote(sorted(map(str, unknown)))}")
     surface = obj.get("surface", "smooth")
-    if surface not in SURFACES:
-        raise SceneError(f"{source}: 'object.surface' must be one of {SURFACES}, got {surface!r}")
+    if not isinstance(surface, str) or surface not in SURFACES:
+        raise SceneError(
+            f"{source}: 'object.surface' must be one of {SURFACES}, got {quote(surface)}"
+        )
     disturbance = None
     if obj.get("disturbance") is not None:
         dist = obj["disturbance"]
@@ -154,8 +163,8 @@ def scene_from_dict(data: Any, source: str = "scene") -> Scene:
             _number(source, dist, "after_seal_s", 0.0, 0.0), _number(source, dist, "load_n", 0, 0)
         )
     return Scene(
-        name=str(name),
-        description=str(data.get("description", "")),
+        name=name,
+        description=description,
         object_present=True,
         needs=needs,
         curvature_per_mm=_curvature(source, needs, obj),
@@ -183,7 +192,7 @@ def _curvature(source: str, needs: tuple[str, ...], obj: dict[str, Any]) -> floa
         raise SceneError(f"{source}: the needs {list(CURVED_NEEDS)} need {key} (> 0, 1/mm)")
     value = obj["curvature_per_mm"]
     if isinstance(value, bool) or not isinstance(value, int | float) or not math.isfinite(value):
-        raise SceneError(f"{source}: {key} must be a number, got {value!r}")
+        raise SceneError(f"{source}: {key} must be a number, got {quote(value)}")
     if value <= 0.0:
         raise SceneError(
             f"{source}: {key} must be > 0 (1/radius in 1/mm), got {value!r}; "
@@ -212,17 +221,16 @@ def _surface_distance(source: str, needs: tuple[str, ...], obj: dict[str, Any]) 
 
 
 def load_scene(name_or_path: str) -> Scene:
-    """Load a scene by file path, or by name from the package's config/scenes."""
+    """Load a scene by file path, or by name from the package's config/scenes (read by
+    yaml_file.read_yaml: a hostile file is refused in one line)."""
     path = config_file("scenes", name_or_path)
-    if not path.is_file():
-        raise SceneError(f"scene file {path} does not exist")
+    if missing := missing_name("scenes", name_or_path):
+        raise SceneError(f"scene file {shown(path)}: {missing}")
     try:
-        data = yaml.safe_load(path.read_text(encoding="utf-8"))
-    except UnicodeDecodeError:
-        raise SceneError(f"{path}: not a text file (not UTF-8)") from None
-    except yaml.YAMLError as exc:
-        raise SceneError(f"{path}: malformed YAML: {exc}") from exc
-    return scene_from_dict(data, str(path))
+        data = read_yaml(path)
+    except YamlFileError as exc:
+        raise SceneError(f"scene file {exc}") from None
+    return scene_from_dict(data, shown(path))
 
 
 class ContactState(StrEnum):

@@ -12,6 +12,7 @@ from collections.abc import Mapping
 from dataclasses import dataclass
 from typing import Any
 
+from octogripper_ros.quote import quote
 from octogripper_ros.task.params import check, check_at_least, check_finite, from_mapping
 
 # Failure reason codes after which the vacuum may stay on (see TaskConfig.hold_vacuum_on).
@@ -87,13 +88,13 @@ class TaskConfig:
             check(
                 name == name.strip() and " " not in name,
                 f"{c}.{motion}_service",
-                f"not a service name: {name!r}",
+                f"not a service name: {quote(name)}",
             )
         for i, code in enumerate(self.hold_vacuum_on):
             check(
                 code in HOLDABLE_FAILURES,
                 f"{c}.hold_vacuum_on[{i}]",
-                f"{code!r} is not one of {', '.join(HOLDABLE_FAILURES)}",
+                f"{quote(code)} is not one of {', '.join(HOLDABLE_FAILURES)}",
             )
 
     @classmethod

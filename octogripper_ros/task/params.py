@@ -14,6 +14,8 @@ from collections.abc import Mapping
 from dataclasses import fields
 from typing import TYPE_CHECKING, Any, TypeVar
 
+from octogripper_ros.quote import clip, number_hint, quote
+
 if TYPE_CHECKING:
     from _typeshed import DataclassInstance
 
@@ -24,6 +26,7 @@ class ConfigError(ValueError):
     """A bad configuration value; `field` is the dotted name of the culprit (may be empty)."""
 
     def __init__(self, field: str, message: str) -> None:
+        field = clip(field)  # an unknown key may be a 100 KB string
         self.field = field
         self.message = message
         super().__init__(f"{field}: {message}" if field else message)
@@ -71,17 +74,17 @@ def _coerce(value: Any, hint: Any, field: str) -> Any:
         return tuple(_coerce(v, item, f"{field}[{i}]") for i, v in enumerate(value))
     if hint is float:
         ok = isinstance(value, int | float) and not isinstance(value, bool)
-        check(ok, field, f"expected a number, got {value!r}")
+        check(ok, field, f"expected a number, got {quote(value)}{number_hint(value)}")
         return float(value)
     if hint is int:
         ok = isinstance(value, int) and not isinstance(value, bool)
-        check(ok, field, f"expected an integer, got {value!r}")
+        check(ok, field, f"expected an integer, got {quote(value)}")
         return value
     if hint is bool:
-        check(isinstance(value, bool), field, f"expected true/false, got {value!r}")
+        check(isinstance(value, bool), field, f"expected true/false, got {quote(value)}")
         return value
     if hint is str:
-        check(isinstance(value, str), field, f"expected a string, got {value!r}")
+        check(isinstance(value, str), field, f"expected a string, got {quote(value)}")
         return value
     raise TypeError(f"{field}: unsupported field type {hint!r}")  # a bug in the dataclass
 

@@ -16,11 +16,10 @@ from dataclasses import fields
 from pathlib import Path
 from typing import Any
 
-import yaml
-
 from octogripper_ros.task.config import TaskConfig
 from octogripper_ros.task.contact import ContactConfig
 from octogripper_ros.task.params import ConfigError
+from octogripper_ros.yaml_file import YamlFileError, read_yaml, shown
 
 _SECTIONS = ("task", "contact")
 
@@ -93,16 +92,10 @@ def flat_parameters(task: TaskConfig, contact: ContactConfig) -> dict[str, Any]:
 
 
 def load_profile(path: str | Path) -> tuple[TaskConfig, ContactConfig]:
-    """Read a profile YAML file; raises ProfileError naming the file (and field) on a bad one."""
-    path = Path(path)
+    """Read a profile YAML file (yaml_file.read_yaml: hostile files refused in one line);
+    raises ProfileError naming the file (and field) on a bad one."""
     try:
-        text = path.read_text(encoding="utf-8")
-    except OSError as exc:
-        raise ProfileError(str(path), "", f"cannot read: {exc.strerror or exc}") from None
-    except UnicodeDecodeError:
-        raise ProfileError(str(path), "", "not a text file (not UTF-8)") from None
-    try:
-        data = yaml.safe_load(text)
-    except yaml.YAMLError as exc:
-        raise ProfileError(str(path), "", f"not valid YAML: {exc}") from None
-    return profile_from_dict(data, str(path))
+        data = read_yaml(path)
+    except YamlFileError as exc:
+        raise ProfileError(shown(path), "", exc.problem) from None
+    return profile_from_dict(data, shown(path))

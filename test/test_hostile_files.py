@@ -1,0 +1,34 @@
+"""Hostile files at every entry point that reads one: exit 2 and one short line, within limits.
+
+Each command of test/hostile_files.py (task_node's profile and parameter file, driver_node's
+scene and parameter file, sim_board_node's, the demo's --scene and --profile, the standalone
+simulated and emulated boards' --scene) is run as a real process on each hostile kind (an alias
+bomb, 20 000 nested brackets, a 200 000-item list, binary, a FIFO, /dev/zero, ...), under 30
+CPU-seconds and 1 GiB of address space: a bomb that got through would be killed, not pass. The
+time and memory each refusal takes are figures (bench/file_refusals.py), never asserted here.
+"""
+
+from __future__ import annotations
+
+from pathlib import Path
+
+import pytest
+from hostile_files import ENTRY_POINTS, KINDS, SHORT, EntryPoint, Kind, run_on
+
+pytestmark = pytest.mark.slow
+
+
+@pytest.mark.parametrize("kind", KINDS, ids=[k.name for k in KINDS])
+@pytest.mark.parametrize("entry", ENTRY_POINTS, ids=[e.name for e in ENTRY_POINTS])
+def test_a_hostile_file_is_refused_with_one_short_line_and_exit_2(
+    entry: EntryPoint, kind: Kind, tmp_path: Path
+) -> None:
+    outcome = run_on(entry, kind, tmp_path)
+    lines = outcome.stderr.strip().splitlines()
+    shown = outcome.stderr[-2000:]
+    assert outcome.returncode == 2, f"exit {outcome.returncode}: {shown}"
+    assert len(lines) == 1, shown
+    [line] = lines
+    assert len(line) <= SHORT, line[:1000]
+    assert kind.says in line, line
+    assert outcome.stdout.strip() == "", outcome.stdout[-2000:]  # refused before it started
