@@ -31,6 +31,11 @@ def level_is(rig: Rig, part: str, level: bytes, text: str = "") -> bool:
     return status is not None and status.level == level and text in status.message
 
 
+def refused_on_diagnostics(rig: Rig) -> int:
+    status = rig.probe.latest_status("pressures")
+    return -1 if status is None else int(values(status)["refused_setpoints"])
+
+
 def test_a_flood_of_bad_setpoints_logs_one_line_and_the_status_clears_after(rig: Rig) -> None:
     hw = hardware_of(rig.driver)
     for batch in range(60):  # 300 bad setpoints, as fast as the driver takes them
@@ -39,9 +44,11 @@ def test_a_flood_of_bad_setpoints_logs_one_line_and_the_status_clears_after(rig:
         wait_until(lambda n=5 * batch + 5: hw.refused_setpoints >= n, 3.0, "the refusals")
     wait_until(lambda: level_is(rig, "pressures", WARN, "refused"), 3.0, "WARN on /diagnostics")
     wait_until(lambda: rig.log.matching("refused inflation_setpoint"), 3.0, "the log line")
+    # /diagnostics comes once a second: wait for a status published after the last refusal
+    wait_until(lambda: refused_on_diagnostics(rig) >= 300, 5.0, "all 300 on /diagnostics")
+    assert refused_on_diagnostics(rig) == 300
     refused = rig.log.matching("refused")
     assert len(refused) == 1, refused
-    assert int(values(rig.probe.latest_status("pressures"))["refused_setpoints"]) == 300
     assert "260000.0 Pa" in refused[0] and "260.0 kPa exceeds max_inflation 250.0" in refused[0]
     wait_until(lambda: level_is(rig, "pressures", OK), 4.0, "OK once the refusals stopped")
     rig.probe.setpoint.publish(Float64(data=-40.0))  # -0.04 kPa, shown as such

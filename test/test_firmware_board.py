@@ -9,6 +9,8 @@ from collections.abc import Iterator
 import pytest
 from board_rig import FirmwareUnderTest, WireHost, fresh_start, wired
 
+from octogripper_ros import protocol as p
+
 INFLATING, VACUUM_ON, VENTED, ARMED = 0x01, 0x02, 0x04, 0x08
 OVERPRESSURE, WATCHDOG, SENSOR = 0x01, 0x02, 0x04
 
@@ -106,16 +108,24 @@ def test_at_2000_hz_the_line_is_full_and_answers_still_get_through(
     mark = host.mark()
     host.heartbeat_for(0.6, period=0.05)
     frames = host.since(mark)
-    tels = [r for r in frames if r.frame.kind == "TEL"]
+    tels = [p.Telemetry.from_frame(r.frame) for r in frames if r.frame.kind == "TEL"]
     answers = [r for r in frames if r.frame.kind == "OK"]
     assert len(answers) >= 10  # every heartbeat answered
-    first, last = (int(tels[i].frame.fields[0]) for i in (0, -1))
-    wire_bytes = sum(len(r.frame.fields[0]) for r in tels)  # a lower bound is enough here
-    assert wire_bytes > 0
-    per_s = (len(tels) - 1) * 1000.0 / (last - first)
+    # Counted in the board's own (emulated) time and by its TEL seq (frames it sent, whether or
+    # not the host read them all): a loaded machine slows the emulation and the host, never the
+    # line. The host's heartbeats share the line (more of them while the emulation lags), so
+    # the line is full when TEL and answers together fill it, not TEL alone.
+    first, last = tels[0], tels[-1]
+    seconds = (last.board_time_ms - first.board_time_ms) / 1000.0
+    tel_sent = p.seq_distance(last.seq, first.seq)
+    tel_bytes = sum(len(p.encode(r.frame)) for r in frames if r.frame.kind == "TEL") / len(tels)
+    answer_bytes = sum(len(p.encode(r.frame)) for r in answers)
+    per_s = tel_sent / seconds
     # simavr's UART moves a byte in 11 bit times at 117647 baud: 10695 bytes/s, ~300 frames/s
-    # of these; the board keeps the line busy (not 2000/s, and not much below the ceiling).
-    assert 250.0 <= per_s <= 330.0
+    # of these. Margin: 1 ms of board time, and the frames at the window's two ends, are ~2 %.
+    line = (tel_sent * tel_bytes + answer_bytes) / seconds / 10695.0
+    assert 0.95 <= line <= 1.05, f"{line:.3f} of the line's bytes/s ({per_s:.0f} TEL/s)"
+    assert per_s <= 340.0  # not 2000/s: the board sends what the line takes
     ok(host, "RATE", "100")
 
 
