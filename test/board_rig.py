@@ -8,6 +8,7 @@ whose clock starts at its boot as a firmware's does.
 
 from __future__ import annotations
 
+import math
 import threading
 import time
 from collections.abc import Callable, Iterator
@@ -192,20 +193,56 @@ class WireHost:
         """Keep the host alive for `seconds` of wall time and, while the board streams, of the
         board's own clock too: an emulated board falls behind the wall when the machine is
         loaded."""
-        start = self.latest_tel()
+        start, mark = self.latest_tel(), self.mark()
         end = time.monotonic() + seconds
         give_up = end + 10.0 * seconds + 1.0
+        last_hb = -math.inf
         while True:
             now, latest = time.monotonic(), self.latest_tel()
             behind = False
-            if start is not None and latest is not None and now - latest.wall < 0.25:
-                behind = latest.board_ms - start.board_ms < seconds * 1e3  # still streaming
+            # Streaming: two TEL since the call began (RATE 0 lets at most one more through).
+            # Not "a TEL in the last 0.25 s": a loaded machine starves the emulation (or this
+            # reader) for longer, and the board's clock then lags the wall by that much.
+            if start is not None and latest is not None and self._tels_since(mark, 2):
+                # (a clock that went back is a reboot: wall time only, as before the boot)
+                behind = 0 <= latest.board_ms - start.board_ms < seconds * 1e3
             if now >= end and not behind:
                 return
             if now > give_up:
                 raise AssertionError(f"the board's clock fell behind: {start} -> {latest}")
-            self.send("HB")
+            if now - last_hb >= period or now < end:
+                # One HB a period, also while waiting for the board's clock: a burst of them
+                # queued behind a stalled emulation would come back as a burst of answers.
+                self.send("HB")
+                last_hb = now
             time.sleep(min(period, end - now) if now < end else min(period, 0.01))
+
+    def _tels_since(self, mark: int, n: int) -> bool:
+        """At least `n` TEL frames arrived since `mark`."""
+        with self._cond:
+            found = 0
+            for received in self.frames[mark:]:
+                found += received.frame.kind == "TEL"
+                if found >= n:
+                    return True
+        return False
+
+    def heartbeat_until(
+        self, predicate: Callable[[Reading], object], timeout: float, what: str
+    ) -> Reading:
+        """Heartbeats (every 0.1 s) until a TEL satisfies the predicate; the board's event, not
+        a window of time, ends it."""
+        deadline = time.monotonic() + timeout
+        mark = self.mark()
+        while True:
+            self.send("HB")
+            try:
+                return self.wait_telemetry(predicate, 0.1, what, mark)
+            except AssertionError:
+                if time.monotonic() > deadline:
+                    raise AssertionError(
+                        f"timed out after {timeout:.1f} s waiting for {what}"
+                    ) from None
 
     def latest_tel(self) -> BoardClock | None:
         """The board clock of the newest telemetry frame, and when it came (None before one)."""
@@ -281,15 +318,17 @@ def fresh_start(board: BoardUnderTest, host: WireHost) -> Received:
     the new boot's first telemetry frame seen."""
     board.reboot()
     rebooted = time.monotonic()
+    # Deadlines, not windows: a loaded machine (load 20 on the 2 cores) starves the emulated
+    # MCU's boot past 5 s of wall time.
     first = host.wait_for(
         lambda r: r.wall >= rebooted and r.frame.kind == "TEL" and r.frame.seq <= 2,
-        5.0,
+        20.0,
         "telemetry from the new boot",
         start=0,
     )
     host.wait_telemetry(
         lambda t: abs(t.inflation_kpa) < 2.0 and abs(t.vacuum_kpa) < 2.0,
-        5.0,
+        20.0,
         "a vented rig",
     )
     return first

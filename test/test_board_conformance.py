@@ -9,6 +9,7 @@ from __future__ import annotations
 
 import itertools
 import random
+import statistics
 import time
 from collections.abc import Iterator
 
@@ -56,8 +57,12 @@ def refused(host: WireHost, kind: str, *fields: str) -> str:
 
 
 def rate_hz(tels: list[Reading]) -> float:
-    span_ms = tels[-1].board_time_ms - tels[0].board_time_ms
-    return (len(tels) - 1) * 1000.0 / span_ms
+    """The board's TEL rate by its own clock: 1 / the median interval between frames. Not
+    count / span: the simulated board's clock is the wall's, and a thread starved on a loaded
+    machine owes at most 4 periods, so a stall is a gap that count / span would take for a
+    slower rate. The margin this needs: fewer than half the intervals disturbed."""
+    intervals = [b.board_time_ms - a.board_time_ms for a, b in itertools.pairwise(tels)]
+    return 1000.0 / statistics.median(intervals)
 
 
 def test_streams_from_boot_vented_and_unarmed(host: WireHost) -> None:
@@ -102,8 +107,14 @@ def test_setpoint_ramps_at_the_limit_and_falls_at_once(host: WireHost) -> None:
     mark = host.mark()
     assert ok(host, "INF", "100.0") == ("INF", "100.0")
     host.heartbeat_for(0.8)
-    tels = host.telemetry_since(mark)
-    assert all(t.status & INFLATING for t in tels[2:])
+    frames = host.since(mark)
+    answered = next(
+        i for i, r in enumerate(frames) if r.frame.kind == "OK" and r.frame.fields[:1] == ("INF",)
+    )
+    # Every TEL the board sent after its answer (not "after the first two": a loaded host or
+    # emulation lets more than two TEL through between the request and the answer).
+    tels = [Reading.of(r.frame) for r in frames[answered:] if r.frame.kind == "TEL"]
+    assert tels and all(t.status & INFLATING for t in tels)
 
     def first_over(kpa: float) -> int:
         return next(t.board_time_ms for t in tels if t.inflation_kpa >= kpa)

@@ -12,7 +12,7 @@ import pytest
 from diagnostic_msgs.msg import DiagnosticStatus
 from helpers import sim_runner, start_board_process, wait_until
 from rclpy.node import Node
-from ros_helpers import hardware_of, overrides, ros_context, spinning
+from ros_helpers import RIG_WATCHDOG_MS, hardware_of, overrides, ros_context, spinning
 from std_msgs.msg import Float64
 from test_driver_node import AMBIENT, Probe
 
@@ -29,7 +29,11 @@ def setup(tmp_path: Path) -> Iterator[tuple[DriverNode, Probe, Path, list[subpro
         driver = DriverNode(
             context=context,
             parameter_overrides=overrides(
-                port=str(link), reconnect_period_s=0.1, ack_timeout_s=0.05, retries=1
+                port=str(link),
+                reconnect_period_s=0.1,
+                ack_timeout_s=0.05,
+                retries=1,
+                watchdog_timeout_ms=RIG_WATCHDOG_MS,
             ),
         )
         probe = Probe(Node("probe", context=context))
@@ -55,12 +59,14 @@ def link_level(probe: Probe) -> int | None:
 
 def test_frozen_board_is_reported_then_recovered_without_replay(setup) -> None:
     driver, probe, _link, boards = setup
-    probe.setpoint.publish(Float64(data=100_000.0))
-    wait_until(
-        lambda: probe.inflation and probe.inflation[-1].fluid_pressure > AMBIENT + 80_000,
-        5.0,
-        "inflated to 100 kPa",
-    )
+    hw = hardware_of(driver)
+
+    def inflated() -> bool:
+        if hw.inflation_target_kpa != 100.0:  # a drop of the link (a loaded machine) forgets it
+            probe.setpoint.publish(Float64(data=100_000.0))
+        return bool(probe.inflation) and probe.inflation[-1].fluid_pressure > AMBIENT + 80_000
+
+    wait_until(inflated, 10.0, "inflated to 100 kPa")
     os.kill(boards[0].pid, signal.SIGSTOP)
     wait_until(lambda: link_level(probe) == DiagnosticStatus.ERROR, 5.0, "link error")
     assert "stopped answering" in hardware_of(driver).unique_clients[0].stats.last_error

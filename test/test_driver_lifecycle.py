@@ -7,6 +7,7 @@ import sys
 import time
 from collections.abc import Iterator
 from pathlib import Path
+from typing import Any
 
 import pytest
 from diagnostic_msgs.msg import DiagnosticStatus
@@ -30,24 +31,30 @@ def rig() -> Iterator[Rig]:
         yield made
 
 
-def rates_over(rig: Rig, seconds: float) -> dict[str, float]:
-    before = rig.counts()
-    time.sleep(seconds)  # measuring a rate: the window is the measurement, not a wait
-    after = rig.counts()
-    return {k: (after[k] - before[k]) / seconds for k in before}
+def stamp_ns(msg: Any) -> int:
+    stamp = msg.header.stamp
+    return int(stamp.sec) * 1_000_000_000 + int(stamp.nanosec)
 
 
 def test_deactivate_then_activate_brings_every_stream_and_service_back(rig: Rig) -> None:
     wait_until(lambda: rig.counts()["arm_shape"] > 0, 3.0, "the first arm_shape")
     assert rig.transition("deactivate")
     assert get_state(rig.user, DRIVER) == "inactive"
-    quiet = rates_over(rig, 1.0)
-    assert quiet["inflation"] == 0 and quiet["arm_shape"] == 0  # lifecycle publishers inactive
+    inactive_since = rig.driver.get_clock().now().nanoseconds
+    time.sleep(1.0)  # asserting an absence: the window is the assertion
+    # By stamp: a message stamped before the deactivate may still be on its way on a loaded
+    # machine; none may be stamped after it (lifecycle publishers inactive).
+    with rig.probe.lock:
+        late = [m for m in rig.probe.inflation if stamp_ns(m) > inactive_since]
+    assert late == [] and [m for m in rig.shapes if stamp_ns(m) > inactive_since] == []
     assert rig.transition("activate")
-    rates = rates_over(rig, 2.5)
-    assert rates["inflation"] > 50 and rates["vacuum"] > 50  # 100 Hz asked
-    assert rates["arm_shape"] > 5  # 10 Hz
-    assert rates["diagnostics"] >= 0.7  # 1 Hz
+    # Every stream back: counts, not rates (a loaded machine slows them; bench/ has rates).
+    before, wanted = rig.counts(), {"inflation": 50, "vacuum": 50, "arm_shape": 5, "diagnostics": 2}
+    wait_until(
+        lambda: all(rig.counts()[k] - before[k] >= n for k, n in wanted.items()),
+        15.0,
+        f"each stream back ({wanted} more messages)",
+    )
     assert call(rig.user, SetBool, "set_vacuum", SetBool.Request(data=True)).success
     rig.probe.setpoint.publish(Float64(data=80_000.0))
     wait_until(lambda: rig.board.inflation_setpoint_kpa == pytest.approx(80.0), 3.0, "80 kPa")

@@ -11,7 +11,7 @@ from diagnostic_msgs.msg import DiagnosticArray, DiagnosticStatus
 from helpers import wait_until
 from rclpy.node import Node
 from rclpy.qos import qos_profile_sensor_data
-from ros_helpers import call, hardware_of, overrides, ros_context, spinning
+from ros_helpers import RIG_WATCHDOG_MS, call, hardware_of, overrides, ros_context, spinning
 from sensor_msgs.msg import FluidPressure
 from std_msgs.msg import Float64
 from std_srvs.srv import SetBool, Trigger
@@ -70,7 +70,10 @@ def driver_and_probe() -> Iterator[tuple[DriverNode, Probe]]:
         driver = DriverNode(
             context=context,
             parameter_overrides=overrides(
-                publish_rate_hz=200.0, sim_noise_kpa=0.3, reconnect_period_s=0.1
+                publish_rate_hz=200.0,
+                sim_noise_kpa=0.3,
+                reconnect_period_s=0.1,
+                watchdog_timeout_ms=RIG_WATCHDOG_MS,
             ),
         )
         probe = Probe(Node("probe", context=context))

@@ -94,8 +94,8 @@ def test_stuck_valves_are_caught_by_overpressure(
     assert 305.0 < tel.inflation_kpa < 330.0 and tel.status == VENTED | ARMED
     board.rig("fill-stuck off")
     board.rig("exhaust-blocked off")
-    host.heartbeat_for(0.4)
-    assert host.latest_telemetry().inflation_kpa < 5.0  # it had commanded the vent all along
+    # it had commanded the vent all along: the line falls as soon as the valves are free
+    host.heartbeat_until(lambda t: t.inflation_kpa < 5.0, 3.0, "vented once the valves are free")
     # (The rise may have run past the sensor's range before the valves were freed: SENSOR.)
     assert int(ok(host, "CLR")[1], 16) & OVERPRESSURE
 

@@ -55,7 +55,9 @@ def test_grip_with_feedback_then_release(tmp_path: Path) -> None:
         assert g.phase() == "hold" and g.board.world.contact.state == "sealed"
         assert grip.result.position == pytest.approx(1.0, abs=0.06)  # wrapped at 250 kPa
         model = EffortModel(Design(alpha_deg=4.5))
-        assert grip.result.effort == pytest.approx(model.force_n(250.0), rel=0.1)
+        # The goal ends at the first reading >= wrap_reached_fraction (0.95) x 250 kPa: when in
+        # the last 5 % of the rise is the machine's timing; a 5 kPa margin for noise above.
+        assert model.force_n(0.95 * 250.0) <= grip.result.effort <= model.force_n(255.0)
         # Feedback all through the attempt (attach 0.8 s + settle + wrap: over 1.5 s at
         # 20 Hz; its rate and latency are figures of bench/gripper_action.py).
         feedback = client.feedback_since(t0)
@@ -84,6 +86,12 @@ def test_max_effort_caps_the_wrap_through_the_model(tmp_path: Path) -> None:
         client = g.gripper
         grip = client.outcome(client.send(1.0, max_effort=cap_n))
         assert grip.status == "succeeded" and grip.result.reached_goal
+        # reached = 95 % of the capped wrap: the rise goes on to the cap after the outcome
+        wait_until(
+            lambda: abs(g.board.world.inflation.pressure_kpa - capped_kpa) < 6.0,
+            5.0,
+            "settled at the capped wrap",
+        )
         assert g.board.max_inflation_seen_kpa == pytest.approx(capped_kpa, abs=6.0)
         assert grip.result.effort <= cap_n * 1.05
         assert g.board.world.vacuum.level_kpa < -50.0  # the vacuum is never capped
@@ -145,7 +153,10 @@ def test_a_grip_goal_during_the_task_sequence_is_rejected(tmp_path: Path) -> Non
         assert g.trigger("start_task").success
         g.wait_phase("lift", 10.0)
         assert not client.send(1.0).accepted
-        assert g.phase() == "lift"  # the refusal changed nothing
+        g.wait_phase("transport", 10.0)  # the refusal changed nothing: the task went on
+        with g.lock:
+            phases = list(g.phases)
+        assert phases[phases.index("lift") :][:3] == ["lift", "wrap", "transport"], phases
 
 
 @pytest.mark.parametrize(

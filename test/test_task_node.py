@@ -7,7 +7,7 @@ from pathlib import Path
 import pytest
 from helpers import wait_until
 from rclpy.node import Node
-from ros_helpers import overrides, ros_context
+from ros_helpers import RIG_WATCHDOG_MS, overrides, ros_context
 from sensor_msgs.msg import Joy
 from std_srvs.srv import Trigger
 from task_graph import assert_safe, fast_profile, graph, scene_file
@@ -86,7 +86,8 @@ def test_link_cut_mid_task_aborts_safe_with_the_reason(tmp_path: Path) -> None:
         finished = g.task.core.machine.last_finished
         assert finished is not None and finished.reason == "link_lost"
         # The board, alone, vents on its watchdog.
-        wait_until(lambda: g.board.world.inflation.pressure_kpa < 5.0, 3.0, "board vented")
+        vented_by = RIG_WATCHDOG_MS / 1000.0 + 3.0  # the rig's watchdog, then the vent itself
+        wait_until(lambda: g.board.world.inflation.pressure_kpa < 5.0, vented_by, "board vented")
         assert g.board.world.vacuum.level_kpa == 0.0
 
 
