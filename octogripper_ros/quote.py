@@ -31,6 +31,12 @@ def clip(text: str, limit: int = LIMIT) -> str:
     return f"{text[:head]}...{text[len(text) - (limit - 3 - head) :]}"
 
 
+def one_line(text: str, limit: int = LIMIT) -> str:
+    """`text` as a message names it (a key, a path): cut to `limit`, and escaped as repr
+    escapes it if it holds a newline, an escape code or any other unprintable character."""
+    return clip(text if text.isprintable() else repr(text)[1:-1], limit)
+
+
 def quote(value: object, limit: int = LIMIT) -> str:
     """repr(value), shortened: at most `limit` characters, however big the value is."""
     try:

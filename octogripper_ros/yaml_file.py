@@ -38,7 +38,7 @@ from yaml.nodes import Node
 from yaml.reader import ReaderError
 from yaml.resolver import Resolver
 
-from .quote import clip
+from .quote import clip, one_line
 
 MAX_BYTES = 1 << 20  # 1 MiB: the package's own files are a few KB
 MAX_VALUES = 10_000  # scalars, lists and mappings, aliases expanded
@@ -62,8 +62,9 @@ class YamlFileError(ValueError):
 
 
 def shown(path: str | os.PathLike[str]) -> str:
-    """A path as messages quote it: cut in the middle if it is very long."""
-    return clip(str(path), PATH_SHOWN)
+    """A path as messages quote it: cut in the middle if it is very long, escaped if it holds
+    a newline (a file name may)."""
+    return one_line(str(path), PATH_SHOWN)
 
 
 INT_TAG, FLOAT_TAG = "tag:yaml.org,2002:int", "tag:yaml.org,2002:float"

@@ -45,6 +45,13 @@ def _at(role: str, place: str, value: str) -> bytes:
     return f"{before}{value}{after}".encode()
 
 
+def _key(role: str, key: str) -> bytes:
+    """A key that matches nothing (a YAML double-quoted string), where this role has keys;
+    explicit (`? key`), as YAML allows an implicit one 1024 characters at most."""
+    before, indent = (PARAMS, "    ") if role.startswith("params:") else ("", "")
+    return f'{before}{indent}? "{key}"\n{indent}: 1\n'.encode()
+
+
 def alias_bomb() -> bytes:
     """The billion laughs: nine levels of nine aliases, 432 bytes, 9**9 strings expanded."""
     lines = ['a0: &a0 ["lol","lol","lol","lol","lol","lol","lol","lol","lol"]']
@@ -54,11 +61,14 @@ def alias_bomb() -> bytes:
 
 @dataclass(frozen=True)
 class Kind:
-    """A hostile file: `write(path, role)` makes it; `says` is what its one line must say."""
+    """A hostile file: `write(path, role)` makes it; `says` is what its one line must say.
+    `by_loader`: yaml_file refuses it; else the loader takes it and the code that reads the
+    value must refuse it, quoting it short."""
 
     name: str
     write: Callable[[Path, str], None]
     says: str
+    by_loader: bool = True
 
 
 def _content(make: Callable[[str], bytes]) -> Callable[[Path, str], None]:
@@ -81,12 +91,16 @@ KINDS = [
         "long_list_for_a_string",
         _content(lambda role: _at(role, "str", f"[{', '.join(['x'] * 9000)}]")),
         "...",
+        by_loader=False,
     ),
     Kind(
         "long_text_for_a_number",
         _content(lambda role: _at(role, "num", "x" * 500_000)),
         "...",
+        by_loader=False,
     ),
+    Kind("long_key", _content(lambda role: _key(role, "k" * 100_000)), "...", by_loader=False),
+    Kind("newline_in_a_key", _content(lambda role: _key(role, "a\\nb")), "a\\nb", by_loader=False),
     Kind("beyond_float", _content(lambda role: _at(role, "num", "1e400")), "beyond the largest"),
     Kind("binary", _content(lambda role: b"\x89PNG\r\n\x1a\n\x00\xff\xfe" * 100), "not UTF-8"),
     Kind("not_utf8", _content(lambda role: b"name: caf\xe9\n"), "not UTF-8"),

@@ -3,7 +3,7 @@ text says why it is not a number."""
 
 from __future__ import annotations
 
-from octogripper_ros.quote import LIMIT, clip, number_hint, quote
+from octogripper_ros.quote import LIMIT, clip, number_hint, one_line, quote
 
 
 def test_a_huge_value_is_quoted_in_a_few_dozen_characters() -> None:
@@ -38,3 +38,9 @@ def test_a_number_written_as_text_says_why() -> None:
     assert "remove the quotes" in number_hint("250")
     assert number_hint("inf") == " (text that looks like a number: remove the quotes)"
     assert number_hint("sheet") == "" and number_hint(250.0) == "" and number_hint(None) == ""
+
+
+def test_one_line_escapes_what_would_break_the_line_and_cuts_it_short() -> None:
+    assert one_line("task\nx") == "task\\nx" and one_line("\x1b[2Jwipe") == "\\x1b[2Jwipe"
+    assert one_line("café") == "café"  # printable text stays as it is
+    assert len(one_line("k" * 100_000)) == LIMIT

@@ -70,7 +70,7 @@ def test_every_hostile_kind_is_refused_in_one_line_naming_the_file(
 ) -> None:
     path = tmp_path / f"{kind.name}.yaml"
     kind.write(path, role)
-    if kind.says == "...":  # a value the loader takes: its reader must quote it short
+    if not kind.by_loader:  # a value the loader takes: its reader must quote it short
         assert read_yaml(path) is not None
         return
     with pytest.raises(YamlFileError) as caught:
@@ -221,3 +221,11 @@ def test_any_text_is_either_read_or_refused_in_one_line(text: str) -> None:
         parse_yaml(text, "f.yaml")
     except YamlFileError as exc:
         assert "\n" not in str(exc) and len(str(exc)) < 200
+
+
+def test_a_path_or_key_with_a_newline_stays_on_one_line(tmp_path: Path) -> None:
+    odd = tmp_path / "new\nline"
+    odd.mkdir()
+    with pytest.raises(YamlFileError) as caught:
+        read_yaml(odd / "x.yaml")
+    assert "\n" not in str(caught.value) and "new\\nline" in str(caught.value)

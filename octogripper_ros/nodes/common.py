@@ -20,7 +20,7 @@ from rclpy.exceptions import (
 )
 from rclpy.node import Node
 
-from ..quote import number_hint, quote
+from ..quote import number_hint, one_line, quote
 from ..yaml_file import YamlFileError, read_yaml, shown
 
 # Declared by rclpy itself on every node; a parameter file may set them.
@@ -137,7 +137,9 @@ def check_no_unknown_parameters(node: Node, params: Sequence[Param]) -> None:
             continue
         close = difflib.get_close_matches(name, sorted(declared), n=1, cutoff=0.6)
         hint = f"; did you mean '{close[0]}'?" if close else ""
-        raise ParameterError(f"parameter '{name}' is not a parameter of {node.get_name()}{hint}")
+        raise ParameterError(
+            f"parameter '{one_line(name)}' is not a parameter of {node.get_name()}{hint}"
+        )
 
 
 def read_all(node: Node, params: Sequence[Param]) -> dict[str, Any]:

@@ -14,7 +14,7 @@ from collections.abc import Mapping
 from dataclasses import fields
 from typing import TYPE_CHECKING, Any, TypeVar
 
-from octogripper_ros.quote import clip, number_hint, quote
+from octogripper_ros.quote import number_hint, one_line, quote
 
 if TYPE_CHECKING:
     from _typeshed import DataclassInstance
@@ -26,7 +26,7 @@ class ConfigError(ValueError):
     """A bad configuration value; `field` is the dotted name of the culprit (may be empty)."""
 
     def __init__(self, field: str, message: str) -> None:
-        field = clip(field)  # an unknown key may be a 100 KB string
+        field = one_line(field)  # an unknown key may be a 100 KB string, or hold a newline
         self.field = field
         self.message = message
         super().__init__(f"{field}: {message}" if field else message)

@@ -30,6 +30,7 @@ class ProfileError(ConfigError):
     def __init__(self, source: str, field: str, message: str) -> None:
         self.source = source
         super().__init__(field, message)
+        field = self.field  # as ConfigError cleaned it: cut short, one line
         self.args = (f"{source}: {field}: {message}" if field else f"{source}: {message}",)
 
     def __str__(self) -> str:
