@@ -8,7 +8,7 @@ from contextlib import contextmanager
 from diagnostic_msgs.msg import DiagnosticStatus
 from lifecycle_helpers import RosoutLog, change_state, set_parameter
 from rclpy.node import Node
-from ros_helpers import RIG_WATCHDOG_MS, call, hardware_of, overrides, ros_context, spinning
+from ros_helpers import RIG_LINK, call, hardware_of, overrides, ros_context, spinning
 from std_srvs.srv import Trigger
 from test_driver_node import Probe
 from visualization_msgs.msg import Marker
@@ -65,7 +65,7 @@ def driver_rig(**params: object) -> Iterator[Rig]:
                 **{
                     "publish_rate_hz": 100.0,
                     "reconnect_period_s": 0.1,
-                    "watchdog_timeout_ms": RIG_WATCHDOG_MS,
+                    **RIG_LINK,
                     **params,
                 }
             ),

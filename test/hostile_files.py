@@ -178,6 +178,7 @@ class Outcome:
     stdout: str
     stderr: str
     seconds: float  # wall time (figures only: never asserted)
+    cpu_s: float  # user + system CPU time: what the refusal cost, whatever else runs
     max_rss_kb: int  # peak resident memory of the process
 
 
@@ -217,5 +218,6 @@ def run_on(entry: EntryPoint, kind: Kind, tmp: Path, timeout_s: float = 120.0) -
         out.read_text(errors="replace"),
         err.read_text(errors="replace"),
         time.monotonic() - t0,
+        usage.ru_utime + usage.ru_stime,
         usage.ru_maxrss,
     )

@@ -20,12 +20,14 @@ if TYPE_CHECKING:
     from octogripper_ros.nodes.driver_node import DriverNode
 
 
-# The board watchdog of the rigs whose tests are not about it. A loaded machine starves a whole
-# test process for 0.3-0.7 s at a time (measured: load 15 on the 2 cores, a 10 ms sleeper woke
-# 0.3 s late, the board saw 0.66 s between host frames), past the 500 ms default: the board
-# then vents and latches WATCHDOG as it should, and a grip test fails for a reason not its own.
-# The watchdog's own tests keep their settings.
+# The board watchdog and the link's answer deadline of the rigs whose tests are about neither.
+# A loaded machine starves a whole test process for 0.3-0.7 s at a time (measured: load 15 on
+# the 2 cores, a 10 ms sleeper woke 0.3 s late, the board saw 0.66 s between host frames), past
+# the 500 ms watchdog and the 3 x 0.2 s of answer tries: the board vents and latches WATCHDOG,
+# or the driver drops the link ("stopped answering"), as each should, and a grip test fails for
+# a reason not its own. The tests of the watchdog and of a frozen board keep their settings.
 RIG_WATCHDOG_MS = 2000.0
+RIG_LINK = {"watchdog_timeout_ms": RIG_WATCHDOG_MS, "ack_timeout_s": 0.5, "retries": 3}
 
 
 def overrides(**values: Any) -> list[Parameter]:

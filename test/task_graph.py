@@ -12,7 +12,7 @@ from action_client import GripperClient
 from helpers import wait_until
 from rclpy.node import Node
 from rclpy.qos import DurabilityPolicy, QoSProfile
-from ros_helpers import RIG_WATCHDOG_MS, call, hardware_of, overrides, ros_context, spinning
+from ros_helpers import RIG_LINK, call, hardware_of, overrides, ros_context, spinning
 from std_msgs.msg import String
 from std_srvs.srv import Trigger
 
@@ -91,7 +91,7 @@ def graph(scene: str, profile: str, **driver_params: object) -> Iterator[Graph]:
                 **{
                     "sim_scene": scene,
                     "reconnect_period_s": 0.1,
-                    "watchdog_timeout_ms": RIG_WATCHDOG_MS,
+                    **RIG_LINK,
                     **driver_params,
                 }
             ),

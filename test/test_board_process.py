@@ -24,7 +24,7 @@ pytestmark = pytest.mark.ros
 @pytest.fixture
 def setup(tmp_path: Path) -> Iterator[tuple[DriverNode, Probe, Path, list[subprocess.Popen]]]:
     link = tmp_path / "board"
-    boards = [start_board_process(link, 10.0)]
+    boards = [start_board_process(link, 30.0)]
     with ros_context() as context:
         driver = DriverNode(
             context=context,
@@ -84,7 +84,7 @@ def test_killed_board_is_reported_and_a_restarted_one_is_picked_up(setup) -> Non
     wait_until(lambda: link_level(probe) == DiagnosticStatus.ERROR, 5.0, "link error")
     message = probe.latest_status("link").message
     assert str(link) in message
-    boards.append(start_board_process(link, 10.0))
+    boards.append(start_board_process(link, 30.0))
     wait_until(lambda: link_level(probe) == DiagnosticStatus.OK, 8.0, "new board picked up")
     assert hardware_of(driver).unique_clients[0].stats.connects == 2
 

@@ -41,7 +41,7 @@ def test_a_flood_of_bad_setpoints_logs_one_line_and_the_status_clears_after(rig:
     for batch in range(60):  # 300 bad setpoints, as fast as the driver takes them
         for i in range(5):
             rig.probe.setpoint.publish(Float64(data=260_000.0 + 5 * batch + i))
-        wait_until(lambda n=5 * batch + 5: hw.refused_setpoints >= n, 3.0, "the refusals")
+        wait_until(lambda n=5 * batch + 5: hw.refused_setpoints >= n, 10.0, "the refusals")
     wait_until(lambda: level_is(rig, "pressures", WARN, "refused"), 3.0, "WARN on /diagnostics")
     wait_until(lambda: rig.log.matching("refused inflation_setpoint"), 3.0, "the log line")
     # /diagnostics comes once a second: wait for a status published after the last refusal

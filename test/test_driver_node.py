@@ -11,7 +11,7 @@ from diagnostic_msgs.msg import DiagnosticArray, DiagnosticStatus
 from helpers import wait_until
 from rclpy.node import Node
 from rclpy.qos import qos_profile_sensor_data
-from ros_helpers import RIG_WATCHDOG_MS, call, hardware_of, overrides, ros_context, spinning
+from ros_helpers import RIG_LINK, call, hardware_of, overrides, ros_context, spinning
 from sensor_msgs.msg import FluidPressure
 from std_msgs.msg import Float64
 from std_srvs.srv import SetBool, Trigger
@@ -73,7 +73,7 @@ def driver_and_probe() -> Iterator[tuple[DriverNode, Probe]]:
                 publish_rate_hz=200.0,
                 sim_noise_kpa=0.3,
                 reconnect_period_s=0.1,
-                watchdog_timeout_ms=RIG_WATCHDOG_MS,
+                **RIG_LINK,
             ),
         )
         probe = Probe(Node("probe", context=context))
@@ -98,7 +98,7 @@ def test_pressures_arrive_at_the_configured_rate_in_pascals(driver_and_probe) ->
     frames = client.stats.telemetry_frames - frames_before
     wait_until(
         lambda: len(probe.vacuum) - received_before >= 0.95 * frames,
-        3.0,
+        10.0,
         "the topics to carry the frames",
     )
     assert client.stats.telemetry_dropped == 0

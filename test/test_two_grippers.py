@@ -9,7 +9,7 @@ import pytest
 from helpers import wait_until
 from rclpy.node import Node
 from rclpy.qos import DurabilityPolicy, QoSProfile
-from ros_helpers import RIG_WATCHDOG_MS, call, hardware_of, overrides, ros_context, spinning
+from ros_helpers import RIG_LINK, call, hardware_of, overrides, ros_context, spinning
 from std_msgs.msg import String
 from std_srvs.srv import Trigger
 from task_graph import fast_profile, scene_file
@@ -31,7 +31,7 @@ def test_link_cut_on_the_right_leaves_the_left_task_to_finish(tmp_path: Path) ->
                     context=context,
                     namespace=side,
                     parameter_overrides=overrides(
-                        sim_scene=scene, reconnect_period_s=0.1, watchdog_timeout_ms=RIG_WATCHDOG_MS
+                        sim_scene=scene, reconnect_period_s=0.1, **RIG_LINK
                     ),
                 ),
                 TaskNode(
