@@ -92,9 +92,11 @@ def test_max_effort_caps_the_wrap_through_the_model(tmp_path: Path) -> None:
         client = g.gripper
         grip = client.outcome(client.send(1.0, max_effort=cap_n))
         assert grip.status == "succeeded" and grip.result.reached_goal
-        # Held at 95 % of the capped wrap; the line goes on to the cap and no further.
+        # reached = 95 % of the capped wrap: the rise goes on to the cap after the outcome
         wait_until(
-            lambda: g.board.max_inflation_seen_kpa > capped_kpa - 6.0, 3.0, "the capped wrap"
+            lambda: abs(g.board.world.inflation.pressure_kpa - capped_kpa) < 6.0,
+            5.0,
+            "settled at the capped wrap",
         )
         assert g.board.max_inflation_seen_kpa == pytest.approx(capped_kpa, abs=6.0)
         assert grip.result.effort <= cap_n * 1.05
@@ -158,7 +160,10 @@ def test_a_grip_goal_during_the_task_sequence_is_rejected(tmp_path: Path) -> Non
         assert g.trigger("start_task").success
         g.wait_phase("lift", 10.0)
         assert not client.send(1.0).accepted
-        assert g.phase() == "lift"  # the refusal changed nothing
+        g.wait_phase("transport", 10.0)  # the refusal changed nothing: the task went on
+        with g.lock:
+            phases = list(g.phases)
+        assert phases[phases.index("lift") :][:3] == ["lift", "wrap", "transport"], phases
 
 
 @pytest.mark.parametrize(

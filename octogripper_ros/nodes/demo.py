@@ -25,11 +25,15 @@ from std_srvs.srv import Trigger
 
 from .. import plot
 from ..description import urdf_xml
+from ..sim.scene import SceneError, load_scene
+from ..task import ProfileError
 from ..timeline import plot_timeline
+from ..yaml_file import shown
 from .common import confine_dds_to_localhost, make_executor
 from .driver_node import DriverNode
 from .recorder_node import RecorderNode
 from .task_node import TaskNode
+from .task_params import named_profile
 
 BOARD_PORTS = {"sim": "sim", "firmware": "emulated"}  # --board -> the driver's port
 
@@ -81,12 +85,14 @@ def main(argv: list[str] | None = None) -> int:
         help="the simulated board, or the reference firmware on an emulated MCU (docs/FIRMWARE.md)",
     )
     args = parser.parse_args(argv)
+    profile = args.profile or args.gripper
+    if problem := file_problem(args.scene, profile, Path(args.out)):
+        parser.exit(2, f"{parser.prog}: error: {problem}\n")  # before anything starts
 
     confine_dds_to_localhost()
     rclpy.init()
     # The slow starts (the task node's effort curve, the URDF) before the driver: once its
     # link runs, the board's watchdog wants heartbeats, and the executor spins right after.
-    profile = args.profile or args.gripper
     task = TaskNode(parameter_overrides=[Parameter("profile", value=profile)])
     operator = Operator()
     operator.description.publish(String(data=urdf_xml(args.gripper)))
@@ -114,6 +120,18 @@ def main(argv: list[str] | None = None) -> int:
             node.destroy_node()
         rclpy.try_shutdown()
     return report(Path(args.record), Path(args.out), args) if code is None else code
+
+
+def file_problem(scene: str, profile: str, out: Path) -> str:
+    """Why the demo cannot use these files, in one line ('' if it can)."""
+    try:
+        load_scene(scene)
+        named_profile(profile)
+    except (SceneError, ProfileError) as exc:
+        return str(exc)
+    if out.is_dir():
+        return f"--out {shown(out)} is a directory, not a file to write the chart to"
+    return ""
 
 
 def run(operator: Operator, driver: DriverNode, args: argparse.Namespace) -> int | None:
