@@ -148,6 +148,7 @@ class LinkEngine:
         self._seq = seq % p.SEQ_MODULO
         self._last_sent: float  # set by every _send; read only once the link is up
         self._connected_text: str  # set when the board has identified itself
+        self._handshake_limits: tuple[str, ...] = ()  # the LIM fields this handshake sent
         self._telemetry = TelemetryOrder()
 
     # --- what the port did --------------------------------------------------------------------
@@ -397,9 +398,17 @@ class LinkEngine:
                 (p.Kind.SET_RATE, (f"{self.settings.publish_rate_hz:g}",)),
             ]
             self._queue.extend(Request(k, f, role=Role.HANDSHAKE) for k, f in steps)
+        elif kind == p.Kind.SET_LIMITS:
+            self._handshake_limits = request.fields
         elif kind == p.Kind.CLEAR_FAULTS:
             self.cleared_at_connect = parse_cleared(frame)
         elif kind == p.Kind.SET_RATE:
+            if self._handshake_limits != self.limits.to_fields():
+                # set_limits while handshaking (a maximum lowered then) was refused as not
+                # connected: the board gets the new limits before the link says connected.
+                again = Request(p.Kind.SET_LIMITS, self.limits.to_fields(), role=Role.HANDSHAKE)
+                self._queue.extend((again, Request(kind, request.fields, role=Role.HANDSHAKE)))
+                return
             self.stats.connects += 1
             text, cleared = self._connected_text, self.cleared_at_connect
             if cleared:

@@ -30,9 +30,11 @@ from octogripper_ros.transport import Transport
 
 # The regulator never overshoots (a proportional valve approaching its target: measured
 # overshoot 0.0 kPa for 20..300 kPa at 0.05..1.2 s fills), so the pressure may reach the max
-# but not pass it: the tolerance is only float noise. The board's own LIM maximum travels as %g
-# (6 significant digits) and may sit up to 5e-4 kPa above a max that is not that round.
-FLOAT_TOLERANCE_KPA = 1e-9
+# but not pass it: the tolerance is only number noise. Both boards hold a value as the 32-bit
+# float nearest its wire text (32.9 -> 32.9000015): up to half a float32 step above it, below
+# 2e-5 kPa under 512 kPa. The board's own LIM maximum travels as %g (6 significant digits) and
+# may sit up to 5e-4 kPa above a max that is not that round.
+FLOAT_TOLERANCE_KPA = 2e-5
 LIM_TOLERANCE_KPA = 5e-4
 CONTROL_PERIOD_S = 0.02  # driver_node's control_rate_hz default, 50 Hz
 TICK_S = 0.005  # the reference firmware's slowest control cycle

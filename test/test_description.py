@@ -74,6 +74,9 @@ def test_two_grippers_fit_in_one_description() -> None:
     finally:
         path.unlink()
     assert set(moving_joints(model)) == set(d.joint_names("left/") + d.joint_names("right/"))
+    # urdfdom (robot_state_publisher, RViz, MoveIt) refuses top-level materials sharing a name.
+    materials = [m.name for m in model.materials]
+    assert len(materials) == len(set(materials)) == 2, materials
 
 
 def test_an_unknown_gripper_is_refused_by_name() -> None:

@@ -202,12 +202,12 @@ def test_configure_on_a_path_that_is_no_serial_port_fails_with_the_reason(
 
 
 def test_a_scene_that_is_a_directory_or_no_file_is_named_for_what_it_is(tmp_path: Path) -> None:
-    with pytest.raises(SceneError, match=re.escape(f"{tmp_path} is a directory, not a scene")):
+    with pytest.raises(SceneError, match=re.escape(f"{tmp_path}: is a directory, not a file")):
         load_scene(str(tmp_path))  # no '.yaml': it was looked up as <dir>.yaml, "missing"
     os.mkfifo(tmp_path / "fifo.yaml")
-    with pytest.raises(SceneError, match=r"fifo\.yaml is no file, not a scene file"):
+    with pytest.raises(SceneError, match=r"fifo\.yaml: is a FIFO"):
         load_scene(str(tmp_path / "fifo.yaml"))
-    with pytest.raises(SceneError, match=r"none\.yaml does not exist"):
+    with pytest.raises(SceneError, match=r"none\.yaml: does not exist"):
         load_scene(str(tmp_path / "none.yaml"))
     with pytest.raises(ParameterError, match=r"'sim_scene': scene file .* is a directory"):
         settings_from({**DEFAULTS, "sim_scene": str(tmp_path)})

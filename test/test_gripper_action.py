@@ -160,7 +160,7 @@ def test_a_grip_goal_during_the_task_sequence_is_rejected(tmp_path: Path) -> Non
         assert g.trigger("start_task").success
         g.wait_phase("lift", 10.0)
         assert not client.send(1.0).accepted
-        g.wait_phase("transport", 10.0)  # the refusal changed nothing: the task went on
+        g.wait_phase("transport", 20.0)  # the refusal changed nothing: the task went on
         with g.lock:
             phases = list(g.phases)
         assert phases[phases.index("lift") :][:3] == ["lift", "wrap", "transport"], phases

@@ -3,6 +3,8 @@ and an injected clock."""
 
 from __future__ import annotations
 
+from dataclasses import replace
+
 import pytest
 from link_wire import BOTH, LIMITS, SETTINGS, Wire, tel
 
@@ -44,6 +46,29 @@ def test_no_telemetry_is_handed_on_before_the_handshake_is_done() -> None:
     while frames:
         frames = wire.answer(frames[0])
     assert [e for e in wire.engine.feed(tel(2, 20), 0.0) if isinstance(e, TelemetryReceived)]
+
+
+@pytest.mark.parametrize("outstanding", ["ID", "VENT", "LIM", "CLR", "RATE"])
+def test_limits_changed_during_the_handshake_reach_the_board_before_it_is_connected(
+    outstanding: str,
+) -> None:
+    # A maximum lowered while the link handshakes: set_limits is refused (not connected), so
+    # the handshake itself must carry the new limits, whichever step it had come to.
+    wire = Wire()
+    wire.poll()
+    frames = wire.run(wire.engine.opened(0.0))
+    while frames[0].kind != outstanding:
+        frames = wire.answer(frames[0])
+    lowered = replace(LIMITS, max_inflation_kpa=120.0)
+    wire.engine.limits = lowered
+    while frames:
+        assert wire.engine.state is LinkState.CONNECTING
+        frames = wire.answer(frames[0])
+    assert wire.engine.state is LinkState.CONNECTED
+    limits = [f.fields for f in wire.sent if f.kind == "LIM"]
+    assert limits[-1] == lowered.to_fields()
+    assert wire.sent[-1].kind == "RATE"  # the connect's last step still comes last
+    assert len(limits) == (1 if outstanding == "ID" else 2)
 
 
 def test_a_refusal_during_the_handshake_drops_the_link_and_retries_later() -> None:

@@ -42,7 +42,7 @@ inflation / the wrap pressure); its child link is a frame with no geometry. -->
         <visual>
           <origin xyz="${seg['length'] / 2} 0 0" rpy="0 ${pi / 2} 0"/>
           <geometry><cylinder radius="${seg['radius']}" length="${seg['length']}"/></geometry>
-          <material name="octogripper_silicone"/>
+          <material name="${prefix}octogripper_silicone"/>
         </visual>
         <collision>
           <origin xyz="${seg['length'] / 2} 0 0" rpy="0 ${pi / 2} 0"/>
@@ -67,7 +67,9 @@ inflation / the wrap pressure); its child link is a frame with no geometry. -->
       ${xacro.fatal("octogripper: gripper '" + gripper + "' is not one of "
                     + ', '.join(python.sorted(octogripper_dims)))}
     </xacro:if>
-    <material name="octogripper_silicone"><color rgba="0.90 0.45 0.35 1.0"/></material>
+    <!-- one per prefix: urdfdom (robot_state_publisher, MoveIt, RViz) refuses a robot whose
+         top-level materials share a name, so two grippers need two -->
+    <material name="${prefix}octogripper_silicone"><color rgba="0.90 0.45 0.35 1.0"/></material>
     <link name="${prefix}octogripper"/>
     <xacro:if value="${parent != ''}">
       <joint name="${prefix}octogripper_mount" type="fixed">

@@ -226,10 +226,6 @@ def load_scene(name_or_path: str) -> Scene:
     path = config_file("scenes", name_or_path)
     if missing := missing_name("scenes", name_or_path):
         raise SceneError(f"scene file {shown(path)}: {missing}")
-    if not path.is_file():
-        what = "is a directory" if path.is_dir() else "is no file" if path.exists() else ""
-        what = f"{what}, not a scene file" if what else "does not exist"
-        raise SceneError(f"scene file {shown(path)} {what}")
     try:
         data = read_yaml(path)
     except YamlFileError as exc:
