@@ -1,5 +1,5 @@
 #!/usr/bin/env python3
-"""The level cards of sim.levels, measured (bench only): each candidate level's worst error
+"""The level cards of model.levels, measured (bench only): each candidate level's worst error
 against its need's reference and its cost per evaluation, plus level 3's interpolation error
 between its grid points.
 
@@ -12,7 +12,7 @@ between its grid points.
 * Wrap pressure: the curvature fit and the wrap table (off its grid) against level 4 direct.
 * Costs: one evaluation of each, timed on this machine.
 
-Prints a fresh card next to the stated one (sim.levels.CARDS) and exits 1 if a stated error
+Prints a fresh card next to the stated one (model.levels.CARDS) and exits 1 if a stated error
 is off by more than a quarter (or 0.5 unit) or a cost by more than 5x. Writes
 bench/out/model_levels.json. About 15 minutes on two cores; --quick skips the level-2 rows.
 
@@ -38,13 +38,18 @@ sys.path.insert(0, str(ROOT))
 
 from _timing import seconds_per_call  # noqa: E402
 
-from octogripper_ros.model import beam, tables, wrap  # noqa: E402
+from octogripper_ros.model import (  # noqa: E402
+    beam,
+    levels,
+    tables,
+    wrap,
+    wrap_estimates,
+)
 from octogripper_ros.model.calibration import TABLE_H  # noqa: E402
 from octogripper_ros.model.errors import ModelError  # noqa: E402
 from octogripper_ros.model.geometry import Design  # noqa: E402
 from octogripper_ros.model.section_fe import solve_section  # noqa: E402
 from octogripper_ros.model.table_data import load_table, section_raw  # noqa: E402
-from octogripper_ros.sim import levels  # noqa: E402
 from octogripper_ros.sim.contact_geometry import rigid_touch_table  # noqa: E402
 
 OUT = ROOT / "bench" / "out"
@@ -115,7 +120,7 @@ def count_and_wrap_errors(jobs: int) -> dict:
             print(f"  alpha {a:4.1f} r {r:6.0f}: level 4 cannot hold it")
             continue
         try:
-            fit = tables.curvature_fit_pressure_kpa(Design(a), r)
+            fit = wrap_estimates.curvature_fit_pressure_kpa(Design(a), r)
         except ModelError:
             fit = math.nan
         rigid_err.append(abs(rigid - p4))
@@ -126,7 +131,7 @@ def count_and_wrap_errors(jobs: int) -> dict:
             f"curvature fit {fit:6.1f}"
         )
     # the wrap table off its grid: halfway in alpha and in log r
-    t = tables.load_wrap_table()
+    t = wrap_estimates.load_wrap_table()
     off = []
     for i in (1, 2, 5, 8):
         for j in (4, 7, 10, 13):
@@ -138,7 +143,7 @@ def count_and_wrap_errors(jobs: int) -> dict:
     table_err = []
     for a, r, p4, _ in direct:
         try:
-            p3 = tables.wrap_table_pressure_kpa(Design(a), r)
+            p3 = wrap_estimates.wrap_table_pressure_kpa(Design(a), r)
         except ModelError:
             p3 = None
         if p4 is None or p3 is None:
@@ -168,9 +173,11 @@ def costs() -> dict:
         "rod_wrap": seconds_per_call(
             lambda: wrap._wrap_path.__wrapped__(d, 260.0, 1.0, 2.5), 0.0, 20000
         ),
-        "fit": seconds_per_call(lambda: tables.curvature_fit_pressure_kpa(d, 260.0), 0.3, 20000),
+        "fit": seconds_per_call(
+            lambda: wrap_estimates.curvature_fit_pressure_kpa(d, 260.0), 0.3, 20000
+        ),
         "wrap_table": seconds_per_call(
-            lambda: tables.wrap_table_pressure_kpa(d, 260.0), 0.3, 20000
+            lambda: wrap_estimates.wrap_table_pressure_kpa(d, 260.0), 0.3, 20000
         ),
     }
 
@@ -224,7 +231,7 @@ def main(argv: list[str] | None = None) -> int:
     for card in levels.CARDS.values():
         print(f"  {levels.choose(card).describe()}")
     if stale:
-        print("sim.levels.CARDS is stale: update it from the measured column")
+        print("model.levels.CARDS is stale: update it from the measured column")
         return 1
     return 0
 

@@ -50,7 +50,7 @@ from _model_peer import avg_from_discrete, elastica_rows  # noqa: E402
 from _model_sensitivity import plot_sensitivity, sensitivity  # noqa: E402
 from _timing import seconds_per_call  # noqa: E402
 
-from octogripper_ros.model import beam, rod, tables, wrap  # noqa: E402
+from octogripper_ros.model import beam, rod, tables, wrap, wrap_estimates  # noqa: E402
 from octogripper_ros.model.calibration import CURVATURE_GAIN, PUBLISHED_200KPA_K2  # noqa: E402
 from octogripper_ros.model.geometry import Design  # noqa: E402
 from octogripper_ros.model.section_fe import solve_section  # noqa: E402
@@ -127,8 +127,10 @@ def _published_wrap() -> dict[str, dict[float, float]]:
     """Best pressure on the paper's curved surface: level 3's fit and level 4, vs published."""
     out: dict[str, dict[float, float]] = {"L3 curvature fit": {}, "L4 rod + suckers": {}}
     for alpha in PUBLISHED_BEST_KPA:
-        out["L3 curvature fit"][alpha] = tables.curvature_fit_pressure_kpa(Design(alpha), 260.0)
-        out["L4 rod + suckers"][alpha] = wrap.wrap_pressure_kpa(Design(alpha), 260.0)[0]
+        out["L3 curvature fit"][alpha] = wrap_estimates.curvature_fit_pressure_kpa(
+            Design(alpha), 260.0
+        )
+        out["L4 rod + suckers"][alpha] = wrap.best_pressure_kpa(Design(alpha), 260.0)
     return out
 
 

@@ -10,7 +10,8 @@ calibration.py is stale. Takes several minutes on two cores.
 
 wrap_tables.npz (--wrap): the level-4 wrap pressure (wrap.wrap_pressure_kpa: the arm with its
 suckers on a round object) over a grid of taper angles and object radii, for the task's
-object_radius_mm (tables.wrap_pressure_kpa interpolates it). About five minutes on two cores.
+object_radius_mm (wrap_estimates.wrap_table_pressure_kpa interpolates it). About five minutes
+on two cores.
 
     nice -n 19 python scripts/build_model_tables.py [--h 0.05] [--jobs 2] [--wrap]
 """
@@ -32,7 +33,7 @@ from octogripper_ros.model.geometry import Design
 from octogripper_ros.model.section_fe import solve_section
 from octogripper_ros.model.shape import bend_from_section
 from octogripper_ros.model.table_data import FIELDS, TABLE_FILE
-from octogripper_ros.model.tables import WRAP_TABLE_FILE
+from octogripper_ros.model.wrap_estimates import WRAP_TABLE_FILE
 
 K_GRID = np.round(np.arange(1.75, 3.0001, 0.125), 4)
 P_GRID = np.arange(0.0, 300.0001, 5.0)

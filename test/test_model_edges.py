@@ -7,7 +7,7 @@ import pytest
 from hypothesis import given, settings
 from hypothesis import strategies as st
 
-from octogripper_ros.model import beam, force, rod, section_fe, tables, wrap
+from octogripper_ros.model import beam, force, rod, section_fe, tables, wrap, wrap_estimates
 from octogripper_ros.model.cli import bend_at_level, main
 from octogripper_ros.model.errors import ConvergenceError, ModelError
 from octogripper_ros.model.geometry import Design, chamber_volume_mm3
@@ -125,7 +125,7 @@ def test_tables_never_return_nan(alpha: float, K: float, p: float, tapered: bool
 def test_wrap_pressure_is_in_range_or_raises(alpha: float, r: float) -> None:
     d = Design(alpha)
     try:
-        p = tables.wrap_table_pressure_kpa(d, r)
+        p = wrap_estimates.wrap_table_pressure_kpa(d, r)
     except ModelError as exc:
         assert exc.parameter in ("object_radius_mm", "alpha_deg")
         return

@@ -3,7 +3,7 @@
 import numpy as np
 import pytest
 
-from octogripper_ros.model import tables
+from octogripper_ros.model import tables, wrap_estimates
 from octogripper_ros.model.calibration import CURVATURE_GAIN, PUBLISHED_200KPA_K2
 from octogripper_ros.model.errors import ModelError
 from octogripper_ros.model.geometry import Design
@@ -79,13 +79,13 @@ def test_bend_outside_the_tables_raises_naming_the_input(
 
 def test_curvature_fit_matches_object_curvature() -> None:
     d = Design(4.5)
-    p_small = tables.curvature_fit_pressure_kpa(d, 30.0)
-    p_big = tables.curvature_fit_pressure_kpa(d, 80.0)
+    p_small = wrap_estimates.curvature_fit_pressure_kpa(d, 30.0)
+    p_big = wrap_estimates.curvature_fit_pressure_kpa(d, 80.0)
     assert 0 < p_big < p_small <= tables.max_pressure_kpa(d)
     b = tables.bend(d, p_small)
     assert 1 / b.kappa_max < 30.0 < 1 / b.kappa_min  # the object's curvature is inside the range
     with pytest.raises(ModelError) as err:
-        tables.curvature_fit_pressure_kpa(d, 1.0)
+        wrap_estimates.curvature_fit_pressure_kpa(d, 1.0)
     assert err.value.parameter == "object_radius_mm"
 
 
@@ -110,7 +110,7 @@ def test_shipped_table_is_small_and_matches_the_calibration_literal() -> None:
     t = tables.load_table()
     assert np.all(np.isfinite(t.data["g"])) and np.all(t.p_max >= 195.0)
     with resources.as_file(
-        resources.files("octogripper_ros.model") / "data" / tables.WRAP_TABLE_FILE
+        resources.files("octogripper_ros.model") / "data" / wrap_estimates.WRAP_TABLE_FILE
     ) as f:
         assert f.stat().st_size < 64 * 1024
 

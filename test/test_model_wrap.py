@@ -5,7 +5,7 @@ import json
 import numpy as np
 import pytest
 
-from octogripper_ros.model import tables, wrap
+from octogripper_ros.model import wrap, wrap_estimates
 from octogripper_ros.model.cli import main
 from octogripper_ros.model.errors import ModelError
 from octogripper_ros.model.geometry import Design, sucker_layout
@@ -54,12 +54,12 @@ def test_model_against_the_published_best_pressures() -> None:
 
 
 def test_the_task_and_the_board_ask_the_same_model() -> None:
-    t = tables.load_wrap_table()
+    t = wrap_estimates.load_wrap_table()
     assert t.constants == pytest.approx(wrap.model_constants())  # the table is not stale
     i, j = int(np.argmin(np.abs(t.alpha - 9.0))), int(np.argmin(np.abs(t.radius - CURVED)))
     direct, _ = wrap.wrap_pressure_kpa(Design(9.0), float(t.radius[j]))
-    assert tables.wrap_pressure_kpa(Design(9.0), float(t.radius[j])) == direct  # the task's
-    assert tables.wrap_table_pressure_kpa(Design(9.0), float(t.radius[j])) == pytest.approx(
+    assert wrap.best_pressure_kpa(Design(9.0), float(t.radius[j])) == direct  # the task's
+    assert wrap_estimates.wrap_table_pressure_kpa(Design(9.0), float(t.radius[j])) == pytest.approx(
         direct, abs=1e-6
     )
     assert t.best[i, j] == pytest.approx(direct, abs=1e-6)
@@ -69,9 +69,11 @@ def test_smaller_objects_need_more_pressure_and_too_small_ones_are_refused() -> 
     for alpha in (4.5, 9.0):
         d = Design(alpha)
         # (the table of level 4's answers: the trend over the grid, fast)
-        assert tables.wrap_table_pressure_kpa(d, 40.0) > tables.wrap_table_pressure_kpa(d, 1e3)
+        assert wrap_estimates.wrap_table_pressure_kpa(
+            d, 40.0
+        ) > wrap_estimates.wrap_table_pressure_kpa(d, 1e3)
         with pytest.raises(ModelError) as err:
-            tables.wrap_table_pressure_kpa(d, 16.0)
+            wrap_estimates.wrap_table_pressure_kpa(d, 16.0)
         assert err.value.parameter == "object_radius_mm" and "cannot be held" in str(err.value)
     with pytest.raises(ModelError) as err:
         wrap.wrap_pressure_kpa(Design(4.5), 20.0)
@@ -83,7 +85,7 @@ def test_impossible_radius_raises(r: float) -> None:
     with pytest.raises(ModelError) as err:
         wrap.wrap_contact(Design(9.0), [100.0], r)
     assert err.value.parameter == "object_radius_mm"
-    for fn in (tables.wrap_pressure_kpa, tables.wrap_table_pressure_kpa):
+    for fn in (wrap.best_pressure_kpa, wrap_estimates.wrap_table_pressure_kpa):
         with pytest.raises(ModelError) as err:
             fn(Design(9.0), r)
         assert err.value.parameter == "object_radius_mm"
@@ -91,7 +93,7 @@ def test_impossible_radius_raises(r: float) -> None:
 
 def test_an_object_smaller_than_the_suckers_is_refused_at_once() -> None:
     with pytest.raises(ModelError) as err:
-        tables.wrap_pressure_kpa(Design(4.5), 1.0)  # what the task node asks at start-up
+        wrap.best_pressure_kpa(Design(4.5), 1.0)  # what the task node asks at start-up
     assert err.value.parameter == "object_radius_mm" and "smallest connected sucker" in str(
         err.value
     )

@@ -11,7 +11,7 @@ from hypothesis import given, settings
 from hypothesis import strategies as st
 from test_sim_board import Host
 
-from octogripper_ros.sim import levels
+from octogripper_ros.model import levels
 from octogripper_ros.sim.board import SimBoard
 from octogripper_ros.sim.contact_geometry import rigid_touch_table, touch_table
 from octogripper_ros.sim.grippers import gripper_params

@@ -5,7 +5,7 @@ from __future__ import annotations
 import pytest
 
 from octogripper_ros.model.geometry import Design
-from octogripper_ros.model.tables import wrap_pressure_kpa
+from octogripper_ros.model.wrap import best_pressure_kpa
 from octogripper_ros.nodes.common import ParameterError
 from octogripper_ros.nodes.task_params import task_profile
 
@@ -19,8 +19,8 @@ def test_an_object_is_wrapped_at_the_pressure_of_the_profiles_own_arm() -> None:
     # The paper's curved object (r = 260 mm): each arm curls onto it at its own pressure.
     on_9 = chosen_wrap_kpa("alpha_9", 260.0)
     on_4_5 = chosen_wrap_kpa("alpha_4_5", 260.0)
-    assert on_9 == round(wrap_pressure_kpa(Design(alpha_deg=9.0), 260.0), 1)
-    assert on_4_5 == round(wrap_pressure_kpa(Design(alpha_deg=4.5), 260.0), 1)
+    assert on_9 == round(best_pressure_kpa(Design(alpha_deg=9.0), 260.0), 1)
+    assert on_4_5 == round(best_pressure_kpa(Design(alpha_deg=4.5), 260.0), 1)
     assert abs(on_9 - on_4_5) > 5.0
 
 

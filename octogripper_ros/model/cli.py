@@ -103,7 +103,7 @@ def cmd_force(a: argparse.Namespace) -> None:
 
 
 def cmd_wrap(a: argparse.Namespace) -> None:
-    from octogripper_ros.model import tables
+    from octogripper_ros.model import wrap_estimates
 
     t0 = time.perf_counter()
     d = _design(a)
@@ -113,7 +113,7 @@ def cmd_wrap(a: argparse.Namespace) -> None:
         "level": a.level,
     }
     if a.level == 3:
-        p = tables.wrap_table_pressure_kpa(d, a.object_radius)
+        p = wrap_estimates.wrap_table_pressure_kpa(d, a.object_radius)
         how = "level 4's answer, tabulated: off by up to tens of kPa between grid points"
     elif a.level == 4:
         from octogripper_ros.model import wrap
@@ -126,7 +126,7 @@ def cmd_wrap(a: argparse.Namespace) -> None:
         raise ModelError("level", a.level, "wrap pressure comes from level 3 or 4")
     data |= {"pressure_kpa": p, "seconds": time.perf_counter() - t0}
     try:
-        data["curvature_fit_kpa"] = tables.curvature_fit_pressure_kpa(d, a.object_radius)
+        data["curvature_fit_kpa"] = wrap_estimates.curvature_fit_pressure_kpa(d, a.object_radius)
     except ModelError:
         data["curvature_fit_kpa"] = None
     fit = data["curvature_fit_kpa"]

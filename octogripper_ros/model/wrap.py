@@ -418,3 +418,11 @@ def wrap_pressure_kpa(
             f"{MIN_TOUCHING})",
         )
     return 0.5 * (lo + hi), path
+
+
+def best_pressure_kpa(design: Design, object_radius_mm: float) -> float:
+    """The wrap pressure the task commands for an object of this radius (object_radius_mm):
+    wrap_pressure_kpa's answer, the same scene the simulated board counts suckers with
+    (solved once per arm and object, cached). ModelError(object_radius_mm) where too few
+    suckers ever touch the object."""
+    return wrap_pressure_kpa(design, object_radius_mm)[0]

@@ -7,7 +7,7 @@ from typing import Any
 
 from ..model.errors import ModelError
 from ..model.geometry import Design
-from ..model.tables import wrap_pressure_kpa
+from ..model.wrap import best_pressure_kpa
 from ..resources import config_file
 from ..task import ContactConfig, ProfileError, TaskConfig, load_profile
 from .common import Param, ParameterError
@@ -37,7 +37,7 @@ def wrap_for_object(task: TaskConfig, radius_mm: float) -> TaskConfig:
     """The profile with its wrap pressure chosen by the actuator model for this object, on the
     profile's own arm."""
     try:
-        kpa = wrap_pressure_kpa(Design(alpha_deg=task.arm_taper_deg), radius_mm)
+        kpa = best_pressure_kpa(Design(alpha_deg=task.arm_taper_deg), radius_mm)
     except ModelError as exc:
         raise ParameterError(f"parameter 'object_radius_mm': {exc}") from exc
     if kpa > task.max_inflation_kpa:

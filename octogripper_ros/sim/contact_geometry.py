@@ -1,10 +1,10 @@
 """Which suckers touch a curved object: level 4 (what the board counts) and a rigid level-3
-estimate (the cheaper candidate sim.levels weighs against it).
+estimate (the cheaper candidate model.levels weighs against it).
 
 Level 4 (``touch_table``): model.wrap's scene, the arm with its soft suckers laid on the object
 at its base sucker and pressed on lightly, suckers that touch sealing and pulling (zipping),
 solved along the pressure path from 0 to the model's limit. The same scene gives the task its
-wrap pressure (model.tables.wrap_pressure_kpa), so what the task commands and what the board
+wrap pressure (model.wrap.best_pressure_kpa), so what the task commands and what the board
 counts come from one model. Tabulated once per arm and object (about a second), then each
 0.5 ms sub-step is one look-up.
 

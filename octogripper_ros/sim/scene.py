@@ -6,7 +6,7 @@ seal over `seal_duration_s`. While sealed, the object stays attached as long as 
 holding force (pull-off force scaled by the vacuum depth) exceeds its weight plus any
 disturbance load. Switching the vacuum off releases it.
 
-``needs`` says what the scene needs of the actuator model (sim.levels picks the cheapest level
+``needs`` says what the scene needs of the actuator model (model.levels picks the cheapest level
 answering each within its tolerance, and says so at start-up):
 
 * ``gas_volume`` (always): the chamber's pressure-dependent gas volume, for the inflation line;
@@ -241,7 +241,7 @@ class SceneContact:
     """Sucker contact over time for one scene: the sealed fraction the vacuum line sees.
 
     What the scene needs of the actuator model is answered once, here, by the levels
-    sim.levels picks (``models``; ``describe`` says which, at what cost): for a scene that
+    model.levels picks (``models``; ``describe`` says which, at what cost): for a scene that
     counts suckers, the touching count vs inflation pressure is tabulated, so each 0.5 ms
     sub-step costs one table look-up.
     """
