@@ -25,45 +25,75 @@ def _pyplot() -> ModuleType:
     return plt
 
 
+ForceGrid = dict[tuple[float, float], list[force.ForceResult]]
+
+
 def force_grid(
     alphas: np.ndarray = ALPHAS,
     distances: tuple[float, ...] = force.DISTANCES_MM,
     pressures: np.ndarray = S11_PRESSURES,
-) -> dict[tuple[float, float], list[force.ForceResult]]:
+    mount: str = "inner_line",
+    gravity: bool = True,
+) -> ForceGrid:
     """One loading path per (alpha, d): the force scene at every pressure."""
     return {
-        (float(a), float(d)): force.tip_force(Design(float(a)), list(pressures), float(d))
+        (float(a), float(d)): force.tip_force(
+            Design(float(a)), list(pressures), float(d), mount=mount, gravity=gravity
+        )
         for d in distances
         for a in alphas
     }
 
 
-def plot_fig_s11(grid: dict[tuple[float, float], list[force.ForceResult]], out: Path) -> None:
-    """Force on the surface vs pressure, a panel per d, a curve per alpha; a hollow marker
-    where the body (not the tip) carries most of the force."""
+MOUNT_TITLES = {
+    "inner_line": "inner (gripping) line parallel to the surface, d from it (the default)",
+    "axis": "axis parallel to the surface, d from the base's sucker-side skin",
+}
+
+
+def plot_fig_s11(rows: dict[str, ForceGrid], out: Path) -> None:
+    """Force on the surface vs pressure: a row per reading of d (mount), a panel per d, a
+    curve per alpha; a hollow marker where the body (not the tip) carries most of it."""
     plt = _pyplot()
-    distances = sorted({d for _, d in grid})
-    alphas = sorted({a for a, _ in grid})
-    fig, axes = plt.subplots(1, len(distances), figsize=(4.2 * len(distances), 4.2), sharey=True)
+    first = next(iter(rows.values()))
+    distances = sorted({d for _, d in first})
+    alphas = sorted({a for a, _ in first})
+    fig, axes = plt.subplots(
+        len(rows),
+        len(distances),
+        figsize=(4.2 * len(distances), 3.9 * len(rows)),
+        sharey=True,
+        squeeze=False,
+    )
     cmap = plt.get_cmap("viridis")
-    for ax, d in zip(np.atleast_1d(axes), distances, strict=True):
-        for i, a in enumerate(alphas):
-            res = grid[(a, d)]
-            p = [r.pressure_kpa for r in res]
-            f = [r.force_n for r in res]
-            color = cmap(i / max(1, len(alphas) - 1))
-            ax.plot(p, f, "-", color=color, lw=1.2, label=f"{a:g} deg")
-            body = [(r.pressure_kpa, r.force_n) for r in res if r.carried_by == "body"]
-            if body:
-                ax.plot(*zip(*body, strict=True), "o", mfc="none", color=color, ms=4)
-        ax.set_title(f"d = {d:g} mm")
+    for row, (mount, grid) in zip(axes, rows.items(), strict=True):
+        for ax, d in zip(row, distances, strict=True):
+            for i, a in enumerate(alphas):
+                res = grid[(a, d)]
+                p = [r.pressure_kpa for r in res]
+                f = [r.force_n for r in res]
+                color = cmap(i / max(1, len(alphas) - 1))
+                ax.plot(p, f, "-", color=color, lw=1.2, label=f"{a:g} deg")
+                body = [(r.pressure_kpa, r.force_n) for r in res if r.carried_by == "body"]
+                if body:
+                    ax.plot(*zip(*body, strict=True), "o", mfc="none", color=color, ms=4)
+            ax.set_title(f"d = {d:g} mm", fontsize=9)
+            ax.grid(alpha=0.3)
+        row[0].set_ylabel(f"force on the surface (N)\n{mount}")
+        row[0].text(
+            0.02,
+            0.97,
+            MOUNT_TITLES.get(mount, mount),
+            transform=row[0].transAxes,
+            fontsize=7,
+            va="top",
+        )
+    for ax in axes[-1]:
         ax.set_xlabel("pressure (kPa)")
-        ax.grid(alpha=0.3)
-    np.atleast_1d(axes)[0].set_ylabel("force on the surface (N)")
-    np.atleast_1d(axes)[0].legend(title="taper alpha", fontsize=7)
+    axes[0][0].legend(title="taper alpha", fontsize=7, loc="center left")
     fig.suptitle(
-        "Tip force on a rigid flat surface (model level 4; d from the base's sucker-side skin, "
-        "friction 0.5; hollow marks: the body carries most of it)",
+        "Tip force on a rigid flat surface, both readings of d (model level 4: the arm hangs "
+        "from its base, weight on; friction 0.5; hollow marks: the body carries most of it)",
         fontsize=9,
     )
     fig.tight_layout()

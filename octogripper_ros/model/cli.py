@@ -77,7 +77,14 @@ def cmd_force(a: argparse.Namespace) -> None:
     from octogripper_ros.model import force
 
     t0 = time.perf_counter()
-    r = force.tip_force(_design(a), a.pressure, a.distance, friction=a.friction)[-1]
+    r = force.tip_force(
+        _design(a),
+        a.pressure,
+        a.distance,
+        friction=a.friction,
+        mount=a.mount,
+        gravity=not a.no_gravity,
+    )[-1]
     sec = time.perf_counter() - t0
     data = {
         "force_n": r.force_n,
@@ -90,6 +97,8 @@ def cmd_force(a: argparse.Namespace) -> None:
         "alpha_deg": a.alpha,
         "pressure_kpa": a.pressure,
         "distance_mm": a.distance,
+        "mount": a.mount,
+        "gravity": not a.no_gravity,
         "body_contact_mm": r.body_contact_mm,
         "contact_nodes": int(r.contact.sum()),
     }
@@ -98,7 +107,7 @@ def cmd_force(a: argparse.Namespace) -> None:
         data,
         f"force on the surface {r.force_n:.3f} N: tip {r.tip_force_n:.3f} N, body "
         f"{r.body_force_n:.3f} N (carried by the {r.carried_by}; surface {a.distance:g} mm "
-        f"from the base skin, {sec:.2f} s)",
+        f"from the arm's {force.mount_line(a.mount)}, {sec:.2f} s)",
     )
 
 
@@ -142,12 +151,13 @@ def cmd_wrap(a: argparse.Namespace) -> None:
 def cmd_map(a: argparse.Namespace) -> None:
     from pathlib import Path
 
-    from octogripper_ros.model import charts
+    from octogripper_ros.model import charts, force
 
     charts.plot_fig3(Path(a.out), a.max_pressure, a.step, None if a.no_force else float(a.distance))
     print(f"wrote {a.out}")
     if a.force_out:
-        charts.plot_fig_s11(charts.force_grid(), Path(a.force_out))
+        rows = {m: charts.force_grid(mount=m) for m in force.MOUNTS}
+        charts.plot_fig_s11(rows, Path(a.force_out))
         print(f"wrote {a.force_out}")
 
 
@@ -181,9 +191,17 @@ def build_parser() -> argparse.ArgumentParser:
         "--distance",
         type=float,
         default=30.0,
-        help="gap (mm) between the surface and the arm's sucker-side skin at its base",
+        help="gap (mm) between the surface and the mount line (--mount)",
     )
     p.add_argument("--friction", type=float, default=0.5, help="Coulomb coefficient")
+    p.add_argument(
+        "--mount",
+        choices=("inner_line", "axis"),
+        default="inner_line",
+        help="which line of the unbent arm stands parallel to the surface, d from it: the "
+        "inner (gripping) line (default) or the axis (d from the base's sucker-side skin)",
+    )
+    p.add_argument("--no-gravity", action="store_true", help="leave the arm's weight out")
     p.set_defaults(func=cmd_force)
     p = sub.add_parser("wrap-pressure", help="pressure that wraps a round object")
     design_args(p)

@@ -2,19 +2,31 @@
 
 The scene as the paper set it up ("Octopus Arm-Inspired Tapered Soft Actuators with Suckers
 for Improved Grasping", bending-force tests and their FE, Fig. S11): the actuator is fixed at
-its base; inflated, it bends toward a rigid flat surface (a force transducer; in the FE a rigid
-body surface with Coulomb friction 0.5) standing at a horizontal distance d from it, and its
-tip presses on the surface. d = 10, 20, 30, 40 mm for every taper angle 3-13.5 deg, 0-200 kPa.
+its base and placed at a horizontal distance d from a rigid flat surface (a six-axis force
+transducer; in the FE a rigid body surface with Coulomb friction 0.5); inflated, it bends and
+its tip presses on the surface. d = 10, 20, 30, 40 mm for every taper angle 3-13.5 deg,
+0-200 kPa.
 
-Reading of d. The surface stands parallel to the unbent arm (the arm hangs along it). The
-alpha = 13.5 deg arm's base radius is 27.9 mm, so d cannot be counted from the arm's axis
-(d = 10 and 20 mm would put the surface inside the arm), nor from the tip's skin (the base
-skin stands L tan(alpha/2) = 23.7 mm further out, so d < 23.7 mm would again cut the arm).
-The one reading under which every tested (alpha, d) is a real setup is the gap between the
-surface and the arm's nearest point, the sucker-side skin at the clamped base: the surface
-is the line y = R_o(L) + d in the frame of shape.py. The suckers are not modelled here
-(their faces would stand up to 0.35 R_o(L) off the skin; a surface counted from them is
-``distance_mm`` minus that standoff).
+Which line d is measured to, the text does not say; two physical readings (``MOUNTS``):
+
+* ``inner_line`` (the default): the arm is mounted with its inner (gripping) line parallel
+  to the surface, d from it. "A horizontal distance d" is then one number along the whole arm
+  (with the axis parallel it varies by L tan(alpha/2) = 5-24 mm from base to tip); it is how
+  the paper mounts its arms in its attachment tests (the suckers' line parallel to the
+  substrate); and every taper angle starts with its tip d from the surface, so the force
+  compares arms, not starting gaps.
+* ``axis``: the arm's axis is parallel to the surface, d counted from its nearest point (the
+  sucker-side skin at the clamped base): the surface is y = R_o(L) + d and the tip starts
+  d + L tan(alpha/2) away.
+
+Either way d is counted from the skin, never the axis (the 13.5 deg arm's base radius is
+27.9 mm: d = 10 or 20 mm from the axis would cut the arm). The arm hangs from its base, the
+surface vertical beside it: its weight acts along the unbent mount line and, once the arm
+bends, pulls it back toward the vertical (``gravity=False`` leaves it out, as the FE did).
+The suckers are not modelled here (their faces would stand up to 0.35 R_o(L) off the skin).
+
+Frame of a result ("the rig"): x down along the surface, y across toward it, origin at the
+base's axis point; the surface is the line y = wall_y_mm.
 
 Contact points: the tip cap (a round end of the tip's radius around the tip section's
 centre, which lies R_tip behind the inner line's end; its point nearest the surface) and
@@ -23,7 +35,8 @@ law on each load step's slip (for the cap: the slip of its material point, centr
 minus rolling) with the normal force lagged and iterated; pressure is applied in steps, since
 friction makes the answer path-dependent. The measured force is the total normal force on the
 surface, as a transducer reads it; the result says how much of it the tip cap carries and how
-much the body (the arm laid along the surface behind the tip).
+much the body (the arm laid along the surface behind the tip). A surface the arm can reach at
+no pressure is refused, with the reach (``reach_mm``).
 """
 
 from __future__ import annotations
@@ -31,18 +44,36 @@ from __future__ import annotations
 import math
 from collections.abc import Sequence
 from dataclasses import dataclass
+from functools import lru_cache
 
 import numpy as np
 
 from octogripper_ros.model.errors import ConvergenceError, ModelError, require_finite
 from octogripper_ros.model.geometry import Design
-from octogripper_ros.model.limits import check_pressure_path
+from octogripper_ros.model.limits import check_pressure_path, pressure_limit
 from octogripper_ros.model.rod import N_SEG, Rod, SectionLaw
 
 FRICTION = 0.5  # the paper's FE: arm on the rigid surface
 EPS_SLIP = 1e-3  # mm: slip below this is treated as sticking (smoothed Coulomb law)
 DISTANCES_MM = (10.0, 20.0, 30.0, 40.0)  # the tested surface distances
 MAX_DISTANCE_MM = 400.0
+MOUNTS = ("inner_line", "axis")  # which line of the unbent arm stands parallel to the surface
+HANGING = (1.0, 0.0)  # g in the rig's frame: down along the surface
+REACH_STEP_KPA = 5.0
+
+
+def mount_turn_rad(design: Design, mount: str) -> float:
+    """How far the mount turns the arm from the shape frame (axis along x) into the rig's."""
+    if mount not in MOUNTS:
+        raise ModelError("mount", mount, f"must be one of {list(MOUNTS)}")
+    if mount == "axis" or not design.tapered:
+        return 0.0
+    return math.radians(design.alpha_deg) / 2.0  # the inner line turned onto the x axis
+
+
+def surface_y_mm(design: Design, mount: str, distance_mm: float) -> float:
+    """The surface's line y = this, in the rig's frame, at distance_mm from the mount line."""
+    return design.base_radius_mm * math.cos(mount_turn_rad(design, mount)) + distance_mm
 
 
 @dataclass(frozen=True)
@@ -82,8 +113,10 @@ class _WallRod(Rod):
         wall_y: float,
         friction: float,
         section_law: SectionLaw | None = None,
+        turn_rad: float = 0.0,
+        gravity: tuple[float, float] | None = None,
     ) -> None:
-        super().__init__(design, n, section_law)
+        super().__init__(design, n, section_law, turn_rad, gravity)
         self.wall_y, self.mu_f = wall_y, friction
         self.r_tip = float(design.r_o(0.0))
         self.slip0 = np.zeros(n)  # slip coordinate of each point at the load step's start
@@ -158,21 +191,20 @@ def tip_force(
     n_seg: int = N_SEG,
     steps_per_100kpa: int = 50,
     section_law: SectionLaw | None = None,
+    mount: str = "inner_line",
+    gravity: bool = True,
 ) -> list[ForceResult]:
     """Force on the surface at each pressure (one loading path from 0, ascending).
 
-    steps_per_100kpa sets the load step once the arm touches the surface (friction makes the
-    answer path-dependent): the normal force changes by ~1 % between 20 and 200 steps; the
-    tangential force is indicative only (it depends on the slip of the last step).
-    section_law replaces the tables' section answers (a sensitivity study)."""
-    d_w = require_finite("distance_mm", distance_mm)
-    if not 0.0 <= d_w <= MAX_DISTANCE_MM:
-        raise ModelError(
-            "distance_mm",
-            distance_mm,
-            f"gap between the surface and the arm's base skin must be in [0, "
-            f"{MAX_DISTANCE_MM:.0f}] mm (below 0 the surface cuts the arm)",
-        )
+    distance_mm: the gap between the surface and the mount line (``MOUNTS``); a surface
+    beyond the arm's reach at every pressure the model answers is refused (ModelError
+    distance_mm, with the reach). steps_per_100kpa sets the load step once the arm touches
+    the surface (friction makes the answer path-dependent): the normal force changes by ~1 %
+    between 20 and 200 steps; the tangential force is indicative only (it depends on the slip
+    of the last step). section_law replaces the tables' section answers (a sensitivity study);
+    gravity=False leaves the arm's weight out."""
+    turn = mount_turn_rad(design, mount)
+    d_w = check_distance(design, distance_mm, mount, gravity and section_law is None)
     if not 0.0 <= require_finite("friction", friction) <= 2.0:
         raise ModelError("friction", friction, "Coulomb coefficient must be in [0, 2]")
     if not 10 <= n_seg <= 400:
@@ -180,8 +212,11 @@ def tip_force(
     if not 5 <= steps_per_100kpa <= 1000:
         raise ModelError("steps_per_100kpa", steps_per_100kpa, "must be in [5, 1000]")
     targets = check_pressure_path(design, pressure_kpa)
-    rod = _WallRod(design, n_seg, design.base_radius_mm + d_w, friction, section_law)
-    th = rod.rest_angles()
+    g = HANGING if gravity else None
+    wall = surface_y_mm(design, mount, d_w)
+    rod = _WallRod(design, n_seg, wall, friction, section_law, turn, g)
+    rod.law(0.0)
+    th = rod.step(rod.rest_angles())  # hanging under its weight before any pressure
     out, p = [], 0.0
     for target in targets:
         while p < target - 1e-9:
@@ -192,6 +227,71 @@ def tip_force(
             th, p = _advance(rod, th, p, min(p + dp, float(target)))
         out.append(_result(rod, th, float(target), d_w))
     return out
+
+
+def check_distance(
+    design: Design, distance_mm: float, mount: str = "inner_line", gravity: bool = True
+) -> float:
+    """The surface distance as a float, or ModelError(distance_mm): outside [0, 400] mm, or
+    beyond the arm's reach (the free arm never comes that far out at any pressure)."""
+    mount_turn_rad(design, mount)
+    d_w = require_finite("distance_mm", distance_mm)
+    if not 0.0 <= d_w <= MAX_DISTANCE_MM:
+        raise ModelError(
+            "distance_mm",
+            distance_mm,
+            f"gap between the surface and the arm's {_MOUNT_LINE[mount]} must be in [0, "
+            f"{MAX_DISTANCE_MM:.0f}] mm (below 0 the surface cuts the arm)",
+        )
+    top, reach = reach_mm(design, mount, gravity)
+    if d_w > reach:
+        raise ModelError(
+            "distance_mm",
+            distance_mm,
+            f"beyond the arm's reach: up to {top:.1f} kPa (the model's limit) it comes at "
+            f"most {reach:.1f} mm out from its {_MOUNT_LINE[mount]}, so it never touches this "
+            "surface",
+        )
+    return d_w
+
+
+_MOUNT_LINE = {
+    "inner_line": "inner (gripping) line",
+    "axis": "sucker-side skin at the base (axis parallel to the surface)",
+}
+
+
+def arm_weight_n(design: Design) -> float:
+    """The arm's weight (N): its silicone, the suckers left out."""
+    return float(Rod(design, N_SEG, gravity=HANGING).weight.sum())
+
+
+def mount_line(mount: str) -> str:
+    """What d is counted from under this mount, in words."""
+    mount_turn_rad(Design(0.0), mount)  # raises on an unknown mount
+    return _MOUNT_LINE[mount]
+
+
+@lru_cache(maxsize=64)
+def reach_mm(
+    design: Design, mount: str = "inner_line", gravity: bool = True
+) -> tuple[float, float]:
+    """(top pressure, reach): how far out from its mount line the free arm (hanging under its
+    weight, or not) comes at any pressure the model answers, the tip cap included, on a
+    REACH_STEP_KPA grid. A surface further out is never touched."""
+    top = pressure_limit(design).kpa
+    rod = Rod(design, N_SEG, None, mount_turn_rad(design, mount), HANGING if gravity else None)
+    base_line = surface_y_mm(design, mount, 0.0)
+    r_tip = float(design.r_o(0.0))
+    th = rod.rest_angles()
+    reach = 0.0
+    for p in [*np.arange(0.0, top - 1e-9, REACH_STEP_KPA), top]:
+        rod.law(float(p))
+        th = rod.solve(th)
+        xy = rod.nodes(th)
+        cap = xy[-1, 1] - r_tip * math.cos(float(th[-1])) + r_tip
+        reach = max(reach, float(xy[:, 1].max()) - base_line, cap - base_line)
+    return top, reach
 
 
 def _advance(rod: _WallRod, th: np.ndarray, p: float, p_next: float) -> tuple[np.ndarray, float]:

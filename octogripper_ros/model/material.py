@@ -21,15 +21,25 @@ class Material:
     mu_kpa: float = 195.0
     jm: float | None = 12.0
     name: str = "Mold Star 30 (Gent)"
+    # A silicone's density. The paper bounds it: its alpha = 9 deg gripper lifted 27 N, "over
+    # 24 times" its own weight, so the arm (99 cm^3 of silicone) weighs under 1.125 N, i.e.
+    # under 1.15 g/cm^3; 1.1 makes it 1.07 N.
+    density_g_cm3: float = 1.1
 
     def __post_init__(self) -> None:
         mu = require_finite("mu_kpa", self.mu_kpa)
         if not 1.0 <= mu <= 1.0e5:
             raise ModelError("mu_kpa", self.mu_kpa, "shear modulus must be in [1, 1e5] kPa")
+        if not 0.1 <= require_finite("density_g_cm3", self.density_g_cm3) <= 20.0:
+            raise ModelError("density_g_cm3", self.density_g_cm3, "must be in [0.1, 20] g/cm^3")
         if self.jm is not None:
             jm = require_finite("jm", self.jm)
             if not 0.5 <= jm <= 1.0e4:
                 raise ModelError("jm", self.jm, "Gent locking parameter must be in [0.5, 1e4]")
+
+    @property
+    def density_kg_mm3(self) -> float:
+        return self.density_g_cm3 * 1e-6
 
     @property
     def is_neo_hookean(self) -> bool:

@@ -39,6 +39,8 @@ class SceneModels:
             t0 = time.perf_counter()
             self.touch = self._touch_table(curvature_per_mm)
             self.built["sucker_contact_count"] = time.perf_counter() - t0
+        if "tip_force" in self.choices:  # a surface out of reach is refused now, not later
+            force.check_distance(self.design, surface_distance_mm)
         if "wrap_pressure" in self.choices:
             t0 = time.perf_counter()
             self.wrap_kpa = self._wrap_pressure()

@@ -16,7 +16,8 @@ answering each within its tolerance, and says so at start-up):
   all connected suckers meet the object together (a flat object);
 * ``wrap_pressure``: the pressure the task would wrap this curved object at (reported);
 * ``tip_force``: the force the tip presses on a flat surface ``object.surface_distance_mm``
-  from the arm's base skin (reported, as a function of pressure).
+  from the arm's inner (gripping) line (reported, as a function of pressure; the force rig's
+  default reading, model.force).
 """
 
 from __future__ import annotations
@@ -204,7 +205,9 @@ def _surface_distance(source: str, needs: tuple[str, ...], obj: dict[str, Any]) 
             raise SceneError(f"{source}: '{key}' is only used with the need 'tip_force'")
         return 0.0
     if "surface_distance_mm" not in obj:
-        raise SceneError(f"{source}: the need 'tip_force' needs '{key}' (mm from the base skin)")
+        raise SceneError(
+            f"{source}: the need 'tip_force' needs '{key}' (mm from the arm's inner line)"
+        )
     value = _number(source, obj, "surface_distance_mm", 0.0, 0.0)
     if value > 400.0:
         raise SceneError(f"{source}: '{key}' must be <= 400 mm, got {value!r}")

@@ -2,9 +2,10 @@
 
 control_msgs' `effort` is "the current effort exerted (in Newtons)". For this soft arm it is the
 force the inflated arm presses on what it curls against, from the actuator model: the level-4
-rod's tip force on a rigid surface 30 mm from the arm's base skin (model.force), the headline setup
-of "Octopus Arm-Inspired Tapered Soft Actuators with Suckers for Improved Grasping" (bending
-section: the arm, fixed at its base, bends onto a force plate at d = 10..40 mm). The suckers'
+rod's tip force on a rigid surface 30 mm from the arm's inner (gripping) line, the arm hanging
+from its base (model.force's default reading of the force rig), the headline setup of "Octopus
+Arm-Inspired Tapered Soft Actuators with Suckers for Improved Grasping" (bending section: the
+arm, fixed at its base, bends onto a force plate at d = 10..40 mm). The suckers'
 vacuum hold is not part of it and is never capped: without full vacuum they would not seal.
 
 The force rises with pressure (zero until the arm reaches the wall, about 100 kPa for the
