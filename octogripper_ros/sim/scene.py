@@ -6,7 +6,7 @@ seal over `seal_duration_s`. While sealed, the object stays attached as long as 
 holding force (pull-off force scaled by the vacuum depth) exceeds its weight plus any
 disturbance load. Switching the vacuum off releases it.
 
-``needs`` says what the scene needs of the actuator model (sim.levels picks the cheapest level
+``needs`` says what the scene needs of the actuator model (model.levels picks the cheapest level
 answering each within its tolerance, and says so at start-up):
 
 * ``gas_volume`` (always): the chamber's pressure-dependent gas volume, for the inflation line;
@@ -16,7 +16,8 @@ answering each within its tolerance, and says so at start-up):
   all connected suckers meet the object together (a flat object);
 * ``wrap_pressure``: the pressure the task would wrap this curved object at (reported);
 * ``tip_force``: the force the tip presses on a flat surface ``object.surface_distance_mm``
-  from the arm's base skin (reported, as a function of pressure).
+  from the arm's inner (gripping) line (reported, as a function of pressure; the force rig's
+  default reading, model.force).
 """
 
 from __future__ import annotations
@@ -213,7 +214,9 @@ def _surface_distance(source: str, needs: tuple[str, ...], obj: dict[str, Any]) 
             raise SceneError(f"{source}: '{key}' is only used with the need 'tip_force'")
         return 0.0
     if "surface_distance_mm" not in obj:
-        raise SceneError(f"{source}: the need 'tip_force' needs '{key}' (mm from the base skin)")
+        raise SceneError(
+            f"{source}: the need 'tip_force' needs '{key}' (mm from the arm's inner line)"
+        )
     value = _number(source, obj, "surface_distance_mm", 0.0, 0.0)
     if value > 400.0:
         raise SceneError(f"{source}: '{key}' must be <= 400 mm, got {value!r}")
@@ -249,7 +252,7 @@ class SceneContact:
     """Sucker contact over time for one scene: the sealed fraction the vacuum line sees.
 
     What the scene needs of the actuator model is answered once, here, by the levels
-    sim.levels picks (``models``; ``describe`` says which, at what cost): for a scene that
+    model.levels picks (``models``; ``describe`` says which, at what cost): for a scene that
     counts suckers, the touching count vs inflation pressure is tabulated, so each 0.5 ms
     sub-step costs one table look-up.
     """
