@@ -126,36 +126,40 @@ def _module(name: str, *args: str) -> list[str]:
     return [sys.executable, "-m", f"octogripper_ros.{name}", *args]
 
 
-def _node(name: str, *ros_args: str) -> list[str]:
+def node_argv(name: str, *ros_args: str) -> list[str]:
     return _module(f"nodes.{name}", "--ros-args", *ros_args)
 
 
 ENTRY_POINTS = [
     EntryPoint(
-        "task_node.profile", "profile", lambda f, t: _node("task_node", "-p", f"profile:={f}")
+        "task_node.profile", "profile", lambda f, t: node_argv("task_node", "-p", f"profile:={f}")
     ),
     EntryPoint(
-        "task_node.params", "params:task", lambda f, t: _node("task_node", "--params-file", str(f))
+        "task_node.params",
+        "params:task",
+        lambda f, t: node_argv("task_node", "--params-file", str(f)),
     ),
     EntryPoint(
-        "driver_node.sim_scene", "scene", lambda f, t: _node("driver_node", "-p", f"sim_scene:={f}")
+        "driver_node.sim_scene",
+        "scene",
+        lambda f, t: node_argv("driver_node", "-p", f"sim_scene:={f}"),
     ),
     EntryPoint(
         "driver_node.params",
         "params:driver",
-        lambda f, t: _node("driver_node", "--params-file", str(f)),
+        lambda f, t: node_argv("driver_node", "--params-file", str(f)),
     ),
     EntryPoint(
         "sim_board_node.scene",
         "scene",
-        lambda f, t: _node(
+        lambda f, t: node_argv(
             "sim_board_node", "-p", f"scene:={f}", "-p", f"link_path:={t / 'board'}"
         ),
     ),
     EntryPoint(
         "sim_board_node.params",
         "params:sim_board",
-        lambda f, t: _node(
+        lambda f, t: node_argv(
             "sim_board_node", "--params-file", str(f), "-p", f"link_path:={t / 'b'}"
         ),
     ),

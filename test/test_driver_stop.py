@@ -10,8 +10,10 @@ script starts it (nodes/entry.py), on a simulated board served by this process.
 
 from __future__ import annotations
 
+import contextlib
 import os
 import random
+import re
 import signal
 import subprocess
 import sys
@@ -146,6 +148,24 @@ def test_sigint_and_sigterm_at_1_khz_vent_on_the_wire_and_exit_0(tmp_path: Path)
                 assert run.vented_since(sent), f"run {i}: no VENT after {signum.name}"
                 assert f"stopping on {signum.name}: vented (the board confirmed)" in err, err
                 wait_until(lambda r=run: r.runner.board.inflation_setpoint_kpa == 0.0, 1.0, "0")
+
+
+def test_signals_repeated_while_it_stops_are_repeats_to_the_very_end(tmp_path: Path) -> None:
+    # The red team's find: SIGINT, then SIGTERM 20-50 ms later, vented but ended 143 (killed by
+    # the second signal once the handlers were given back, in the DDS and interpreter teardown).
+    with user_node() as user, driver_process(tmp_path) as run:
+        inflate(user, run)
+        sent = time.monotonic()
+        run.process.send_signal(signal.SIGINT)
+        while run.process.poll() is None:  # SIGTERM every 5 ms until the process has gone
+            with contextlib.suppress(ProcessLookupError):
+                run.process.send_signal(signal.SIGTERM)
+            time.sleep(0.005)
+        status, err = run.end()
+        assert status == 0, err
+        assert run.vented_since(sent), err
+        # Which of the two the stop names is the kernel's order of delivery.
+        assert re.search(r"stopping on SIG(INT|TERM): vented \(the board confirmed\)", err), err
 
 
 def signals_taken(pid: int) -> bool:

@@ -13,7 +13,16 @@ from __future__ import annotations
 from pathlib import Path
 
 import pytest
-from hostile_files import ENTRY_POINTS, KINDS, SHORT, EntryPoint, Kind, run_on
+from hostile_files import (
+    ENTRY_POINTS,
+    KINDS,
+    SHORT,
+    EntryPoint,
+    Kind,
+    alias_bomb,
+    node_argv,
+    run_on,
+)
 
 pytestmark = pytest.mark.slow
 
@@ -32,3 +41,28 @@ def test_a_hostile_file_is_refused_with_one_short_line_and_exit_2(
     assert len(line) <= SHORT, line[:1000]
     assert kind.says in line, line
     assert outcome.stdout.strip() == "", outcome.stdout[-2000:]  # refused before it started
+
+
+# rcl reads a `-p name:=value` value as YAML too: it gets the same budget before rcl sees it.
+HOSTILE_VALUES = [
+    ("deep_nesting", "[" * 20000, "nest"),
+    ("alias_bomb", "{" + alias_bomb().decode().replace("\n", ", ")[:-2] + "}", "aliases are not"),
+    ("long_list", "[" + "1," * 20_000 + "1]", "more than"),  # argv takes 128 KiB an argument
+    ("beyond_int64", "9" * 23, "does not fit a 64-bit integer"),
+]
+
+
+@pytest.mark.parametrize(
+    ("value", "says"), [v[1:] for v in HOSTILE_VALUES], ids=[v[0] for v in HOSTILE_VALUES]
+)
+@pytest.mark.parametrize("node", ["driver_node", "task_node"])
+def test_a_hostile_parameter_value_is_refused_with_one_short_line_and_exit_2(
+    node: str, value: str, says: str, tmp_path: Path
+) -> None:
+    name = "port" if node == "driver_node" else "profile"
+    entry = EntryPoint(node, "value", lambda f, t: node_argv(node, "-p", f"{name}:={value}"))
+    outcome = run_on(entry, Kind("value", lambda path, role: None, says), tmp_path)
+    lines = outcome.stderr.strip().splitlines()
+    assert outcome.returncode == 2, f"exit {outcome.returncode}: {outcome.stderr[-2000:]}"
+    assert len(lines) == 1 and len(lines[0]) <= SHORT, outcome.stderr[:1000]
+    assert f"parameter '{name}'" in lines[0] and says in lines[0], lines[0]

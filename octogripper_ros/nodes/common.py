@@ -21,7 +21,7 @@ from rclpy.exceptions import (
 from rclpy.node import Node
 
 from ..quote import number_hint, one_line, quote
-from ..yaml_file import YamlFileError, read_yaml, shown
+from ..yaml_file import YamlFileError, parse_yaml, read_yaml, shown
 from .stop_signals import StopSignals
 
 # Declared by rclpy itself on every node; a parameter file may set them.
@@ -161,17 +161,36 @@ def make_executor(context: Any = None) -> Any:
     return SingleThreadedExecutor(context=context)
 
 
-def params_files(argv: Sequence[str]) -> list[str]:
-    """The `--params-file` paths among the ROS arguments of a command line."""
-    files, in_ros_args = [], False
+def ros_arguments(argv: Sequence[str], *flags: str) -> list[str]:
+    """The values given to `flags` (e.g. `--params-file`) among a command line's ROS arguments."""
+    values, in_ros_args = [], False
     for i, arg in enumerate(argv):
         if arg == "--ros-args":
             in_ros_args = True
         elif arg == "--":
             in_ros_args = False
-        elif in_ros_args and arg == "--params-file" and i + 1 < len(argv):
-            files.append(argv[i + 1])
-    return files
+        elif in_ros_args and arg in flags and i + 1 < len(argv):
+            values.append(argv[i + 1])
+    return values
+
+
+def params_files(argv: Sequence[str]) -> list[str]:
+    """The `--params-file` paths among the ROS arguments of a command line."""
+    return ros_arguments(argv, "--params-file")
+
+
+def override_problem(rule: str) -> str:
+    """Why rcl should not be handed this `-p [node:]name:=value` rule, in one line ('' if it
+    looks fine): its value is YAML to rcl, read first within yaml_file's budget (20 000 nested
+    '[' made rcl print three lines, one of them the whole value)."""
+    name, assigns, value = rule.partition(":=")
+    if not assigns:
+        return ""  # rcl's own message names a rule without ':='
+    try:
+        parse_yaml(value, f"-p {name}")
+    except YamlFileError as exc:
+        return f"parameter {quote(name)}: {exc.problem}"
+    return ""
 
 
 def params_file_problem(path: str) -> str:
@@ -204,16 +223,17 @@ def run_node(make: Callable[[], Node]) -> int:
 
     name = getattr(make, "__name__", "node")
     confine_dds_to_localhost()
-    for path in params_files(sys.argv):
-        if problem := params_file_problem(path):
-            print(f"[{name}] error: {problem}", file=sys.stderr)
-            return 2
+    problems = [params_file_problem(path) for path in params_files(sys.argv)]
+    problems += [override_problem(rule) for rule in ros_arguments(sys.argv, "-p", "--param")]
+    for problem in filter(None, problems):
+        print(f"[{name}] error: {problem}", file=sys.stderr)
+        return 2
     # A thread woken by serial data waits for the GIL up to the switch interval (5 ms by
     # default), which alone would blow the telemetry latency budget; 0.5 ms keeps it small.
     sys.setswitchinterval(float(os.environ.get("OCTOGRIPPER_SWITCH_INTERVAL_S", "0.0005")))
     signals = StopSignals.install()
     if signals.received:  # during the imports: nothing was started, nothing to stop
-        signals.uninstall()
+        signals.ignore_from_now()
         return 0
     stop: Future[str] = Future()
     made: list[Node] = []  # the node, once there is one, for the signal's thread
@@ -259,7 +279,9 @@ def run_node(make: Callable[[], Node]) -> int:
             _end(node, signals.received or why)
         if rclpy.ok():
             rclpy.shutdown()
-        signals.uninstall()
+        # A second Ctrl-C or a SIGTERM right after the first (launch escalating) is a repeat
+        # of a stop under way, not a kill in the teardown, to the process's very end.
+        signals.ignore_from_now()
     return 0
 
 

@@ -64,6 +64,14 @@ class StopSignals:
         if received is not None:
             on_stop(received)
 
+    def ignore_from_now(self) -> None:
+        """The process is about to exit: a stop signal from now on is dropped by the kernel.
+        (Python's finalization gives a signal with a Python handler its default action back,
+        which for SIGTERM ends the process with status 143 in the middle of its teardown; one
+        ignored stays ignored.)"""
+        for signum in self._previous:
+            signal.signal(signum, signal.SIG_IGN)
+
     def uninstall(self) -> None:
         """The previous handlers back; the watching thread ends."""
         if StopSignals._installed is self:
