@@ -60,6 +60,13 @@ class SimBoardNode(Node):
         response.success, response.message = True, "frozen" if request.data else "running"
         return response
 
+    def end(self, why: str) -> None:
+        """Stopped (run_node): a launch's Ctrl-C reaches the driver and this board at once; the
+        board serves on until the driver has vented and closed the port (at most 2 s), so the
+        stop is confirmed on the wire instead of 'link lost ... not vented'."""
+        self.runner.linger_for_host()
+        self.close()
+
     def close(self) -> None:
         self.runner.stop()
 

@@ -14,6 +14,7 @@ from __future__ import annotations
 import contextlib
 import errno
 import fcntl
+import math
 import os
 import select
 import tempfile
@@ -35,14 +36,16 @@ READ_CHUNK = 512
 class PtyBoardRunner:
     def __init__(self, board: SimBoard, link_path: str | os.PathLike[str] | None = None) -> None:
         self.board = board
-        self._tmpdir: str | None = None
+        # The directories this runner made, deepest first: removed with its files if empty
+        # (a launch's per-launch directory included; one another board still uses stays).
+        self._made_dirs: list[Path] = []
         if link_path is None:
-            self._tmpdir = tempfile.mkdtemp(prefix="octogripper_sim_")
-            link_path = Path(self._tmpdir) / "board"
+            self._made_dirs.append(Path(tempfile.mkdtemp(prefix="octogripper_sim_")))
+            link_path = self._made_dirs[0] / "board"
         self.link_path = Path(link_path)
         self._owner: IO[bytes] | None = None
         # Even if stop() is never called, the files go when the interpreter exits.
-        self._cleanup = weakref.finalize(self, _remove, self.link_path, self._tmpdir)
+        self._cleanup = weakref.finalize(self, _remove, self.link_path, self._made_dirs)
         self._lock = threading.Lock()
         self._master: int | None = None
         self._slave: int | None = None
@@ -55,6 +58,15 @@ class PtyBoardRunner:
         # set to a list to record (arrival time, bytes) of everything the host wrote, as the
         # wire carried it: the board itself may be frozen and ignore it
         self.wire_log: list[tuple[float, bytes]] | None = None
+        self.last_heard = -math.inf  # time.monotonic() of the host's last bytes
+
+    def linger_for_host(self, quiet_s: float = 0.3, at_most_s: float = 2.0) -> None:
+        """Serve on while a host is still talking, until it has been silent `quiet_s` (it has
+        closed the port) or `at_most_s` have passed: a launch stops its board and driver at
+        once, and the driver's last VENT must find the board still there."""
+        deadline = time.monotonic() + at_most_s
+        while (now := time.monotonic()) < deadline and now - self.last_heard < quiet_s:
+            self._stop.wait(0.02)
 
     @property
     def slave_name(self) -> str | None:
@@ -66,6 +78,10 @@ class PtyBoardRunner:
             return None
 
     def start(self) -> PtyBoardRunner:
+        directory = self.link_path.parent
+        while not directory.exists():  # deepest first, as they are to be removed
+            self._made_dirs.append(directory)
+            directory = directory.parent
         self.link_path.parent.mkdir(parents=True, exist_ok=True)
         self._owner = open(str(self.link_path) + LOCK_SUFFIX, "ab")  # noqa: SIM115 - held open
         try:
@@ -156,6 +172,7 @@ class PtyBoardRunner:
                 except OSError:
                     continue
                 if data:
+                    self.last_heard = now
                     if self.wire_log is not None:
                         self.wire_log.append((now, data))
                     board.receive(data, now)
@@ -190,10 +207,10 @@ class PtyBoardRunner:
             return len(data)  # the link was cut: gone, as with the cable
 
 
-def _remove(link_path: Path, tmpdir: str | None) -> None:
+def _remove(link_path: Path, made_dirs: list[Path]) -> None:
     for path in (link_path, Path(str(link_path) + LOCK_SUFFIX)):
         with contextlib.suppress(FileNotFoundError):
             path.unlink()
-    if tmpdir is not None:
-        with contextlib.suppress(OSError):
-            os.rmdir(tmpdir)
+    for directory in made_dirs:
+        with contextlib.suppress(OSError):  # not empty: another board's files are in it
+            directory.rmdir()
