@@ -4,6 +4,7 @@ line) and the proportional-valve build."""
 
 from __future__ import annotations
 
+import statistics
 from collections.abc import Iterator
 
 import pytest
@@ -154,7 +155,11 @@ def test_the_proportional_valve_build_holds_any_pressure() -> None:
     try:
         host.wait_telemetry(lambda t: t.status == VENTED, 5.0, "the proportional build streaming")
         assert all(abs(v - 250.0) < 2.0 for v in settled(host, "250.0", 0.8))
-        assert all(abs(v - 30.0) < 1.5 for v in settled(host, "30.0"))
+        # Held on average to a fraction of a kPa; one reading is the sensor's noise on top (0.3
+        # kPa sigma, 0.6 kPa ADC steps: 28.1 is seen, 3 steps off, about 1 reading in 80).
+        readings = settled(host, "30.0", 1.0)
+        assert abs(statistics.fmean(readings) - 30.0) < 0.5, readings
+        assert all(abs(v - 30.0) < 2.5 for v in readings), readings
         ok(host, "VENT")
         host.heartbeat_for(0.3)
         assert host.latest_telemetry().inflation_kpa < 3.0  # 0 V on its input: full exhaust
