@@ -11,6 +11,15 @@ node only converts between this and messages.
 It commands the board only between `start_commanding()` and `stop_commanding()` (the driver's
 lifecycle 'active'): outside that window nothing but VENT, LIM and the link's own housekeeping
 (the handshake, heartbeats) reaches the wire, whatever the caller does.
+
+Threads: the caller's (the driver's executor) and each link's I/O thread, which calls back with
+telemetry and link changes. The locking rule: every field either thread writes after
+construction (the targets and what the board was told, the ramp and dwell, the envelope, the
+last samples, the board faults, the counters, commanding/stopping) is read and written only
+under `_lock`; readers get it through a method or property that takes the lock. The lock is
+never held while calling out (on_sample, on_event, on_link, a future's callbacks), and the one
+call into a link made under it is `_send_inflation`'s, so that the commanding check and the INF
+going out cannot be split by stop_commanding().
 """
 
 from __future__ import annotations
@@ -24,6 +33,7 @@ from dataclasses import dataclass, field, replace
 from enum import StrEnum
 
 from . import protocol as p
+from .board_faults import BoardFaults, vented_by_itself
 from .device import DeviceClient
 from .futures import failed, gather, then
 from .link import (
@@ -32,14 +42,13 @@ from .link import (
     LinkLost,
     LinkSettings,
     LinkState,
+    LinkStats,
     Superseded,
 )
 from .safety import DwellMonitor, EnvelopeError, RampLimiter, SafetyEnvelope
 from .transport import TransportFactory
 
 SETPOINT_RESEND_KPA = 0.1  # the wire resolution: smaller changes are not worth a frame
-# Faults whose board action vents a line: whatever the host asked before is void.
-VENTING_FAULTS = p.Fault.WATCHDOG | p.Fault.OVERPRESSURE | p.Fault.DWELL
 
 
 class Line(StrEnum):
@@ -101,6 +110,20 @@ class DriverState:
         return self.link is LinkState.CONNECTED and not self.faults
 
 
+@dataclass(frozen=True)
+class LinkView:
+    """One link to a board as it is now: its port, the lines it carries, its state and counts."""
+
+    port: str
+    lines: tuple[Line, ...]
+    state: LinkState
+    message: str  # the state's own words
+    stats: LinkStats
+    decoder: p.DecoderStats
+    faults: p.Fault  # latched on its board
+    identity: p.Identity | None  # the board's answer to ID (None: not heard yet)
+
+
 _LINK_ORDER = (LinkState.DISCONNECTED, LinkState.CONNECTING, LinkState.CONNECTED)
 
 
@@ -126,24 +149,24 @@ class GripperHardware:
         self.on_event = on_event
         self.on_link = on_link  # if set, link changes go here instead of to on_event
         self.clock = clock
-        self.envelope = settings.envelope
-        self._lock = threading.Lock()
-        self.inflation_target_kpa = 0.0
+        self._lock = threading.Lock()  # guards every field below (the module's locking rule)
+        self._envelope = settings.envelope
+        self._target_kpa = 0.0
         # What the board last acknowledged; NaN = unknown, so the next step states 0 again.
         self._sent_inflation_kpa = math.nan
         self._inflight: tuple[Future[float], float] | None = None
-        self.ramp = RampLimiter(self.envelope.ramp_kpa_per_s)
-        self.dwell = DwellMonitor(self.envelope)
+        self._ramp = RampLimiter(self._envelope.ramp_kpa_per_s)
+        self._dwell = DwellMonitor(self._envelope)
         # INF travels as %.1f: the largest value on that grid not above the max, so rounding
         # can never send a setpoint past max_inflation (which the board's LIM would refuse).
-        self._wire_max_kpa = math.floor(self.envelope.max_inflation_kpa * 10 + 1e-9) / 10
-        self.last: dict[Line, Sample] = {}
-        self.refused_setpoints = 0
-        self.last_refusal = ""
-        self.dwell_trips = 0
-        self.clients: dict[Line, DeviceClient] = {}
-        self.board_faults: dict[str, p.Fault] = {}  # per port, as its telemetry last said
+        self._wire_max_kpa = math.floor(self._envelope.max_inflation_kpa * 10 + 1e-9) / 10
+        self._last: dict[Line, Sample] = {}
+        self._refused_setpoints = 0
+        self._last_refusal = ""
+        self._dwell_trips = 0
+        self._board_faults = BoardFaults()  # per port, as its telemetry last said
         self._stopping = False
+        self.clients: dict[Line, DeviceClient] = {}  # fixed once built
         self._commanding = False  # start_commanding() .. stop_commanding(): setpoints may go out
         self._build_links()
 
@@ -161,7 +184,7 @@ class GripperHardware:
     def _client(self, port: str, lines: frozenset[str]) -> DeviceClient:
         transport = self.transports.transport(port, lines)
         name = transport.name
-        self.board_faults[name] = p.Fault(0)
+        self._board_faults.add(name)
         return DeviceClient(
             transport,
             self.settings.link,
@@ -190,7 +213,8 @@ class GripperHardware:
 
         The VENT is on the wire before the ports close; with `confirm_s` > 0 the boards' answers
         are awaited that long first (a process that ends says whether they came)."""
-        self._stopping = True
+        with self._lock:
+            self._stopping = True
         self._hold()
         self.forget_setpoints()
         # Each link as it was, and its VENT (failed at once where the link is not up).
@@ -213,7 +237,46 @@ class GripperHardware:
     @property
     def commanding(self) -> bool:
         """Setpoints may reach the board (between start_commanding and stop_commanding)."""
-        return self._commanding
+        with self._lock:
+            return self._commanding
+
+    @property
+    def envelope(self) -> SafetyEnvelope:
+        """The host's envelope now (lower_max_inflation tightens it)."""
+        with self._lock:
+            return self._envelope
+
+    @property
+    def inflation_target_kpa(self) -> float:
+        """Where the ramp is heading (0 once a setpoint is forgotten)."""
+        with self._lock:
+            return self._target_kpa
+
+    @property
+    def refused_setpoints(self) -> int:
+        with self._lock:
+            return self._refused_setpoints
+
+    @property
+    def last_refusal(self) -> str:
+        with self._lock:
+            return self._last_refusal
+
+    @property
+    def dwell_trips(self) -> int:
+        """Times the host's own dwell check vented the arm."""
+        with self._lock:
+            return self._dwell_trips
+
+    def last_sample(self, line: Line) -> Sample | None:
+        """The line's latest sample (None: none since start, or since its link was lost)."""
+        with self._lock:
+            return self._last.get(line)
+
+    def board_faults(self) -> dict[str, p.Fault]:
+        """Port -> the faults its board has latched, as its telemetry last said."""
+        with self._lock:
+            return self._board_faults.by_port()
 
     def start_commanding(self) -> None:
         """From now on setpoints may reach the board (the driver's lifecycle 'active')."""
@@ -230,14 +293,14 @@ class GripperHardware:
             self._commanding = False
 
     def _check_commanding(self, what: str) -> None:
-        if not self._commanding:
+        if not self.commanding:
             raise NotCommanding(f"{what} refused: the driver is not commanding the board")
 
     # --- commands (validated; nothing outside the envelope is ever sent) --------------------
 
     def set_inflation_target(self, kpa: float) -> None:
         """Accept a new inflation target or raise EnvelopeError/DeviceError, changing nothing."""
-        self.envelope.check_inflation(kpa)
+        self.envelope.check_inflation(kpa)  # a snapshot: it may only tighten meanwhile
         self._check_commanding(f"inflation setpoint {kpa!r} kPa")
         client = self.clients[Line.INFLATION]
         if client.state is not LinkState.CONNECTED:
@@ -245,12 +308,13 @@ class GripperHardware:
         if kpa > 0.0:  # zero is the safe direction: always allowed
             self._check_no_fault(Line.INFLATION, f"inflation setpoint {kpa!r} kPa")
         with self._lock:
-            self.inflation_target_kpa = kpa
+            self._target_kpa = kpa
 
     def refuse(self, message: str) -> None:
         """Count a refused setpoint (the caller tells the user: it knows how loudly)."""
-        self.refused_setpoints += 1
-        self.last_refusal = message
+        with self._lock:
+            self._refused_setpoints += 1
+            self._last_refusal = message
 
     def set_vacuum(self, on: bool) -> Future[str]:
         """Vacuum generator on (at vacuum_level_kpa) or off; the future says what was done."""
@@ -270,7 +334,7 @@ class GripperHardware:
     @property
     def vacuum_on(self) -> bool:
         """The vacuum generator's state as its board last reported it."""
-        sample = self.last.get(Line.VACUUM)
+        sample = self.last_sample(Line.VACUUM)
         return sample is not None and p.Status.VACUUM_ON in sample.status
 
     def vent(self) -> Future[str]:
@@ -292,7 +356,7 @@ class GripperHardware:
                 if bits:  # a board in a fault state: nothing the host asked before stands
                     self.forget_setpoints()
                 with self._lock:
-                    self.board_faults[port] = p.Fault(0)
+                    self._board_faults.clear(port)
                 return p.flag_names(bits)
 
             futures.append(then(client.clear_faults(), cleared))
@@ -301,26 +365,30 @@ class GripperHardware:
     def forget_setpoints(self) -> None:
         """Void the inflation target (vacuum commands are one-shot: never re-sent anyway)."""
         with self._lock:
-            self.inflation_target_kpa = 0.0
+            self._target_kpa = 0.0
             self._sent_inflation_kpa = math.nan  # the next step tells the board 0 again
             # A setpoint still on its way is void too (a VENT overtakes it, a lost link fails
             # it): nothing may be judged against it any more.
             self._inflight = None
-            self.ramp.reset()
+            self._ramp.reset()
 
     def control_step(self, now: float) -> None:
         """Ramp the inflation setpoint toward its target and watch the dwell; call at ~50 Hz.
 
         Sends at most one setpoint at a time (a lower one may overtake: the safe direction)."""
-        sample = self.last.get(Line.INFLATION)
-        if sample is not None and self.dwell.exceeded(sample.kpa, now):
-            self.dwell_trips += 1
-            self.dwell.reset()  # one trip; the timer starts again if it stays inflated
-            self.forget_setpoints()
-            self._event("error", f"inflation held over {self.envelope.max_dwell_s:.0f} s: vented")
         with self._lock:
-            goal = min(self.inflation_target_kpa, self._wire_max_kpa)
-            value = min(self.ramp.step(self.inflation_target_kpa, now), self._wire_max_kpa)
+            sample = self._last.get(Line.INFLATION)
+            tripped = sample is not None and self._dwell.exceeded(sample.kpa, now)
+            if tripped:
+                self._dwell_trips += 1
+                self._dwell.reset()  # one trip; the timer starts again if it stays inflated
+            max_dwell_s = self._envelope.max_dwell_s
+        if tripped:
+            self.forget_setpoints()
+            self._event("error", f"inflation held over {max_dwell_s:.0f} s: vented")
+        with self._lock:
+            goal = min(self._target_kpa, self._wire_max_kpa)
+            value = min(self._ramp.step(self._target_kpa, now), self._wire_max_kpa)
             inflight = self._inflight
             # Compared with what the board was last told: acknowledged, or still on its way.
             told = inflight[1] if inflight is not None else self._sent_inflation_kpa
@@ -350,16 +418,16 @@ class GripperHardware:
         vented, and only the LIM goes out.
 
         Raises EnvelopeError, changing nothing, for a value above the present maximum."""
-        if kpa > self.envelope.max_inflation_kpa:
-            raise EnvelopeError(
-                f"max_inflation_kpa can only be lowered while configured "
-                f"({self.envelope.max_inflation_kpa!r} -> {kpa!r})"
-            )
-        envelope = self.envelope.lowered(kpa)
         with self._lock:
-            self.envelope = self.dwell.envelope = envelope
+            present = self._envelope
+            if kpa > present.max_inflation_kpa:
+                raise EnvelopeError(
+                    f"max_inflation_kpa can only be lowered while configured "
+                    f"({present.max_inflation_kpa!r} -> {kpa!r})"
+                )
+            self._envelope = self._dwell.envelope = present.lowered(kpa)
             self._wire_max_kpa = wire_max = math.floor(kpa * 10 + 1e-9) / 10
-            self.inflation_target_kpa = min(self.inflation_target_kpa, kpa)
+            self._target_kpa = min(self._target_kpa, kpa)
             inflight = self._inflight
             # What the board was last told: still on its way, or acknowledged.
             told = inflight[1] if inflight is not None else self._sent_inflation_kpa
@@ -384,7 +452,8 @@ class GripperHardware:
 
     def _check_no_fault(self, line: Line, what: str) -> None:
         port = self.clients[line].port
-        faults = self.board_faults[port]
+        with self._lock:
+            faults = self._board_faults.of(port)
         if faults:
             raise FaultLatched(
                 f"{what} refused: the board on {port} has {p.flag_names(faults)} latched "
@@ -395,9 +464,8 @@ class GripperHardware:
 
     def _on_telemetry(self, port: str, tel: p.Telemetry, host_time: float) -> None:
         with self._lock:
-            new_faults = tel.faults & ~self.board_faults[port]
-            self.board_faults[port] = tel.faults
-        if new_faults & VENTING_FAULTS:
+            new_faults = self._board_faults.report(port, tel.faults)
+        if vented_by_itself(new_faults):
             # The board vented by itself: whatever the host asked before is void here too.
             self.forget_setpoints()
             self._event(
@@ -409,25 +477,26 @@ class GripperHardware:
             if value is None:
                 continue
             sample = Sample(line, value, tel.board_time_ms, host_time, tel.status, tel.faults)
-            self.last[line] = sample
+            with self._lock:
+                self._last[line] = sample
             if self.on_sample is not None:
                 self.on_sample(sample)
 
     def _on_link_state(self, port: str, state: LinkState, message: str) -> None:
-        if state is LinkState.CONNECTED:
-            with self._lock:
-                self.board_faults[port] = p.Fault(0)  # the handshake cleared them
-            if self.clients[Line.INFLATION].port == port:
-                with self._lock:
-                    if self.inflation_target_kpa == 0.0:
-                        self._sent_inflation_kpa = 0.0  # the handshake vented it
-        if self._stopping:
+        with self._lock:
+            if state is LinkState.CONNECTED:
+                self._board_faults.clear(port)  # the handshake cleared them
+                if self.clients[Line.INFLATION].port == port and self._target_kpa == 0.0:
+                    self._sent_inflation_kpa = 0.0  # the handshake vented it
+            stopping = self._stopping
+        if stopping:
             return
         if state is LinkState.DISCONNECTED:
             self.forget_setpoints()  # whatever was asked before the loss is void
-            for line, client in self.clients.items():
-                if client.port == port:
-                    self.last.pop(line, None)
+            with self._lock:
+                for line, client in self.clients.items():
+                    if client.port == port:
+                        self._last.pop(line, None)
         if self.on_link is not None:
             self.on_link(port, state, message)
         elif state is LinkState.DISCONNECTED:
@@ -445,55 +514,38 @@ class GripperHardware:
 
     def state(self) -> DriverState:
         worst = min(self.unique_clients, key=lambda c: _LINK_ORDER.index(c.state))
-        return DriverState(
-            worst.state,
-            worst.state_message,
-            self.latched_faults,
-            self.refused_setpoints,
-            self.last_refusal,
-            self.dwell_trips,
-        )
+        with self._lock:
+            return DriverState(
+                worst.state,
+                worst.state_message,
+                self._board_faults.latched,
+                self._refused_setpoints,
+                self._last_refusal,
+                self._dwell_trips,
+            )
 
     @property
     def latched_faults(self) -> p.Fault:
         """Every board's latched faults together."""
-        faults = p.Fault(0)
-        for bits in list(self.board_faults.values()):
-            faults |= bits
-        return faults
+        with self._lock:
+            return self._board_faults.latched
 
-    def link_report(self) -> list[dict[str, str]]:
-        """Per-link key/values for diagnostics."""
-        report = []
-        for client in self.unique_clients:
-            st, dec = client.stats, client.decoder_stats
-            lines = [line.value for line, c in self.clients.items() if c is client]
-            report.append(
-                {
-                    "port": client.port,
-                    "lines": "+".join(lines),
-                    "state": client.state.value,
-                    "message": client.state_message,
-                    "frames_ok": str(dec.frames_ok),
-                    "frames_rejected": str(dec.rejected),
-                    "rejected_checksum": str(dec.rejected_checksum),
-                    "rejected_malformed": str(dec.rejected_malformed),
-                    "stale_frames": str(st.stale_frames),
-                    "telemetry_frames": str(st.telemetry_frames),
-                    "telemetry_dropped": str(st.telemetry_dropped),
-                    "timeouts": str(st.timeouts),
-                    "retries": str(st.retries),
-                    "superseded": str(st.superseded),
-                    "board_restarts": str(st.restarts),
-                    "reconnects": str(max(0, st.connects - 1)),
-                    "faults": p.flag_names(self.board_faults[client.port]),
-                    "last_error": st.last_error,
-                    "callback_errors": str(st.callback_errors),
-                    "last_callback_error": st.last_callback_error,
-                    "board": client.identity.model if client.identity else "",
-                }
+    def links(self) -> list[LinkView]:
+        """Each link as it is now (for diagnostics: nodes/driver_diagnostics.py words them)."""
+        faults = self.board_faults()
+        return [
+            LinkView(
+                client.port,
+                tuple(line for line, c in self.clients.items() if c is client),
+                client.state,
+                client.state_message,
+                replace(client.stats),  # copies: the counters go on on the I/O thread
+                replace(client.decoder_stats),
+                faults[client.port],
+                client.identity,
             )
-        return report
+            for client in self.unique_clients
+        ]
 
 
 def vent_outcome(vent: Future[p.Frame], link: LinkState) -> str:
@@ -516,6 +568,7 @@ __all__ = [
     "GripperHardware",
     "HardwareSettings",
     "Line",
+    "LinkView",
     "NotCommanding",
     "Sample",
     "vent_outcome",

@@ -13,6 +13,7 @@ from helpers import wait_until
 from octogripper_ros.driver_settings import driver_settings, transports_for
 from octogripper_ros.emulated.factory import EmulatedBoards
 from octogripper_ros.hardware import GripperHardware, Line
+from octogripper_ros.link import LinkState
 from octogripper_ros.transport import PortRouter
 
 
@@ -45,19 +46,23 @@ def driver() -> Iterator[tuple[GripperHardware, EmulatedBoards, list[str]]]:
 
 
 def inflation(hw: GripperHardware) -> float:
-    sample = hw.last.get(Line.INFLATION)
+    sample = hw.last_sample(Line.INFLATION)
     return float("nan") if sample is None else sample.kpa
 
 
 def test_the_driver_notices_a_firmware_restart_and_replays_nothing(driver) -> None:
     hw, boards, events = driver
     assert hw.wait_connected(10.0)
-    (report,) = hw.link_report()
-    assert report["board"] == "octoboard-mega2560"
+    (link,) = hw.links()
+    assert link.identity is not None and link.identity.model == "octoboard-mega2560"
     hw.set_inflation_target(150.0)
     wait_until(lambda: inflation(hw) > 140.0, 5.0, "inflated by the firmware")
     # The host calls it a restart when the board clock goes back by more than 1 s.
-    wait_until(lambda: hw.last[Line.INFLATION].board_time_ms > 1500, 5.0, "1.5 s of board time")
+    wait_until(
+        lambda: (s := hw.last_sample(Line.INFLATION)) is not None and s.board_time_ms > 1500,
+        5.0,
+        "1.5 s of board time",
+    )
     boards.boards[0].reset()  # the MCU restarts: its clock goes back, its setpoints are gone
     wait_until(lambda: any("restarted" in m for m in events), 5.0, "the restart noticed")
     wait_until(lambda: hw.connected, 5.0, "connected again after the handshake")
@@ -65,5 +70,5 @@ def test_the_driver_notices_a_firmware_restart_and_replays_nothing(driver) -> No
     wait_until(lambda: inflation(hw) < 3.0, 3.0, "vented and kept vented")
     time.sleep(0.3)
     assert inflation(hw) < 3.0
-    (report,) = hw.link_report()
-    assert report["board_restarts"] == "1" and report["state"] == "connected"
+    (link,) = hw.links()
+    assert link.stats.restarts == 1 and link.state is LinkState.CONNECTED

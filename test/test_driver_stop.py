@@ -48,7 +48,7 @@ class FailingDriver(DriverNode):  # a bug in a callback, once the arm is inflate
         self.create_timer(0.05, self._fail_when_inflated)
 
     def _fail_when_inflated(self) -> None:
-        sample = self.hardware.last.get("inflation") if self.hardware else None
+        sample = self.hardware.last_sample("inflation") if self.hardware else None
         if sample is not None and sample.kpa > 140.0:
             raise RuntimeError("a bug in a callback")
 

@@ -195,7 +195,7 @@ def test_no_contact_aborts_with_the_reason(tmp_path: Path) -> None:
 
 
 def vacuum_seen_by_driver(g: Graph) -> float:
-    sample = hardware_of(g.driver).last.get(Line.VACUUM)
+    sample = hardware_of(g.driver).last_sample(Line.VACUUM)
     return sample.kpa if sample is not None else 0.0
 
 

@@ -13,6 +13,7 @@ from test_safety_property import user_setpoint
 from octogripper_ros import protocol as p
 from octogripper_ros.hardware import FaultLatched, GripperHardware, HardwareSettings, Line
 from octogripper_ros.link import DeviceError, LinkLost, LinkSettings, LinkState, Superseded
+from octogripper_ros.nodes.driver_diagnostics import link_values
 from octogripper_ros.safety import EnvelopeError, SafetyEnvelope
 from octogripper_ros.transport import SerialPorts
 
@@ -69,7 +70,7 @@ def test_a_fault_on_one_board_is_news_once_not_at_every_frame_of_the_other() -> 
     rig.wait(0.5)  # 50 frames from each board meanwhile
     vented = [m for severity, m in rig.events if "vented on its own" in m]
     assert len(vented) == 1, vented
-    assert rig.hw.board_faults == {"inf": p.Fault.DWELL, "vac": p.Fault(0)}
+    assert rig.hw.board_faults() == {"inf": p.Fault.DWELL, "vac": p.Fault(0)}
     # The vacuum board has nothing latched: it still takes commands.
     answer = rig.hw.set_vacuum(True)
     rig.wait(0.1)
@@ -251,7 +252,9 @@ def test_link_report_tells_each_link_apart() -> None:
     rig.wait(0.1)
     rig.plugged = True
     rig.wait(1.0)
-    report = {r["port"]: r for r in rig.hw.link_report()}
+    links = {link.port: link for link in rig.hw.links()}
+    assert links["inf"].lines == (Line.INFLATION,) and links["vac"].lines == (Line.VACUUM,)
+    report = {port: link_values(link) for port, link in links.items()}
     inf, vac = report["inf"], report["vac"]
     assert (inf["lines"], vac["lines"]) == ("inflation", "vacuum")
     assert inf["state"] == "connected" and inf["message"].startswith("connected to octoboard")
@@ -308,7 +311,7 @@ def test_samples_are_handed_on_for_each_line_of_each_board() -> None:
     last = rig.samples[-1]
     assert last.host_time == rig.clock.now or last.host_time > rig.clock.now - 0.02
     assert abs(last.board_time_ms / 1000 - rig.clock.now) < 0.02
-    assert rig.hw.last[Line.VACUUM].line is Line.VACUUM
+    assert (s := rig.hw.last_sample(Line.VACUUM)) is not None and s.line is Line.VACUUM
 
 
 def test_link_changes_go_to_on_link_when_given_else_to_on_event() -> None:
@@ -316,7 +319,7 @@ def test_link_changes_go_to_on_link_when_given_else_to_on_event() -> None:
         rig = Rig(link_callback=callback)
         rig.plugged = False
         rig.wait(0.05)
-        assert not rig.hw.last  # no reading survives a lost link
+        assert all(rig.hw.last_sample(line) is None for line in Line)  # none survives a loss
         with pytest.raises(DeviceError, match=r"^inflation line is not connected: disconnected: "):
             rig.hw.set_inflation_target(10.0)
         rig.plugged = True
@@ -390,7 +393,9 @@ def test_before_the_link_is_up_nothing_is_latched_and_commands_fail_as_not_conne
         0,
     )
     assert state.link_message == "not started" and not state.healthy
-    [report] = hw.link_report()
+    [link] = hw.links()
+    assert link.lines == (Line.INFLATION, Line.VACUUM) and link.identity is None
+    report = link_values(link)
     assert report["lines"] == "inflation+vacuum" and report["board"] == ""
     assert report["callback_errors"] == "0" and report["last_callback_error"] == ""
     assert report["reconnects"] == "0" and report["faults"] == "none"

@@ -8,7 +8,8 @@ from dataclasses import dataclass
 from diagnostic_msgs.msg import DiagnosticStatus, KeyValue
 
 from .. import protocol as p
-from ..hardware import GripperHardware, Line
+from ..hardware import GripperHardware, Line, LinkView
+from ..link import LinkState
 from ..reporting import CauseLog
 
 OK, WARN, ERROR, STALE = (
@@ -85,20 +86,46 @@ def unconfigured_status(
     return status(node, "link", ERROR, port, f"{cause}{retry}", values)
 
 
-def link_status(
-    node: str, link: dict[str, str], causes: CauseLog, retry_s: float
-) -> DiagnosticStatus:
+def link_values(link: LinkView) -> dict[str, str]:
+    """A link's key/values, as its diagnostics status carries them."""
+    st, dec = link.stats, link.decoder
+    return {
+        "port": link.port,
+        "lines": "+".join(line.value for line in link.lines),
+        "state": link.state.value,
+        "message": link.message,
+        "frames_ok": str(dec.frames_ok),
+        "frames_rejected": str(dec.rejected),
+        "rejected_checksum": str(dec.rejected_checksum),
+        "rejected_malformed": str(dec.rejected_malformed),
+        "stale_frames": str(st.stale_frames),
+        "telemetry_frames": str(st.telemetry_frames),
+        "telemetry_dropped": str(st.telemetry_dropped),
+        "timeouts": str(st.timeouts),
+        "retries": str(st.retries),
+        "superseded": str(st.superseded),
+        "board_restarts": str(st.restarts),
+        "reconnects": str(max(0, st.connects - 1)),
+        "faults": p.flag_names(link.faults),
+        "last_error": st.last_error,
+        "callback_errors": str(st.callback_errors),
+        "last_callback_error": st.last_callback_error,
+        "board": link.identity.model if link.identity else "",
+    }
+
+
+def link_status(node: str, link: LinkView, causes: CauseLog, retry_s: float) -> DiagnosticStatus:
     """One link: OK while connected, else ERROR headed by the cause of the last failure."""
-    key = f"link {link['port']}"
+    key = f"link {link.port}"
     cause, failed = causes.active(key), causes.count(key)
-    values = {**link, "failed_attempts": str(failed)}
-    if link["state"] == "connected":
-        return status(node, "link", OK, link["port"], link["message"], values)
+    values = {**link_values(link), "failed_attempts": str(failed)}
+    if link.state is LinkState.CONNECTED:
+        return status(node, "link", OK, link.port, link.message, values)
     if cause:
         message = f"{cause} (retrying every {retry_s:g} s, {failed} failed)"
     else:
-        message = f"{link['state']}: {link['message']}"
-    return status(node, "link", ERROR, link["port"], message, values)
+        message = f"{link.state.value}: {link.message}"
+    return status(node, "link", ERROR, link.port, message, values)
 
 
 def pressures_status(

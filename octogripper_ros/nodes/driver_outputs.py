@@ -98,7 +98,7 @@ class DriverOutputs:
         """The arm's bent inner line for RViz, from the measured inflation (model level 3)."""
         node = self.node
         hw, pub = node.hardware, self._shape_pub
-        sample = hw.last.get(Line.INFLATION) if hw is not None and node.active else None
+        sample = hw.last_sample(Line.INFLATION) if hw is not None and node.active else None
         if sample is None or pub is None:
             return
         try:
@@ -153,7 +153,7 @@ class DriverOutputs:
         else:
             array.status = [
                 link_status(name, link, node.causes, values["reconnect_period_s"])
-                for link in hw.link_report()
+                for link in hw.links()
             ]
             array.status.append(
                 pressures_status(
