@@ -35,6 +35,7 @@ from enum import StrEnum
 from . import protocol as p
 from .board_faults import BoardFaults, vented_by_itself
 from .device import DeviceClient
+from .driver_report import DriverState
 from .futures import failed, gather, then
 from .link import (
     BoardLimits,
@@ -92,22 +93,6 @@ class HardwareSettings:
         return BoardLimits(
             e.max_inflation_kpa, e.ramp_kpa_per_s, e.max_dwell_s, self.watchdog_timeout_ms
         )
-
-
-@dataclass(frozen=True)
-class DriverState:
-    """What users of the driver act on: is every link up, is a fault latched, what was refused."""
-
-    link: LinkState  # the worst of the links
-    link_message: str  # that link's
-    faults: p.Fault  # latched on any board
-    refused_setpoints: int
-    last_refusal: str
-    dwell_trips: int
-
-    @property
-    def healthy(self) -> bool:
-        return self.link is LinkState.CONNECTED and not self.faults
 
 
 @dataclass(frozen=True)
@@ -562,7 +547,6 @@ def vent_outcome(vent: Future[p.Frame], link: LinkState) -> str:
 
 
 __all__ = [
-    "DriverState",
     "EnvelopeError",
     "FaultLatched",
     "GripperHardware",

@@ -3,26 +3,33 @@ and one event for the task machine per change (issue 17 item 8: a quiet task nod
 
 from __future__ import annotations
 
+from dataclasses import replace
+
 from hypothesis import given, settings
 from hypothesis import strategies as st
 from hypothesis_profiles import examples
 
+from octogripper_ros import protocol as p
+from octogripper_ros.driver_report import NOT_CONFIGURED, DriverReport, DriverState
+from octogripper_ros.link import LinkState
 from octogripper_ros.task.driver_watch import Cause, DriverWatch, Report
 from octogripper_ros.task.events import DriverFault, LinkLost, LinkRestored
 
-OK = {"link": "connected", "link_message": "connected to sim", "faults": "none", "active": "true"}
-UNCONFIGURED = {
-    "link": "disconnected", "link_message": "driver is not configured", "faults": "none",
-    "active": "false",
-}  # fmt: skip
-INACTIVE = OK | {"active": "false"}
-FAULTED = OK | {"faults": "WATCHDOG"}
+CONNECTED = DriverState(LinkState.CONNECTED, "connected to sim", p.Fault(0), 0, "", 0)
+OK = DriverReport(CONNECTED, active=True)
+UNCONFIGURED = DriverReport(NOT_CONFIGURED, active=False)
+INACTIVE = replace(OK, active=False)
+FAULTED = replace(OK, state=replace(CONNECTED, faults=p.Fault.WATCHDOG))
 
 
-def pulled(attempt: int) -> dict[str, str]:
+NO_FAULTS = p.Fault(0)
+
+
+def pulled(attempt: int, faults: p.Fault = NO_FAULTS) -> DriverReport:
     """The driver retrying a pulled cable: its state and words change at every retry."""
-    link = "connecting" if attempt % 2 else "disconnected"
-    return OK | {"link": link, "link_message": f"port /dev/x missing (retry {attempt})"}
+    link = LinkState.CONNECTING if attempt % 2 else LinkState.DISCONNECTED
+    words = f"port /dev/x missing (retry {attempt})"
+    return replace(OK, state=replace(CONNECTED, link=link, link_message=words, faults=faults))
 
 
 class Run:
@@ -41,7 +48,7 @@ class Run:
         self.lines += [line.text for line in report.lines]
         self.changes += bool(report.events) or any("cleared" in x.text for x in report.lines)
 
-    def seconds(self, n: int, state: dict[str, str] | None, samples: bool) -> None:
+    def seconds(self, n: int, state: DriverReport | None, samples: bool) -> None:
         for i in range(n * self.rate_hz):
             self.t = round(self.t + 1.0 / self.rate_hz, 9)
             if samples:
@@ -133,7 +140,7 @@ def test_start_up_says_no_readings_yet_and_a_ready_driver_that_sends_none_is_tol
 def test_the_link_outranks_faults_and_faults_remain_when_it_comes_back() -> None:
     r = Run()
     r.seconds(2, OK, samples=True)
-    r.seconds(2, pulled(0) | {"faults": "WATCHDOG"}, samples=False)
+    r.seconds(2, pulled(0, p.Fault.WATCHDOG), samples=False)
     assert [type(e) for e in r.events] == [LinkLost]
     r.seconds(2, FAULTED, samples=True)
     assert [type(e) for e in r.events] == [LinkLost, LinkRestored, DriverFault]

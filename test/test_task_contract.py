@@ -16,6 +16,7 @@ from std_srvs.srv import Trigger
 from task_graph import fast_profile, scene_file
 
 from octogripper_ros import protocol as p
+from octogripper_ros.link import LinkState
 from octogripper_ros.nodes import driver_state
 from octogripper_ros.nodes.driver_node import DriverNode
 from octogripper_ros.nodes.task_node import TaskNode
@@ -52,7 +53,7 @@ def test_a_renamed_driver_still_has_its_faults_handled(tmp_path: Path, trouble: 
                 assert hardware_of(driver).wait_connected(5.0)
                 wait_until(lambda: not task.not_ready(), 5.0, "the task ready")
                 wait_until(lambda: bool(states), 5.0, "the driver's state")
-                assert driver_state.read(states[-1])["link"] == "connected"
+                assert driver_state.read(states[-1]).state.link is LinkState.CONNECTED
                 assert call(user, Trigger, "start_task", Trigger.Request()).success
                 wait_until(lambda: phases[-1:] == ["transport"], 15.0, "transport")
                 board = driver.sim_boards[0]
@@ -65,8 +66,8 @@ def test_a_renamed_driver_still_has_its_faults_handled(tmp_path: Path, trouble: 
                 assert finished is not None
                 expected = "link_lost" if trouble == "link_cut" else "driver_fault"
                 assert finished.reason == expected and "driver reports" in finished.text
-                last = driver_state.read(states[-1])
-                assert last["link"] != "connected" or last["faults"] == "OVERPRESSURE"
+                last = driver_state.read(states[-1]).state
+                assert last.link is not LinkState.CONNECTED or last.faults == p.Fault.OVERPRESSURE
         finally:
             driver.close()
             for node in (driver, task, user):

@@ -10,7 +10,7 @@ from dataclasses import dataclass
 from pathlib import Path
 
 import pytest
-from diagnostic_msgs.msg import DiagnosticStatus
+from diagnostic_msgs.msg import DiagnosticStatus, KeyValue
 from helpers import wait_until
 from lifecycle_helpers import RosoutLog, change_state
 from rclpy.node import Node
@@ -18,6 +18,8 @@ from ros_helpers import call, hardware_of, overrides, ros_context, spinning
 from std_srvs.srv import Trigger
 from task_graph import fast_profile, scene_file
 
+from octogripper_ros.driver_report import DriverReport
+from octogripper_ros.link import LinkState
 from octogripper_ros.nodes import driver_state
 from octogripper_ros.nodes.driver_node import DriverNode
 from octogripper_ros.nodes.task_node import TaskNode
@@ -35,26 +37,33 @@ class Rig:
 
     def __post_init__(self) -> None:
         self.lock = threading.Lock()
-        self.states: list[dict[str, str]] = []
+        self.states: list[DriverReport] = []
         self.user.create_subscription(
             DiagnosticStatus, driver_state.TOPIC, self._on_state, driver_state.QOS
         )
 
     def _on_state(self, msg: DiagnosticStatus) -> None:
+        if msg.name != driver_state.NAME:
+            return  # not the driver's (a test's bogus one)
         with self.lock:
             self.states.append(driver_state.read(msg))
 
-    def wait_states(self, n: int, **fields: str) -> None:
-        """`n` more driver_state messages (1 Hz), the last of them with `fields`."""
+    def wait_states(
+        self, n: int, link: LinkState | None = None, active: bool | None = None
+    ) -> None:
+        """`n` more driver_state messages (1 Hz), the last of them with that link and active."""
         with self.lock:
             start = len(self.states)
 
         def seen() -> bool:
             with self.lock:
                 new = self.states[start:]
-            return len(new) >= n and all(new[-1].get(k) == v for k, v in fields.items())
+            if len(new) < n:
+                return False
+            last = new[-1]
+            return link in (None, last.state.link) and active in (None, last.active)
 
-        wait_until(seen, n + 10.0, f"{n} driver_state messages with {fields}")
+        wait_until(seen, n + 10.0, f"{n} driver_state messages with {link=}, {active=}")
 
     def grip(self) -> Trigger.Response:
         return call(self.user, Trigger, "grip", Trigger.Request(), 30.0)
@@ -94,14 +103,14 @@ def rig(tmp_path: Path, **driver_params: object) -> Iterator[Rig]:
 
 def test_each_lifecycle_state_is_told_once_and_grip_says_what_is_true(tmp_path: Path) -> None:
     with rig(tmp_path, autostart=False) as r:
-        r.wait_states(4, link="disconnected")  # 4 s of the unconfigured driver's 1 Hz state
+        r.wait_states(4, link=LinkState.DISCONNECTED)  # 4 s of the unconfigured driver's 1 Hz state
         refused = r.grip()
         assert not refused.success and "driver is not configured" in refused.message
         told = r.told("driver reports the link disconnected: driver is not configured")
         assert len(told) == 1 and not r.lines("link_lost in idle")
 
         assert change_state(r.user, DRIVER, "configure")
-        r.wait_states(4, link="connected", active="false")
+        r.wait_states(4, link=LinkState.CONNECTED, active=False)
         refused = r.grip()
         assert not refused.success
         assert "driver is connected but not active" in refused.message
@@ -115,7 +124,7 @@ def test_each_lifecycle_state_is_told_once_and_grip_says_what_is_true(tmp_path: 
         assert r.grip().success
 
         assert change_state(r.user, DRIVER, "deactivate")
-        r.wait_states(3, active="false")
+        r.wait_states(3, active=False)
         assert "driver is connected but not active" in r.grip().message
         assert len(r.told("driver is connected but not active")) == 2  # once each time
 
@@ -127,7 +136,7 @@ def test_a_pulled_cable_is_told_once_and_its_return_once(tmp_path: Path) -> None
         board = r.driver.sim_boards[0]
         board.cut_link()
         r.wait_states(4)  # the driver retrying at 10 Hz, its state at 1 Hz
-        assert r.states[-1]["link"] != "connected"
+        assert r.states[-1].state.link is not LinkState.CONNECTED
         refused = r.grip()
         assert not refused.success and "driver reports the link" in refused.message
         assert len(r.told("driver reports the link")) == 1
@@ -136,3 +145,19 @@ def test_a_pulled_cable_is_told_once_and_its_return_once(tmp_path: Path) -> None
         wait_until(lambda: bool(r.lines("driver ready; cleared")), 3.0, "the cause cleared")
         assert len(r.told("driver reports the link")) == 1
         assert r.grip().success
+
+
+def test_a_driver_state_that_says_no_state_is_ignored_and_told_once(tmp_path: Path) -> None:
+    """Another node publishing on driver_state (a typo'd key, a stale tool): the task node
+    says so once and goes on with what the driver itself says."""
+    with rig(tmp_path) as r:
+        wait_until(lambda: not r.task.not_ready(), 5.0, "the task ready")
+        bogus = r.user.create_publisher(DiagnosticStatus, driver_state.TOPIC, driver_state.QOS)
+        message = DiagnosticStatus(values=[KeyValue(key="link", value="disconnected")])
+        for _ in range(3):
+            bogus.publish(message)
+        wait_until(lambda: bool(r.lines("a driver_state message ignored")), 5.0, "told")
+        r.wait_states(2)  # the driver's own, after the bogus ones
+        (told,) = r.told("a driver_state message ignored")
+        assert "driver_state without link_message" in told
+        assert not r.task.not_ready() and r.grip().success  # the driver's word stands

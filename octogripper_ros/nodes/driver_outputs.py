@@ -23,6 +23,7 @@ from rclpy.qos import qos_profile_sensor_data
 from sensor_msgs.msg import FluidPressure
 from visualization_msgs.msg import Marker
 
+from ..driver_report import NOT_CONFIGURED, DriverReport
 from ..hardware import Line, Sample
 from ..model.errors import ModelError
 from ..model.geometry import Design
@@ -50,7 +51,7 @@ class DriverOutputs:
             DiagnosticStatus, driver_state.TOPIC, driver_state.QOS
         )
         self._state_lock = threading.Lock()
-        self._last_state: object = None
+        self._last_state: DriverReport | None = None
 
     # --- lifecycle: the streams exist while configured ----------------------------------------
 
@@ -129,15 +130,14 @@ class DriverOutputs:
 
     def state(self, force: bool = False) -> None:
         """driver_state (nodes/driver_state.py): on every change, and when forced (1 Hz)."""
-        hw, active = self.node.hardware, self.node.active
-        state = hw.state() if hw is not None else None
-        key = (state, active)
+        hw = self.node.hardware
+        report = DriverReport(hw.state() if hw is not None else NOT_CONFIGURED, self.node.active)
         with self._state_lock:
-            if key == self._last_state and not force:
+            if report == self._last_state and not force:
                 return
-            self._last_state = key
+            self._last_state = report
             ports = ", ".join(c.port for c in hw.unique_clients) if hw is not None else ""
-            self._state_pub.publish(driver_state.state_message(state, ports, active))
+            self._state_pub.publish(driver_state.write(report, ports))
 
     def diagnostics(self) -> None:
         self.state(force=True)

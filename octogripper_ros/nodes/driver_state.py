@@ -14,6 +14,8 @@ has a fault latched; `message` says why. Keys (all strings):
   active              true while the driver commands and publishes (lifecycle 'active')
 
 The name is the same whatever the driver's node is called: subscribers need its namespace only.
+`write` and `read` are the one pair both sides use: a DriverReport (driver_report.py) in, the
+same DriverReport out; a message that is not one is refused whole (DriverStateError).
 """
 
 from __future__ import annotations
@@ -22,7 +24,7 @@ from diagnostic_msgs.msg import DiagnosticStatus, KeyValue
 from rclpy.qos import DurabilityPolicy, QoSProfile, ReliabilityPolicy
 
 from .. import protocol as p
-from ..hardware import DriverState
+from ..driver_report import DriverReport, DriverState
 from ..link import LinkState
 
 TOPIC = "driver_state"
@@ -30,14 +32,24 @@ QOS = QoSProfile(
     depth=1, reliability=ReliabilityPolicy.RELIABLE, durability=DurabilityPolicy.TRANSIENT_LOCAL
 )
 NAME = "octogripper driver"
+KEYS = (
+    "link",
+    "link_message",
+    "faults",
+    "refused_setpoints",
+    "last_refusal",
+    "dwell_trips",
+    "active",
+)
 
 
-def state_message(state: DriverState | None, hardware_id: str, active: bool) -> DiagnosticStatus:
-    """The message for a driver's state (None: not configured, no link at all)."""
-    if state is None:
-        state = DriverState(
-            LinkState.DISCONNECTED, "driver is not configured", p.Fault(0), 0, "", 0
-        )
+class DriverStateError(ValueError):
+    """A driver_state message that does not say a driver's state (a key missing or unreadable)."""
+
+
+def write(report: DriverReport, hardware_id: str) -> DiagnosticStatus:
+    """The message that says `report` (hardware_id: the driver's port(s))."""
+    state = report.state
     if state.link is not LinkState.CONNECTED:
         level, message = DiagnosticStatus.ERROR, f"link {state.link.value}: {state.link_message}"
     elif state.faults:
@@ -51,17 +63,51 @@ def state_message(state: DriverState | None, hardware_id: str, active: bool) -> 
         "refused_setpoints": str(state.refused_setpoints),
         "last_refusal": state.last_refusal,
         "dwell_trips": str(state.dwell_trips),
-        "active": str(active).lower(),
+        "active": str(report.active).lower(),
     }
     return DiagnosticStatus(
         level=level,
         name=NAME,
         message=message,
         hardware_id=hardware_id,
-        values=[KeyValue(key=k, value=v) for k, v in values.items()],
+        values=[KeyValue(key=k, value=values[k]) for k in KEYS],
     )
 
 
-def read(msg: DiagnosticStatus) -> dict[str, str]:
-    """The message's keys and values (what a subscriber acts on)."""
-    return {kv.key: kv.value for kv in msg.values}
+def read(msg: DiagnosticStatus) -> DriverReport:
+    """The DriverReport a driver_state message says; DriverStateError if it says none."""
+    values = {kv.key: kv.value for kv in msg.values}
+    if missing := [key for key in KEYS if key not in values]:
+        raise DriverStateError(f"driver_state without {', '.join(missing)}")
+    try:
+        state = DriverState(
+            LinkState(values["link"]),
+            values["link_message"],
+            _faults(values["faults"]),
+            _count(values["refused_setpoints"]),
+            values["last_refusal"],
+            _count(values["dwell_trips"]),
+        )
+    except ValueError as exc:
+        raise DriverStateError(f"driver_state unreadable: {exc}") from None
+    if values["active"] not in ("true", "false"):
+        raise DriverStateError(f"driver_state active is {values['active']!r}, not true/false")
+    return DriverReport(state, values["active"] == "true")
+
+
+def _faults(text: str) -> p.Fault:
+    """The inverse of protocol.flag_names for faults."""
+    if text == "none":
+        return p.Fault(0)
+    faults = p.Fault(0)
+    for name in text.split("+"):
+        if name not in p.Fault.__members__:
+            raise ValueError(f"faults {text!r}: no fault is called {name!r}")
+        faults |= p.Fault[name]
+    return faults
+
+
+def _count(text: str) -> int:
+    if not text.isdigit():  # int() would also take '-1', ' 2', '1_000'
+        raise ValueError(f"{text!r} is not a count")
+    return int(text)

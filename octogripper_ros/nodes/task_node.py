@@ -158,8 +158,15 @@ class TaskNode(Node):
         """The driver's own word on its link, lifecycle and the board's faults, whatever its
         name (at 1 Hz: DriverWatch tells a cause once, and the machine gets it once)."""
         now = self._now()
+        try:
+            driver = driver_state.read(msg)
+        except driver_state.DriverStateError as exc:  # not a driver's: changes nothing
+            text = f"a driver_state message ignored: {exc}"
+            self._log(self._causes.report("driver_state", "unreadable", now, "warn", text))
+            return
         with self._lock:
-            self._follow_driver(self.driver.on_state(driver_state.read(msg), now), now)
+            self._log(self._causes.clear("driver_state", now, "driver_state readable again"))
+            self._follow_driver(self.driver.on_state(driver, now), now)
 
     def _tick(self) -> None:
         now = self._now()

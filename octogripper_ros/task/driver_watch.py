@@ -2,12 +2,12 @@
 stream: one cause at a time, each told once (no ROS).
 
     watch = DriverWatch(link_timeout_s)
-    report = watch.on_state(fields, now)   # every driver_state message (on change and at 1 Hz)
+    report = watch.on_state(driver, now)   # every driver_state message (on change and at 1 Hz)
     report = watch.on_sample(now)          # every pressure sample
     report = watch.tick(now)               # the node's timer: a stream gone quiet
     watch.why_not_ready(now)               # '' or why an attempt cannot start now
 
-`fields` are driver_state's keys (nodes/driver_state.py: link, link_message, faults, active).
+`driver` is the DriverReport a driver_state message says (nodes/driver_state.py reads it).
 A `Report` carries the task machine's events for a change of cause (`LinkLost` when the driver
 cannot carry out commands, `DriverFault` for board faults latched, `LinkRestored` when that is
 over) and the log lines a CauseLog lets through: a cause is told when it starts, changes or
@@ -25,10 +25,12 @@ line a second. The causes, worst first:
 
 from __future__ import annotations
 
-from collections.abc import Mapping
 from dataclasses import dataclass, field
 from enum import StrEnum
 
+from octogripper_ros import protocol as p
+from octogripper_ros.driver_report import DriverReport
+from octogripper_ros.link import LinkState
 from octogripper_ros.reporting import CauseLog, LogLine
 from octogripper_ros.task.events import DriverFault, LinkLost, LinkRestored
 
@@ -58,7 +60,7 @@ class DriverWatch:
     def __init__(self, link_timeout_s: float, causes: CauseLog | None = None) -> None:
         self.link_timeout_s = link_timeout_s
         self.causes = causes or CauseLog()
-        self._fields: dict[str, str] | None = None  # the driver's last word (None: not heard)
+        self._driver: DriverReport | None = None  # the driver's last word (None: not heard)
         self._last_sample: float | None = None
         # Pressure is expected from this moment on: the driver reported itself ready (one just
         # activated has not published yet). Not from start-up: a slow start is no quiet stream.
@@ -77,9 +79,9 @@ class DriverWatch:
         return self._text
 
     # -- inputs ---------------------------------------------------------------------------
-    def on_state(self, fields: Mapping[str, str], now: float) -> Report:
-        was_ready = self._fields is not None and self._reported_cause() is Cause.NONE
-        self._fields = dict(fields)
+    def on_state(self, driver: DriverReport, now: float) -> Report:
+        was_ready = self._driver is not None and self._reported_cause() is Cause.NONE
+        self._driver = driver
         if self._reported_cause() is Cause.NONE and not was_ready:
             self._expect_from = now
         return self._update(now, repeat=True)
@@ -101,26 +103,27 @@ class DriverWatch:
 
     # -- the cause ------------------------------------------------------------------------
     def _reported_cause(self) -> Cause:
-        f = self._fields
-        if f is None:
+        driver = self._driver
+        if driver is None:
             return Cause.NONE
-        if f.get("link", "connected") != "connected":
+        if driver.state.link is not LinkState.CONNECTED:
             return Cause.LINK
-        if f.get("active", "true") != "true":
+        if not driver.active:
             return Cause.INACTIVE
-        if f.get("faults", "none") != "none":
+        if driver.state.faults:
             return Cause.FAULTS
         return Cause.NONE
 
     def _now_cause(self, now: float) -> tuple[Cause, str]:
-        cause, f = self._reported_cause(), self._fields or {}
-        if cause is Cause.LINK:
-            link = f.get("link", "")
-            return cause, f"driver reports the link {link}: {f.get('link_message', '')}"
+        cause, driver = self._reported_cause(), self._driver
+        if driver is not None and cause is Cause.LINK:
+            state = driver.state
+            return cause, f"driver reports the link {state.link.value}: {state.link_message}"
         if cause is Cause.INACTIVE:
             return cause, "driver is connected but not active (lifecycle: activate it)"
-        if cause is Cause.FAULTS:
-            return cause, f"driver reports board faults: {f['faults']} (clear_faults clears them)"
+        if driver is not None and cause is Cause.FAULTS:
+            faults = p.flag_names(driver.state.faults)
+            return cause, f"driver reports board faults: {faults} (clear_faults clears them)"
         known = [t for t in (self._expect_from, self._last_sample) if t is not None]
         if known and now - max(known) > self.link_timeout_s:
             what = "no pressure readings from the driver"
