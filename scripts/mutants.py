@@ -2,11 +2,12 @@
 
     python scripts/mutants.py [--max-children N]
 
-mutmut (requirements-mutants.txt) changes the code of octogripper_ros/safety.py, link_engine.py
-and hardware.py one small edit at a time (a comparison flipped, a constant changed, a call
-removed, ...) and runs the tests that cover the changed function against each mutant: a mutant
-the tests do not notice "survives". The run happens in a copy of the repository under
-build/mutants/ with its own mutmut configuration, so nothing here touches the project's files.
+mutmut (requirements-mutants.txt) changes the code of octogripper_ros/safety.py, link_engine.py,
+hardware.py and board_faults.py one small edit at a time (a comparison flipped, a constant
+changed, a call removed, ...) and runs the tests that cover the changed function against each
+mutant: a mutant the tests do not notice "survives". The run happens in a copy of the
+repository under build/mutants/ with its own mutmut configuration, so nothing here touches the
+project's files.
 Prints the score and every survivor by name (`mutmut show <name>` in build/mutants/ shows the
 edit); docs/MUTANTS.md explains the survivors that are not on a safety path.
 """
@@ -27,6 +28,7 @@ MUTATED = [
     "octogripper_ros/safety.py",
     "octogripper_ros/link_engine.py",
     "octogripper_ros/hardware.py",
+    "octogripper_ros/board_faults.py",
 ]
 # The tests that drive those modules with no ROS and no real time (a mutant that hangs a
 # thread or a node would only measure the timeout).
@@ -39,6 +41,7 @@ TESTS = [
     "test/test_hardware.py",
     "test/test_hardware_ramp.py",
     "test/test_hardware_commanding.py",
+    "test/test_board_faults.py",
 ]
 COPIED = ["octogripper_ros", "test", "config", "pyproject.toml", "setup.py", "package.xml"]
 
