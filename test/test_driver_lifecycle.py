@@ -60,6 +60,31 @@ def test_deactivate_then_activate_brings_every_stream_and_service_back(rig: Rig)
     wait_until(lambda: rig.board.inflation_setpoint_kpa == pytest.approx(80.0), 3.0, "80 kPa")
 
 
+def test_the_driver_knows_its_lifecycle_state_as_get_state_answers_it(rig: Rig) -> None:
+    """The node's lifecycle_state is rclpy's own (no parallel flag to drift from it)."""
+    assert get_state(rig.user, DRIVER) == rig.driver.lifecycle_state == "active"
+    assert rig.driver.active
+    steps = [("deactivate", "inactive"), ("cleanup", "unconfigured"), ("configure", "inactive")]
+    for transition, state in [*steps, ("activate", "active")]:
+        assert rig.transition(transition)
+        assert get_state(rig.user, DRIVER) == rig.driver.lifecycle_state == state, transition
+        assert rig.driver.active is (state == "active")
+        assert rig.driver.reported_state == state
+    rig.driver.close()  # the port closed outside the lifecycle (as end() closes it)
+    assert rig.driver.lifecycle_state == "active" and not rig.driver.active
+    answer = call(rig.user, SetBool, "set_vacuum", SetBool.Request(data=True))
+    assert not answer.success
+    assert answer.message == "driver is unconfigured: configure and activate it first"
+
+
+def test_a_destroyed_driver_is_finalized_and_reading_that_is_safe() -> None:
+    with ros_context() as context:
+        driver = DriverNode(context=context, parameter_overrides=overrides(autostart=False))
+        assert driver.lifecycle_state == "unconfigured" and not driver.active
+        driver.destroy_node()  # frees rclpy's state machine: reading it now would crash
+        assert driver.lifecycle_state == "finalized" and not driver.active
+
+
 def test_services_say_the_state_while_inactive_and_vent_still_works(rig: Rig) -> None:
     rig.probe.setpoint.publish(Float64(data=60_000.0))
     wait_until(lambda: rig.board.inflation_setpoint_kpa == pytest.approx(60.0), 3.0, "60 kPa")
@@ -200,7 +225,7 @@ def test_autostart_retries_configure_until_the_port_appears_logging_the_cause_on
                     "15 failed attempts (that the log must not repeat)",
                 )
                 runner = sim_runner(link_path=str(link)).start()
-                wait_until(lambda: driver.state_label == "active", 5.0, "active by itself")
+                wait_until(lambda: driver.lifecycle_state == "active", 5.0, "active by itself")
                 wait_until(lambda: log.matching("connected to "), 5.0, "connected")
                 assert log.matching("configure succeeded")
                 assert len(log.matching("does not exist")) == 2  # the cause, then its clearing

@@ -61,6 +61,7 @@ from .common import (
 from .driver_outputs import DriverOutputs
 from .driver_params import PARAMS, SPECS, parameter_refusal, port_problem, settings_from
 from .driver_services import DriverServices
+from .lifecycle_machine import LifecycleMachine
 
 __all__ = ["PARAMS", "DriverNode", "main", "settings_from"]
 
@@ -96,20 +97,22 @@ class DriverNode(LifecycleNode):
     def __init__(self, name: str = "octogripper_driver", **kwargs: Any) -> None:
         kwargs.setdefault("automatically_declare_parameters_from_overrides", True)
         super().__init__(name, **kwargs)
+        self._lifecycle = LifecycleMachine(self)  # first: destroy_node frees it
         self.values = declare_all(self, PARAMS)
         check_no_unknown_parameters(self, PARAMS)
         settings_from(self.values)  # a bad start-up configuration stops the node here
         self.finished = Future()  # done at shutdown: run_node then ends the process
         self.hardware: GripperHardware | None = None
-        self._active = False
         self._error_cause = ""
-        self.configure_problem = ""  # why the driver is unconfigured ('' = not known to fail)
+        # Why the driver is unconfigured: a configure that failed, or the error that closed the
+        # port ('' = not known to fail).
+        self.unconfigured_cause = ""
         self._activity_timers: list[Timer] = []  # not `_timers`: rclpy's Node owns that name
         self.causes = CauseLog(self.values["log_reminder_s"])
         self._log_lock = threading.Lock()
-        self.outputs = DriverOutputs(self)
+        self.outputs = DriverOutputs(self, self)
         self.create_subscription(Float64, "inflation_setpoint", self._on_setpoint, 10)
-        self._service_calls = DriverServices(self)  # not `services`: rclpy Node owns that
+        self._service_calls = DriverServices(self, self)  # not `services`: rclpy Node owns that
         self.add_on_set_parameters_callback(self._check_parameters)
         self.add_post_set_parameters_callback(self._apply_parameters)
         self.create_timer(1.0, self.outputs.tick, clock=steady_clock())
@@ -120,19 +123,25 @@ class DriverNode(LifecycleNode):
     # --- lifecycle ---------------------------------------------------------------------------
 
     @property
-    def state_label(self) -> str:
-        """'unconfigured', 'inactive', 'active' or 'finalized' (what `ros2 lifecycle get`
-        says)."""
-        if self.finished.done():
-            return "finalized"
-        if self.hardware is None:
-            return "unconfigured"
-        return "active" if self._active else "inactive"
+    def lifecycle_state(self) -> str:
+        """rclpy's own word for the lifecycle state, what `ros2 lifecycle get` says:
+        'unconfigured', 'inactive', 'active', 'finalized' (or a transition's, while in one)."""
+        return self._lifecycle.state
 
     @property
     def active(self) -> bool:
-        """Commanding and publishing (lifecycle 'active')."""
-        return self._active
+        """Commanding and publishing: lifecycle 'active', with the port(s) open (end() closes
+        them before the lifecycle shuts down)."""
+        return self.hardware is not None and self.lifecycle_state == "active"
+
+    @property
+    def reported_state(self) -> str:
+        """The state users are told: the lifecycle's, but 'unconfigured' while no port is
+        open in a state that has one (end() and close() close it outside the lifecycle)."""
+        state = self.lifecycle_state
+        if self.hardware is None and state in ("inactive", "active"):
+            return "unconfigured"
+        return state
 
     @property
     def retrying(self) -> bool:
@@ -151,7 +160,7 @@ class DriverNode(LifecycleNode):
         self.trigger_activate()
 
     def _autostart_retry(self) -> None:
-        if self.state_label != "unconfigured":
+        if self.lifecycle_state != "unconfigured":
             self._stop_autostart()  # someone else drives the lifecycle now
             return
         self._autostart()
@@ -173,7 +182,7 @@ class DriverNode(LifecycleNode):
             if problem := port_problem(port):
                 return self._configure_failed(problem)
         self.log(self.causes.clear("configure", steady_now(), "configure succeeded"))
-        self.configure_problem = ""
+        self.unconfigured_cause = ""
         self.causes.reminder_s = self.values["log_reminder_s"]
         self.get_logger().info(f"opening {', '.join(ports)}")
         try:
@@ -193,7 +202,7 @@ class DriverNode(LifecycleNode):
         return SUCCESS
 
     def _configure_failed(self, why: str) -> TransitionCallbackReturn:
-        self.configure_problem = f"configure failed: {why}"
+        self.unconfigured_cause = f"configure failed: {why}"
         self.log(self.causes.report("configure", f"configure failed: {why}", steady_now()))
         return FAILURE
 
@@ -201,14 +210,12 @@ class DriverNode(LifecycleNode):
     def on_activate(self, state: LifecycleState) -> TransitionCallbackReturn:
         if self.hardware is not None:
             self.hardware.start_commanding()
-        self._active = True
         self._start_activity_timers()
         self.get_logger().info("active: commanding and publishing")
         return super().on_activate(state)
 
     @transition
     def on_deactivate(self, state: LifecycleState) -> TransitionCallbackReturn:
-        self._active = False
         self._stop_activity_timers()
         super().on_deactivate(state)
         if self.hardware is not None:
@@ -251,8 +258,8 @@ class DriverNode(LifecycleNode):
         cause, self._error_cause = self._error_cause or f"error in state {state.label}", ""
         vented = self._vent_for_error()
         self._release()
-        self.configure_problem = f"{cause}; {vented}"
-        self.get_logger().error(f"{self.configure_problem}; port closed: configure to start again")
+        self.unconfigured_cause = f"{cause}; {vented}"
+        self.get_logger().error(f"{self.unconfigured_cause}; port closed: configure to start again")
         self.outputs.diagnostics()
         return SUCCESS  # to unconfigured: a new configure may recover
 
@@ -267,7 +274,6 @@ class DriverNode(LifecycleNode):
     def _release(self, confirm_s: float = 0.0) -> str:
         """Stop commanding, vent, close the port(s), drop the lifecycle publishers; say what
         became of the vent."""
-        self._active = False
         self._stop_activity_timers()
         vented = self.close(confirm_s)
         self.outputs.close()
@@ -278,9 +284,7 @@ class DriverNode(LifecycleNode):
         until garbage collection, so a destroyed driver lingered in the graph, services and
         all, for the next driver of that name to collide with."""
         super().destroy_node()
-        machine = getattr(self, "_state_machine", None)
-        if machine is not None:
-            machine.destroy_when_not_in_use()
+        self._lifecycle.free()
 
     @property
     def sim_boards(self) -> list[PtyBoardRunner]:
@@ -310,7 +314,6 @@ class DriverNode(LifecycleNode):
         """Vent and release the port(s); say what became of the vent (with `confirm_s`, after
         waiting that long for the board's answer). Safe to call more than once."""
         hardware, self.hardware = self.hardware, None
-        self._active = False
         if hardware is None:
             return "no port open"
         return hardware.stop(confirm_s)
@@ -333,7 +336,7 @@ class DriverNode(LifecycleNode):
 
     def _check_parameters(self, params: list[Parameter]) -> SetParametersResult:
         """Refuse, with the reason, a value out of range or one that cannot apply now."""
-        configured_as = "" if self.hardware is None else self.state_label
+        configured_as = "" if self.hardware is None else self.lifecycle_state
         why = parameter_refusal(self.values, {p.name: p.value for p in params}, configured_as)
         return SetParametersResult(successful=not why, reason=why)
 
@@ -346,7 +349,7 @@ class DriverNode(LifecycleNode):
         if hw is not None and "max_inflation_kpa" in changed:
             lowered = hw.lower_max_inflation(self.values["max_inflation_kpa"])
             lowered.add_done_callback(self._report_lowered)
-        if self._active and changed & {"control_rate_hz", "shape_rate_hz"}:
+        if self.active and changed & {"control_rate_hz", "shape_rate_hz"}:
             self._start_activity_timers()
 
     def _report_lowered(self, future: ConcurrentFuture[str]) -> None:
@@ -365,9 +368,10 @@ class DriverNode(LifecycleNode):
         hw = self.hardware
         now = steady_now()
         received = f"inflation_setpoint {msg.data!r} Pa"
-        if hw is None or not self._active:
-            why = f"{received} ignored: the driver is {self.state_label}"
-            self.log(self.causes.report("setpoint", self.state_label, now, "warn", why))
+        if hw is None or not self.active:
+            state = self.reported_state
+            why = f"{received} ignored: the driver is {state}"
+            self.log(self.causes.report("setpoint", state, now, "warn", why))
             return
         try:
             hw.set_inflation_target(msg.data / 1000.0)

@@ -16,17 +16,20 @@ steady clock.
 from __future__ import annotations
 
 import threading
-from typing import TYPE_CHECKING, Any
+from collections.abc import Mapping
+from typing import Any, Protocol
 
 from diagnostic_msgs.msg import DiagnosticArray, DiagnosticStatus
+from rclpy.lifecycle import LifecycleNode
 from rclpy.qos import qos_profile_sensor_data
 from sensor_msgs.msg import FluidPressure
 from visualization_msgs.msg import Marker
 
 from ..driver_report import NOT_CONFIGURED, DriverReport
-from ..hardware import Line, Sample
+from ..hardware import GripperHardware, Line, Sample
 from ..model.errors import ModelError
 from ..model.geometry import Design
+from ..reporting import CauseLog, LogLine
 from . import driver_state
 from .arm_marker import arm_marker
 from .common import steady_now
@@ -34,18 +37,40 @@ from .driver_diagnostics import SampleWindow, link_status, pressures_status, unc
 from .driver_params import frame_id
 from .joint_states import JointStates
 
-if TYPE_CHECKING:
-    from .driver_node import DriverNode
+
+class OutputSource(Protocol):
+    """What the outputs read of their driver (driver_node.DriverNode is one)."""
+
+    @property
+    def hardware(self) -> GripperHardware | None: ...
+
+    @property
+    def active(self) -> bool: ...
+
+    @property
+    def retrying(self) -> bool: ...
+
+    @property
+    def unconfigured_cause(self) -> str: ...
+
+    @property
+    def values(self) -> Mapping[str, Any]: ...
+
+    @property
+    def causes(self) -> CauseLog: ...
+
+    def log(self, line: LogLine | None) -> None: ...
 
 
 class DriverOutputs:
-    def __init__(self, node: DriverNode) -> None:
-        self.node = node
+    def __init__(self, node: LifecycleNode, driver: OutputSource) -> None:
+        """Publish on `node` what `driver` says."""
+        self.node, self.driver = node, driver
         self._window = SampleWindow(steady_now())
         self._pubs: dict[Line, Any] = {}
         self._shape_pub: Any = None
         self._joints = JointStates(node)
-        self._design = Design(alpha_deg=node.values["arm_taper_deg"])
+        self._design = Design(alpha_deg=driver.values["arm_taper_deg"])
         self._diag_pub = node.create_publisher(DiagnosticArray, "/diagnostics", 10)
         self._state_pub = node.create_publisher(
             DiagnosticStatus, driver_state.TOPIC, driver_state.QOS
@@ -58,7 +83,7 @@ class DriverOutputs:
     def open(self) -> None:
         """At configure: the lifecycle publishers, the arm as configured, a fresh window."""
         node = self.node
-        self._design = Design(alpha_deg=node.values["arm_taper_deg"])
+        self._design = Design(alpha_deg=self.driver.values["arm_taper_deg"])
         self.restart_window(steady_now())
         self._pubs = {
             line: node.create_lifecycle_publisher(
@@ -80,58 +105,59 @@ class DriverOutputs:
 
     def sample(self, sample: Sample) -> None:
         """From an I/O thread: every frame the board sends, counted; published while active."""
-        node = self.node
+        node, values = self.node, self.driver.values
         self._window.count(sample.line)  # what the board sends, active or not
         pub = self._pubs.get(sample.line)
-        if not node.active or pub is None or not node.context.ok():
+        if not self.driver.active or pub is None or not node.context.ok():
             return  # inactive, or rclpy is shutting down under the I/O thread
         msg = FluidPressure()
         msg.header.stamp = node.get_clock().now().to_msg()
         msg.header.frame_id = self._frame_id()
-        msg.fluid_pressure = node.values["ambient_pressure_pa"] + sample.kpa * 1000.0
-        msg.variance = node.values["pressure_variance_pa2"]
+        msg.fluid_pressure = values["ambient_pressure_pa"] + sample.kpa * 1000.0
+        msg.variance = values["pressure_variance_pa2"]
         pub.publish(msg)
         if sample.line is Line.INFLATION:
-            self._joints.publish(sample.kpa, msg.header)
+            self._joints.publish(sample.kpa, msg.header, values["wrap_kpa"])
         self.state()  # a fault appears or clears with a frame
 
     def shape(self) -> None:
         """The arm's bent inner line for RViz, from the measured inflation (model level 3)."""
-        node = self.node
-        hw, pub = node.hardware, self._shape_pub
-        sample = hw.last_sample(Line.INFLATION) if hw is not None and node.active else None
+        driver = self.driver
+        hw, pub = driver.hardware, self._shape_pub
+        sample = hw.last_sample(Line.INFLATION) if hw is not None and driver.active else None
         if sample is None or pub is None:
             return
         try:
             marker = arm_marker(self._design, sample.kpa)
         except ModelError as exc:
-            node.log(node.causes.report("shape", f"no bend shape: {exc}", steady_now(), "warn"))
+            text = f"no bend shape: {exc}"
+            driver.log(driver.causes.report("shape", text, steady_now(), "warn"))
             return
-        marker.header.stamp = node.get_clock().now().to_msg()
+        marker.header.stamp = self.node.get_clock().now().to_msg()
         marker.header.frame_id = self._frame_id()
         pub.publish(marker)
 
     def _frame_id(self) -> str:
-        return frame_id(self.node.values["frame_id"], self.node.get_namespace())
+        return frame_id(self.driver.values["frame_id"], self.node.get_namespace())
 
     # --- state and diagnostics ------------------------------------------------------------------
 
     def restart_window(self, now: float) -> None:
-        hw = self.node.hardware
+        hw = self.driver.hardware
         self._window.restart(now, hw.refused_setpoints if hw is not None else 0)
 
     def tick(self) -> None:
         """1 Hz: close the counting window and report."""
         now = steady_now()
         self._warn_if_no_clock(now)
-        hw = self.node.hardware
+        hw = self.driver.hardware
         self._window.close(now, hw.refused_setpoints if hw is not None else 0)
         self.diagnostics()
 
     def state(self, force: bool = False) -> None:
         """driver_state (nodes/driver_state.py): on every change, and when forced (1 Hz)."""
-        hw = self.node.hardware
-        report = DriverReport(hw.state() if hw is not None else NOT_CONFIGURED, self.node.active)
+        hw = self.driver.hardware
+        report = DriverReport(hw.state() if hw is not None else NOT_CONFIGURED, self.driver.active)
         with self._state_lock:
             if report == self._last_state and not force:
                 return
@@ -141,18 +167,18 @@ class DriverOutputs:
 
     def diagnostics(self) -> None:
         self.state(force=True)
-        node = self.node
+        node, driver = self.node, self.driver
         array = DiagnosticArray()
         array.header.stamp = node.get_clock().now().to_msg()
-        name, values, hw = node.get_fully_qualified_name(), node.values, node.hardware
+        name, values, hw = node.get_fully_qualified_name(), driver.values, driver.hardware
         if hw is None:
-            retry = values["reconnect_period_s"] if node.retrying else None
-            failed = node.causes.count("configure")
-            problem = node.configure_problem
-            array.status = [unconfigured_status(name, values["port"], problem, failed, retry)]
+            retry = values["reconnect_period_s"] if driver.retrying else None
+            failed = driver.causes.count("configure")
+            cause = driver.unconfigured_cause
+            array.status = [unconfigured_status(name, values["port"], cause, failed, retry)]
         else:
             array.status = [
-                link_status(name, link, node.causes, values["reconnect_period_s"])
+                link_status(name, link, driver.causes, values["reconnect_period_s"])
                 for link in hw.links()
             ]
             array.status.append(
@@ -164,10 +190,9 @@ class DriverOutputs:
 
     def _warn_if_no_clock(self, now: float) -> None:
         """use_sim_time with no /clock yet: stamps are 0 (the hardware runs on regardless)."""
-        node = self.node
-        clock = node.get_clock()
+        driver, clock = self.driver, self.node.get_clock()
         if clock.ros_time_is_active and clock.now().nanoseconds == 0:
             text = "use_sim_time is true and no /clock has arrived: message stamps are 0"
-            node.log(node.causes.report("clock", text, now, "warn"))
+            driver.log(driver.causes.report("clock", text, now, "warn"))
         else:
-            node.log(node.causes.clear("clock", now, "/clock arrived"))
+            driver.log(driver.causes.clear("clock", now, "/clock arrived"))

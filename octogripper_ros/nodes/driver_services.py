@@ -11,9 +11,10 @@ from __future__ import annotations
 import contextlib
 from collections.abc import Callable
 from concurrent.futures import Future as ConcurrentFuture
-from typing import TYPE_CHECKING
+from typing import Protocol
 
 from rclpy.callback_groups import ReentrantCallbackGroup
+from rclpy.node import Node
 from rclpy.task import Future
 from std_srvs.srv import SetBool, Trigger
 
@@ -21,13 +22,24 @@ from ..futures import then
 from ..hardware import GripperHardware
 from ..link import DeviceError
 
-if TYPE_CHECKING:
-    from .driver_node import DriverNode
+
+class ServedDriver(Protocol):
+    """What the services read of their driver (driver_node.DriverNode is one)."""
+
+    @property
+    def hardware(self) -> GripperHardware | None: ...
+
+    @property
+    def active(self) -> bool: ...
+
+    @property
+    def reported_state(self) -> str: ...
 
 
 class DriverServices:
-    def __init__(self, node: DriverNode) -> None:
-        self.node = node
+    def __init__(self, node: Node, driver: ServedDriver) -> None:
+        """Serve on `node` what `driver` can do."""
+        self.driver = driver
         # A service that awaits the board must not hold the node's default (mutually exclusive)
         # callback group: timers and subscriptions run meanwhile. The guard condition wakes the
         # executor when an answer arrives on an I/O thread, so the awaiting service resumes.
@@ -62,8 +74,8 @@ class DriverServices:
     ) -> SetBool.Response | Trigger.Response:
         """Answer a service: refused (saying the state) unless active, else the action's text
         or its error, once the board has answered."""
-        hw, state = self.node.hardware, self.node.state_label
-        if hw is None or (needs_active and not self.node.active):
+        hw, state = self.driver.hardware, self.driver.reported_state
+        if hw is None or (needs_active and not self.driver.active):
             response.success = False
             todo = {
                 "finalized": "it has shut down",

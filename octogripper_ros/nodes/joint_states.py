@@ -12,15 +12,13 @@ Joint names carry the URDF prefix of the frame_id ('left/octogripper' -> 'left/.
 from __future__ import annotations
 
 from functools import lru_cache
-from typing import TYPE_CHECKING, Any
+from typing import Any
 
+from rclpy.lifecycle import LifecycleNode
 from sensor_msgs.msg import JointState
 
 from ..description import BendTable, joint_names, prefix_of, wrap_fraction
 from ..model.geometry import Design
-
-if TYPE_CHECKING:
-    from .driver_node import DriverNode
 
 MAX_RATE_HZ = 50.0  # robot_state_publisher turns each message into TF: no use in more
 
@@ -32,7 +30,7 @@ def names_for(frame_id: str) -> tuple[str, ...]:
 
 
 class JointStates:
-    def __init__(self, node: DriverNode) -> None:
+    def __init__(self, node: LifecycleNode) -> None:
         self.node = node
         self._pub: Any = None
         self._table: BendTable | None = None
@@ -50,7 +48,7 @@ class JointStates:
             self.node.destroy_lifecycle_publisher(self._pub)
         self._pub = None
 
-    def publish(self, inflation_kpa: float, header: Any) -> None:
+    def publish(self, inflation_kpa: float, header: Any, wrap_kpa: float) -> None:
         """From an I/O thread, with the header of the inflation_pressure message just sent."""
         pub, table = self._pub, self._table
         stamp_ns = header.stamp.sec * 1_000_000_000 + header.stamp.nanosec
@@ -60,7 +58,7 @@ class JointStates:
         msg = JointState()
         msg.header = header
         msg.name = list(names_for(header.frame_id))
-        wrap = wrap_fraction(inflation_kpa, self.node.values["wrap_kpa"])
+        wrap = wrap_fraction(inflation_kpa, wrap_kpa)
         msg.position = [wrap, *table.at(inflation_kpa)]
         try:
             pub.publish(msg)
