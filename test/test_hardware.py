@@ -245,7 +245,7 @@ def test_an_unanswered_setpoint_is_reported_once_the_lost_link_only_as_lost() ->
     assert ("error", "board on mem stopped answering") in rig.events  # once, as the link
 
 
-def test_link_report_tells_each_link_apart() -> None:
+def test_links_tell_each_link_apart() -> None:
     rig = Rig(SafetyEnvelope(max_dwell_s=1.0), split=True)
     trip_dwell(rig)
     rig.plugged = False
