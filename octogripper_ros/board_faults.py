@@ -35,7 +35,10 @@ class BoardFaults:
         return new
 
     def clear(self, port: str) -> None:
-        """Nothing latched on `port` any more (its clear_faults answered, or a handshake)."""
+        """Nothing latched on `port` any more (its clear_faults answered, or a handshake).
+        KeyError for a port it does not know, as report and of: nothing is cleared silently."""
+        if port not in self._by_port:
+            raise KeyError(port)
         self._by_port[port] = p.Fault(0)
 
     def of(self, port: str) -> p.Fault:

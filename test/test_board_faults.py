@@ -2,6 +2,8 @@
 
 from __future__ import annotations
 
+import pytest
+
 from octogripper_ros import protocol as p
 from octogripper_ros.board_faults import BoardFaults, vented_by_itself
 
@@ -25,6 +27,14 @@ def test_latched_is_every_board_together_and_clear_is_per_board() -> None:
     faults.clear("inf")
     assert faults.by_port() == {"inf": F(0), "vac": F.OVERPRESSURE}
     assert faults.report("inf", F.DWELL) == F.DWELL  # latched again after a clear: news again
+
+
+def test_a_port_it_does_not_know_is_an_error_not_a_new_record() -> None:
+    faults = BoardFaults(["inf"])
+    for call in (faults.clear, faults.of, lambda port: faults.report(port, F.DWELL)):
+        with pytest.raises(KeyError):
+            call("vac")
+    assert faults.by_port() == {"inf": F(0)}
 
 
 def test_by_port_is_a_copy() -> None:
