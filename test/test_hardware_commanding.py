@@ -32,7 +32,9 @@ def inflated_then_stopped() -> tuple[Rig, int]:
     rig.wait(0.3)
     assert rig.board.inflation_setpoint_kpa == 200.0
     stopped = len(rig.host_frames)
+    assert rig.hw.commanding is True
     rig.hw.stop_commanding()
+    assert rig.hw.commanding is False  # a bool, as the property says
     rig.wait(0.05)
     assert rig.board.inflation_setpoint_kpa == 0.0
     assert [f.kind for f in rig.host_frames[stopped:]][:1] == [p.Kind.VENT]
