@@ -384,6 +384,7 @@ def test_before_the_link_is_up_nothing_is_latched_and_commands_fail_as_not_conne
     tmp_path,
 ) -> None:
     hw = GripperHardware(HardwareSettings(port=str(tmp_path / "none")), SerialPorts(115200))
+    assert hw.commanding is False  # not before start_commanding (a bool, as the property says)
     hw.start_commanding()
     assert hw.latched_faults == p.Fault(0)
     state = hw.state()
