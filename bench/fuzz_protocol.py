@@ -39,7 +39,7 @@ sys.path[:0] = [str(ROOT), str(ROOT / "test")]
 
 from fuzz_harness import MUTATIONS, NAMES, ClientHarness, Op  # noqa: E402
 
-from octogripper_ros import protocol as p  # noqa: E402
+from octogripper_ros.link import wire as p  # noqa: E402
 
 STREAM_MAX = 80
 NEVER_SENT = "decoder: accepted though never sent (good CRC by chance)"

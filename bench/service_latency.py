@@ -37,7 +37,7 @@ from sensor_msgs.msg import FluidPressure
 from std_srvs.srv import SetBool, Trigger
 from telemetry import wakeup_jitter
 
-from octogripper_ros import protocol as p
+from octogripper_ros.link import wire as p
 from octogripper_ros.sim.factory import LINE_CHOICES, SimSettings, board_runner
 from octogripper_ros.sim.pty_runner import PtyBoardRunner
 

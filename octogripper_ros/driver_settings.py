@@ -13,11 +13,10 @@ from typing import TYPE_CHECKING, Any, TypeVar
 
 from .emulated.factory import EMULATED_PORTS, EmulatedBoards
 from .hardware import HardwareSettings
-from .link import LinkSettings
+from .link import LinkSettings, PortRouter, SerialPorts, TransportFactory
 from .safety import EnvelopeError, SafetyEnvelope, dwell_threshold_for
 from .sim.factory import SimBoards, SimSettings
 from .sim.scene import SceneError
-from .transport import PortRouter, SerialPorts, TransportFactory
 
 SIM_PORT = "sim"
 SIMULATED_PORTS = frozenset({SIM_PORT, *EMULATED_PORTS})  # boards this process starts itself

@@ -23,19 +23,19 @@ from concurrent.futures import Future, wait
 from dataclasses import dataclass, field, replace
 from enum import StrEnum
 
-from . import protocol as p
-from .device import DeviceClient
 from .futures import failed, gather, then
 from .link import (
     BoardLimits,
-    DeviceError,
+    LinkClient,
+    LinkError,
     LinkLost,
     LinkSettings,
     LinkState,
     Superseded,
+    TransportFactory,
 )
+from .link import wire as p
 from .safety import DwellMonitor, EnvelopeError, RampLimiter, SafetyEnvelope
-from .transport import TransportFactory
 
 SETPOINT_RESEND_KPA = 0.1  # the wire resolution: smaller changes are not worth a frame
 # Faults whose board action vents a line: whatever the host asked before is void.
@@ -50,11 +50,11 @@ class Line(StrEnum):
 WIRE_LINE = {Line.INFLATION: "INF", Line.VACUUM: "VAC"}
 
 
-class FaultLatched(DeviceError):
+class FaultLatched(LinkError):
     """A command the board would refuse: it has a fault latched (clear_faults first)."""
 
 
-class NotCommanding(DeviceError):
+class NotCommanding(LinkError):
     """A command while the hardware is not commanding the board (the driver is not active)."""
 
 
@@ -141,7 +141,7 @@ class GripperHardware:
         self.refused_setpoints = 0
         self.last_refusal = ""
         self.dwell_trips = 0
-        self.clients: dict[Line, DeviceClient] = {}
+        self.clients: dict[Line, LinkClient] = {}
         self.board_faults: dict[str, p.Fault] = {}  # per port, as its telemetry last said
         self._stopping = False
         self._commanding = False  # start_commanding() .. stop_commanding(): setpoints may go out
@@ -158,11 +158,11 @@ class GripperHardware:
         for line, port in ((Line.INFLATION, s.port), (Line.VACUUM, s.vacuum_port)):
             self.clients[line] = self._client(port, frozenset({WIRE_LINE[line]}))
 
-    def _client(self, port: str, lines: frozenset[str]) -> DeviceClient:
+    def _client(self, port: str, lines: frozenset[str]) -> LinkClient:
         transport = self.transports.transport(port, lines)
         name = transport.name
         self.board_faults[name] = p.Fault(0)
-        return DeviceClient(
+        return LinkClient(
             transport,
             self.settings.link,
             self.settings.board_limits,
@@ -175,7 +175,7 @@ class GripperHardware:
     # --- lifecycle ---------------------------------------------------------------------------
 
     @property
-    def unique_clients(self) -> list[DeviceClient]:
+    def unique_clients(self) -> list[LinkClient]:
         return list({id(c): c for c in self.clients.values()}.values())
 
     def start(self) -> None:
@@ -236,12 +236,12 @@ class GripperHardware:
     # --- commands (validated; nothing outside the envelope is ever sent) --------------------
 
     def set_inflation_target(self, kpa: float) -> None:
-        """Accept a new inflation target or raise EnvelopeError/DeviceError, changing nothing."""
+        """Accept a new inflation target or raise EnvelopeError/LinkError, changing nothing."""
         self.envelope.check_inflation(kpa)
         self._check_commanding(f"inflation setpoint {kpa!r} kPa")
         client = self.clients[Line.INFLATION]
         if client.state is not LinkState.CONNECTED:
-            raise DeviceError(f"inflation line is not connected: {self._link_text(Line.INFLATION)}")
+            raise LinkError(f"inflation line is not connected: {self._link_text(Line.INFLATION)}")
         if kpa > 0.0:  # zero is the safe direction: always allowed
             self._check_no_fault(Line.INFLATION, f"inflation setpoint {kpa!r} kPa")
         with self._lock:
@@ -259,7 +259,7 @@ class GripperHardware:
             self._check_commanding(f"vacuum {'on' if on else 'off'}")
             if on:
                 self._check_no_fault(Line.VACUUM, "vacuum on")
-        except DeviceError as exc:
+        except LinkError as exc:
             return failed(exc)
 
         def answered(value: float) -> str:

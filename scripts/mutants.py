@@ -2,7 +2,7 @@
 
     python scripts/mutants.py [--max-children N]
 
-mutmut (requirements-mutants.txt) changes the code of octogripper_ros/safety.py, link_engine.py
+mutmut (requirements-mutants.txt) changes the code of octogripper_ros/safety.py, link/engine.py
 and hardware.py one small edit at a time (a comparison flipped, a constant changed, a call
 removed, ...) and runs the tests that cover the changed function against each mutant: a mutant
 the tests do not notice "survives". The run happens in a copy of the repository under
@@ -25,7 +25,7 @@ ROOT = Path(__file__).resolve().parents[1]
 WORK = ROOT / "build" / "mutants"
 MUTATED = [
     "octogripper_ros/safety.py",
-    "octogripper_ros/link_engine.py",
+    "octogripper_ros/link/engine.py",
     "octogripper_ros/hardware.py",
 ]
 # The tests that drive those modules with no ROS and no real time (a mutant that hangs a

@@ -15,7 +15,7 @@ from __future__ import annotations
 import random
 from dataclasses import dataclass
 
-from octogripper_ros import protocol as p
+from octogripper_ros.link import wire as p
 
 HARMLESS = (
     ("HB", ()),

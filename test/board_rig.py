@@ -18,8 +18,8 @@ from typing import TypeVar
 
 import serial
 
-from octogripper_ros import protocol as p
 from octogripper_ros.emulated import EmulatedBoard
+from octogripper_ros.link import wire as p
 from octogripper_ros.sim.board import SimBoard
 from octogripper_ros.sim.grippers import gripper_params
 from octogripper_ros.sim.pty_runner import PtyBoardRunner

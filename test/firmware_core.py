@@ -5,8 +5,8 @@ from __future__ import annotations
 import ctypes
 from pathlib import Path
 
-from octogripper_ros import protocol as p
 from octogripper_ros.emulated.paths import built
+from octogripper_ros.link import wire as p
 
 OUT_CAP = 1 << 16
 

@@ -10,7 +10,7 @@ build: an answer to the current try, a late answer to an earlier try, a fresh or
 ...; or time passing until the current try times out; or a request), `mutation` whether a
 frame goes clean, with one bit flipped, or cut short, and `x`/`y` pick the details. The model
 (test/fuzz_model.py: docs/PROTOCOL.md sections 10 and 11, written out independently of
-link_engine.py) predicts what every clean frame and every poll must do, and how many rejections
+link/engine.py) predicts what every clean frame and every poll must do, and how many rejections
 every damaged frame must cost. After each operation `check()` demands the engine agree exactly:
 counters (frames, rejections, stale, telemetry, drops, timeouts, retries, completions, restarts,
 connects), the telemetry it handed on, what it wrote, which request completed with which frame
@@ -23,18 +23,22 @@ import itertools
 
 from fuzz_model import HALF, Expected, Pending, ProtocolModel, classify_flip
 
-from octogripper_ros import protocol as p
-from octogripper_ros.link import BoardLimits, LinkLost, LinkSettings, LinkState, RequestRefused
-from octogripper_ros.link_engine import (
+from octogripper_ros.link import (
+    BoardLimits,
     Close,
     Event,
     LinkEngine,
+    LinkLost,
+    LinkSettings,
+    LinkState,
     Open,
     Request,
+    RequestRefused,
     StateChanged,
     TelemetryReceived,
     Write,
 )
+from octogripper_ros.link import wire as p
 
 NAMES = (
     "request",  # issue a request if none is outstanding

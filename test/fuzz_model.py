@@ -1,5 +1,5 @@
 """The protocol as docs/PROTOCOL.md sections 10 and 11 state it, written out independently of
-link_engine.py: what every clean frame and every poll must do to a link, and what one flipped
+link/engine.py: what every clean frame and every poll must do to a link, and what one flipped
 bit costs. test/fuzz_harness.py drives the real LinkEngine and holds it to this model.
 """
 
@@ -7,9 +7,8 @@ from __future__ import annotations
 
 from dataclasses import dataclass, field
 
-from octogripper_ros import protocol as p
-from octogripper_ros.link import LinkLost, LinkSettings, NoAnswer
-from octogripper_ros.link_engine import Request
+from octogripper_ros.link import LinkLost, LinkSettings, NoAnswer, Request
+from octogripper_ros.link import wire as p
 
 HALF = p.SEQ_MODULO // 2
 

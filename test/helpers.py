@@ -10,11 +10,16 @@ from collections.abc import Callable
 from pathlib import Path
 from typing import Any, TypeVar
 
-from octogripper_ros.device import DeviceClient, StateCallback, TelemetryCallback
-from octogripper_ros.link import BoardLimits, LinkSettings
+from octogripper_ros.link import (
+    BoardLimits,
+    LinkClient,
+    LinkSettings,
+    SerialTransport,
+    StateCallback,
+    TelemetryCallback,
+)
 from octogripper_ros.sim.factory import BOTH_LINES, SimSettings, board_runner
 from octogripper_ros.sim.pty_runner import PtyBoardRunner
-from octogripper_ros.transport import SerialTransport
 
 T = TypeVar("T")
 ROOT = Path(__file__).resolve().parents[1]
@@ -67,10 +72,10 @@ def serial_client(
     on_telemetry: TelemetryCallback | None = None,
     on_state: StateCallback | None = None,
     **settings: Any,
-) -> DeviceClient:
-    """A DeviceClient on a serial port (or pty), not started; `settings` are LinkSettings."""
+) -> LinkClient:
+    """A LinkClient on a serial port (or pty), not started; `settings` are LinkSettings."""
     link = LinkSettings(**settings)
-    return DeviceClient(
+    return LinkClient(
         SerialTransport(port, link.baud),
         link,
         BoardLimits(),

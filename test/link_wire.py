@@ -4,18 +4,16 @@ from __future__ import annotations
 
 from fuzz_harness import board_answer, frames_written
 
-from octogripper_ros import protocol as p
 from octogripper_ros.link import (
     BoardLimits,
-    LinkSettings,
-    LinkState,
-)
-from octogripper_ros.link_engine import (
     Event,
     LinkEngine,
+    LinkSettings,
+    LinkState,
     Open,
     Request,
 )
+from octogripper_ros.link import wire as p
 
 SETTINGS = LinkSettings(ack_timeout_s=0.2, retries=2, reconnect_period_s=0.5, publish_rate_hz=50)
 LIMITS = BoardLimits(200.0, 900.0, 30.0, 400.0)

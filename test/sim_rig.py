@@ -1,6 +1,6 @@
 """GripperHardware in front of simulated boards, all in simulated time, no threads, no ptys.
 
-The hardware is the real one, exactly as driver_node uses it, with its real DeviceClients and
+The hardware is the real one, exactly as driver_node uses it, with its real LinkClients and
 LinkEngines. Only the transports are in memory: each is a wire straight to a SimBoard, and the
 rig plays what the threads and the node's timer do — `client.step()` for each link's I/O loop,
 `control_step` at 50 Hz — on one injected clock. The host can stall (no reads, no sends: the
@@ -19,14 +19,13 @@ import math
 from dataclasses import dataclass, field
 from typing import Any
 
-from octogripper_ros import protocol as p
 from octogripper_ros.hardware import GripperHardware, HardwareSettings
-from octogripper_ros.link import LinkSettings
+from octogripper_ros.link import LinkSettings, Transport
+from octogripper_ros.link import wire as p
 from octogripper_ros.safety import HARD_CAP_INFLATION_KPA, SafetyEnvelope
 from octogripper_ros.sim.board import BoardConfig, SimBoard
 from octogripper_ros.sim.scene import load_scene
 from octogripper_ros.sim.world import GripperParams, SensorParams, SimWorld
-from octogripper_ros.transport import Transport
 
 # The regulator never overshoots (a proportional valve approaching its target: measured
 # overshoot 0.0 kPa for 20..300 kPa at 0.05..1.2 s fills), so the pressure may reach the max

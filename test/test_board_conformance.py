@@ -25,7 +25,7 @@ from board_rig import (
     wired,
 )
 
-from octogripper_ros import protocol as p
+from octogripper_ros.link import wire as p
 from octogripper_ros.sim.board import SimBoard
 from octogripper_ros.sim.scene import load_scene
 from octogripper_ros.sim.world import GripperParams, SimWorld

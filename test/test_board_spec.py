@@ -1,6 +1,6 @@
 """The board's facts are written once per language: the C of the reference firmware states them
 (board.h, requests.c, err_text.*, frame.h, number.h, tx_share.h) and the Python of the simulated
-board (sim/board_spec.py, protocol.py's bits and codes, sim/float32.py). These tests read the C
+board (sim/board_spec.py, link/wire.py's bits and codes, sim/float32.py). These tests read the C
 and fail when the two differ, or when board.h gains a fact nobody has mapped."""
 
 from __future__ import annotations
@@ -10,8 +10,8 @@ from enum import IntFlag
 
 import pytest
 
-from octogripper_ros import protocol as p
 from octogripper_ros.emulated.paths import firmware_dir
+from octogripper_ros.link import wire as p
 from octogripper_ros.sim import board_spec as spec
 from octogripper_ros.sim import float32
 

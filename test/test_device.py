@@ -1,4 +1,4 @@
-"""DeviceClient against the simulated board over a real pseudo-terminal."""
+"""LinkClient against the simulated board over a real pseudo-terminal."""
 
 import errno
 import os
@@ -9,18 +9,18 @@ from typing import Any
 import pytest
 from helpers import serial_client, sim_runner, wait_until
 
-from octogripper_ros import protocol as p
-from octogripper_ros.device import DeviceClient
 from octogripper_ros.link import (
     BoardLimits,
+    LinkClient,
     LinkSettings,
     LinkState,
     NoAnswer,
     RequestRefused,
+    SerialTransport,
     describe_open_error,
 )
+from octogripper_ros.link import wire as p
 from octogripper_ros.sim.pty_runner import PtyBoardRunner
-from octogripper_ros.transport import SerialTransport
 
 
 @pytest.fixture
@@ -29,7 +29,7 @@ def runner() -> Iterator[PtyBoardRunner]:
         yield r
 
 
-def connect(port: str, **kwargs: Any) -> DeviceClient:
+def connect(port: str, **kwargs: Any) -> LinkClient:
     client = serial_client(port, **kwargs)
     client.start()
     return client
@@ -262,7 +262,7 @@ def test_stop_writes_the_vent_itself_when_the_link_thread_has_died(
     runner: PtyBoardRunner,
 ) -> None:
     transport = FailingReads(str(runner.link_path))
-    client = DeviceClient(transport, LinkSettings(), BoardLimits())
+    client = LinkClient(transport, LinkSettings(), BoardLimits())
     client.start()
     assert client.wait_connected(3.0)
     assert client.set_inflation(60.0).result(2.0) == 60.0

@@ -19,7 +19,7 @@ from std_msgs.msg import Float64
 from std_srvs.srv import SetBool, Trigger
 from test_driver_node import Probe
 
-from octogripper_ros import protocol as p
+from octogripper_ros.link import wire as p
 from octogripper_ros.nodes.driver_node import DriverNode
 
 pytestmark = pytest.mark.ros

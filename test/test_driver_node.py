@@ -17,9 +17,9 @@ from std_msgs.msg import Float64
 from std_srvs.srv import SetBool, Trigger
 from visualization_msgs.msg import Marker
 
+from octogripper_ros.link.wire import Fault
 from octogripper_ros.nodes.common import ParameterError
 from octogripper_ros.nodes.driver_node import DriverNode
-from octogripper_ros.protocol import Fault
 
 AMBIENT = 101325.0
 pytestmark = pytest.mark.ros

@@ -29,8 +29,8 @@ from std_msgs.msg import Float64
 from std_srvs.srv import SetBool, Trigger
 from wire_tap import WireTap, commands
 
-from octogripper_ros import protocol as p
 from octogripper_ros.emulated import EmulatedBoard
+from octogripper_ros.link import wire as p
 from octogripper_ros.nodes.common import Change, Param
 from octogripper_ros.nodes.driver_node import DriverNode
 from octogripper_ros.nodes.driver_params import PARAMS

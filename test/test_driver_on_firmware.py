@@ -13,7 +13,7 @@ from helpers import wait_until
 from octogripper_ros.driver_settings import driver_settings, transports_for
 from octogripper_ros.emulated.factory import EmulatedBoards
 from octogripper_ros.hardware import GripperHardware, Line
-from octogripper_ros.transport import PortRouter
+from octogripper_ros.link import PortRouter
 
 
 @pytest.fixture

@@ -23,6 +23,12 @@ from lifecycle_helpers import RosoutLog, change_state, get_state, set_parameter
 from rclpy.node import Node
 from ros_helpers import overrides, ros_context, spinning
 
+from octogripper_ros.link import (
+    SerialTransport,
+    TransportError,
+    not_a_serial_port,
+    present_ports,
+)
 from octogripper_ros.nodes.common import Param, ParameterError
 from octogripper_ros.nodes.driver_node import DriverNode
 from octogripper_ros.nodes.driver_params import (
@@ -32,12 +38,6 @@ from octogripper_ros.nodes.driver_params import (
     settings_from,
 )
 from octogripper_ros.sim.scene import SceneError, load_scene
-from octogripper_ros.transport import (
-    SerialTransport,
-    TransportError,
-    not_a_serial_port,
-    present_ports,
-)
 
 DEFAULTS = {spec.name: spec.default for spec in PARAMS}
 DRIVER = "/octogripper_driver"

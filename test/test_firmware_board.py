@@ -9,7 +9,7 @@ from collections.abc import Iterator
 import pytest
 from board_rig import FirmwareUnderTest, WireHost, fresh_start, wired
 
-from octogripper_ros import protocol as p
+from octogripper_ros.link import wire as p
 
 VENTED, ARMED = p.Status.VENTED, p.Status.WATCHDOG_ARMED
 OVERPRESSURE, SENSOR = p.Fault.OVERPRESSURE, p.Fault.SENSOR

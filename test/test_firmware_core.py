@@ -17,8 +17,8 @@ from firmware_core import CBoard, CDecoder, library, protocol_md
 from hypothesis import given, settings
 from hypothesis import strategies as st
 
-from octogripper_ros import protocol as p
 from octogripper_ros.emulated.paths import OUTPUTS, built, firmware_dir
+from octogripper_ros.link import wire as p
 from octogripper_ros.sim.board import BoardConfig, SimBoard, fit_text
 from octogripper_ros.sim.board_spec import MAX_ERROR_TEXT
 from octogripper_ros.sim.scene import load_scene

@@ -6,7 +6,7 @@ from __future__ import annotations
 
 from firmware_core import CBoard, library
 
-from octogripper_ros import protocol as p
+from octogripper_ros.link import wire as p
 
 LIB = library()
 WATCHDOG, OVERPRESSURE, DWELL = p.Fault.WATCHDOG, p.Fault.OVERPRESSURE, p.Fault.DWELL

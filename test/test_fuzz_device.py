@@ -3,7 +3,7 @@
 The in-memory part drives the LinkEngine's public API (submit, poll, feed, with an injected
 clock) with hypothesis-drawn operations and checks it against the model in fuzz_harness.py
 after every one. The pty part plays the board itself over a real pseudo-terminal and throws
-the same kinds of frames at a DeviceClient while a request is outstanding.
+the same kinds of frames at a LinkClient while a request is outstanding.
 """
 
 from __future__ import annotations
@@ -20,9 +20,8 @@ from helpers import serial_client, wait_until
 from hypothesis import HealthCheck, given, settings
 from hypothesis import strategies as st
 
-from octogripper_ros import protocol as p
-from octogripper_ros.link import LinkState
-from octogripper_ros.link_engine import Request
+from octogripper_ros.link import LinkState, Request
+from octogripper_ros.link import wire as p
 
 ops = st.tuples(
     st.sampled_from(NAMES),

@@ -10,11 +10,17 @@ import pytest
 from sim_rig import Rig
 from test_safety_property import user_setpoint
 
-from octogripper_ros import protocol as p
 from octogripper_ros.hardware import FaultLatched, GripperHardware, HardwareSettings, Line
-from octogripper_ros.link import DeviceError, LinkLost, LinkSettings, LinkState, Superseded
+from octogripper_ros.link import (
+    LinkError,
+    LinkLost,
+    LinkSettings,
+    LinkState,
+    SerialPorts,
+    Superseded,
+)
+from octogripper_ros.link import wire as p
 from octogripper_ros.safety import EnvelopeError, SafetyEnvelope
-from octogripper_ros.transport import SerialPorts
 
 
 def trip_watchdog(rig: Rig) -> None:
@@ -317,7 +323,7 @@ def test_link_changes_go_to_on_link_when_given_else_to_on_event() -> None:
         rig.plugged = False
         rig.wait(0.05)
         assert not rig.hw.last  # no reading survives a lost link
-        with pytest.raises(DeviceError, match=r"^inflation line is not connected: disconnected: "):
+        with pytest.raises(LinkError, match=r"^inflation line is not connected: disconnected: "):
             rig.hw.set_inflation_target(10.0)
         rig.plugged = True
         rig.wait(1.0)

@@ -8,19 +8,17 @@ from dataclasses import replace
 import pytest
 from link_wire import BOTH, LIMITS, SETTINGS, Wire, tel
 
-from octogripper_ros import protocol as p
 from octogripper_ros.link import (
-    LinkLost,
-    LinkState,
-)
-from octogripper_ros.link_engine import (
     Close,
     LinkEngine,
+    LinkLost,
+    LinkState,
     Open,
     Request,
     StateChanged,
     TelemetryReceived,
 )
+from octogripper_ros.link import wire as p
 
 
 def test_handshake_identifies_vents_sets_limits_clears_and_sets_the_rate_in_that_order() -> None:

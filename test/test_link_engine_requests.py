@@ -6,20 +6,18 @@ from __future__ import annotations
 import pytest
 from link_wire import BOTH, LIMITS, SETTINGS, Wire, tel
 
-from octogripper_ros import protocol as p
 from octogripper_ros.link import (
+    LinkEngine,
     LinkLost,
     LinkSettings,
     LinkState,
     NoAnswer,
+    Open,
+    Request,
     RequestRefused,
     Superseded,
 )
-from octogripper_ros.link_engine import (
-    LinkEngine,
-    Open,
-    Request,
-)
+from octogripper_ros.link import wire as p
 
 
 def test_three_unanswered_tries_fail_the_request_and_lose_the_link() -> None:

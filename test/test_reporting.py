@@ -55,5 +55,5 @@ def test_a_new_detail_of_the_same_cause_is_counted_and_shown_in_the_reminder() -
     assert log.report("setpoint", "EnvelopeError", 0.5, "warn", "280000.0 Pa refused") is None
     reminder = log.report("setpoint", "EnvelopeError", 1.0, "warn", "290000.0 Pa refused")
     assert reminder is not None and reminder.text.startswith("still: 290000.0 Pa refused")
-    changed = log.report("setpoint", "DeviceError", 1.1, "warn", "not connected")
+    changed = log.report("setpoint", "LinkError", 1.1, "warn", "not connected")
     assert changed == LogLine("warn", "not connected (before: 290000.0 Pa refused)")

@@ -1,7 +1,7 @@
 """No sequence of user commands makes the simulated board exceed max_inflation or the hard cap.
 
 GripperHardware (the driver's logic, exactly as driver_node uses it) runs in front of a SimBoard
-in simulated time (sim_rig.py): real DeviceClients and LinkEngines, in-memory wires, the I/O
+in simulated time (sim_rig.py): real LinkClients and LinkEngines, in-memory wires, the I/O
 loops and the node's 50 Hz control timer played on one clock. The verdict comes from the
 board's side: the regulated pressure at every physics sub-step, its own max_inflation_seen_kpa,
 its setpoint at every tick, every INF it accepted and every INF the host put on the wire.
@@ -17,7 +17,7 @@ from hypothesis_profiles import examples
 from sim_rig import Rig
 
 from octogripper_ros.hardware import FaultLatched, Line, NotCommanding
-from octogripper_ros.link import DeviceError, LinkState
+from octogripper_ros.link import LinkError, LinkState
 from octogripper_ros.safety import EnvelopeError, SafetyEnvelope
 
 
@@ -35,7 +35,7 @@ def user_setpoint(rig: Rig, kpa: float) -> None:
         rig.hw.refuse(str(exc))
     except NotCommanding:
         assert not rig.hw.commanding, "refused as not commanding while commanding"
-    except DeviceError:
+    except LinkError:
         assert rig.hw.clients[Line.INFLATION].state is not LinkState.CONNECTED
     else:
         assert inside, f"setpoint {kpa} accepted"

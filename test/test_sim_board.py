@@ -4,7 +4,7 @@ from __future__ import annotations
 
 import pytest
 
-from octogripper_ros import protocol as p
+from octogripper_ros.link import wire as p
 from octogripper_ros.sim.board import BoardConfig, SimBoard
 from octogripper_ros.sim.grippers import gripper_params
 from octogripper_ros.sim.scene import SceneError, load_scene, scene_from_dict

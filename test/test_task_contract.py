@@ -15,7 +15,7 @@ from std_msgs.msg import String
 from std_srvs.srv import Trigger
 from task_graph import fast_profile, scene_file
 
-from octogripper_ros import protocol as p
+from octogripper_ros.link import wire as p
 from octogripper_ros.nodes import driver_state
 from octogripper_ros.nodes.driver_node import DriverNode
 from octogripper_ros.nodes.task_node import TaskNode

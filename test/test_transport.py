@@ -15,7 +15,7 @@ import serial
 from helpers import checkout_env, serial_client, sim_runner, start_board_process, wait_until
 
 from octogripper_ros.link import LinkState, describe_open_error
-from octogripper_ros.transport import LOCK_SUFFIX
+from octogripper_ros.link.transport import LOCK_SUFFIX
 
 
 def test_a_missing_port_lists_the_ports_present_and_recommends_by_id(tmp_path: Path) -> None:

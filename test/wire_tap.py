@@ -17,7 +17,7 @@ import time
 import tty
 from pathlib import Path
 
-from octogripper_ros import protocol as p
+from octogripper_ros.link import wire as p
 
 READ_CHUNK = 4096
 ALWAYS = {p.Kind.VENT, p.Kind.SET_LIMITS, p.Kind.HEARTBEAT}

@@ -7,8 +7,8 @@ its pty like any serial port. `emulated-proportional` runs the proportional-valv
 
 from __future__ import annotations
 
+from ..link import SerialTransport, Transport
 from ..sim.factory import SimSettings
-from ..transport import SerialTransport, Transport
 from .runner import EmulatedBoard
 
 EMULATED_PORTS = {"emulated": "valves", "emulated-proportional": "proportional"}

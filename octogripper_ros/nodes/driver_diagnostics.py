@@ -7,8 +7,8 @@ from dataclasses import dataclass
 
 from diagnostic_msgs.msg import DiagnosticStatus, KeyValue
 
-from .. import protocol as p
 from ..hardware import GripperHardware, Line
+from ..link import wire as p
 from ..reporting import CauseLog
 
 OK, WARN, ERROR, STALE = (

@@ -42,12 +42,11 @@ from std_msgs.msg import Float64
 
 from ..driver_settings import transports_for
 from ..hardware import GripperHardware
-from ..link import DeviceError, LinkLost, LinkState
+from ..link import LinkError, LinkLost, LinkState, PortRouter
 from ..reporting import CauseLog, LogLine
 from ..safety import EnvelopeError
 from ..sim.factory import SimBoards
 from ..sim.pty_runner import PtyBoardRunner
-from ..transport import PortRouter
 from .common import (
     ParameterError,
     check_no_unknown_parameters,
@@ -371,7 +370,7 @@ class DriverNode(LifecycleNode):
             return
         try:
             hw.set_inflation_target(msg.data / 1000.0)
-        except (EnvelopeError, DeviceError) as exc:
+        except (EnvelopeError, LinkError) as exc:
             hw.refuse(f"{received}: {exc}")
             kind = type(exc).__name__
             self.log(

@@ -9,11 +9,10 @@ from typing import Any
 
 from ..driver_settings import SIMULATED_PORTS, DriverSettings, SettingsError, driver_settings
 from ..hardware import HardwareSettings
-from ..link import LinkSettings, describe_open_error
+from ..link import LinkSettings, describe_open_error, not_a_serial_port, present_ports
 from ..safety import HARD_CAP_INFLATION_KPA, SafetyEnvelope
 from ..sim.factory import SimSettings
 from ..sim.grippers import FILL_TIME_S
-from ..transport import not_a_serial_port, present_ports
 from .common import Change, Param, ParameterError, coerce
 
 CONFIGURE, LIVE, STARTUP = Change.CONFIGURE, Change.LIVE, Change.STARTUP

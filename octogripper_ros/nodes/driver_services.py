@@ -19,7 +19,7 @@ from std_srvs.srv import SetBool, Trigger
 
 from ..futures import then
 from ..hardware import GripperHardware
-from ..link import DeviceError
+from ..link import LinkError
 
 if TYPE_CHECKING:
     from .driver_node import DriverNode
@@ -74,7 +74,7 @@ class DriverServices:
         try:
             response.message = await self._answer(action(hw))
             response.success = True
-        except DeviceError as exc:
+        except LinkError as exc:
             response.success, response.message = False, str(exc)
         return response
 

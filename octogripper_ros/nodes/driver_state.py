@@ -21,9 +21,9 @@ from __future__ import annotations
 from diagnostic_msgs.msg import DiagnosticStatus, KeyValue
 from rclpy.qos import DurabilityPolicy, QoSProfile, ReliabilityPolicy
 
-from .. import protocol as p
 from ..hardware import DriverState
 from ..link import LinkState
+from ..link import wire as p
 
 TOPIC = "driver_state"
 QOS = QoSProfile(

@@ -13,7 +13,7 @@ import bisect
 from collections import deque
 from dataclasses import dataclass, field, replace
 
-from .. import protocol as p
+from ..link import wire as p
 from ..safety import DwellMonitor, RampLimiter, SafetyEnvelope
 from . import board_spec as spec
 from . import float32

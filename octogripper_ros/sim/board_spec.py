@@ -3,7 +3,7 @@ fields (docs/PROTOCOL.md section 5) and the reference firmware's built-in limits
 
 The reference firmware states the same facts in C (firmware/src/core/board.h, requests.c,
 err_text.h, number.h, frame.h); test/test_board_spec.py reads those files and fails when a value
-here, or a status or fault bit of protocol.py, differs from them.
+here, or a status or fault bit of link/wire.py, differs from them.
 """
 
 from __future__ import annotations

@@ -8,7 +8,7 @@ from __future__ import annotations
 
 from dataclasses import dataclass
 
-from ..transport import SerialTransport, Transport
+from ..link import SerialTransport, Transport
 from .board import BoardConfig, SimBoard
 from .grippers import gripper_params
 from .pty_runner import PtyBoardRunner

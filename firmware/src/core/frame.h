@@ -1,7 +1,7 @@
 /* Frames of protocol v1 (docs/PROTOCOL.md sections 2 and 11): a byte-at-a-time decoder with a
  * fixed line buffer, and a writer that appends the checksum. Builds for the AVR and the host.
  *
- * The decoder counts exactly what octogripper_ros.protocol.FrameDecoder counts when that one is
+ * The decoder counts exactly what octogripper_ros.link.wire.FrameDecoder counts when that one is
  * fed one byte at a time (test/test_firmware_core.py holds them to it). */
 #ifndef OCTO_FRAME_H
 #define OCTO_FRAME_H

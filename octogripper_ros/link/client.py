@@ -1,4 +1,4 @@
-"""DeviceClient: one board's link = a LinkEngine (the protocol) + a Transport, on one thread.
+"""LinkClient: one board's link = a LinkEngine (the protocol) + a Transport, on one thread.
 
 The thread only moves bytes: it hands what it reads to the engine, writes what the engine
 says, opens and closes the port when told, and sleeps until the engine's next deadline or until
@@ -16,19 +16,10 @@ from collections.abc import Callable
 from concurrent.futures import Future
 from errno import ENOENT
 
-from . import protocol as p
-from .futures import then
-from .link import (
-    BoardLimits,
-    DeviceError,
-    LinkLost,
-    LinkSettings,
-    LinkState,
-    LinkStats,
-    describe_open_error,
-)
-from .link_checks import parse_cleared
-from .link_engine import (
+from ..futures import then
+from . import wire as p
+from .checks import parse_cleared
+from .engine import (
     Close,
     Event,
     LinkEngine,
@@ -38,6 +29,9 @@ from .link_engine import (
     TelemetryReceived,
     Write,
 )
+from .errors import LinkError, LinkLost, describe_open_error
+from .settings import BoardLimits, LinkSettings
+from .status import LinkState, LinkStats
 from .transport import Transport, TransportError, present_ports
 
 TelemetryCallback = Callable[[p.Telemetry, float], None]
@@ -46,7 +40,7 @@ Clock = Callable[[], float]
 MAX_SLEEP_S = 0.5  # the loop looks at its stop flag at least this often
 
 
-class DeviceClient:
+class LinkClient:
     def __init__(
         self,
         transport: Transport,
@@ -131,7 +125,7 @@ class DeviceClient:
     # --- requests (any thread; never blocking) ----------------------------------------------------
 
     def submit(self, kind: str, *fields: str, urgent: bool = False) -> Future[p.Frame]:
-        """Queue a request; the future completes with the answer frame or a DeviceError."""
+        """Queue a request; the future completes with the answer frame or a LinkError."""
         generation = self.engine.connected_generation
         request = Request(
             kind, tuple(fields), generation=-1 if generation is None else generation, urgent=urgent
@@ -268,4 +262,4 @@ def _echoed(answer: p.Frame) -> float:
     try:
         return p.parse_number(answer.fields[1], f"{answer.fields[0]} echo")
     except (IndexError, p.ProtocolError) as exc:
-        raise DeviceError(f"malformed answer {answer}: {exc}") from exc
+        raise LinkError(f"malformed answer {answer}: {exc}") from exc

@@ -1,6 +1,6 @@
 """LinkEngine: the host side of one board's protocol, as a state machine without I/O.
 
-A transport (device.py) moves bytes and the engine decides, the way task/machine.py decides for
+A transport (client.py) moves bytes and the engine decides, the way task/machine.py decides for
 the task. Everything that happens reaches it as a call with the time:
 
     opened(now) / open_failed(message, now) / lost(reason, now)   what the port did
@@ -10,7 +10,7 @@ the task. Everything that happens reaches it as a call with the time:
 
 and each of the first three kinds returns the events to carry out, in order: `Write(data)`,
 `Open()`, `Close(reason)`, `TelemetryReceived(telemetry, host_time)`, `StateChanged(state,
-message)`. A request's `future` completes with its answer frame or a DeviceError.
+message)`. A request's `future` completes with its answer frame or a LinkError.
 
 The engine owns sequence numbers, ack timeouts and retries, the handshake (ID, VENT, LIM, CLR,
 RATE) on every (re)connect, heartbeats, telemetry gaps and replays, and reboot detection. On a
@@ -28,20 +28,11 @@ from dataclasses import dataclass, field
 from enum import StrEnum
 from typing import Any
 
-from . import protocol as p
-from .link import (
-    BoardLimits,
-    DeviceError,
-    LinkLost,
-    LinkSettings,
-    LinkState,
-    LinkStats,
-    NoAnswer,
-    RequestRefused,
-    Superseded,
-    WrongDevice,
-)
-from .link_checks import TelemetryOrder, Verdict, check_identity, parse_cleared
+from . import wire as p
+from .checks import TelemetryOrder, Verdict, check_identity, parse_cleared
+from .errors import LinkError, LinkLost, NoAnswer, RequestRefused, Superseded, WrongDevice
+from .settings import BoardLimits, LinkSettings
+from .status import LinkState, LinkStats
 
 SETPOINT_KINDS = frozenset({p.Kind.SET_INFLATION, p.Kind.SET_VACUUM})
 
@@ -54,7 +45,7 @@ class Role(StrEnum):
 
 @dataclass(eq=False)
 class Request:
-    """One request to the board; `future` completes with its answer or a DeviceError."""
+    """One request to the board; `future` completes with its answer or a LinkError."""
 
     kind: str
     fields: tuple[str, ...] = ()
@@ -203,7 +194,7 @@ class LinkEngine:
         try:
             p.check_request(request.kind, request.fields)
         except p.ProtocolError as exc:
-            _resolve(request.future, error=DeviceError(f"{self.port}: cannot send: {exc}"))
+            _resolve(request.future, error=LinkError(f"{self.port}: cannot send: {exc}"))
             return
         if not request.urgent:
             self._queue.append(request)

@@ -9,8 +9,9 @@ from __future__ import annotations
 
 from enum import StrEnum
 
-from . import protocol as p
-from .link import LinkSettings, WrongDevice
+from . import wire as p
+from .errors import WrongDevice
+from .settings import LinkSettings
 
 REPLAY_MS = 1000  # a TEL this far behind the last one is a replay, or the board rebooted
 REBOOT_SEQ_WINDOW = 16  # a rebooted board's second frame follows its first within this

@@ -1,0 +1,81 @@
+"""The link stack: how the host reaches one controller board and talks to it.
+
+Layers, each a module named by its job (docs/PROTOCOL.md describes the wire):
+
+    wire       frames, CRC-16, the stream decoder, typed Telemetry and Identity (no I/O)
+    checks     what the engine judges without state of its own: telemetry order, identity
+    engine     LinkEngine: the host side of the protocol as a state machine without I/O
+    client     LinkClient: a LinkEngine and a Transport on one I/O thread; callers get Futures
+    transport  Transport and TransportFactory; serial ports; PortRouter
+    errors, settings, status   the words the layers share
+
+The names below are the package's public surface; the rest is internal to it.
+"""
+
+from . import wire
+from .client import LinkClient, StateCallback, TelemetryCallback
+from .engine import (
+    Close,
+    Event,
+    LinkEngine,
+    Open,
+    Request,
+    StateChanged,
+    TelemetryReceived,
+    Write,
+)
+from .errors import (
+    LinkError,
+    LinkLost,
+    NoAnswer,
+    RequestRefused,
+    Superseded,
+    WrongDevice,
+    describe_open_error,
+)
+from .settings import BoardLimits, LinkSettings
+from .status import LinkState, LinkStats
+from .transport import (
+    PortRouter,
+    SerialPorts,
+    SerialTransport,
+    Transport,
+    TransportError,
+    TransportFactory,
+    not_a_serial_port,
+    present_ports,
+)
+
+__all__ = [
+    "BoardLimits",
+    "Close",
+    "Event",
+    "LinkClient",
+    "LinkEngine",
+    "LinkError",
+    "LinkLost",
+    "LinkSettings",
+    "LinkState",
+    "LinkStats",
+    "NoAnswer",
+    "Open",
+    "PortRouter",
+    "Request",
+    "RequestRefused",
+    "SerialPorts",
+    "SerialTransport",
+    "StateCallback",
+    "StateChanged",
+    "Superseded",
+    "TelemetryCallback",
+    "TelemetryReceived",
+    "Transport",
+    "TransportError",
+    "TransportFactory",
+    "Write",
+    "WrongDevice",
+    "describe_open_error",
+    "not_a_serial_port",
+    "present_ports",
+    "wire",
+]
