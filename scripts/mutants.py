@@ -35,6 +35,7 @@ TESTS = [
     "test/test_safety_property.py",
     "test/test_link_engine.py",
     "test/test_link_engine_requests.py",
+    "test/test_link_shell.py",
     "test/test_fuzz_device.py",
     "test/test_hardware.py",
     "test/test_hardware_ramp.py",

@@ -34,6 +34,7 @@ from octogripper_ros.link import (
     Open,
     Request,
     RequestRefused,
+    Resolve,
     StateChanged,
     TelemetryReceived,
     Write,
@@ -72,6 +73,14 @@ SETTINGS = LinkSettings(ack_timeout_s=0.2, retries=2, heartbeat_period_s=0.02)
 BOTH = frozenset({"INF", "VAC"})
 
 Op = tuple[str, str, int, int, bytes]
+
+
+def carry_out(events: list[Event]) -> list[Event]:
+    """Complete the futures the events resolve, as the link's shell does; the events back."""
+    for event in events:
+        if isinstance(event, Resolve):
+            event.apply()
+    return events
 
 
 def frames_written(events: list[Event]) -> list[p.Frame]:
@@ -125,6 +134,8 @@ class ClientHarness:
                     self.delivered.append(tel)
                 case Close():
                     self.closes += 1
+                case Resolve():
+                    event.apply()  # as the link's shell does (carry_out)
                 case Write() | Open() | StateChanged():
                     pass
         self.wire += written
@@ -231,7 +242,7 @@ class ClientHarness:
         if stale:
             generation -= 1  # the connection before this one (0: before the first)
         request = Request(kind, REQUESTS[kind], generation=generation)
-        self.engine.submit(request)
+        self._run(self.engine.submit(request))
         written = self._run(self.engine.poll(self.now))
         if stale:
             self.expected.stale_requests += 1

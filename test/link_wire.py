@@ -12,6 +12,7 @@ from octogripper_ros.link import (
     LinkState,
     Open,
     Request,
+    Resolve,
 )
 from octogripper_ros.link import wire as p
 
@@ -34,7 +35,11 @@ class Wire:
         self.events: list[Event] = []
 
     def run(self, events: list[Event]) -> list[p.Frame]:
+        """Carry out events as the link's shell does: complete futures, collect the frames."""
         self.events += events
+        for event in events:
+            if isinstance(event, Resolve):
+                event.apply()
         frames = frames_written(events)
         self.sent += frames
         return frames
@@ -61,5 +66,5 @@ class Wire:
         generation = self.engine.connected_generation
         assert generation is not None
         request = Request(kind, fields, generation=generation, urgent=urgent)
-        self.engine.submit(request)
+        self.run(self.engine.submit(request))
         return request

@@ -15,7 +15,7 @@ import time
 import tty
 
 import hypothesis_profiles  # noqa: F401 - settings for make mutants
-from fuzz_harness import MUTATIONS, NAMES, ClientHarness, Op, frames_written
+from fuzz_harness import MUTATIONS, NAMES, ClientHarness, Op, carry_out, frames_written
 from helpers import serial_client, wait_until
 from hypothesis import HealthCheck, given, settings
 from hypothesis import strategies as st
@@ -67,8 +67,8 @@ def sent_request(harness: ClientHarness, kind: str, *fields: str) -> tuple[Reque
     engine = harness.engine
     assert engine.connected_generation is not None
     request = Request(kind, fields, generation=engine.connected_generation)
-    engine.submit(request)
-    [frame] = frames_written(engine.poll(harness.now))
+    carry_out(engine.submit(request))
+    [frame] = frames_written(carry_out(engine.poll(harness.now)))
     return request, frame.seq
 
 
@@ -76,11 +76,11 @@ def test_answer_naming_another_kind_is_stale_and_the_real_answer_still_completes
     harness = ClientHarness()
     engine = harness.engine
     request, seq = sent_request(harness, "INF", "120.0")
-    engine.feed(p.encode(p.Frame(seq, p.Kind.OK, ("VAC", "-60.0"))), harness.now)
+    carry_out(engine.feed(p.encode(p.Frame(seq, p.Kind.OK, ("VAC", "-60.0"))), harness.now))
     assert engine.stats.stale_frames == 1
     assert not request.future.done()  # a frame that is not its answer must not end it
     real = p.Frame(seq, p.Kind.OK, ("INF", "120.0"))
-    engine.feed(p.encode(real), harness.now)
+    carry_out(engine.feed(p.encode(real), harness.now))
     assert request.future.result(timeout=0) == real
     assert engine.state is LinkState.CONNECTED
 

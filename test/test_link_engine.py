@@ -104,7 +104,7 @@ def test_a_request_from_an_earlier_connection_is_never_sent_on_a_later_one() -> 
     wire.connect()  # re-opened at once, a new generation
     sent = len(wire.sent)
     stale = Request("INF", ("120.0",), generation=earlier)
-    engine.submit(stale)
+    wire.run(engine.submit(stale))
     wire.poll(0.001)
     assert isinstance(stale.future.exception(timeout=0), LinkLost)
     assert "re-established" in str(stale.future.exception(timeout=0))
@@ -117,6 +117,7 @@ def test_a_lost_link_fails_what_was_outstanding_and_queued_and_reopens_at_once()
     first, second = wire.request("INF", "100.0"), wire.request("CLR")
     assert [f.kind for f in wire.poll(0.001)] == ["INF"]
     events = wire.engine.lost("link to test lost: EIO", wire.now)
+    wire.run(events)
     assert Close("link to test lost: EIO") in events
     for request in (first, second):
         assert isinstance(request.future.exception(timeout=0), LinkLost)
@@ -127,7 +128,7 @@ def test_shutdown_fails_everything_and_never_reopens() -> None:
     wire = Wire()
     wire.connect()
     request = wire.request("CLR")
-    wire.engine.shutdown()
+    wire.run(wire.engine.shutdown())
     assert isinstance(request.future.exception(timeout=0), LinkLost)
     assert wire.engine.poll(100.0) == [] and wire.engine.state is LinkState.DISCONNECTED
 
@@ -175,7 +176,7 @@ def test_shutdown_says_stopped_and_supersede_says_why() -> None:
     wire.request("VENT", urgent=True)
     assert str(setpoint.future.exception(timeout=0)) == "test: INF overtaken by VENT"
     pending = wire.request("CLR")
-    wire.engine.shutdown()
+    wire.run(wire.engine.shutdown())
     assert wire.engine.state_message == "stopped"
     assert str(pending.future.exception(timeout=0)) == "stopped"
 
@@ -246,6 +247,7 @@ def test_a_reboot_in_the_middle_of_a_read_closes_the_link_and_reopens_it() -> No
     for restart in (1, 2):
         # The board's clock restarts; the next frames in the same read follow the reboot.
         events = engine.feed(tel(0, 3) + tel(1, 13) + tel(2, 23), wire.now)
+        wire.run(events)
         assert Close("board on test restarted: re-identifying") in events
         assert not [e for e in events if isinstance(e, TelemetryReceived)]
         assert engine.stats.restarts == restart

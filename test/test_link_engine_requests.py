@@ -118,7 +118,7 @@ def test_only_a_connected_link_has_a_generation_to_issue_requests_on() -> None:
     assert wire.engine.state is LinkState.CONNECTING
     assert wire.engine.connected_generation is None
     early = Request("INF", ("10.0",), generation=wire.engine.generation)
-    wire.engine.submit(early)  # during the handshake: refused, not queued behind it
+    wire.run(wire.engine.submit(early))  # during the handshake: refused, not queued behind it
     error = early.future.exception(timeout=0)
     assert isinstance(error, LinkLost)
     assert str(error) == "test: link is connecting: identifying the board on test"

@@ -1,10 +1,12 @@
 """LinkClient: one board's link = a LinkEngine (the protocol) + a Transport, on one thread.
 
-The thread only moves bytes: it hands what it reads to the engine, writes what the engine
-says, opens and closes the port when told, and sleeps until the engine's next deadline or until
-a caller wakes it. Callers on any thread submit requests and get a Future back at once; nothing
-here ever blocks a caller on the wire. `step()` runs one iteration of that loop on the caller's
-thread with the caller's clock, for drivers that run in simulated time (tests, benches).
+The thread only moves bytes: it hands what it reads to the engine, carries out what the engine
+returns (writes, opens and closes the port, completes the callers' futures), and sleeps until
+the engine's next deadline or until a caller wakes it. Only that thread touches the engine:
+callers' requests and new limits reach it through an inbox. Callers on any thread submit
+requests and get a Future back at once; nothing here ever blocks a caller on the wire. `step()`
+runs one iteration of that loop on the caller's thread with the caller's clock, for drivers that
+run in simulated time (tests, benches).
 """
 
 from __future__ import annotations
@@ -25,6 +27,7 @@ from .engine import (
     LinkEngine,
     Open,
     Request,
+    Resolve,
     StateChanged,
     TelemetryReceived,
     Write,
@@ -57,7 +60,8 @@ class LinkClient:
         self.on_state = on_state
         self.clock = clock
         self.engine = LinkEngine(transport.name, settings, limits, required_lines, clock())
-        self._inbox: deque[Request] = deque()  # from callers' threads to the I/O thread
+        # From callers' threads to the I/O thread: requests, and limits for the engine to keep.
+        self._inbox: deque[Request | BoardLimits] = deque()
         self._wakeup = threading.Event()
         self._stop = threading.Event()
         self._connected = threading.Event()
@@ -116,8 +120,7 @@ class LinkClient:
             # now (the VENT above).
             self._flush()
         self._perform(self.engine.shutdown("stopped", vent=vent))
-        while self._inbox:  # submitted as it stopped: fails now rather than never
-            self.engine.submit(self._inbox.popleft())
+        self._take_inbox()  # submitted as it stopped: fails now rather than never
 
     def wait_connected(self, timeout: float) -> bool:
         return self._connected.wait(timeout)
@@ -151,8 +154,10 @@ class LinkClient:
         return then(self.submit(p.Kind.SET_VACUUM, p.format_kpa(kpa)), _echoed)
 
     def set_limits(self, limits: BoardLimits) -> Future[p.Frame]:
-        """New limits for the board: sent now (LIM) and used by every later handshake."""
-        self.engine.limits = limits
+        """New limits for the board: sent now (LIM) and used by every later handshake, also
+        while the link is down (the I/O thread hands them to the engine, ahead of the LIM)."""
+        self._inbox.append(limits)
+        self._wake()
         return self.submit(p.Kind.SET_LIMITS, *limits.to_fields())
 
     def clear_faults(self) -> Future[p.Fault]:
@@ -174,9 +179,17 @@ class LinkClient:
 
     def _flush(self) -> None:
         """Put what is queued on the wire now, reading nothing."""
-        while self._inbox:
-            self.engine.submit(self._inbox.popleft())
+        self._take_inbox()
         self._perform(self.engine.poll(self.clock()))
+
+    def _take_inbox(self) -> None:
+        """Hand the callers' requests and limits to the engine, in the order they came."""
+        while self._inbox:
+            item = self._inbox.popleft()
+            if isinstance(item, BoardLimits):
+                self.engine.set_limits(item)
+            else:
+                self._perform(self.engine.submit(item))
 
     def _wake(self) -> None:
         self._wakeup.set()
@@ -184,8 +197,7 @@ class LinkClient:
 
     def _iterate(self, wait: bool) -> None:
         engine = self.engine
-        while self._inbox:
-            engine.submit(self._inbox.popleft())
+        self._take_inbox()
         now = self.clock()
         self._perform(engine.poll(now))
         timeout = 0.0
@@ -203,6 +215,7 @@ class LinkClient:
             self._perform(engine.lost(f"link to {self.port} lost: {exc}", self.clock()))
             return
         if data:
+            self._take_inbox()  # what came while it waited: a handshake's answer meets new limits
             self._perform(engine.feed(data, self.clock()))
 
     def _perform(self, events: list[Event]) -> None:
@@ -234,6 +247,8 @@ class LinkClient:
                     # Whoever waits for a connected link finds its listeners already told.
                     if state is LinkState.CONNECTED:
                         self._connected.set()
+                case Resolve() as resolve:
+                    resolve.apply()  # the caller's callbacks run here, on this thread
 
     def _call(self, what: str, callback: Callable[..., None], *args: object) -> None:
         """A listener's failure is counted, never the end of this thread: the thread carries

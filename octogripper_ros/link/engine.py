@@ -8,9 +8,12 @@ the task. Everything that happens reaches it as a call with the time:
     poll(now)                                                      time passing
     submit(request)                                                a request from a user
 
-and each of the first three kinds returns the events to carry out, in order: `Write(data)`,
-`Open()`, `Close(reason)`, `TelemetryReceived(telemetry, host_time)`, `StateChanged(state,
-message)`. A request's `future` completes with its answer frame or a LinkError.
+and each returns the events to carry out, in order: `Write(data)`, `Open()`, `Close(reason)`,
+`TelemetryReceived(telemetry, host_time)`, `StateChanged(state, message)` and `Resolve(future,
+answer, error)`. The engine never completes a Future itself: completing one runs its caller's
+callbacks, so the shell that carries out the events does it (`Resolve.apply()`), after the
+engine's call has returned and its state is consistent. A request's `future` so completes with
+its answer frame or a LinkError.
 
 The engine owns sequence numbers, ack timeouts and retries, the handshake (ID, VENT, LIM, CLR,
 RATE) on every (re)connect, heartbeats, telemetry gaps and replays, and reboot detection. On a
@@ -26,7 +29,6 @@ from collections import deque
 from concurrent.futures import Future
 from dataclasses import dataclass, field
 from enum import StrEnum
-from typing import Any
 
 from . import wire as p
 from .checks import TelemetryOrder, Verdict, check_identity, parse_cleared
@@ -85,7 +87,27 @@ class StateChanged:
     message: str
 
 
-Event = Write | Open | Close | TelemetryReceived | StateChanged
+@dataclass(frozen=True)
+class Resolve:
+    """A request is over: complete its caller's future with `answer`, or fail it with `error`."""
+
+    future: Future[p.Frame]
+    answer: p.Frame | None = None
+    error: LinkError | None = None
+
+    def apply(self) -> None:
+        """Complete the future (the shell's job: its callbacks run here); one its caller has
+        cancelled is left as it is."""
+        if self.future.done() or not self.future.set_running_or_notify_cancel():
+            return
+        if self.error is not None:
+            self.future.set_exception(self.error)
+        else:
+            assert self.answer is not None, "a request ends with its answer or an error"
+            self.future.set_result(self.answer)
+
+
+Event = Write | Open | Close | TelemetryReceived | StateChanged | Resolve
 
 
 def _vent_voids(request: Request) -> bool:
@@ -97,15 +119,6 @@ def _vent_voids(request: Request) -> bool:
         return float(request.fields[0]) != 0.0  # NaN too: not zero
     except (IndexError, ValueError):
         return True  # not a setpoint the engine understands: not after a vent either
-
-
-def _resolve(future: Future[Any], result: Any = None, error: BaseException | None = None) -> None:
-    if future.done():  # cancelled by its caller: nobody waits for it any more
-        return
-    if error is not None:
-        future.set_exception(error)
-    else:
-        future.set_result(result)
 
 
 class LinkEngine:
@@ -180,41 +193,52 @@ class LinkEngine:
 
     # --- requests ------------------------------------------------------------------------------
 
-    def submit(self, request: Request) -> None:
-        """Queue a request issued on `request.generation`; poll() or feed() will send it."""
+    def submit(self, request: Request) -> list[Event]:
+        """Queue a request issued on `request.generation`; poll() or feed() will send it. The
+        events resolve the requests it refused or dropped (a VENT drops the setpoints it
+        overtakes)."""
+        events: list[Event] = []
         if self.state is not LinkState.CONNECTED:
             message = f"{self.port}: link is {self.state.value}: {self.state_message}"
-            _resolve(request.future, error=LinkLost(message))
-            return
+            events.append(Resolve(request.future, error=LinkLost(message)))
+            return events
         if request.generation != self.generation:
             # Issued on a connection that is gone: it must never reach the board on this one.
             message = f"{self.port}: the link was re-established since {request.kind} was issued"
-            _resolve(request.future, error=LinkLost(message))
-            return
+            events.append(Resolve(request.future, error=LinkLost(message)))
+            return events
         try:
             p.check_request(request.kind, request.fields)
         except p.ProtocolError as exc:
-            _resolve(request.future, error=LinkError(f"{self.port}: cannot send: {exc}"))
-            return
+            error = LinkError(f"{self.port}: cannot send: {exc}")
+            events.append(Resolve(request.future, error=error))
+            return events
         if not request.urgent:
             self._queue.append(request)
-            return
+            return events
         for queued in [r for r in self._queue if _vent_voids(r)]:
             self._queue.remove(queued)
-            self._supersede(queued)
+            self._supersede(queued, events)
         current = self._current
         if current is not None and current.kind != p.Kind.VENT:
             self._current = None
             if current.role is Role.USER and _vent_voids(current):
-                self._supersede(current)
+                self._supersede(current, events)
             elif current.role is Role.USER:
                 current.attempts = 0
                 self._queue.appendleft(current)  # idempotent: resent after the vent
         self._queue.appendleft(request)
+        return events
 
-    def _supersede(self, request: Request) -> None:
+    def set_limits(self, limits: BoardLimits) -> None:
+        """The limits every later handshake sends (LIM), and that a handshake under way sends
+        again before it says connected."""
+        self.limits = limits
+
+    def _supersede(self, request: Request, events: list[Event]) -> None:
         self.stats.superseded += 1
-        _resolve(request.future, error=Superseded(f"{self.port}: {request.kind} overtaken by VENT"))
+        error = Superseded(f"{self.port}: {request.kind} overtaken by VENT")
+        events.append(Resolve(request.future, error=error))
 
     # --- bytes and time ------------------------------------------------------------------------
 
@@ -275,9 +299,9 @@ class LinkEngine:
         self._port_open = False
         current, self._current = self._current, None
         if current is not None:
-            _resolve(current.future, error=LinkLost(reason))
+            events.append(Resolve(current.future, error=LinkLost(reason)))
         while self._queue:
-            _resolve(self._queue.popleft().future, error=LinkLost(reason))
+            events.append(Resolve(self._queue.popleft().future, error=LinkLost(reason)))
         self._reopen_at = reopen_at
         self._set_state(LinkState.DISCONNECTED, reason, events)
         if was_open:
@@ -330,7 +354,7 @@ class LinkEngine:
             self._drop(message, now + s.reconnect_period_s, events)
             return
         self._current = None
-        _resolve(current.future, error=NoAnswer(message))
+        events.append(Resolve(current.future, error=NoAnswer(message)))
         # A board that stops answering is as good as unplugged: re-open and re-identify.
         self._drop(f"board on {self.port} stopped answering", now, events)
 
@@ -356,7 +380,7 @@ class LinkEngine:
             refused = RequestRefused(
                 f"board on {self.port} refused {current.kind}: {code} {text}".rstrip(), code
             )
-        _resolve(current.future, frame, refused)
+        events.append(Resolve(current.future, frame, refused))
         if current.role is Role.HANDSHAKE:
             self._handshake_step(current, frame, refused, now, events)
 
