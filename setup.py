@@ -41,5 +41,10 @@ setup(
             f"octogripper-plot = {PACKAGE}.plot:main",
             "octogripper-model = octogripper_ros.model.cli:main",
         ],
+        # Port names the driver resolves to boards this process starts (link/ports.py).
+        "octogripper_ros.boards": [
+            f"sim = {PACKAGE}.sim.factory:BOARD_PLUGIN",
+            f"emulated = {PACKAGE}.emulated.factory:BOARD_PLUGIN",
+        ],
     },
 )

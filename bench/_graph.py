@@ -28,6 +28,13 @@ from octogripper_ros.nodes.common import make_executor
 from octogripper_ros.nodes.driver_node import DriverNode
 from octogripper_ros.nodes.task_node import TaskNode
 from octogripper_ros.resources import config_dir
+from octogripper_ros.sim.factory import sim_runners
+from octogripper_ros.sim.pty_runner import PtyBoardRunner
+
+
+def sim_boards(driver: DriverNode) -> list[PtyBoardRunner]:
+    """The simulated boards the driver started on port 'sim'."""
+    return sim_runners(driver.hardware.transports if driver.hardware is not None else None)
 
 
 def write_yaml(path: Path, data: dict) -> str:
@@ -68,7 +75,7 @@ class Graph:
 
     @property
     def board(self):
-        return self.driver.sim_boards[0].board
+        return sim_boards(self.driver)[0].board
 
 
 @contextmanager

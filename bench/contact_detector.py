@@ -10,12 +10,17 @@ False seals / losts: a settled open (sealed) line with noise only, S seconds per
 from __future__ import annotations
 
 import argparse
+import sys
 import time
+from pathlib import Path
 
 import numpy as np
 
+sys.path.insert(0, str(Path(__file__).resolve().parents[1] / "test"))
+
+from synthetic_vacuum import vacuum_trace
+
 from octogripper_ros.task.contact import ContactDetector, ContactEventKind
-from octogripper_ros.task.synthetic import vacuum_trace
 
 
 def latencies(rate_hz: float, sigma: float, scenes: int) -> tuple[np.ndarray, int]:

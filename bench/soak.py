@@ -22,7 +22,7 @@ from pathlib import Path
 sys.path.insert(0, str(Path(__file__).resolve().parent))
 
 import numpy as np
-from _graph import graph, profile_with, write_yaml
+from _graph import graph, profile_with, sim_boards, write_yaml
 from std_srvs.srv import Trigger
 
 from octogripper_ros.safety import HARD_CAP_INFLATION_KPA
@@ -104,7 +104,7 @@ class Result:
 def run_once(d: Draw, tmp: Path, i: int, profile: str) -> Result:
     scene = write_yaml(tmp / f"scene_{i}.yaml", scene_of(d))
     with graph(scene, profile, d.noise_kpa, seed=i) as g:
-        g.driver.sim_boards[0].board.world.set_leak(d.leak_per_s)
+        sim_boards(g.driver)[0].board.world.set_leak(d.leak_per_s)
         g.start_client.wait_for_service(timeout_sec=5.0)
         deadline = time.monotonic() + 5.0
         while time.monotonic() < deadline:  # the task refuses until it sees the driver
@@ -116,7 +116,7 @@ def run_once(d: Draw, tmp: Path, i: int, profile: str) -> Result:
         cut = False
         while time.monotonic() - t0 < RUN_DEADLINE_S:
             if d.cut_after_s is not None and not cut and time.monotonic() - t0 > d.cut_after_s:
-                g.driver.sim_boards[0].cut_link()
+                sim_boards(g.driver)[0].cut_link()
                 cut = True
             if "attach" in g.phases and g.phase() in ("idle", "fault"):
                 break

@@ -1,26 +1,23 @@
 """The driver's settings: one typed object from its parameters to the links (no ROS).
 
-Every field is named after the parameter that sets it (the simulated board's take a `sim_`
-prefix), so the parameters map onto the dataclasses by name, never copied field by field, and a
-concept keeps one name from the parameter file to the wire.
+Every field is named after the parameter that sets it, so the parameters map onto the
+dataclasses by name, never copied field by field, and a concept keeps one name from the
+parameter file to the wire. A port a board plug-in serves (link/ports.py: the simulated board's
+'sim', the emulated firmware's 'emulated') gets that plug-in's settings, read by the plug-in
+itself (the simulated board's parameters take a `sim_` prefix): nothing here knows a board.
 """
 
 from __future__ import annotations
 
 from collections.abc import Mapping
-from dataclasses import dataclass, fields
+from dataclasses import dataclass, field, fields
 from typing import TYPE_CHECKING, Any, TypeVar
 
-from .emulated.factory import EMULATED_PORTS, EmulatedBoards
 from .hardware import HardwareSettings
 from .link import LinkSettings, PortRouter, SerialPorts, TransportFactory
+from .link.ports import PORTS, BoardPlugin, PortRegistry, PortSettingsError
 from .safety import EnvelopeError, SafetyEnvelope, dwell_threshold_for
-from .sim.factory import SimBoards, SimSettings
-from .sim.scene import SceneError
 
-SIM_PORT = "sim"
-SIMULATED_PORTS = frozenset({SIM_PORT, *EMULATED_PORTS})  # boards this process starts itself
-SIM_PREFIX = "sim_"
 if TYPE_CHECKING:
     from _typeshed import DataclassInstance
 
@@ -34,12 +31,8 @@ class SettingsError(ValueError):
 @dataclass(frozen=True)
 class DriverSettings:
     hardware: HardwareSettings
-    sim: SimSettings | None = None  # only when a port is 'sim'
-
-    @property
-    def sim_ports(self) -> bool:
-        """A port is the simulated board, or the firmware emulated on the simulated rig."""
-        return bool(SIMULATED_PORTS & {self.hardware.port, self.hardware.vacuum_port})
+    # The settings of each board plug-in a port names, by the plug-in's name ('sim').
+    boards: Mapping[str, object] = field(default_factory=dict)
 
 
 def _by_name(cls: type[T], values: Mapping[str, Any], prefix: str = "", **nested: Any) -> T:
@@ -52,8 +45,9 @@ def _by_name(cls: type[T], values: Mapping[str, Any], prefix: str = "", **nested
     return cls(**given, **nested)
 
 
-def driver_settings(values: Mapping[str, Any]) -> DriverSettings:
-    """Build and cross-check the settings; raise SettingsError naming the culprit."""
+def driver_settings(values: Mapping[str, Any], registry: PortRegistry = PORTS) -> DriverSettings:
+    """Build and cross-check the settings; raise SettingsError naming the culprit. `registry`
+    says which port names are boards a plug-in starts."""
     # The dwell threshold is no parameter: it follows the maximum (safety.dwell_threshold_for),
     # so no maximum in the parameter's range is refused for it.
     default_max = SafetyEnvelope().max_inflation_kpa
@@ -74,28 +68,29 @@ def driver_settings(values: Mapping[str, Any]) -> DriverSettings:
         envelope.check_vacuum(hardware.vacuum_level_kpa)
     except EnvelopeError as exc:
         raise SettingsError(f"parameter 'vacuum_level_kpa': {exc}") from exc
-    if hardware.vacuum_port and hardware.vacuum_port == hardware.port != SIM_PORT:
+    plugins: dict[str, BoardPlugin] = {}
+    for port in (hardware.port, hardware.vacuum_port):
+        if port and (plugin := registry.plugin_for(port)) is not None:
+            plugins[plugin.name] = plugin
+    port, plugin = hardware.port, registry.plugin_for(hardware.port)
+    shared = plugin.shared_ports if plugin is not None else frozenset()
+    if hardware.vacuum_port and hardware.vacuum_port == port and port not in shared:
         raise SettingsError("parameter 'vacuum_port' names the same port as 'port'; leave it ''")
-    settings = DriverSettings(hardware)
-    if not settings.sim_ports:
-        return settings
-    sim = _by_name(SimSettings, values, SIM_PREFIX)
     try:
-        sim.load()
-    except SceneError as exc:
-        raise SettingsError(f"parameter 'sim_scene': {exc}") from exc
-    except ValueError as exc:
-        raise SettingsError(f"parameter 'sim_gripper': {exc}") from exc
-    return DriverSettings(hardware, sim)
+        boards = {name: plugin.settings(values) for name, plugin in sorted(plugins.items())}
+    except PortSettingsError as exc:
+        raise SettingsError(str(exc)) from exc
+    return DriverSettings(hardware, boards)
 
 
-def transports_for(settings: DriverSettings) -> TransportFactory:
-    """Serial ports, with port 'sim' routed to simulated boards in this process and 'emulated'
-    to the reference firmware on an emulated MCU (octogripper_ros.emulated)."""
+def transports_for(settings: DriverSettings, registry: PortRegistry = PORTS) -> TransportFactory:
+    """Serial ports, with each port a board plug-in serves routed to the boards it starts."""
     serial_ports = SerialPorts(settings.hardware.link.baud)
-    if settings.sim is None:
+    if not settings.boards:
         return serial_ports
-    routes: dict[str, TransportFactory] = {SIM_PORT: SimBoards(settings.sim, serial_ports.baud)}
-    emulated = EmulatedBoards(settings.sim, serial_ports.baud)  # 'emulated', '...-proportional'
-    routes.update(dict.fromkeys(EMULATED_PORTS, emulated))
+    routes: dict[str, TransportFactory] = {}
+    for name, board_settings in settings.boards.items():
+        plugin = registry.plugin(name)
+        factory = plugin.factory(board_settings, serial_ports.baud)
+        routes.update(dict.fromkeys(plugin.ports, factory))
     return PortRouter(routes, serial_ports)

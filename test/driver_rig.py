@@ -8,7 +8,7 @@ from contextlib import contextmanager
 from diagnostic_msgs.msg import DiagnosticStatus
 from lifecycle_helpers import RosoutLog, change_state, set_parameter
 from rclpy.node import Node
-from ros_helpers import RIG_LINK, call, hardware_of, overrides, ros_context, spinning
+from ros_helpers import RIG_LINK, call, hardware_of, overrides, ros_context, sim_boards, spinning
 from std_srvs.srv import Trigger
 from test_driver_node import Probe
 from visualization_msgs.msg import Marker
@@ -31,7 +31,7 @@ class Rig:
 
     @property
     def board(self):
-        return self.driver.sim_boards[0].board
+        return sim_boards(self.driver)[0].board
 
     def transition(self, name: str) -> bool:
         return change_state(self.user, DRIVER, name)

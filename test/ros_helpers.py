@@ -14,6 +14,8 @@ from rclpy.node import Node
 from rclpy.parameter import Parameter
 
 from octogripper_ros.nodes.common import make_executor
+from octogripper_ros.sim.factory import sim_runners
+from octogripper_ros.sim.pty_runner import PtyBoardRunner
 
 if TYPE_CHECKING:
     from octogripper_ros.hardware import GripperHardware
@@ -70,6 +72,11 @@ def call(node: Node, srv_type: Any, name: str, request: Any, timeout: float = 5.
         raise AssertionError(f"service {name} did not answer within {timeout} s")
     node.destroy_client(client)
     return future.result()
+
+
+def sim_boards(driver: DriverNode) -> list[PtyBoardRunner]:
+    """The simulated boards the driver started on port 'sim' (none while unconfigured)."""
+    return sim_runners(driver.hardware.transports if driver.hardware is not None else None)
 
 
 def hardware_of(driver: DriverNode) -> GripperHardware:

@@ -12,7 +12,7 @@ from action_client import GripperClient
 from helpers import wait_until
 from rclpy.node import Node
 from rclpy.qos import DurabilityPolicy, QoSProfile
-from ros_helpers import RIG_LINK, call, hardware_of, overrides, ros_context, spinning
+from ros_helpers import RIG_LINK, call, hardware_of, overrides, ros_context, sim_boards, spinning
 from std_msgs.msg import String
 from std_srvs.srv import Trigger
 
@@ -73,7 +73,7 @@ class Graph:
 
     @property
     def board(self):
-        return self.driver.sim_boards[0].board
+        return sim_boards(self.driver)[0].board
 
     def phase(self) -> str:
         with self.lock:

@@ -9,6 +9,7 @@ import pytest
 from helpers import known
 from hypothesis import given, settings
 from hypothesis import strategies as st
+from synthetic_vacuum import noise_trace, vacuum_trace
 
 from octogripper_ros.task.contact import (
     ContactConfig,
@@ -19,7 +20,6 @@ from octogripper_ros.task.contact import (
 )
 from octogripper_ros.task.contact_evidence import EvidenceRun
 from octogripper_ros.task.params import ConfigError
-from octogripper_ros.task.synthetic import noise_trace, vacuum_trace
 
 SEALED, LOST, READY = ContactEventKind.SEALED, ContactEventKind.LOST, ContactEventKind.READY
 

@@ -14,7 +14,7 @@ from typing import Any
 import pytest
 from helpers import wait_until
 from rclpy.node import Node
-from ros_helpers import hardware_of, overrides, ros_context, spinning
+from ros_helpers import hardware_of, overrides, ros_context, sim_boards, spinning
 from std_msgs.msg import Float64
 from std_srvs.srv import SetBool, Trigger
 from test_driver_node import Probe
@@ -77,7 +77,7 @@ def test_while_a_service_waits_on_a_frozen_board_the_driver_goes_on(apart) -> No
     stack, probe = apart
     # The figure: ack_timeout_s 2, retries 4 kept every callback waiting ~10 s.
     driver = start_driver(stack, vacuum_port="sim", ack_timeout_s=2.0, retries=1)
-    regulator, generator = driver.sim_boards
+    regulator, generator = sim_boards(driver)
     wire_log: list[tuple[float, bytes]] = []
     generator.wire_log = wire_log
     generator.board.faults_injected.frozen = True

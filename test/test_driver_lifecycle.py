@@ -15,7 +15,7 @@ from driver_rig import DRIVER, Rig, driver_rig, values
 from helpers import checkout_env, sim_runner, wait_until
 from lifecycle_helpers import RosoutLog, change_state, get_state
 from rclpy.node import Node
-from ros_helpers import call, hardware_of, overrides, ros_context, spinning
+from ros_helpers import call, hardware_of, overrides, ros_context, sim_boards, spinning
 from std_msgs.msg import Float64
 from std_srvs.srv import SetBool
 from test_driver_node import Probe
@@ -126,7 +126,7 @@ def test_live_parameters_apply_at_once_and_unsafe_changes_are_refused(rig: Rig) 
 def test_a_failed_vent_on_deactivate_is_an_error_that_closes_the_port(rig: Rig) -> None:
     rig.probe.setpoint.publish(Float64(data=60_000.0))
     wait_until(lambda: rig.board.inflation_setpoint_kpa == pytest.approx(60.0), 3.0, "60 kPa")
-    rig.driver.sim_boards[0].cut_link()
+    sim_boards(rig.driver)[0].cut_link()
     wait_until(lambda: not hardware_of(rig.driver).connected, 3.0, "the link lost")
     assert not rig.transition("deactivate")  # ERROR -> on_error -> unconfigured
     assert get_state(rig.user, DRIVER) == "unconfigured"

@@ -8,7 +8,7 @@ import pytest
 from diagnostic_msgs.msg import DiagnosticStatus
 from driver_rig import Rig, driver_rig, values
 from helpers import wait_until
-from ros_helpers import hardware_of
+from ros_helpers import hardware_of, sim_boards
 from std_msgs.msg import Float64
 
 pytestmark = pytest.mark.ros
@@ -66,7 +66,7 @@ def test_a_stopped_stream_is_stale_and_ok_again_once_it_flows(rig: Rig) -> None:
 
 
 def test_a_pulled_cable_is_logged_once_and_the_headline_names_the_cause(rig: Rig) -> None:
-    runner = rig.driver.sim_boards[0]
+    runner = sim_boards(rig.driver)[0]
     runner.cut_link()
     wait_until(
         lambda: (

@@ -11,7 +11,7 @@ from diagnostic_msgs.msg import DiagnosticArray, DiagnosticStatus
 from helpers import wait_until
 from rclpy.node import Node
 from rclpy.qos import qos_profile_sensor_data
-from ros_helpers import RIG_LINK, call, hardware_of, overrides, ros_context, spinning
+from ros_helpers import RIG_LINK, call, hardware_of, overrides, ros_context, sim_boards, spinning
 from sensor_msgs.msg import FluidPressure
 from std_msgs.msg import Float64
 from std_srvs.srv import SetBool, Trigger
@@ -91,7 +91,7 @@ def test_pressures_arrive_at_the_configured_rate_in_pascals(driver_and_probe) ->
     driver, probe = driver_and_probe
     client = hardware_of(driver).unique_clients[0]
     # The board streams at the configured rate; every frame it sends reaches the topics.
-    assert driver.sim_boards[0].board.publish_rate_hz == 200.0
+    assert sim_boards(driver)[0].board.publish_rate_hz == 200.0
     wait_until(lambda: len(probe.vacuum) > 20, 5.0, "first pressures")
     frames_before, received_before = client.stats.telemetry_frames, len(probe.vacuum)
     wait_until(lambda: client.stats.telemetry_frames - frames_before >= 200, 10.0, "200 frames")
@@ -123,7 +123,7 @@ def test_set_vacuum_true_pulls_the_reading_below_ambient(driver_and_probe) -> No
 
 def test_out_of_envelope_setpoint_is_refused_and_never_reaches_the_board(driver_and_probe) -> None:
     driver, probe = driver_and_probe
-    board = driver.sim_boards[0].board
+    board = sim_boards(driver)[0].board
     seen = len(probe.diagnostics)
     probe.setpoint.publish(Float64(data=270_000.0))  # 270 kPa > max_inflation 250 kPa
     wait_until(lambda: hardware_of(driver).refused_setpoints == 1, 3.0, "refusal")
@@ -145,7 +145,7 @@ def test_out_of_envelope_setpoint_is_refused_and_never_reaches_the_board(driver_
 
 def test_ramp_limits_the_setpoint_the_board_receives(driver_and_probe) -> None:
     driver, probe = driver_and_probe
-    board = driver.sim_boards[0].board
+    board = sim_boards(driver)[0].board
     probe.setpoint.publish(Float64(data=250_000.0))
     wait_until(lambda: board.inflation_setpoint_kpa > 0.0, 3.0, "first ramp step")
     assert board.inflation_setpoint_kpa < 200.0  # 2000 kPa/s at 50 Hz: steps, not a jump
@@ -174,7 +174,7 @@ def test_vent_brings_both_lines_to_ambient(driver_and_probe) -> None:
 
 def test_cut_link_shows_on_diagnostics_and_recovers(driver_and_probe) -> None:
     driver, probe = driver_and_probe
-    runner = driver.sim_boards[0]
+    runner = sim_boards(driver)[0]
     probe.setpoint.publish(Float64(data=80_000.0))
     wait_until(lambda: runner.board.inflation_setpoint_kpa > 70.0, 3.0, "setpoint applied")
     runner.cut_link()
@@ -218,8 +218,8 @@ def test_regulator_and_vacuum_generator_on_separate_ports() -> None:
             with spinning(context, driver, probe.node):
                 hw = hardware_of(driver)
                 assert hw.wait_connected(5.0)
-                assert len(hw.unique_clients) == 2 and len(driver.sim_boards) == 2
-                inf_board, vac_board = (r.board for r in driver.sim_boards)
+                assert len(hw.unique_clients) == 2 and len(sim_boards(driver)) == 2
+                inf_board, vac_board = (r.board for r in sim_boards(driver))
                 assert inf_board.config.lines == {"INF"} and vac_board.config.lines == {"VAC"}
                 assert call(probe.node, SetBool, "set_vacuum", SetBool.Request(data=True)).success
                 assert vac_board.vacuum_setpoint_kpa == -80.0
@@ -257,8 +257,8 @@ def test_two_namespaced_grippers_do_not_see_each_other() -> None:
                     "left vacuum",
                 )
                 assert left_probe.vacuum[-1].header.frame_id == "left/octogripper"  # its own
-                assert right.sim_boards[0].board.vacuum_setpoint_kpa == 0.0
-                right.sim_boards[0].cut_link()
+                assert sim_boards(right)[0].board.vacuum_setpoint_kpa == 0.0
+                sim_boards(right)[0].cut_link()
                 wait_until(
                     lambda: left_probe.latest_status("link") is not None,
                     3.0,
@@ -324,7 +324,7 @@ def test_arm_shape_marker_bends_as_the_arm_is_inflated(driver_and_probe) -> None
 
 def test_clear_faults_says_what_the_board_had_latched(driver_and_probe) -> None:
     driver, probe = driver_and_probe
-    board = driver.sim_boards[0].board
+    board = sim_boards(driver)[0].board
     board.faults |= Fault.DWELL
     wait_until(
         lambda: (
@@ -342,7 +342,7 @@ def test_clear_faults_says_what_the_board_had_latched(driver_and_probe) -> None:
 
 def test_a_watchdog_trip_on_the_board_voids_the_hosts_setpoints(driver_and_probe) -> None:
     driver, probe = driver_and_probe
-    board = driver.sim_boards[0].board
+    board = sim_boards(driver)[0].board
     probe.setpoint.publish(Float64(data=120_000.0))
     wait_until(lambda: board.inflation_setpoint_kpa == pytest.approx(120.0), 3.0, "120 kPa")
     # As if the host had gone quiet past the watchdog: the board vents and latches WATCHDOG.

@@ -21,7 +21,7 @@ def driver() -> Iterator[tuple[GripperHardware, EmulatedBoards, list[str]]]:
     settings = driver_settings({"port": "emulated", "sim_scene": "empty", "sim_seed": 3})
     transports = transports_for(settings)
     assert isinstance(transports, PortRouter)
-    boards = transports.find(EmulatedBoards)
+    boards = transports.factory_for("emulated")
     assert isinstance(boards, EmulatedBoards)
     events: list[str] = []
     hw = GripperHardware(settings.hardware, transports, on_event=lambda _s, m: events.append(m))

@@ -49,7 +49,7 @@ def test_every_default_in_driver_yaml_equals_the_declared_default() -> None:
 
 def test_the_declared_defaults_are_the_settings_defaults() -> None:
     settings = driver_settings(DEFAULTS)
-    assert settings == DriverSettings(HardwareSettings(), SimSettings())
+    assert settings == DriverSettings(HardwareSettings(), {"sim": SimSettings()})
 
 
 def other_value(spec: Param) -> Any:
@@ -80,8 +80,9 @@ def test_node_only_parameters_are_declared() -> None:
 
 
 def readings(settings: DriverSettings, n: int = 20) -> list[float]:
-    assert settings.sim is not None
-    world = settings.sim.world()
+    sim = settings.boards["sim"]
+    assert isinstance(sim, SimSettings)
+    world = sim.world()
     return [world.read_vacuum_kpa() for _ in range(n)]
 
 
@@ -93,8 +94,9 @@ def test_sim_seed_makes_the_simulated_noise_repeatable() -> None:
 
 
 def held_pressure(settings: DriverSettings) -> float:
-    assert settings.sim is not None
-    host = Host(SimBoard(settings.sim.world()))
+    sim = settings.boards["sim"]
+    assert isinstance(sim, SimSettings)
+    host = Host(SimBoard(sim.world()))
     host.send("INF", "100.0")
     host.run(1.0)
     return host.board.world.inflation.pressure_kpa

@@ -12,7 +12,7 @@ from action_client import STATUS
 from control_msgs.action import GripperCommand
 from diagnostic_msgs.msg import DiagnosticArray
 from helpers import wait_until
-from ros_helpers import hardware_of
+from ros_helpers import hardware_of, sim_boards
 from task_graph import Graph, assert_safe, fast_profile, graph, scene_file
 
 from octogripper_ros.hardware import Line
@@ -209,7 +209,7 @@ def test_link_cut_mid_goal_aborts_with_the_reason(tmp_path: Path) -> None:
         # Cut once the vacuum is building (its command answered), not during the call itself:
         # a call the cut interrupts fails as a driver fault, a different (also tested) reason.
         wait_until(lambda: vacuum_seen_by_driver(g) < -20.0, 5.0, "vacuum building")
-        g.driver.sim_boards[0].cut_link()
+        sim_boards(g.driver)[0].cut_link()
         outcome = client.outcome(handle, timeout=10.0)
         assert outcome.status == "aborted" and not outcome.result.reached_goal
         wait_until(lambda: diagnostics.get("last_reason") == "link_lost", 3.0, "reason")

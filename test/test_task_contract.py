@@ -10,7 +10,7 @@ from diagnostic_msgs.msg import DiagnosticStatus
 from helpers import wait_until
 from rclpy.node import Node
 from rclpy.qos import DurabilityPolicy, QoSProfile
-from ros_helpers import call, hardware_of, overrides, ros_context, spinning
+from ros_helpers import call, hardware_of, overrides, ros_context, sim_boards, spinning
 from std_msgs.msg import String
 from std_srvs.srv import Trigger
 from task_graph import fast_profile, scene_file
@@ -55,7 +55,7 @@ def test_a_renamed_driver_still_has_its_faults_handled(tmp_path: Path, trouble: 
                 assert driver_state.read(states[-1])["link"] == "connected"
                 assert call(user, Trigger, "start_task", Trigger.Request()).success
                 wait_until(lambda: phases[-1:] == ["transport"], 15.0, "transport")
-                board = driver.sim_boards[0]
+                board = sim_boards(driver)[0]
                 if trouble == "link_cut":
                     board.cut_link()
                 else:

@@ -14,7 +14,7 @@ from diagnostic_msgs.msg import DiagnosticStatus
 from helpers import wait_until
 from lifecycle_helpers import RosoutLog, change_state
 from rclpy.node import Node
-from ros_helpers import call, hardware_of, overrides, ros_context, spinning
+from ros_helpers import call, hardware_of, overrides, ros_context, sim_boards, spinning
 from std_srvs.srv import Trigger
 from task_graph import fast_profile, scene_file
 
@@ -124,7 +124,7 @@ def test_a_pulled_cable_is_told_once_and_its_return_once(tmp_path: Path) -> None
     with rig(tmp_path) as r:
         assert hardware_of(r.driver).wait_connected(5.0)
         wait_until(lambda: not r.task.not_ready(), 5.0, "the task ready")
-        board = r.driver.sim_boards[0]
+        board = sim_boards(r.driver)[0]
         board.cut_link()
         r.wait_states(4)  # the driver retrying at 10 Hz, its state at 1 Hz
         assert r.states[-1]["link"] != "connected"

@@ -7,7 +7,7 @@ from pathlib import Path
 import pytest
 from helpers import wait_until
 from rclpy.node import Node
-from ros_helpers import RIG_WATCHDOG_MS, overrides, ros_context
+from ros_helpers import RIG_WATCHDOG_MS, overrides, ros_context, sim_boards
 from sensor_msgs.msg import Joy
 from std_srvs.srv import Trigger
 from task_graph import assert_safe, fast_profile, graph, scene_file
@@ -81,7 +81,7 @@ def test_link_cut_mid_task_aborts_safe_with_the_reason(tmp_path: Path) -> None:
     ) as g:
         assert g.trigger("start_task").success
         g.wait_phase("transport", 15.0)
-        g.driver.sim_boards[0].cut_link()
+        sim_boards(g.driver)[0].cut_link()
         g.wait_phase("fault", 5.0)
         finished = g.task.core.machine.last_finished
         assert finished is not None and finished.reason == "link_lost"

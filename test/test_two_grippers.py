@@ -9,7 +9,7 @@ import pytest
 from helpers import wait_until
 from rclpy.node import Node
 from rclpy.qos import DurabilityPolicy, QoSProfile
-from ros_helpers import RIG_LINK, call, hardware_of, overrides, ros_context, spinning
+from ros_helpers import RIG_LINK, call, hardware_of, overrides, ros_context, sim_boards, spinning
 from std_msgs.msg import String
 from std_srvs.srv import Trigger
 from task_graph import fast_profile, scene_file
@@ -58,7 +58,7 @@ def test_link_cut_on_the_right_leaves_the_left_task_to_finish(tmp_path: Path) ->
                     response = call(user, Trigger, f"/{side}/start_task", Trigger.Request())
                     assert response.success, response.message
                 wait_until(lambda: phases["right"][-1:] == ["transport"], 15.0, "right transport")
-                nodes["right"][0].sim_boards[0].cut_link()
+                sim_boards(nodes["right"][0])[0].cut_link()
                 wait_until(lambda: phases["right"][-1:] == ["fault"], 5.0, "right fault")
                 finished = nodes["right"][1].core.machine.last_finished
                 assert finished is not None and finished.reason == "link_lost"

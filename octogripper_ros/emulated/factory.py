@@ -7,8 +7,9 @@ its pty like any serial port. `emulated-proportional` runs the proportional-valv
 
 from __future__ import annotations
 
-from ..link import SerialTransport, Transport
-from ..sim.factory import SimSettings
+from ..link import SerialTransport, Transport, TransportFactory
+from ..link.ports import BoardPlugin
+from ..sim.factory import SimSettings, sim_settings_from
 from .runner import EmulatedBoard
 
 EMULATED_PORTS = {"emulated": "valves", "emulated-proportional": "proportional"}
@@ -41,3 +42,12 @@ class EmulatedBoards:
         for board in self.boards:
             board.stop()
         self.boards.clear()
+
+
+def _factory(settings: object, baud: int) -> TransportFactory:
+    assert isinstance(settings, SimSettings)
+    return EmulatedBoards(settings, baud)
+
+
+# The emulated firmware runs on the simulated rig the driver's `sim_*` parameters describe.
+BOARD_PLUGIN = BoardPlugin("emulated", frozenset(EMULATED_PORTS), sim_settings_from, _factory)

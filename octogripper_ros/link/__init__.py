@@ -7,6 +7,8 @@ Layers, each a module named by its job (docs/PROTOCOL.md describes the wire):
     engine     LinkEngine: the host side of the protocol as a state machine without I/O
     client     LinkClient: a LinkEngine and a Transport on one I/O thread; callers get Futures
     transport  Transport and TransportFactory; serial ports; PortRouter
+    ports      the registry that maps port names ('sim', 'emulated') to boards a process
+               starts itself, brought by plug-ins (entry points): the link knows no board
     errors, settings, status   the words the layers share
 
 The names below are the package's public surface; the rest is internal to it.

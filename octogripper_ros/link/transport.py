@@ -3,8 +3,8 @@
 `SerialTransport` opens a serial device with pyserial (exclusive, raw) and waits for input with
 select() on the port and a wake-up pipe, so a request from another thread interrupts a wait at
 once. `SerialPorts` is the transport factory for real boards: a port name is a device path.
-Other factories (the simulated board, an emulated MCU) hand out transports the same way; the
-driver's hardware layer only ever sees this interface.
+Other factories (the boards a plug-in starts, link/ports.py) hand out transports the same way;
+the driver's hardware layer only ever sees this interface.
 """
 
 from __future__ import annotations
@@ -203,22 +203,20 @@ class SerialPorts:
 
 
 class PortRouter:
-    """Picks a factory by port name ('sim' -> the simulated board), the rest to `default`."""
+    """Picks a factory by port name (a board plug-in's ports, link/ports.py), the rest to
+    `default`."""
 
     def __init__(self, routes: dict[str, TransportFactory], default: TransportFactory) -> None:
         self.routes = routes
         self.default = default
 
+    def factory_for(self, port: str) -> TransportFactory:
+        """The factory that serves `port`."""
+        return self.routes.get(port, self.default)
+
     def transport(self, port: str, lines: frozenset[str]) -> Transport:
-        return self.routes.get(port, self.default).transport(port, lines)
+        return self.factory_for(port).transport(port, lines)
 
     def close(self) -> None:
         for factory in [*self.routes.values(), self.default]:
             factory.close()
-
-    def find(self, kind: type) -> object | None:
-        """The routed factory of this type, if any (a test's way to reach its boards)."""
-        for factory in self.routes.values():
-            if isinstance(factory, kind):
-                return factory
-        return None

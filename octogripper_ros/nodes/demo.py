@@ -25,6 +25,7 @@ from std_srvs.srv import Trigger
 
 from .. import plot
 from ..description import urdf_xml
+from ..sim.factory import sim_runners
 from ..sim.scene import SceneError, load_scene
 from ..task import ProfileError
 from ..timeline import plot_timeline
@@ -157,7 +158,8 @@ def run(operator: Operator, driver: DriverNode, args: argparse.Namespace) -> int
         time.sleep(0.05)
     result = answer.result()
     print(f"start_task -> success={result.success} '{result.message}'")
-    hw, boards = driver.hardware, driver.sim_boards
+    hw = driver.hardware
+    boards = sim_runners(hw.transports if hw else None)
     cap = hw.envelope.max_inflation_kpa if hw else float("nan")
     if boards:  # the simulated board knows its true pressure
         peak = boards[0].board.max_inflation_seen_kpa

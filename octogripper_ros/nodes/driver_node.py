@@ -42,11 +42,9 @@ from std_msgs.msg import Float64
 
 from ..driver_settings import transports_for
 from ..hardware import GripperHardware
-from ..link import LinkError, LinkLost, LinkState, PortRouter
+from ..link import LinkError, LinkLost, LinkState
 from ..reporting import CauseLog, LogLine
 from ..safety import EnvelopeError
-from ..sim.factory import SimBoards
-from ..sim.pty_runner import PtyBoardRunner
 from .common import (
     ParameterError,
     check_no_unknown_parameters,
@@ -280,13 +278,6 @@ class DriverNode(LifecycleNode):
         machine = getattr(self, "_state_machine", None)
         if machine is not None:
             machine.destroy_when_not_in_use()
-
-    @property
-    def sim_boards(self) -> list[PtyBoardRunner]:
-        """The simulated boards this driver started (port 'sim'), for tests and demos."""
-        transports = self.hardware.transports if self.hardware is not None else None
-        sims = transports.find(SimBoards) if isinstance(transports, PortRouter) else None
-        return sims.runners if isinstance(sims, SimBoards) else []
 
     def halt(self, why: str) -> None:
         """From a signal's thread, before the executor gets to end(): stop commanding and put

@@ -7,9 +7,10 @@ import os
 import re
 from typing import Any
 
-from ..driver_settings import SIMULATED_PORTS, DriverSettings, SettingsError, driver_settings
+from ..driver_settings import DriverSettings, SettingsError, driver_settings
 from ..hardware import HardwareSettings
 from ..link import LinkSettings, describe_open_error, not_a_serial_port, present_ports
+from ..link.ports import PORTS
 from ..safety import HARD_CAP_INFLATION_KPA, SafetyEnvelope
 from ..sim.factory import SimSettings
 from ..sim.grippers import FILL_TIME_S
@@ -234,7 +235,7 @@ def settings_from(v: dict[str, Any]) -> DriverSettings:
 def port_problem(port: str) -> str:
     """Why `port` cannot be opened ('' if it can be tried), found without opening it: opening a
     serial port resets many boards, and the link opens it for real right after."""
-    if not port or port in SIMULATED_PORTS:
+    if not port or PORTS.serves(port):  # a board the driver starts itself
         return ""
     if not os.path.exists(port):
         missing = FileNotFoundError(errno.ENOENT, "No such file")

@@ -1,19 +1,26 @@
 """The one way to build a simulated board: from `SimSettings` to a board behind a pty.
 
-Used by the driver (through `SimBoards`, the transport factory for port 'sim'), the standalone
+Used by the driver (through `SimBoards`, the transport factory for port 'sim', which
+`BOARD_PLUGIN` brings to the driver as the `octogripper_ros.boards` entry point), the standalone
 runner (`python -m octogripper_ros.sim`), sim_board_node, the tests and the benches.
 """
 
 from __future__ import annotations
 
-from dataclasses import dataclass
+from collections.abc import Mapping
+from dataclasses import dataclass, fields
+from typing import Any
 
-from ..link import SerialTransport, Transport
+from ..link import PortRouter, SerialTransport, Transport, TransportFactory
+from ..link.ports import BoardPlugin, PortSettingsError
 from .board import BoardConfig, SimBoard
 from .grippers import gripper_params
 from .pty_runner import PtyBoardRunner
-from .scene import Scene, load_scene
+from .scene import Scene, SceneError, load_scene
 from .world import GripperParams, SensorParams, SimWorld
+
+SIM_PORT = "sim"
+SIM_PREFIX = "sim_"  # of the driver's parameters that set SimSettings' fields
 
 BOTH_LINES = frozenset({"INF", "VAC"})
 LINE_CHOICES = {"INF+VAC": BOTH_LINES, "INF": frozenset({"INF"}), "VAC": frozenset({"VAC"})}
@@ -97,3 +104,36 @@ class SimBoards:
     def close(self) -> None:
         for runner in self.runners:
             runner.stop()
+
+
+def sim_settings_from(values: Mapping[str, Any]) -> SimSettings:
+    """SimSettings from the driver's `sim_*` parameters (those not given keep their defaults),
+    checked: PortSettingsError names the parameter whose scene or gripper does not exist."""
+    names = (f.name for f in fields(SimSettings))
+    settings = SimSettings(**{n: values[SIM_PREFIX + n] for n in names if SIM_PREFIX + n in values})
+    try:
+        settings.load()
+    except SceneError as exc:
+        raise PortSettingsError(f"parameter 'sim_scene': {exc}") from exc
+    except ValueError as exc:
+        raise PortSettingsError(f"parameter 'sim_gripper': {exc}") from exc
+    return settings
+
+
+def _factory(settings: object, baud: int) -> TransportFactory:
+    assert isinstance(settings, SimSettings)
+    return SimBoards(settings, baud)
+
+
+# Port 'sim' names a simulated board this process starts; naming it twice (regulator and vacuum
+# generator) gives two boards on one world.
+BOARD_PLUGIN = BoardPlugin(
+    "sim", frozenset({SIM_PORT}), sim_settings_from, _factory, shared_ports=frozenset({SIM_PORT})
+)
+
+
+def sim_runners(transports: TransportFactory | None) -> list[PtyBoardRunner]:
+    """The simulated boards a driver's transports started on port 'sim' (for tests, demos)."""
+    if isinstance(transports, PortRouter):
+        transports = transports.factory_for(SIM_PORT)
+    return transports.runners if isinstance(transports, SimBoards) else []

@@ -1,0 +1,91 @@
+"""Port names that are not device paths: boards a process starts itself, brought by plug-ins.
+
+The link and the driver know no simulated or emulated board. A plug-in (`BoardPlugin`) names the
+ports it serves ('sim', 'emulated'), reads its own settings from the driver's parameters and
+builds the transport factory for those ports. Plug-ins come from the `octogripper_ros.boards`
+entry point group (setup.py registers the simulated board and the emulated firmware there), or
+from `PORTS.register(plugin)` at a program's edge; every other port name is a serial device.
+"""
+
+from __future__ import annotations
+
+import threading
+from collections.abc import Callable, Mapping
+from dataclasses import dataclass
+from importlib.metadata import entry_points
+from typing import Any
+
+from .transport import TransportFactory
+
+ENTRY_POINTS = "octogripper_ros.boards"
+
+
+class PortSettingsError(ValueError):
+    """A plug-in's parameter the driver cannot run with; the message names the parameter."""
+
+
+@dataclass(frozen=True)
+class BoardPlugin:
+    name: str  # the key of its settings in the driver's settings ('sim')
+    ports: frozenset[str]  # the port names it serves
+    # The driver's parameters -> its typed settings (PortSettingsError naming the culprit).
+    settings: Callable[[Mapping[str, Any]], object]
+    # Its settings and the baud rate -> the transports to its ports (boards start on demand).
+    factory: Callable[[object, int], TransportFactory]
+    # Ports that may name the regulator and the vacuum board at once (two boards, one rig).
+    shared_ports: frozenset[str] = frozenset()
+
+
+class PortRegistry:
+    """Which plug-in serves a port name; the entry points are read at the first question."""
+
+    def __init__(self, group: str | None = ENTRY_POINTS) -> None:
+        """`group`: the entry point group to load plug-ins from (None: only registered ones)."""
+        self._group = group
+        self._plugins: dict[str, BoardPlugin] = {}
+        self._lock = threading.Lock()
+        self._loaded = group is None
+
+    def register(self, plugin: BoardPlugin) -> None:
+        """Add a plug-in; ValueError if another one already serves one of its ports."""
+        with self._lock:
+            self._add(plugin)
+
+    def plugin(self, name: str) -> BoardPlugin:
+        """The plug-in of this name (KeyError if none)."""
+        return self._all()[name]
+
+    def plugin_for(self, port: str) -> BoardPlugin | None:
+        """The plug-in that serves `port`, None for a serial device."""
+        return next((p for p in self._all().values() if port in p.ports), None)
+
+    def serves(self, port: str) -> bool:
+        return self.plugin_for(port) is not None
+
+    def _all(self) -> dict[str, BoardPlugin]:
+        with self._lock:
+            if not self._loaded:
+                self._loaded = True
+                assert self._group is not None
+                for point in entry_points(group=self._group):
+                    plugin = point.load()
+                    if not isinstance(plugin, BoardPlugin):
+                        raise TypeError(f"entry point {point.value} is not a BoardPlugin")
+                    self._add(plugin)
+            return dict(self._plugins)
+
+    def _add(self, plugin: BoardPlugin) -> None:
+        if self._plugins.get(plugin.name) == plugin:
+            return  # the same plug-in twice (an entry point found on two paths)
+        if plugin.name in self._plugins:
+            raise ValueError(f"a board plug-in named '{plugin.name}' is registered already")
+        for other in self._plugins.values():
+            if taken := plugin.ports & other.ports:
+                raise ValueError(
+                    f"port {', '.join(sorted(taken))} of plug-in '{plugin.name}' is served by "
+                    f"'{other.name}' already"
+                )
+        self._plugins[plugin.name] = plugin
+
+
+PORTS = PortRegistry()  # the process's registry: the driver's ports resolve here

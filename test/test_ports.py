@@ -1,0 +1,122 @@
+"""Port names resolve through a registry of board plug-ins: the driver's settings and the link
+know no simulated or emulated board, which plug in through entry points."""
+
+from __future__ import annotations
+
+import subprocess
+import sys
+from collections.abc import Mapping
+from typing import Any
+
+import pytest
+
+from octogripper_ros.driver_settings import SettingsError, driver_settings, transports_for
+from octogripper_ros.link import (
+    PortRouter,
+    SerialPorts,
+    SerialTransport,
+    Transport,
+    TransportFactory,
+)
+from octogripper_ros.link.ports import PORTS, BoardPlugin, PortRegistry, PortSettingsError
+
+
+class BenchBoards:
+    """A plug-in's factory: hands out transports to boards named 'bench'."""
+
+    def __init__(self, settings: object, baud: int) -> None:
+        self.settings, self.baud, self.closed = settings, baud, False
+
+    def transport(self, port: str, lines: frozenset[str]) -> Transport:
+        return SerialTransport(port, self.baud, device=lambda: None)
+
+    def close(self) -> None:
+        self.closed = True
+
+
+def bench_settings(values: Mapping[str, Any]) -> object:
+    if values.get("bench_fail"):
+        raise PortSettingsError("parameter 'bench_fail': asked to fail")
+    return ("bench", values.get("bench_rate", 1))
+
+
+def bench_factory(settings: object, baud: int) -> TransportFactory:
+    return BenchBoards(settings, baud)
+
+
+BENCH = BoardPlugin("bench", frozenset({"bench"}), bench_settings, bench_factory)
+
+
+def test_the_installed_plugins_serve_the_simulated_and_emulated_ports() -> None:
+    for port in ("sim", "emulated", "emulated-proportional"):
+        assert PORTS.serves(port), port
+    assert not PORTS.serves("/dev/ttyACM0")
+    assert PORTS.plugin("sim").ports == {"sim"}
+
+
+def test_without_plugins_every_port_is_a_serial_device() -> None:
+    bare = PortRegistry(group=None)
+    settings = driver_settings({"port": "sim"}, bare)
+    assert settings.boards == {}
+    assert isinstance(transports_for(settings, bare), SerialPorts)
+
+
+def test_a_registered_plugin_gets_its_port_its_settings_and_routes() -> None:
+    registry = PortRegistry(group=None)
+    registry.register(BENCH)
+    settings = driver_settings({"port": "bench", "bench_rate": 5}, registry)
+    assert settings.boards == {"bench": ("bench", 5)}
+    transports = transports_for(settings, registry)
+    assert isinstance(transports, PortRouter)
+    boards = transports.factory_for("bench")
+    assert isinstance(boards, BenchBoards) and boards.settings == ("bench", 5)
+    assert isinstance(transports.factory_for("/dev/ttyUSB0"), SerialPorts)
+    transports.close()
+    assert boards.closed
+
+
+def test_a_plugins_refusal_names_its_parameter() -> None:
+    registry = PortRegistry(group=None)
+    registry.register(BENCH)
+    with pytest.raises(SettingsError, match="parameter 'bench_fail': asked to fail"):
+        driver_settings({"port": "bench", "bench_fail": True}, registry)
+
+
+def test_one_port_for_both_lines_only_where_the_plugin_allows_it() -> None:
+    registry = PortRegistry(group=None)
+    registry.register(BENCH)
+    with pytest.raises(SettingsError, match="'vacuum_port' names the same port"):
+        driver_settings({"port": "bench", "vacuum_port": "bench"}, registry)
+    driver_settings({"port": "sim", "vacuum_port": "sim"})  # two simulated boards, one world
+    with pytest.raises(SettingsError, match="'vacuum_port' names the same port"):
+        driver_settings({"port": "emulated", "vacuum_port": "emulated"})
+
+
+def test_two_plugins_cannot_claim_one_port() -> None:
+    registry = PortRegistry(group=None)
+    registry.register(BENCH)
+    registry.register(BENCH)  # the same one again (found on two paths): no change
+    other = BoardPlugin("other", frozenset({"bench", "x"}), bench_settings, bench_factory)
+    with pytest.raises(ValueError, match="port bench of plug-in 'other' is served by 'bench'"):
+        registry.register(other)
+    assert not registry.serves("x")
+
+
+BOARDS = ("octogripper_ros.sim", "octogripper_ros.emulated")
+BOARD_MODULES = f"sorted(m for m in sys.modules if m.startswith({BOARDS!r}))"
+
+
+def imported_boards(code: str) -> str:
+    """The board modules a fresh interpreter holds after `code`."""
+    script = f"import sys\n{code}\nprint({BOARD_MODULES})"
+    return subprocess.run(
+        [sys.executable, "-c", script], capture_output=True, text=True, check=True
+    ).stdout.strip()
+
+
+def test_the_driver_logic_and_the_link_import_no_board() -> None:
+    modules = "octogripper_ros.driver_settings, octogripper_ros.hardware, octogripper_ros.link"
+    assert imported_boards(f"import {modules}") == "[]"
+    # The boards load as plug-ins when a port name is looked up, not before.
+    looked_up = imported_boards(f"import {modules}\noctogripper_ros.link.ports.PORTS.serves('sim')")
+    assert "octogripper_ros.sim.factory" in looked_up
