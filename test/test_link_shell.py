@@ -82,6 +82,14 @@ def test_a_future_its_caller_cancelled_is_left_cancelled() -> None:
     assert future.cancelled()
 
 
+def test_a_future_its_caller_completed_is_left_as_it_is_and_the_shell_goes_on() -> None:
+    future: Future[p.Frame] = Future()  # submit() hands callers the request's own future
+    mine = p.Frame(1, p.Kind.OK, (p.Kind.VENT,))
+    future.set_result(mine)
+    Resolve(future, error=LinkLost("gone")).apply()  # must not raise on the I/O thread
+    assert future.result(timeout=0) is mine
+
+
 def test_set_limits_reaches_the_engine_on_the_io_loop_and_the_next_handshake_sends_them() -> None:
     port = AnsweringPort()
     now = [0.0]

@@ -6,6 +6,7 @@ from __future__ import annotations
 import subprocess
 import sys
 from collections.abc import Mapping
+from pathlib import Path
 from typing import Any
 
 import pytest
@@ -90,6 +91,22 @@ def test_one_port_for_both_lines_only_where_the_plugin_allows_it() -> None:
     driver_settings({"port": "sim", "vacuum_port": "sim"})  # two simulated boards, one world
     with pytest.raises(SettingsError, match="'vacuum_port' names the same port"):
         driver_settings({"port": "emulated", "vacuum_port": "emulated"})
+
+
+def test_a_broken_entry_point_is_named_every_time_it_is_asked_for(tmp_path: Path) -> None:
+    """A plug-in installed beside this package whose module fails to import."""
+    dist = tmp_path / "broken_boards-1.0.dist-info"
+    dist.mkdir()
+    (dist / "METADATA").write_text("Metadata-Version: 2.1\nName: broken-boards\nVersion: 1.0\n")
+    (dist / "entry_points.txt").write_text("[octogripper_test.boards]\nbad = no_such_module:X\n")
+    sys.path.insert(0, str(tmp_path))
+    try:
+        registry = PortRegistry("octogripper_test.boards")
+        for _ in range(2):
+            with pytest.raises(ImportError, match=r"'bad = no_such_module:X'.*cannot be loaded"):
+                registry.serves("bad")
+    finally:
+        sys.path.remove(str(tmp_path))
 
 
 def test_two_plugins_cannot_claim_one_port() -> None:

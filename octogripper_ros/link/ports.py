@@ -65,13 +65,10 @@ class PortRegistry:
     def _all(self) -> dict[str, BoardPlugin]:
         with self._lock:
             if not self._loaded:
-                self._loaded = True
                 assert self._group is not None
                 for point in entry_points(group=self._group):
-                    plugin = point.load()
-                    if not isinstance(plugin, BoardPlugin):
-                        raise TypeError(f"entry point {point.value} is not a BoardPlugin")
-                    self._add(plugin)
+                    self._add(_load(point.name, point.value, point.load))
+                self._loaded = True  # only once all loaded: a broken one says so every time
             return dict(self._plugins)
 
     def _add(self, plugin: BoardPlugin) -> None:
@@ -86,6 +83,18 @@ class PortRegistry:
                     f"'{other.name}' already"
                 )
         self._plugins[plugin.name] = plugin
+
+
+def _load(name: str, value: str, load: Callable[[], object]) -> BoardPlugin:
+    """An entry point's plug-in, or an error naming the entry point and what went wrong."""
+    where = f"board plug-in entry point '{name} = {value}' ({ENTRY_POINTS})"
+    try:
+        plugin = load()
+    except Exception as exc:
+        raise ImportError(f"{where} cannot be loaded: {type(exc).__name__}: {exc}") from exc
+    if not isinstance(plugin, BoardPlugin):
+        raise TypeError(f"{where} is a {type(plugin).__name__}, not a BoardPlugin")
+    return plugin
 
 
 PORTS = PortRegistry()  # the process's registry: the driver's ports resolve here
