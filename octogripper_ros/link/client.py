@@ -155,7 +155,8 @@ class LinkClient:
 
     def set_limits(self, limits: BoardLimits) -> Future[p.Frame]:
         """New limits for the board: sent now (LIM) and used by every later handshake, also
-        while the link is down (the I/O thread hands them to the engine, ahead of the LIM)."""
+        while the link is down (the I/O thread hands them to the engine at its next turn,
+        ahead of the LIM)."""
         self._inbox.append(limits)
         self._wake()
         return self.submit(p.Kind.SET_LIMITS, *limits.to_fields())
@@ -215,7 +216,8 @@ class LinkClient:
             self._perform(engine.lost(f"link to {self.port} lost: {exc}", self.clock()))
             return
         if data:
-            self._take_inbox()  # what came while it waited: a handshake's answer meets new limits
+            # The inbox waits for the next turn: a VENT taken before this read's answer would
+            # overtake the request that answer completes, and that request would go out again.
             self._perform(engine.feed(data, self.clock()))
 
     def _perform(self, events: list[Event]) -> None:
