@@ -14,7 +14,7 @@ from __future__ import annotations
 
 from collections.abc import Iterable
 
-from . import protocol as p
+from .link import wire as p
 
 # Faults whose board action vents a line: whatever the host asked before is void.
 VENTING_FAULTS = p.Fault.WATCHDOG | p.Fault.OVERPRESSURE | p.Fault.DWELL

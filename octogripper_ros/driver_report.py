@@ -10,7 +10,7 @@ from __future__ import annotations
 
 from dataclasses import dataclass
 
-from . import protocol as p
+from .link import wire as p
 from .link import LinkState
 
 

@@ -32,22 +32,22 @@ from concurrent.futures import Future, wait
 from dataclasses import dataclass, field, replace
 from enum import StrEnum
 
-from . import protocol as p
 from .board_faults import BoardFaults, vented_by_itself
-from .device import DeviceClient
 from .driver_report import DriverState
 from .futures import failed, gather, then
 from .link import (
     BoardLimits,
-    DeviceError,
+    LinkClient,
+    LinkError,
     LinkLost,
     LinkSettings,
     LinkState,
     LinkStats,
     Superseded,
+    TransportFactory,
 )
+from .link import wire as p
 from .safety import DwellMonitor, EnvelopeError, RampLimiter, SafetyEnvelope
-from .transport import TransportFactory
 
 SETPOINT_RESEND_KPA = 0.1  # the wire resolution: smaller changes are not worth a frame
 
@@ -60,11 +60,11 @@ class Line(StrEnum):
 WIRE_LINE = {Line.INFLATION: "INF", Line.VACUUM: "VAC"}
 
 
-class FaultLatched(DeviceError):
+class FaultLatched(LinkError):
     """A command the board would refuse: it has a fault latched (clear_faults first)."""
 
 
-class NotCommanding(DeviceError):
+class NotCommanding(LinkError):
     """A command while the hardware is not commanding the board (the driver is not active)."""
 
 
@@ -151,7 +151,7 @@ class GripperHardware:
         self._dwell_trips = 0
         self._board_faults = BoardFaults()  # per port, as its telemetry last said
         self._stopping = False
-        self.clients: dict[Line, DeviceClient] = {}  # fixed once built
+        self.clients: dict[Line, LinkClient] = {}  # fixed once built
         self._commanding = False  # start_commanding() .. stop_commanding(): setpoints may go out
         self._build_links()
 
@@ -166,11 +166,11 @@ class GripperHardware:
         for line, port in ((Line.INFLATION, s.port), (Line.VACUUM, s.vacuum_port)):
             self.clients[line] = self._client(port, frozenset({WIRE_LINE[line]}))
 
-    def _client(self, port: str, lines: frozenset[str]) -> DeviceClient:
+    def _client(self, port: str, lines: frozenset[str]) -> LinkClient:
         transport = self.transports.transport(port, lines)
         name = transport.name
         self._board_faults.add(name)
-        return DeviceClient(
+        return LinkClient(
             transport,
             self.settings.link,
             self.settings.board_limits,
@@ -183,7 +183,7 @@ class GripperHardware:
     # --- lifecycle ---------------------------------------------------------------------------
 
     @property
-    def unique_clients(self) -> list[DeviceClient]:
+    def unique_clients(self) -> list[LinkClient]:
         return list({id(c): c for c in self.clients.values()}.values())
 
     def start(self) -> None:
@@ -284,12 +284,12 @@ class GripperHardware:
     # --- commands (validated; nothing outside the envelope is ever sent) --------------------
 
     def set_inflation_target(self, kpa: float) -> None:
-        """Accept a new inflation target or raise EnvelopeError/DeviceError, changing nothing."""
+        """Accept a new inflation target or raise EnvelopeError/LinkError, changing nothing."""
         self.envelope.check_inflation(kpa)  # a snapshot: it may only tighten meanwhile
         self._check_commanding(f"inflation setpoint {kpa!r} kPa")
         client = self.clients[Line.INFLATION]
         if client.state is not LinkState.CONNECTED:
-            raise DeviceError(f"inflation line is not connected: {self._link_text(Line.INFLATION)}")
+            raise LinkError(f"inflation line is not connected: {self._link_text(Line.INFLATION)}")
         if kpa > 0.0:  # zero is the safe direction: always allowed
             self._check_no_fault(Line.INFLATION, f"inflation setpoint {kpa!r} kPa")
         with self._lock:
@@ -308,7 +308,7 @@ class GripperHardware:
             self._check_commanding(f"vacuum {'on' if on else 'off'}")
             if on:
                 self._check_no_fault(Line.VACUUM, "vacuum on")
-        except DeviceError as exc:
+        except LinkError as exc:
             return failed(exc)
 
         def answered(value: float) -> str:

@@ -2,7 +2,7 @@
 
     python scripts/mutants.py [--max-children N]
 
-mutmut (requirements-mutants.txt) changes the code of octogripper_ros/safety.py, link_engine.py,
+mutmut (requirements-mutants.txt) changes the code of octogripper_ros/safety.py, link/engine.py,
 hardware.py and board_faults.py one small edit at a time (a comparison flipped, a constant
 changed, a call removed, ...) and runs the tests that cover the changed function against each
 mutant: a mutant the tests do not notice "survives". The run happens in a copy of the
@@ -26,7 +26,7 @@ ROOT = Path(__file__).resolve().parents[1]
 WORK = ROOT / "build" / "mutants"
 MUTATED = [
     "octogripper_ros/safety.py",
-    "octogripper_ros/link_engine.py",
+    "octogripper_ros/link/engine.py",
     "octogripper_ros/hardware.py",
     "octogripper_ros/board_faults.py",
 ]
@@ -37,6 +37,7 @@ TESTS = [
     "test/test_safety_property.py",
     "test/test_link_engine.py",
     "test/test_link_engine_requests.py",
+    "test/test_link_shell.py",
     "test/test_fuzz_device.py",
     "test/test_hardware.py",
     "test/test_hardware_ramp.py",

@@ -10,7 +10,7 @@ build: an answer to the current try, a late answer to an earlier try, a fresh or
 ...; or time passing until the current try times out; or a request), `mutation` whether a
 frame goes clean, with one bit flipped, or cut short, and `x`/`y` pick the details. The model
 (test/fuzz_model.py: docs/PROTOCOL.md sections 10 and 11, written out independently of
-link_engine.py) predicts what every clean frame and every poll must do, and how many rejections
+link/engine.py) predicts what every clean frame and every poll must do, and how many rejections
 every damaged frame must cost. After each operation `check()` demands the engine agree exactly:
 counters (frames, rejections, stale, telemetry, drops, timeouts, retries, completions, restarts,
 connects), the telemetry it handed on, what it wrote, which request completed with which frame
@@ -23,18 +23,23 @@ import itertools
 
 from fuzz_model import HALF, Expected, Pending, ProtocolModel, classify_flip
 
-from octogripper_ros import protocol as p
-from octogripper_ros.link import BoardLimits, LinkLost, LinkSettings, LinkState, RequestRefused
-from octogripper_ros.link_engine import (
+from octogripper_ros.link import (
+    BoardLimits,
     Close,
     Event,
     LinkEngine,
+    LinkLost,
+    LinkSettings,
+    LinkState,
     Open,
     Request,
+    RequestRefused,
+    Resolve,
     StateChanged,
     TelemetryReceived,
     Write,
 )
+from octogripper_ros.link import wire as p
 
 NAMES = (
     "request",  # issue a request if none is outstanding
@@ -68,6 +73,14 @@ SETTINGS = LinkSettings(ack_timeout_s=0.2, retries=2, heartbeat_period_s=0.02)
 BOTH = frozenset({"INF", "VAC"})
 
 Op = tuple[str, str, int, int, bytes]
+
+
+def carry_out(events: list[Event]) -> list[Event]:
+    """Complete the futures the events resolve, as the link's shell does; the events back."""
+    for event in events:
+        if isinstance(event, Resolve):
+            event.apply()
+    return events
 
 
 def frames_written(events: list[Event]) -> list[p.Frame]:
@@ -121,6 +134,8 @@ class ClientHarness:
                     self.delivered.append(tel)
                 case Close():
                     self.closes += 1
+                case Resolve():
+                    event.apply()  # as the link's shell does (carry_out)
                 case Write() | Open() | StateChanged():
                     pass
         self.wire += written
@@ -227,7 +242,7 @@ class ClientHarness:
         if stale:
             generation -= 1  # the connection before this one (0: before the first)
         request = Request(kind, REQUESTS[kind], generation=generation)
-        self.engine.submit(request)
+        self._run(self.engine.submit(request))
         written = self._run(self.engine.poll(self.now))
         if stale:
             self.expected.stale_requests += 1

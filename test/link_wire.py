@@ -4,18 +4,17 @@ from __future__ import annotations
 
 from fuzz_harness import board_answer, frames_written
 
-from octogripper_ros import protocol as p
 from octogripper_ros.link import (
     BoardLimits,
-    LinkSettings,
-    LinkState,
-)
-from octogripper_ros.link_engine import (
     Event,
     LinkEngine,
+    LinkSettings,
+    LinkState,
     Open,
     Request,
+    Resolve,
 )
+from octogripper_ros.link import wire as p
 
 SETTINGS = LinkSettings(ack_timeout_s=0.2, retries=2, reconnect_period_s=0.5, publish_rate_hz=50)
 LIMITS = BoardLimits(200.0, 900.0, 30.0, 400.0)
@@ -36,7 +35,11 @@ class Wire:
         self.events: list[Event] = []
 
     def run(self, events: list[Event]) -> list[p.Frame]:
+        """Carry out events as the link's shell does: complete futures, collect the frames."""
         self.events += events
+        for event in events:
+            if isinstance(event, Resolve):
+                event.apply()
         frames = frames_written(events)
         self.sent += frames
         return frames
@@ -63,5 +66,5 @@ class Wire:
         generation = self.engine.connected_generation
         assert generation is not None
         request = Request(kind, fields, generation=generation, urgent=urgent)
-        self.engine.submit(request)
+        self.run(self.engine.submit(request))
         return request

@@ -4,7 +4,7 @@ from __future__ import annotations
 
 import pytest
 
-from octogripper_ros import protocol as p
+from octogripper_ros.link import wire as p
 from octogripper_ros.board_faults import BoardFaults, vented_by_itself
 
 F = p.Fault

@@ -13,8 +13,7 @@ from helpers import wait_until
 from octogripper_ros.driver_settings import driver_settings, transports_for
 from octogripper_ros.emulated.factory import EmulatedBoards
 from octogripper_ros.hardware import GripperHardware, Line
-from octogripper_ros.link import LinkState
-from octogripper_ros.transport import PortRouter
+from octogripper_ros.link import LinkState, PortRouter
 
 
 @pytest.fixture
@@ -22,7 +21,7 @@ def driver() -> Iterator[tuple[GripperHardware, EmulatedBoards, list[str]]]:
     settings = driver_settings({"port": "emulated", "sim_scene": "empty", "sim_seed": 3})
     transports = transports_for(settings)
     assert isinstance(transports, PortRouter)
-    boards = transports.find(EmulatedBoards)
+    boards = transports.factory_for("emulated")
     assert isinstance(boards, EmulatedBoards)
     events: list[str] = []
     hw = GripperHardware(settings.hardware, transports, on_event=lambda _s, m: events.append(m))

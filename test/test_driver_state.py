@@ -10,7 +10,7 @@ from diagnostic_msgs.msg import DiagnosticStatus, KeyValue
 from hypothesis import given
 from hypothesis import strategies as st
 
-from octogripper_ros import protocol as p
+from octogripper_ros.link import wire as p
 from octogripper_ros.driver_report import NOT_CONFIGURED, DriverReport, DriverState
 from octogripper_ros.link import LinkState
 from octogripper_ros.nodes import driver_state

@@ -10,12 +10,18 @@ import pytest
 from sim_rig import Rig
 from test_safety_property import user_setpoint
 
-from octogripper_ros import protocol as p
 from octogripper_ros.hardware import FaultLatched, GripperHardware, HardwareSettings, Line
-from octogripper_ros.link import DeviceError, LinkLost, LinkSettings, LinkState, Superseded
+from octogripper_ros.link import (
+    LinkError,
+    LinkLost,
+    LinkSettings,
+    LinkState,
+    SerialPorts,
+    Superseded,
+)
+from octogripper_ros.link import wire as p
 from octogripper_ros.nodes.driver_diagnostics import link_values
 from octogripper_ros.safety import EnvelopeError, SafetyEnvelope
-from octogripper_ros.transport import SerialPorts
 
 
 def trip_watchdog(rig: Rig) -> None:
@@ -320,7 +326,7 @@ def test_link_changes_go_to_on_link_when_given_else_to_on_event() -> None:
         rig.plugged = False
         rig.wait(0.05)
         assert all(rig.hw.last_sample(line) is None for line in Line)  # none survives a loss
-        with pytest.raises(DeviceError, match=r"^inflation line is not connected: disconnected: "):
+        with pytest.raises(LinkError, match=r"^inflation line is not connected: disconnected: "):
             rig.hw.set_inflation_target(10.0)
         rig.plugged = True
         rig.wait(1.0)

@@ -7,9 +7,9 @@ from dataclasses import dataclass
 
 from diagnostic_msgs.msg import DiagnosticStatus, KeyValue
 
-from .. import protocol as p
 from ..hardware import GripperHardware, Line, LinkView
 from ..link import LinkState
+from ..link import wire as p
 from ..reporting import CauseLog
 
 OK, WARN, ERROR, STALE = (

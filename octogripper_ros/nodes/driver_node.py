@@ -42,12 +42,9 @@ from std_msgs.msg import Float64
 
 from ..driver_settings import transports_for
 from ..hardware import GripperHardware
-from ..link import DeviceError, LinkLost, LinkState
+from ..link import LinkError, LinkLost, LinkState
 from ..reporting import CauseLog, LogLine
 from ..safety import EnvelopeError
-from ..sim.factory import SimBoards
-from ..sim.pty_runner import PtyBoardRunner
-from ..transport import PortRouter
 from .common import (
     ParameterError,
     check_no_unknown_parameters,
@@ -286,13 +283,6 @@ class DriverNode(LifecycleNode):
         super().destroy_node()
         self._lifecycle.free()
 
-    @property
-    def sim_boards(self) -> list[PtyBoardRunner]:
-        """The simulated boards this driver started (port 'sim'), for tests and demos."""
-        transports = self.hardware.transports if self.hardware is not None else None
-        sims = transports.find(SimBoards) if isinstance(transports, PortRouter) else None
-        return sims.runners if isinstance(sims, SimBoards) else []
-
     def halt(self, why: str) -> None:
         """From a signal's thread, before the executor gets to end(): stop commanding and put
         a VENT on the wire now (both thread-safe), so a busy executor cannot delay it."""
@@ -375,7 +365,7 @@ class DriverNode(LifecycleNode):
             return
         try:
             hw.set_inflation_target(msg.data / 1000.0)
-        except (EnvelopeError, DeviceError) as exc:
+        except (EnvelopeError, LinkError) as exc:
             hw.refuse(f"{received}: {exc}")
             kind = type(exc).__name__
             self.log(

@@ -20,7 +20,7 @@ from std_srvs.srv import SetBool, Trigger
 
 from ..futures import then
 from ..hardware import GripperHardware
-from ..link import DeviceError
+from ..link import LinkError
 
 
 class ServedDriver(Protocol):
@@ -86,7 +86,7 @@ class DriverServices:
         try:
             response.message = await self._answer(action(hw))
             response.success = True
-        except DeviceError as exc:
+        except LinkError as exc:
             response.success, response.message = False, str(exc)
         return response
 

@@ -23,9 +23,9 @@ from __future__ import annotations
 from diagnostic_msgs.msg import DiagnosticStatus, KeyValue
 from rclpy.qos import DurabilityPolicy, QoSProfile, ReliabilityPolicy
 
-from .. import protocol as p
 from ..driver_report import DriverReport, DriverState
 from ..link import LinkState
+from ..link import wire as p
 
 TOPIC = "driver_state"
 QOS = QoSProfile(

@@ -1,10 +1,12 @@
-"""DeviceClient: one board's link = a LinkEngine (the protocol) + a Transport, on one thread.
+"""LinkClient: one board's link = a LinkEngine (the protocol) + a Transport, on one thread.
 
-The thread only moves bytes: it hands what it reads to the engine, writes what the engine
-says, opens and closes the port when told, and sleeps until the engine's next deadline or until
-a caller wakes it. Callers on any thread submit requests and get a Future back at once; nothing
-here ever blocks a caller on the wire. `step()` runs one iteration of that loop on the caller's
-thread with the caller's clock, for drivers that run in simulated time (tests, benches).
+The thread only moves bytes: it hands what it reads to the engine, carries out what the engine
+returns (writes, opens and closes the port, completes the callers' futures), and sleeps until
+the engine's next deadline or until a caller wakes it. Only that thread touches the engine:
+callers' requests and new limits reach it through an inbox. Callers on any thread submit
+requests and get a Future back at once; nothing here ever blocks a caller on the wire. `step()`
+runs one iteration of that loop on the caller's thread with the caller's clock, for drivers that
+run in simulated time (tests, benches).
 """
 
 from __future__ import annotations
@@ -16,28 +18,23 @@ from collections.abc import Callable
 from concurrent.futures import Future
 from errno import ENOENT
 
-from . import protocol as p
-from .futures import then
-from .link import (
-    BoardLimits,
-    DeviceError,
-    LinkLost,
-    LinkSettings,
-    LinkState,
-    LinkStats,
-    describe_open_error,
-)
-from .link_checks import parse_cleared
-from .link_engine import (
+from ..futures import then
+from . import wire as p
+from .checks import parse_cleared
+from .engine import (
     Close,
     Event,
     LinkEngine,
     Open,
     Request,
+    Resolve,
     StateChanged,
     TelemetryReceived,
     Write,
 )
+from .errors import LinkError, LinkLost, describe_open_error
+from .settings import BoardLimits, LinkSettings
+from .status import LinkState, LinkStats
 from .transport import Transport, TransportError, present_ports
 
 TelemetryCallback = Callable[[p.Telemetry, float], None]
@@ -46,7 +43,7 @@ Clock = Callable[[], float]
 MAX_SLEEP_S = 0.5  # the loop looks at its stop flag at least this often
 
 
-class DeviceClient:
+class LinkClient:
     def __init__(
         self,
         transport: Transport,
@@ -63,7 +60,8 @@ class DeviceClient:
         self.on_state = on_state
         self.clock = clock
         self.engine = LinkEngine(transport.name, settings, limits, required_lines, clock())
-        self._inbox: deque[Request] = deque()  # from callers' threads to the I/O thread
+        # From callers' threads to the I/O thread: requests, and limits for the engine to keep.
+        self._inbox: deque[Request | BoardLimits] = deque()
         self._wakeup = threading.Event()
         self._stop = threading.Event()
         self._connected = threading.Event()
@@ -122,8 +120,7 @@ class DeviceClient:
             # now (the VENT above).
             self._flush()
         self._perform(self.engine.shutdown("stopped", vent=vent))
-        while self._inbox:  # submitted as it stopped: fails now rather than never
-            self.engine.submit(self._inbox.popleft())
+        self._take_inbox()  # submitted as it stopped: fails now rather than never
 
     def wait_connected(self, timeout: float) -> bool:
         return self._connected.wait(timeout)
@@ -131,7 +128,7 @@ class DeviceClient:
     # --- requests (any thread; never blocking) ----------------------------------------------------
 
     def submit(self, kind: str, *fields: str, urgent: bool = False) -> Future[p.Frame]:
-        """Queue a request; the future completes with the answer frame or a DeviceError."""
+        """Queue a request; the future completes with the answer frame or a LinkError."""
         generation = self.engine.connected_generation
         request = Request(
             kind, tuple(fields), generation=-1 if generation is None else generation, urgent=urgent
@@ -157,8 +154,11 @@ class DeviceClient:
         return then(self.submit(p.Kind.SET_VACUUM, p.format_kpa(kpa)), _echoed)
 
     def set_limits(self, limits: BoardLimits) -> Future[p.Frame]:
-        """New limits for the board: sent now (LIM) and used by every later handshake."""
-        self.engine.limits = limits
+        """New limits for the board: sent now (LIM) and used by every later handshake, also
+        while the link is down (the I/O thread hands them to the engine at its next turn,
+        ahead of the LIM)."""
+        self._inbox.append(limits)
+        self._wake()
         return self.submit(p.Kind.SET_LIMITS, *limits.to_fields())
 
     def clear_faults(self) -> Future[p.Fault]:
@@ -180,9 +180,17 @@ class DeviceClient:
 
     def _flush(self) -> None:
         """Put what is queued on the wire now, reading nothing."""
-        while self._inbox:
-            self.engine.submit(self._inbox.popleft())
+        self._take_inbox()
         self._perform(self.engine.poll(self.clock()))
+
+    def _take_inbox(self) -> None:
+        """Hand the callers' requests and limits to the engine, in the order they came."""
+        while self._inbox:
+            item = self._inbox.popleft()
+            if isinstance(item, BoardLimits):
+                self.engine.set_limits(item)
+            else:
+                self._perform(self.engine.submit(item))
 
     def _wake(self) -> None:
         self._wakeup.set()
@@ -190,8 +198,7 @@ class DeviceClient:
 
     def _iterate(self, wait: bool) -> None:
         engine = self.engine
-        while self._inbox:
-            engine.submit(self._inbox.popleft())
+        self._take_inbox()
         now = self.clock()
         self._perform(engine.poll(now))
         timeout = 0.0
@@ -209,6 +216,8 @@ class DeviceClient:
             self._perform(engine.lost(f"link to {self.port} lost: {exc}", self.clock()))
             return
         if data:
+            # The inbox waits for the next turn: a VENT taken before this read's answer would
+            # overtake the request that answer completes, and that request would go out again.
             self._perform(engine.feed(data, self.clock()))
 
     def _perform(self, events: list[Event]) -> None:
@@ -240,6 +249,8 @@ class DeviceClient:
                     # Whoever waits for a connected link finds its listeners already told.
                     if state is LinkState.CONNECTED:
                         self._connected.set()
+                case Resolve() as resolve:
+                    resolve.apply()  # the caller's callbacks run here, on this thread
 
     def _call(self, what: str, callback: Callable[..., None], *args: object) -> None:
         """A listener's failure is counted, never the end of this thread: the thread carries
@@ -268,4 +279,4 @@ def _echoed(answer: p.Frame) -> float:
     try:
         return p.parse_number(answer.fields[1], f"{answer.fields[0]} echo")
     except (IndexError, p.ProtocolError) as exc:
-        raise DeviceError(f"malformed answer {answer}: {exc}") from exc
+        raise LinkError(f"malformed answer {answer}: {exc}") from exc
