@@ -10,8 +10,8 @@ from __future__ import annotations
 
 from dataclasses import dataclass
 
-from .link import wire as p
 from .link import LinkState
+from .link import wire as p
 
 
 @dataclass(frozen=True)

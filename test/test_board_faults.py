@@ -4,8 +4,8 @@ from __future__ import annotations
 
 import pytest
 
-from octogripper_ros.link import wire as p
 from octogripper_ros.board_faults import BoardFaults, vented_by_itself
+from octogripper_ros.link import wire as p
 
 F = p.Fault
 

@@ -10,9 +10,9 @@ from diagnostic_msgs.msg import DiagnosticStatus, KeyValue
 from hypothesis import given
 from hypothesis import strategies as st
 
-from octogripper_ros.link import wire as p
 from octogripper_ros.driver_report import NOT_CONFIGURED, DriverReport, DriverState
 from octogripper_ros.link import LinkState
+from octogripper_ros.link import wire as p
 from octogripper_ros.nodes import driver_state
 from octogripper_ros.nodes.driver_state import DriverStateError, read, write
 

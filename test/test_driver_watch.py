@@ -9,9 +9,9 @@ from hypothesis import given, settings
 from hypothesis import strategies as st
 from hypothesis_profiles import examples
 
-from octogripper_ros.link import wire as p
 from octogripper_ros.driver_report import NOT_CONFIGURED, DriverReport, DriverState
 from octogripper_ros.link import LinkState
+from octogripper_ros.link import wire as p
 from octogripper_ros.task.driver_watch import Cause, DriverWatch, Report
 from octogripper_ros.task.events import DriverFault, LinkLost, LinkRestored
 

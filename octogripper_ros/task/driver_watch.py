@@ -28,9 +28,9 @@ from __future__ import annotations
 from dataclasses import dataclass, field
 from enum import StrEnum
 
-from octogripper_ros.link import wire as p
 from octogripper_ros.driver_report import DriverReport
 from octogripper_ros.link import LinkState
+from octogripper_ros.link import wire as p
 from octogripper_ros.reporting import CauseLog, LogLine
 from octogripper_ros.task.events import DriverFault, LinkLost, LinkRestored
 
