@@ -94,7 +94,7 @@ def every_input(drive: Drive, state: str) -> tuple[int, float]:
     """Every parameter that applies at once, every service, a setpoint: the answers as the
     state says. Returns where the wire stood before, and when (for the board's readings)."""
     assert get_state(drive.user, DRIVER) == state
-    mark, started = drive.tap.mark(), time.monotonic()
+    mark, started = drive.tap.caught_up_mark(), time.monotonic()
     for spec in LIVE:
         new = fresh(spec, drive.driver.values[spec.name])
         assert set_parameter(drive.user, DRIVER, spec.name, new) == (True, ""), spec.name

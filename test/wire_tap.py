@@ -59,6 +59,8 @@ class WireTap:
         self._answers: list[p.Frame] = []  # the board's OK and ERR frames
         self._host: tuple[int, int] | None = None  # (master, slave) while plugged in
         self._stop = threading.Event()
+        self._idle = threading.Condition()
+        self._idle_passes = 0  # loop passes with nothing from the host to read
         self.plug()
         self._thread = threading.Thread(target=self._run, name="wire tap", daemon=True)
         self._thread.start()
@@ -74,6 +76,17 @@ class WireTap:
         """Where the next frame will be: `frames(mark)` is what came after this call."""
         with self._lock:
             return len(self._frames)
+
+    def caught_up_mark(self, timeout: float = 10.0) -> int:
+        """`mark()` once the tap has read everything the host wrote before this call: a loaded
+        machine can leave a frame written before a port closed unread in the pty, which would
+        count as sent after the mark. (Two passes of the tap's loop that found nothing to read
+        from the host.)"""
+        with self._idle:
+            target = self._idle_passes + 2
+            if not self._idle.wait_for(lambda: self._idle_passes >= target, timeout):
+                raise AssertionError("the wire tap did not catch up")
+        return self.mark()
 
     def answers(self) -> list[p.Frame]:
         """Every OK and ERR the board sent."""
@@ -132,6 +145,10 @@ class WireTap:
                 if data:
                     self._record(data)
                     self._write(self._board, data)
+            else:
+                with self._idle:
+                    self._idle_passes += 1
+                    self._idle.notify_all()
             if self._board in ready:
                 data = self._read(self._board)
                 self._record_board(data)
