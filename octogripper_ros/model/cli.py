@@ -13,7 +13,7 @@ import time
 
 from octogripper_ros.model.calibration import TABLE_H
 from octogripper_ros.model.errors import ModelError
-from octogripper_ros.model.geometry import Design
+from octogripper_ros.model.geometry import Design, study_warnings
 from octogripper_ros.model.shape import BendResult
 
 
@@ -46,7 +46,15 @@ def _design(a: argparse.Namespace) -> Design:
 
 
 def _emit(a: argparse.Namespace, data: dict[str, object], text: str) -> None:
-    print(json.dumps(data) if a.json else text)
+    """The answer (one JSON object, or a line), with the design's study warnings: in the
+    JSON's "warnings", and on stderr."""
+    warnings = study_warnings(_design(a)) if hasattr(a, "alpha") else []
+    if a.json:
+        print(json.dumps({**data, "warnings": warnings}))
+    else:
+        print(text)
+    for w in warnings:
+        print(f"octogripper-model: warning: {w}", file=sys.stderr)
 
 
 def cmd_curvature(a: argparse.Namespace) -> None:

@@ -19,6 +19,11 @@ from octogripper_ros.model.material import GENT_MOLD_STAR_30, Material
 
 ALPHA_MAX_DEG = 30.0  # beyond this the "slender arm" assumption is absurd (base radius > 57 mm)
 K_MAX = 6.0  # skin wall thinner than R_o/6 is outside what was studied (1.75..3) and meshed
+# What the paper studied: taper angles 3-13.5 deg in 1.5 deg steps (octopus arms measured
+# 2.95-13.3 deg across 10 species), chamber placements K = 1.75-3. Outside, answers are
+# extrapolated (answered, with a warning: study_warnings).
+STUDY_ALPHA_DEG = (3.0, 13.5)
+STUDY_K = (1.75, 3.0)
 
 
 def unit_section(K: float, chamber_fraction: float, beta_deg: float) -> tuple[float, float]:
@@ -114,6 +119,25 @@ class Design:
         if t * self.length_mm < 1e-9 * self.tip_radius_mm:
             return 1.0 / float(self.r_o(0.0)) if self.tapered else 1.0 / self.base_radius_mm
         return math.log(self.base_radius_mm / self.tip_radius_mm) / (t * self.length_mm)
+
+
+def study_warnings(design: Design) -> list[str]:
+    """What about this design lies outside the paper's study (empty if nothing): the answer
+    is then extrapolated, from a model validated only inside it."""
+    out = []
+    lo, hi = STUDY_ALPHA_DEG
+    if design.tapered and not lo <= design.alpha_deg <= hi:
+        out.append(
+            f"alpha_deg={design.alpha_deg:g}: outside the paper's study ({lo:g}-{hi:g} deg; "
+            "octopus arms measure 2.95-13.3 deg): the answer is extrapolated"
+        )
+    k_lo, k_hi = STUDY_K
+    if not k_lo <= design.K <= k_hi:
+        out.append(
+            f"K={design.K:g}: outside the paper's study ({k_lo:g}-{k_hi:g}): the answer is "
+            "extrapolated"
+        )
+    return out
 
 
 def chamber_volume_mm3(design: Design) -> float:

@@ -65,7 +65,9 @@ def pressure_limit(design: Design) -> PressureLimit:
             p_lock,
             f"past {p_lock:.1f} kPa the chamber wall is at Gent locking (Jm = "
             f"{design.material.jm:g}): the curvature peaks there and falls after it "
-            f"(level 2, mesh h = {load_table().h:g} R_o); no answer past the peak",
+            f"(level 2, mesh h = {load_table().h:g} R_o); no answer past the peak (the section "
+            "model has no clamped base or tip cap holding the thin wall back, so it locks "
+            "before a whole arm would)",
         )
     p_self = _self_contact_kpa(design, p_lock)
     if p_self < lock.kpa:

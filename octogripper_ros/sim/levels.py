@@ -8,7 +8,7 @@ import time
 import numpy as np
 
 from ..model import force, wrap, wrap_estimates
-from ..model.geometry import Design
+from ..model.geometry import Design, study_warnings
 from ..model.levels import NEEDS, Choice, plan, seconds_text
 from .contact_geometry import TouchTable, rigid_touch_table, touch_table
 
@@ -76,8 +76,9 @@ class SceneModels:
         return float(np.interp(pressure_kpa, p, f))
 
     def describe(self) -> str:
-        """One line per need: which level answers it, at what cost (start-up cost too)."""
-        lines = []
+        """One line per need: which level answers it, at what cost (start-up cost too); first
+        a warning for an arm outside the paper's study (its answers are extrapolated)."""
+        lines = [f"warning: {w}" for w in study_warnings(self.design)]
         for name, choice in self.choices.items():
             line = choice.describe()
             if name in self.built:
