@@ -171,7 +171,7 @@ def costs() -> dict:
             lambda: rigid_touch_table.__wrapped__(9.0, 1 / 260.0), 0.0, 20000
         ),
         "rod_wrap": seconds_per_call(
-            lambda: wrap._wrap_path.__wrapped__(d, 260.0, 1.0, 2.5), 0.0, 20000
+            lambda: wrap._wrap_path.__wrapped__(d, 260.0, wrap.STEP_KPA), 0.0, 20000
         ),
         "fit": seconds_per_call(
             lambda: wrap_estimates.curvature_fit_pressure_kpa(d, 260.0), 0.3, 20000

@@ -60,8 +60,8 @@ def wrap_row(args: tuple[float, float]) -> tuple[float, float, tuple[float, floa
     alpha, r = args
     try:
         p, path = wrap.wrap_pressure_kpa(Design(alpha), r)
-        lo, hi, top = path.best_window()
-        return alpha, r, (p, lo, hi, top)
+        _, top = path.best()
+        return alpha, r, (p, p, p, top)
     except ModelError:
         return alpha, r, (np.nan, np.nan, np.nan, 0)
 

@@ -89,29 +89,29 @@ def test_lumped_scenes_are_unchanged_and_ignore_the_inflation(name: str) -> None
         assert max(runs[0][:-1]) == 1.0  # all suckers seal, as before
 
 
-def test_curved_scene_touching_count_rises_to_an_optimum_then_falls() -> None:
+PUBLISHED_BEST_KPA = {4.5: 130.0, 9.0: 170.0}
+
+
+def test_curved_scene_count_rises_to_every_sucker_at_the_published_best_pressure() -> None:
     scene = load_scene("curved")
     assert scene.counts_suckers and scene.curvature_per_mm == pytest.approx(CURVED)
-    # model (level 4) vs the paper's best pressures: 130 kPa (4.5 deg), 170 kPa (9 deg)
-    for alpha, lo, hi in ((4.5, 150.0, 200.0), (9.0, 155.0, 185.0)):
+    for alpha in (4.5, 9.0):
         table = touch_table(alpha, scene.curvature_per_mm)
         best_p, best = table.peak()
-        print(f"alpha {alpha}: {best}/{table.connected} suckers, window {table.window_kpa}")
+        print(f"alpha {alpha}: {best}/{table.connected} suckers from {best_p} kPa")
         counts, pressures = np.array(table.counts), np.array(table.pressures_kpa)
-        assert table.level == 4 and lo <= best_p <= hi
-        assert table.window_kpa[0] <= best_p <= table.window_kpa[1]
-        assert 0 < counts[0] < best <= table.connected  # a straight arm touches only a part
-        assert np.sum(counts >= best - 1) * table.step_kpa >= 10.0  # a window, not a point
-        assert np.all(counts[pressures >= best_p + 40.0] < best / 2)  # curled past it: off
+        assert table.level == 4 and best == table.connected
+        # the paper's best pressures, tested in 10 kPa steps: held to half a step
+        assert best_p == pytest.approx(PUBLISHED_BEST_KPA[alpha], abs=5.0)
+        assert 0 < counts[0] < best  # a straight arm touches only a part
+        assert np.all(counts[pressures >= best_p] >= best - 1)  # tighter: it hugs the object
         contact = SceneContact(scene, alpha)
-        # Calibrated: the published best pull-off at -80 kPa, at the model's best pressure.
+        # calibrated: the published best pull-off at -80 kPa, at the model's best pressure
         assert contact.pull_off_n(-80.0, best_p) == pytest.approx(CURVED_PULL_OFF_N[alpha])
         assert contact.pull_off_n(-80.0, 0.0) < contact.pull_off_n(-80.0, best_p)
-        # the cheaper rigid level-3 estimate is narrower and sits elsewhere (what the rule
-        # weighs: its best pressure is off by more than the tolerance)
+        # the cheaper rigid level-3 estimate sits elsewhere (what the rule weighs: its best
+        # pressure is off by more than the tolerance)
         rigid = rigid_touch_table(alpha, scene.curvature_per_mm)
-        width = table.window_kpa[1] - table.window_kpa[0]
-        assert width >= 5.0 and rigid.window_kpa[1] - rigid.window_kpa[0] < width
         assert abs(rigid.best_kpa - best_p) > levels.CARDS["sucker_contact_count"].tolerance
 
 
@@ -140,16 +140,17 @@ def test_the_curved_scene_says_which_level_answers_what() -> None:
     assert len(lines) == 3  # gas volume, contact count, wrap pressure
     assert lines[0].startswith("chamber gas volume: level 3") and "per evaluation" in lines[0]
     for line, card in zip(
-        lines, ("gas_volume", "sucker_contact_count", "wrap_pressure"), strict=True
+        lines[:3], ("gas_volume", "sucker_contact_count", "wrap_pressure"), strict=True
     ):
         for passed in levels.choose(levels.CARDS[card]).passed_over:
             assert f"not level {passed.level} ({passed.method})" in line
     assert lines[1].startswith("best pressure of the touching count: level 4")
+    assert "14 of 14 suckers engaged from" in lines[1]
     assert "not level 3" in lines[1] and "computed at start-up in" in lines[1]
     assert lines[2].startswith("wrap pressure for the object: level 4")
     assert f"{contact.models.wrap_kpa:.1f} kPa" in lines[2]
-    lo, hi = known(contact.touch).window_kpa
-    assert lo <= known(contact.models.wrap_kpa) <= hi  # the task's pressure is the board's best
+    # the task's pressure is the board's best
+    assert known(contact.models.wrap_kpa) == known(contact.touch).best_kpa
     lumped = SceneContact(load_scene("sheet"), 4.5)
     assert lumped.describe().splitlines()[0].startswith("chamber gas volume: level 3")
     assert len(lumped.describe().splitlines()) == 1
@@ -197,7 +198,7 @@ def test_board_on_the_curved_scene_seals_at_the_optimum_and_partly_when_straight
     best_p, best = table.peak()
     levels, counts = {}, {}
     for inflation in (best_p, 0.0):
-        # light enough for the one base sucker a straight arm lays on the object to hold it
+        # light enough for the few base suckers a straight arm lays on the object to hold it
         host = _curved_host(weight_n=0.1)
         host.send("INF", f"{inflation:.1f}")
         host.send("VAC", "-80.0")
@@ -215,24 +216,32 @@ def test_board_on_the_curved_scene_seals_at_the_optimum_and_partly_when_straight
             for t in host.telemetry
         )
         levels[inflation], counts[inflation] = host.vacuum_kpa, count
-    # At the optimum the line reaches (nearly) the sealed level: only the suckers that miss
-    # the object still leak (the best pressure is the middle of a window one sucker deep).
-    assert counts[best_p] >= best - 1
-    assert levels[best_p] <= _level(best - 1, table.connected) + 0.5
-    # Straight arm on a curved object: its base sucker only, just below the open level.
+    # At the optimum every connected sucker is on the object: the line reaches the sealed level
+    assert counts[best_p] == best
+    assert levels[best_p] <= _level(best, table.connected) + 0.5
+    # Straight arm on a curved object: its base suckers only, well above the sealed level.
     assert counts[0.0] == table.counts[0] < best
     assert OPEN - 1.0 > levels[0.0] > levels[best_p] + 10.0
 
 
-def test_a_straight_arm_drops_the_shipped_object() -> None:
-    # 0.5 N on the one base sucker a straight arm lays on the 260 mm object: too heavy
+def test_a_straight_arm_drops_the_shipped_object_the_curled_one_holds_it() -> None:
+    scene = load_scene("curved")
+    contact = SceneContact(scene, 4.5)
+    best_p, _ = known(contact.touch).peak()
+    # the shipped object is heavier than the few base suckers of a straight arm hold
+    assert contact.pull_off_n(-80.0, 0.0) < scene.weight_n < contact.pull_off_n(-80.0, best_p)
     host = _curved_host()
     host.send("VAC", "-80.0")
     host.run(3.5)
     assert host.board.world.contact.state is ContactState.DETACHED
+    host = _curved_host()
+    host.send("INF", f"{best_p:.1f}")
+    host.send("VAC", "-80.0")
+    host.run(3.5)
+    assert host.board.world.contact.state is ContactState.SEALED
 
 
-def test_curling_past_the_object_peels_the_suckers_off() -> None:
+def test_curling_tighter_than_the_object_keeps_it() -> None:
     host = _curved_host()
     best_p, _ = touch_table(4.5, CURVED).peak()
     host.send("INF", f"{best_p:.1f}")
@@ -241,6 +250,7 @@ def test_curling_past_the_object_peels_the_suckers_off() -> None:
     held = host.vacuum_kpa
     host.send("INF", "250.0")  # the sheet task's wrap: far tighter than a 260 mm object
     host.run(1.0)
-    assert host.board.world.contact.state is ContactState.DETACHED
-    assert host.vacuum_kpa > held + 10.0
+    # the arm cannot curl through the object: it hugs it, its suckers stay on
+    assert host.board.world.contact.state is ContactState.SEALED
+    assert host.vacuum_kpa == pytest.approx(held, abs=1.0)
     assert all(t.vacuum_kpa is not None and math.isfinite(t.vacuum_kpa) for t in host.telemetry)

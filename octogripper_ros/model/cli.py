@@ -135,10 +135,23 @@ def cmd_wrap(a: argparse.Namespace) -> None:
     elif a.level == 4:
         from octogripper_ros.model import wrap
 
-        p, path = wrap.wrap_pressure_kpa(d, a.object_radius)
-        lo, hi, top = path.best_window()
-        data |= {"window_kpa": [lo, hi], "touching": top, "connected": path.connected}
-        how = f"rod with suckers: {top} of {path.connected} suckers touch over {lo:g}-{hi:g} kPa"
+        g = wrap.grip(d, a.object_radius)
+        p = g.pressure_kpa
+        data["grip"] = g.kind
+        if g.path is not None:
+            _, top = g.path.best()
+            data |= {"engaged": top, "connected": g.path.connected}
+            how = (
+                f"rod with suckers, the paper's curved-surface protocol: {top} of "
+                f"{g.path.connected} suckers engaged from there on"
+            )
+        else:
+            assert g.curl is not None
+            data |= {"turn_deg": g.curl.turn_deg, "room_mm": g.curl.room_mm}
+            how = (
+                f"too small for the sucker row: the tip curls {g.curl.turn_deg:.0f} deg into a "
+                f"closed loop with {g.curl.room_mm:.1f} mm of room, caging it"
+            )
     else:
         raise ModelError("level", a.level, "wrap pressure comes from level 3 or 4")
     data |= {"pressure_kpa": p, "seconds": time.perf_counter() - t0}
@@ -178,7 +191,12 @@ def build_parser() -> argparse.ArgumentParser:
     def design_args(p: argparse.ArgumentParser) -> None:
         p.add_argument("--alpha", type=float, required=True, help="taper angle (deg)")
         p.add_argument("--K", type=float, default=2.0, help="chamber placement R_o/(R_o-R_i)")
-        p.add_argument("--cylindrical", action="store_true", help="the cylindrical counterpart")
+        p.add_argument(
+            "--cylindrical",
+            "--cylinder",
+            action="store_true",
+            help="the cylindrical counterpart (the tapered arm's base radius all along)",
+        )
         p.add_argument("--json", action="store_true", help="print one JSON object")
 
     p = sub.add_parser("curvature", help="curvature min/avg/max along the arm (1/mm)")

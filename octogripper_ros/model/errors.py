@@ -20,6 +20,10 @@ class ModelError(ValueError):
         self.reason = reason
         super().__init__(f"{parameter}={value!r}: {reason}")
 
+    def __reduce__(self) -> tuple[type[ModelError], tuple[str, object, str]]:
+        # picklable with its three fields (a process pool sends errors back by pickling)
+        return (type(self), (self.parameter, self.value, self.reason))
+
 
 class ConvergenceError(ModelError):
     """A solver failed at a given input (limit point, locking, unstable step, ...)."""

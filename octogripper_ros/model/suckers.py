@@ -1,11 +1,15 @@
-"""The suckers as level 4 sees them: stations, standoffs, soft cups and their suction.
+"""The suckers as level 4 sees them: stations, standoffs, soft cups and what a sealed one holds.
 
 Layout from "Octopus Arm-Inspired Tapered Soft Actuators with Suckers for Improved Grasping"
 (sucker section: geometry.sucker_layout). Each cup is Dragon Skin FX-Pro (E = 250 kPa, the
 paper's flexible suckers): a spring of its cup, an annulus between its inner and outer
-diameters as tall as its infundibulum (k = E A / e: a solid annulus, an upper bound on a real
-cup's stiffness), with a stroke of that height. A sealed cup holds with the stress the paper's
-flat pull-off tests imply.
+diameters f_j and d_j as tall as its infundibulum e_j (k = E A / e: a solid annulus, an upper
+bound on a real cup's stiffness), with a stroke of that height.
+
+What a sealed cup holds comes from its geometry and the vacuum, nothing fitted: the line's
+vacuum over the cup's inner opening, pi f_j^2 / 4 (the cavity the vacuum acts in; the rim
+annulus around it is what presses on the surface). At -80 kPa that is 2.1 N for the largest
+sucker of the alpha = 4.5 deg arm and 5.1 N for alpha = 9 deg.
 """
 
 from __future__ import annotations
@@ -14,30 +18,38 @@ import math
 
 import numpy as np
 
+from octogripper_ros.model.errors import ModelError, require_finite
 from octogripper_ros.model.geometry import Design, sucker_layout
 
 SUCKER_E_KPA = 250.0  # Dragon Skin FX-Pro (the paper's flexible suckers)
-# Flat, smooth pull-off at -80 kPa of the two published arms (the paper's attachment tests);
-# over their suckers' inner areas it is the suction stress a sealed cup holds with
-PUBLISHED_PULL_OFF_N = {4.5: 1.31, 9.0: 6.59}
+LINE_VACUUM_KPA = -80.0  # the vacuum line's level with the suckers sealed
+VACUUM_RANGE_KPA = (-100.0, 0.0)  # gauge: no deeper than a perfect vacuum
 
 
-def suction_stress_kpa(design: Design) -> float:
-    """Holding stress of a sealed sucker over its inner area, from the published pull-off of
-    the two arms (5.0 kPa at 4.5 deg, 15.0 kPa at 9 deg: far below the line's 80 kPa, as the
-    cups peel one by one), linear in alpha between them and held outside."""
-    stress = []
-    for alpha, force_n in PUBLISHED_PULL_OFF_N.items():
-        lay = sucker_layout(Design(alpha))
-        area = float(np.sum(0.25 * math.pi * lay.inner_diameter_mm[lay.active] ** 2))
-        stress.append(force_n / area * 1e3)
-    return float(np.interp(design.alpha_deg, list(PUBLISHED_PULL_OFF_N), stress))
+def check_vacuum(vacuum_kpa: float) -> float:
+    """The vacuum (gauge kPa, <= 0) as a float, or ModelError(vacuum_kpa) saying why not."""
+    v = require_finite("vacuum_kpa", vacuum_kpa)
+    lo, hi = VACUUM_RANGE_KPA
+    if not lo <= v <= hi:
+        raise ModelError("vacuum_kpa", vacuum_kpa, f"gauge vacuum must be in [{lo:g}, {hi:g}] kPa")
+    return v
+
+
+def hold_n(design: Design, vacuum_kpa: float = LINE_VACUUM_KPA) -> np.ndarray:
+    """What each sealed sucker holds (N, layout order; 0 for the passive ones): the vacuum
+    over its inner opening."""
+    lay = sucker_layout(design)
+    inner = 0.25 * math.pi * lay.inner_diameter_mm**2
+    held: np.ndarray = np.where(lay.active, -check_vacuum(vacuum_kpa) * 1e-3 * inner, 0.0)
+    return held
 
 
 class Suckers:
-    """Stations, standoffs and springs of the suckers along the rod."""
+    """Stations, standoffs, springs and holds of the suckers along the rod."""
 
-    def __init__(self, design: Design, dz: float, n: int) -> None:
+    def __init__(
+        self, design: Design, dz: float, n: int, vacuum_kpa: float = LINE_VACUUM_KPA
+    ) -> None:
         lay = sucker_layout(design)
         s_ref = design.length_mm - lay.z_mm  # reference arc length from the base
         self.seg = np.clip((s_ref / dz).astype(int), 0, n - 1)
@@ -47,8 +59,7 @@ class Suckers:
         area = 0.25 * math.pi * (lay.outer_diameter_mm**2 - lay.inner_diameter_mm**2)
         self.k = SUCKER_E_KPA * 1e-3 * area / self.stroke  # N/mm
         self.active = lay.active
-        inner = 0.25 * math.pi * lay.inner_diameter_mm**2
-        self.suction = np.where(self.active, suction_stress_kpa(design) * 1e-3 * inner, 0.0)
+        self.hold = hold_n(design, vacuum_kpa)
         self.m = len(self.h)
         self.mask = np.zeros((self.m, n))  # segments before the sucker's own
         for j, k in enumerate(self.seg):

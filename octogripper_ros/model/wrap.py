@@ -1,60 +1,65 @@
-"""Level 4 on a round object: the rod of rod.py with its suckers, pressed onto a rigid disc.
+"""Level 4 on a round object, as the paper ran its curved-surface test (Fig. 4D/E).
 
-One scene answers both what the task commands for an object of radius r (the wrap pressure)
-and what the simulated board counts (suckers touching at the current inflation pressure).
+"Octopus Arm-Inspired Tapered Soft Actuators with Suckers for Improved Grasping", curved-surface
+pull-off: the most proximal sucker is positioned adjacent to the edge of the object and engaged
+(the other suckers not in contact); the actuator is pressurised from 0 to 240 kPa in 10 kPa
+steps to adapt to the curvature; the sucker vacuum (-80 kPa) is applied after; the arm is
+pulled off vertically; the best pressure is the one with the largest pull-off force, where "the
+arm best approximates the surface and all suckers are engaged".
 
-Scene. Base clamped at its taper heading (frame of shape.py; the rod line is the sucker-side
-skin). The suckers sit on the skin at the paper's stations z_j, their faces on the skin's
-normal at a standoff h_j = x_j - R_o(z_j) (the layout of "Octopus Arm-Inspired Tapered Soft
-Actuators with Suckers for Improved Grasping", sucker section). A rigid disc of radius r is
-laid on the base sucker (at 0 kPa its surface touches sucker 1's face, its centre on the
-unbent skin normal there) and pressed onto the arm along that normal by a light force
-``press_n`` (1 N: set down by hand or by its weight); it is free to move along that line, so
-an arm curled tighter than the object lifts it off its middle suckers, as a real arm does.
+The scene (sucker_rod.SuckerRod on a fixed Disc): the base clamped at its taper heading, the
+object's surface tangent to the unbent arm's line of connected sucker faces at sucker 1 (its
+centre on that line's normal, r away), sucker 1 sealed on it from the start and holding with
+its vacuum. The arm lies on the object suckers down (it is pulled off vertically), so its
+weight acts across that line, toward the object: for the slender alpha = 4.5 deg arm this is
+what lays its sucker row on the object at the paper's pressure (without it the bare tip curls
+~3x tighter than the row and the row reaches the object only ~50 kPa later). Contact is
+frictionless; the path is one loading path from 0.
 
-Suckers are soft (Dragon Skin FX-Pro, E = 250 kPa): each is a spring of its cup, an annulus
-between its inner and outer diameters f_j and d_j and as tall as its infundibulum e_j,
-k_j = E A_j / e_j (a solid annulus: an upper bound on a real cup's stiffness); past a stroke
-of e_j the cup has bottomed out and a stiff penalty takes over. A sucker touches while its
-rim is pressed on the object (compression > 0) and faces it. The skin's nodes also meet the
-disc (stiff penalty), contact is frictionless, pressure is continued in STEP_KPA steps
-(halved where Newton needs it), and no Newton step moves a node or the disc more than 2 mm.
+Engaged at a pressure: the connected cups whose rim lies on the object, or within SEAL_GAP_MM
+of it, facing it, at the end of the inflation: those seal when the vacuum comes on. A sealed cup
+pulls only on itself: the model does not let it draw its neighbours on (the paper finds the
+number engaged set by the inflation pressure). Past the best pressure an arm curling tighter
+than the object hugs it (it cannot pass through a fixed object), so the count stays.
 
-Best (wrap) pressure: the middle of the widest pressure window in which all but at most one
-of the most suckers touch. No self-contact: the pressure range is limits.pressure_limit's.
+Best pressure: the lowest pressure at which the most cups are engaged (all of them, when the
+arm gets there). No self-contact: the pressure range is limits.pressure_limit's.
 """
 
 from __future__ import annotations
 
 import math
+from collections.abc import Iterator
 from dataclasses import dataclass
 from functools import lru_cache
 
 import numpy as np
-import numpy.typing as npt
 
+from octogripper_ros.model import tip_curl
 from octogripper_ros.model.calibration import CURVATURE_GAIN
 from octogripper_ros.model.errors import ConvergenceError, ModelError, require_finite
 from octogripper_ros.model.geometry import Design, sucker_layout
 from octogripper_ros.model.limits import check_pressure_path, pressure_limit
-from octogripper_ros.model.rod import N_SEG, Rod
-from octogripper_ros.model.suckers import SUCKER_E_KPA, Suckers
+from octogripper_ros.model.rod import N_SEG
+from octogripper_ros.model.sucker_rod import Disc, SuckerRod
+from octogripper_ros.model.suckers import LINE_VACUUM_KPA, SUCKER_E_KPA
 
-PRESS_N = 1.0  # force laying the object on the arm
-STEP_KPA = 2.5  # continuation step (and the grid of wrap_pressure_kpa)
-MIN_TOUCHING = 3  # an object fewer suckers than this ever touch is not held
-MAX_MOVE_MM = 2.0
+STEP_KPA = 2.5  # the grid of wrap_path (the paper inflated in 10 kPa steps)
+PAPER_STEP_KPA = 10.0
+PROTOCOL_TOP_KPA = 240.0  # the paper's protocol ends here; the model's path runs to its limit
+SEAL_GAP_MM = 0.1  # a cup's lip this close to the surface closes on it under the vacuum
+MIN_TOUCHING = 3  # an object fewer suckers than this are ever engaged on is not held
 R_MAX_MM = 1e4
-MAX_ZIP = 40  # sealing passes per pressure
-SCENE_VERSION = 2  # bump when the scene changes in a way model_constants() does not show
+SCENE_VERSION = 3  # bump when the scene changes in a way model_constants() does not show
 
 
 def model_constants() -> dict[str, float]:
     """What a table of this scene's answers depends on (stored with it, checked on load)."""
     return {
-        "press_n": PRESS_N,
         "sucker_e_kpa": SUCKER_E_KPA,
+        "vacuum_kpa": LINE_VACUUM_KPA,
         "step_kpa": STEP_KPA,
+        "seal_gap_mm": SEAL_GAP_MM,
         "min_touching": float(MIN_TOUCHING),
         "n_seg": float(N_SEG),
         "gain": CURVATURE_GAIN,
@@ -65,17 +70,21 @@ def model_constants() -> dict[str, float]:
 @dataclass(frozen=True)
 class WrapResult:
     pressure_kpa: float
-    held: bool  # some connected sucker holds the object (else it has been pushed off)
-    touching: np.ndarray  # bool per sucker (layout order, base first): rim pressed on it
+    touching: np.ndarray  # bool per sucker (layout order, base first): engaged by the vacuum
+    gap_mm: np.ndarray  # per sucker: its face's gap to the object (< 0: its rim pressed on)
     compression_mm: np.ndarray  # per sucker (0 where it does not touch)
-    sucker_force_n: np.ndarray  # per sucker
-    touching_connected: int  # touching suckers on the vacuum channel
+    sucker_force_n: np.ndarray  # per sucker: its rim's push on the object
+    touching_connected: int  # engaged suckers on the vacuum channel
+    wrap_deg: float  # how far around the object the arm lies on it
     skin_contact: np.ndarray  # bool per node (N_SEG + 1): the skin itself on the object
-    normal_force_n: float  # suckers + skin
-    lift_mm: float  # how far the arm pushed the object off its 0 kPa place (along the press)
+    normal_force_n: float  # rims + skin
     xy_mm: np.ndarray  # (N_SEG + 1, 2) inner line, base to tip
     centre_mm: tuple[float, float]
     object_radius_mm: float
+
+    @property
+    def held(self) -> bool:
+        return self.touching_connected > 0
 
 
 @dataclass(frozen=True)
@@ -94,228 +103,104 @@ class WrapPath:
     def counts(self) -> np.ndarray:
         return np.array([w.touching_connected for w in self.results])
 
-    def best_window(self) -> tuple[float, float, int]:
-        return best_window(self.pressures_kpa, self.counts)
+    def best(self) -> tuple[float, int]:
+        """(pressure, most): the lowest pressure at which the most cups are engaged."""
+        return best_pressure(self.pressures_kpa, self.counts)
 
     @property
     def best_kpa(self) -> float:
-        lo, hi, _ = self.best_window()
-        return 0.5 * (lo + hi)
+        return self.best()[0]
 
 
-def best_window(pressures: np.ndarray, counts: np.ndarray) -> tuple[float, float, int]:
-    """(low, high, most): the widest run of pressures with at least all but one of the most
-    suckers touching (one sucker more or less is within the model's resolution: a single grid
-    point would make the best pressure jump with it)."""
+def best_pressure(pressures: np.ndarray, counts: np.ndarray) -> tuple[float, int]:
+    """(pressure, most): the lowest pressure at which the most cups are engaged."""
     c, p = np.asarray(counts), np.asarray(pressures, dtype=float)
     top = int(c.max())
-    good = c >= max(top - 1, 1)
-    best = (float(p[0]), float(p[0]), -1.0)
-    i = 0
-    while i < len(c):
-        if good[i]:
-            j = i
-            while j + 1 < len(c) and good[j + 1]:
-                j += 1
-            if p[j] - p[i] > best[2]:
-                best = (float(p[i]), float(p[j]), float(p[j] - p[i]))
-            i = j + 1
-        else:
-            i += 1
-    return best[0], best[1], top
+    return float(p[int(np.argmax(c >= top))]), top
 
 
-class _DiscRod(Rod):
-    """Rod + suckers against a disc that slides along one line; unknowns (theta, q)."""
+class ArmOnObject(SuckerRod):
+    """The arm laid on the fixed object at its base sucker, its weight toward the object."""
 
-    n_extra = 1
-
-    def __init__(self, design: Design, n: int, r: float, press_n: float, anchor: int = 0) -> None:
-        super().__init__(design, n)
-        self.sk = Suckers(design, self.dz, self.n)
-        self.radius, self.press = r, press_n
-        self.pull = np.zeros(self.sk.m)  # suction of the sealed suckers (N)
-        f = self.faces(np.full(n, self.th_clamp))[0]
-        # the line of the unbent arm's connected sucker faces; the object is laid on it at
-        # the anchor sucker and pressed along its normal (a flat object meets every face)
-        last = int(np.flatnonzero(self.sk.active)[-1])
+    def __init__(
+        self,
+        design: Design,
+        n: int,
+        r: float,
+        vacuum_kpa: float,
+        weight: bool = True,
+        anchor: int = 0,
+    ) -> None:
+        probe = SuckerRod(design, n, Disc((0.0, 0.0), 1.0))
+        f = probe.faces(np.full(n, probe.th_clamp))[0]
+        last = int(np.flatnonzero(probe.sk.active)[-1])
         t = (f[last] - f[0]) / np.hypot(*(f[last] - f[0]))
-        self.m_dir: npt.NDArray[np.float64] = np.array([-t[1], t[0]])  # toward the sucker side
-        self.c0: npt.NDArray[np.float64] = f[anchor] + r * self.m_dir
-
-    def centre(self, q: float) -> npt.NDArray[np.float64]:
-        return self.c0 + q * self.m_dir
-
-    def faces(self, th: np.ndarray) -> tuple[np.ndarray, ...]:
-        """Sucker faces (m, 2), their normals, and d/dtheta, d2/dtheta2 of x and y (m, n)."""
-        sk, ell = self.sk, self.ell
-        nodes = self.nodes(th)
-        tk = th[sk.seg]
-        a = sk.frac * (ell / self.dz)
-        ct, st = np.cos(tk), np.sin(tk)
-        f = (
-            nodes[sk.seg]
-            + (a * ct - sk.h * st)[:, None] * [1, 0]
-            + (a * st + sk.h * ct)[:, None] * [0, 1]
+        self.down = np.array([-t[1], t[0]])  # across the face line, toward the object
+        centre = f[anchor] + r * self.down
+        super().__init__(
+            design,
+            n,
+            Disc((float(centre[0]), float(centre[1])), r),
+            gravity=(float(self.down[0]), float(self.down[1])) if weight else None,
+            vacuum_kpa=vacuum_kpa,
         )
-        nrm = np.column_stack([-st, ct])
-        cs, sn = ell * np.cos(th), ell * np.sin(th)
-        jx, jy = sk.mask * -sn, sk.mask * cs
-        hx, hy = sk.mask * -cs, sk.mask * -sn
-        rows = np.arange(sk.m)
-        jx[rows, sk.seg] = -a * st - sk.h * ct
-        jy[rows, sk.seg] = a * ct - sk.h * st
-        hx[rows, sk.seg] = -a * ct + sk.h * st
-        hy[rows, sk.seg] = -a * st - sk.h * ct
-        return f, nrm, jx, jy, hx, hy
+        self.radius, self.anchor = r, anchor
 
-    def _points(self, x: np.ndarray) -> tuple[np.ndarray, ...]:
-        """Every contact point: sucker faces then skin nodes 1..n."""
-        th = x[: self.n]
-        f, _, fjx, fjy, fhx, fhy = self.faces(th)
-        nx, ny, nhx, nhy = self.node_jacobians(th)
-        pts = np.vstack([f, self.nodes(th)[1:]])
-        return (
-            pts,
-            np.vstack([fjx, nx]),
-            np.vstack([fjy, ny]),
-            np.vstack([fhx, nhx]),
-            np.vstack([fhy, nhy]),
+    def engage_first(self) -> None:
+        """The anchor sucker (sucker 1, the most proximal, in the paper's test) placed on the
+        object and engaged."""
+        self.seal(np.arange(self.sk.m) == self.anchor)
+
+    def wrap_deg(self, th: np.ndarray) -> float:
+        """How far around the object the arm lies on it (deg): the angular span, about the
+        object's centre, of the faces and skin nodes within SEAL_GAP_MM of it."""
+        pts = self.points(th)
+        near = self.surface.gap(pts)[0] >= -SEAL_GAP_MM
+        if np.count_nonzero(near) < 2:
+            return 0.0
+        c = np.asarray(self.surface.centre if isinstance(self.surface, Disc) else (0.0, 0.0))
+        # along the arm: the faces sit between the nodes of their segments
+        order = np.argsort(
+            np.concatenate([self.sk.seg + self.sk.frac / self.dz, np.arange(1, self.n + 1)])
         )
+        v = (pts - c)[order][near[order]]
+        ang = np.unwrap(np.arctan2(v[:, 1], v[:, 0]))
+        return float(np.degrees(ang.max() - ang.min()))
 
-    def compressions(self, x: np.ndarray) -> npt.NDArray[np.float64]:
-        pts = self._points(x)[0]
-        centre_distance: npt.NDArray[np.float64] = np.hypot(*(pts - self.centre(float(x[-1]))).T)
-        return self.radius - centre_distance
+    def engaged(self, th: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
+        """(engaged, gap): connected cups facing the object with their lip on it or within
+        SEAL_GAP_MM of it (sucker 1 while its seal holds), and each face's gap (mm)."""
+        f, nrm = self.faces(th)
+        gap = -self.compressions(th)[: self.sk.m]
+        near = (gap <= SEAL_GAP_MM) & self.surface.facing(f, nrm) & self.sk.active
+        return near | (self.pull > 0), gap
 
-    def _spring(self, delta: np.ndarray) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
-        """Energy, dE/ddelta, d2E/ddelta2 of every point at compression delta (> 0)."""
+    def result(self, th: np.ndarray, p: float) -> WrapResult:
+        delta = self.compressions(th)
         m = self.sk.m
-        k = np.concatenate([self.sk.k, np.full(len(delta) - m, self.k_n)])
-        stroke = np.concatenate([self.sk.stroke, np.zeros(len(delta) - m)])
-        soft = np.minimum(delta, stroke)
-        hard = np.maximum(delta - stroke, 0.0)
-        e = 0.5 * k * soft**2 + k * stroke * hard * (soft >= stroke) + 0.5 * self.k_n * hard**2
-        de = k * soft + self.k_n * hard
-        d2 = np.where(delta <= stroke, k, self.k_n)
-        return e, de, d2
-
-    def contact(self, x: np.ndarray) -> tuple[float, np.ndarray, np.ndarray]:
-        """Springs of the points pressed into the disc, the sealed suckers' suction (energy
-        -F_j delta_j, whatever the gap: the cup pulls until it peels) and the press on the
-        disc (energy press * q)."""
-        n = self.n
-        pts, jx, jy, hx, hy = self._points(x)
-        v = pts - self.centre(float(x[-1]))
-        rho = np.hypot(v[:, 0], v[:, 1])
-        delta = self.radius - rho
-        pull = np.concatenate([self.pull, np.zeros(len(delta) - self.sk.m)])
-        E = self.press * float(x[-1])
-        g = np.zeros(n + 1)
-        g[-1] = self.press
-        H = np.zeros((n + 1, n + 1))
-        act = (delta > 0) | (pull > 0)
-        if not np.any(act):
-            return E, g, H
-        u = v[act] / rho[act, None]
-        e, de, d2 = (a[act] for a in self._spring(np.maximum(delta, 0.0)))
-        d2 = np.where(delta[act] > 0, d2, 0.0)
-        de = de - pull[act]  # dE/ddelta
-        G = np.zeros((int(act.sum()), n + 1))  # d rho / d x (q moves the centre along m_dir)
-        G[:, :n] = u[:, :1] * jx[act] + u[:, 1:] * jy[act]
-        G[:, n] = -(u @ self.m_dir)
-        jvx = np.hstack([jx[act], -np.full((len(u), 1), self.m_dir[0])])
-        jvy = np.hstack([jy[act], -np.full((len(u), 1), self.m_dir[1])])
-        w = de / rho[act]
-        # E(delta), delta = r - rho: grad = -E' G, Hess = E'' G G^T - E' Hess(rho)
-        hess_rho = (jvx.T * w) @ jvx + (jvy.T * w) @ jvy - (G.T * w) @ G
-        diag = np.concatenate([de @ (u[:, :1] * hx[act] + u[:, 1:] * hy[act]), [0.0]])
-        E += float(e.sum() - pull[act] @ delta[act])
-        g -= G.T @ de
-        H += (G.T * d2) @ G - hess_rho - np.diag(diag)
-        return E, g, H
-
-    def limit_step(self, x: np.ndarray, d: np.ndarray) -> np.ndarray:
-        th, dth = x[: self.n], d[: self.n]
-        step = self.ell * np.column_stack([-np.sin(th), np.cos(th)]) * dth[:, None]
-        move = max(float(np.max(np.hypot(*np.cumsum(step, axis=0).T))), abs(float(d[-1])))
-        return d if move <= MAX_MOVE_MM else d * (MAX_MOVE_MM / move)
-
-    def contact_summary(self, x: np.ndarray) -> str:
-        c = self.compressions(x)
-        return (
-            f"{int(np.count_nonzero(c[: self.sk.m] > 0))} suckers and "
-            f"{int(np.count_nonzero(c[self.sk.m :] > 0))} skin nodes on the object"
-        )
-
-    def released(self, p: float) -> WrapResult:
-        """The object pushed off the arm (no sucker holds it): the free arm at p."""
-        self.law(p)
-        xy = self.nodes(self.rest_angles())
-        m = self.sk.m
-        return WrapResult(
-            pressure_kpa=p,
-            held=False,
-            touching=np.zeros(m, dtype=bool),
-            compression_mm=np.zeros(m),
-            sucker_force_n=np.zeros(m),
-            touching_connected=0,
-            skin_contact=np.zeros(self.n + 1, dtype=bool),
-            normal_force_n=0.0,
-            lift_mm=math.inf,
-            xy_mm=xy,
-            centre_mm=(math.nan, math.nan),
-            object_radius_mm=self.radius,
-        )
-
-    def touching(self, x: np.ndarray) -> npt.NDArray[np.bool_]:
-        """Suckers whose rim is pressed on the object and faces it."""
-        f, nrm = self.faces(x[: self.n])[:2]
-        facing: npt.NDArray[np.bool_] = (
-            np.einsum("ij,ij->i", self.centre(float(x[-1])) - f, nrm) > 0
-        )
-        return (self.compressions(x)[: self.sk.m] > 0) & facing
-
-    def settle(self, x: np.ndarray) -> np.ndarray:
-        """Equilibrium at the current law with the vacuum on: every connected sucker that
-        touches seals and pulls; a sealed one the arm has pulled off (rim lifted against its
-        suction) lets go; repeated until the sealed set stops changing (zipping)."""
-        for _ in range(MAX_ZIP):
-            x = self.solve(x)
-            sealed = self.touching(x) & self.sk.active
-            if np.array_equal(sealed, self.pull > 0):
-                break
-            self.pull = np.where(sealed, self.sk.suction, 0.0)
-        return x
-
-    def result(self, x: np.ndarray, p: float) -> WrapResult:
-        th, q = x[: self.n], float(x[-1])
-        delta = self.compressions(x)
-        c = self.centre(q)
-        m = self.sk.m
-        d_s = np.maximum(delta[:m], 0.0)
-        touching = self.touching(x)
-        _, de, _ = self._spring(np.maximum(delta, 0.0))
+        _, de, _ = self._spring(np.maximum(delta, 0.0), np.arange(len(delta)))
         force = np.where(delta > 0, de, 0.0)
-        if not np.all(np.isfinite(force)) or not math.isfinite(q):
+        if not np.all(np.isfinite(force)):
             raise ConvergenceError("pressure_kpa", p, "non-finite contact on the object")
+        engaged, gap = self.engaged(th)
+        c = self.surface.centre if isinstance(self.surface, Disc) else (math.nan, math.nan)
         return WrapResult(
             pressure_kpa=p,
-            held=bool(np.any(touching & self.sk.active)),
-            touching=touching,
-            compression_mm=np.where(touching, d_s, 0.0),
+            touching=engaged,
+            gap_mm=gap,
+            compression_mm=np.maximum(delta[:m], 0.0),
             sucker_force_n=force[:m],
-            touching_connected=int(np.count_nonzero(touching & self.sk.active)),
+            touching_connected=int(np.count_nonzero(engaged)),
+            wrap_deg=self.wrap_deg(th),
             skin_contact=np.concatenate([[False], delta[m:] > 0]),
             normal_force_n=float(force.sum()),
-            lift_mm=q,
             xy_mm=self.nodes(th),
             centre_mm=(float(c[0]), float(c[1])),
             object_radius_mm=self.radius,
         )
 
 
-def _check_radius(object_radius_mm: float) -> float:
+def check_radius(object_radius_mm: float) -> float:
     r = require_finite("object_radius_mm", object_radius_mm)
     if r <= 0:
         raise ModelError("object_radius_mm", object_radius_mm, "must be positive")
@@ -324,41 +209,53 @@ def _check_radius(object_radius_mm: float) -> float:
     return r
 
 
-def wrap_contact(
+@dataclass
+class ProtocolState:
+    """The arm on its inflation path (before the vacuum) at one pressure: where the vacuum
+    (and then perhaps the pull-off) starts. Valid until the path moves on."""
+
+    rod: ArmOnObject
+    th: np.ndarray
+    pressure_kpa: float
+
+    def vacuum_on(self) -> tuple[ArmOnObject, np.ndarray]:
+        """The rod with the engaged cups sealed, at equilibrium (the path's rod: use it for
+        this branch only, the path does not go on after it)."""
+        rod = self.rod
+        rod.seal(rod.engaged(self.th)[0])
+        return rod, rod.solve(self.th.copy())
+
+
+def inflation_path(
     design: Design,
-    pressures_kpa: float | list[float],
+    pressures_kpa: float | list[float] | np.ndarray,
     object_radius_mm: float,
-    press_n: float = PRESS_N,
     n_seg: int = N_SEG,
+    vacuum_kpa: float = LINE_VACUUM_KPA,
+    weight: bool = True,
     anchor: int = 0,
-) -> list[WrapResult]:
-    """The arm and its suckers on the object at each pressure (one path from 0, ascending)."""
-    r = _check_radius(object_radius_mm)
-    if not 0.0 < require_finite("press_n", press_n) <= 50.0:
-        raise ModelError("press_n", press_n, "the force laying the object on must be in (0, 50] N")
+) -> Iterator[ProtocolState]:
+    """The protocol's inflation, sucker 1 engaged, to each pressure (ascending, from 0): the
+    state at each, yielded while the rod is there. weight=False leaves the arm's weight out
+    (how much it matters)."""
+    r = check_radius(object_radius_mm)
     if not 10 <= n_seg <= 400:
         raise ModelError("n_seg", n_seg, "rod segments must be in [10, 400]")
     targets = check_pressure_path(design, pressures_kpa)
-    rod = _DiscRod(design, n_seg, r, press_n, anchor)
-    x = np.append(rod.rest_angles(), 0.0)
-    out: list[WrapResult] = []
-    p, first, off = 0.0, True, False
+    rod = ArmOnObject(design, n_seg, r, vacuum_kpa, weight, anchor)
+    rod.engage_first()
+    rod.law(0.0)
+    th = _hold_first(rod, rod.rest_angles())
+    p = 0.0
     for target in targets:
-        step = STEP_KPA
-        while not off and (p < target - 1e-9 or first):
-            p_try = p if first else min(p + step, float(target))
+        step = PAPER_STEP_KPA
+        while p < target - 1e-9:
+            p_try = min(p + step, float(target))
             rod.law(p_try)
-            pull = rod.pull.copy()
             try:
-                x_new = rod.settle(x)
+                th_new = _hold_first(rod, th)
             except ConvergenceError as exc:
-                rod.pull = pull
-                if step <= STEP_KPA / 64 and not first and x[-1] > 0.0:
-                    # the arm has been pushing the object off its place and the equilibrium
-                    # branch ends (a fold): the object springs off, it is not held past here
-                    off = True
-                    break
-                if first or step <= STEP_KPA / 64:
+                if step <= PAPER_STEP_KPA / 256:
                     raise ConvergenceError(
                         "pressure_kpa",
                         round(p_try, 3),
@@ -366,63 +263,113 @@ def wrap_contact(
                     ) from None
                 step /= 2.0
                 continue
-            x, p, step, first = x_new, p_try, min(2.0 * step, STEP_KPA), False
-            off = not bool(np.any(rod.touching(x) & rod.sk.active))
-        out.append(rod.result(x, float(target)) if not off else rod.released(float(target)))
-    return out
+            th, p, step = th_new, p_try, min(2.0 * step, PAPER_STEP_KPA)
+        rod.law(float(target))
+        yield ProtocolState(rod, th.copy(), float(target))
 
 
-def wrap_path(
-    design: Design, object_radius_mm: float, press_n: float = PRESS_N, step_kpa: float = STEP_KPA
-) -> WrapPath:
-    """The loading path on a step_kpa grid from 0 to the model's pressure limit (cached: the
+def _hold_first(rod: ArmOnObject, th: np.ndarray) -> np.ndarray:
+    """Equilibrium with only the sealed cups pulling (the vacuum not on yet); a sealed cup
+    whose rim came off lets go."""
+    th = rod.solve(th)
+    while rod.release(th):
+        th = rod.solve(th)
+    return th
+
+
+def wrap_contact(
+    design: Design,
+    pressures_kpa: float | list[float] | np.ndarray,
+    object_radius_mm: float,
+    n_seg: int = N_SEG,
+    vacuum_kpa: float = LINE_VACUUM_KPA,
+    weight: bool = True,
+    anchor: int = 0,
+) -> list[WrapResult]:
+    """The protocol at each pressure: inflated with the anchor sucker engaged (sucker 1, as
+    the paper ran it); what the vacuum seals."""
+    states = inflation_path(
+        design, pressures_kpa, object_radius_mm, n_seg, vacuum_kpa, weight, anchor
+    )
+    return [s.rod.result(s.th, s.pressure_kpa) for s in states]
+
+
+def wrap_path(design: Design, object_radius_mm: float, step_kpa: float = STEP_KPA) -> WrapPath:
+    """The protocol on a step_kpa grid from 0 to the model's pressure limit (cached: the
     simulated board and the task ask for the same object)."""
-    r = _check_radius(object_radius_mm)
+    r = check_radius(object_radius_mm)
     if not 0.5 <= require_finite("step_kpa", step_kpa) <= 50.0:
         raise ModelError("step_kpa", step_kpa, "must be in [0.5, 50] kPa")
-    return _wrap_path(design, r, float(press_n), float(step_kpa))
+    return _wrap_path(design, r, float(step_kpa))
 
 
 @lru_cache(maxsize=32)
-def _wrap_path(design: Design, r: float, press_n: float, step_kpa: float) -> WrapPath:
+def _wrap_path(design: Design, r: float, step_kpa: float) -> WrapPath:
     top = pressure_limit(design).kpa
     grid = [*np.arange(0.0, top - 1e-9, step_kpa), top]
-    res = wrap_contact(design, grid, r, press_n)
+    res = wrap_contact(design, grid, r)
     return WrapPath(design, tuple(res), int(np.count_nonzero(sucker_layout(design).active)))
 
 
-def wrap_pressure_kpa(
-    design: Design, object_radius_mm: float, press_n: float = PRESS_N
-) -> tuple[float, WrapPath]:
-    """Best pressure for this object (middle of the widest window with all but at most one of
-    the most suckers touching) and the path behind it; ModelError(object_radius_mm) if fewer than
-    MIN_TOUCHING suckers ever touch it."""
-    r = _check_radius(object_radius_mm)
+def wrap_pressure_kpa(design: Design, object_radius_mm: float) -> tuple[float, WrapPath]:
+    """Best pressure for this object (the lowest at which the most cups are engaged) and the
+    path behind it; ModelError(object_radius_mm) if fewer than MIN_TOUCHING suckers are ever
+    engaged on it."""
+    r = check_radius(object_radius_mm)
     lay = sucker_layout(design)
     smallest = float(np.min(lay.outer_diameter_mm[lay.active])) / 2
     if r < smallest:
         raise ModelError(
             "object_radius_mm",
             object_radius_mm,
-            f"cannot be held: smaller than the arm's smallest connected sucker (radius "
-            f"{smallest:.1f} mm)",
+            f"cannot be held by the suckers: smaller than the arm's smallest connected sucker "
+            f"(radius {smallest:.1f} mm)",
         )
-    path = wrap_path(design, r, float(press_n))
-    lo, hi, top = path.best_window()
+    path = wrap_path(design, r)
+    best, top = path.best()
     if top < MIN_TOUCHING:
         raise ModelError(
             "object_radius_mm",
             object_radius_mm,
-            f"cannot be held: at no pressure up to {path.pressures_kpa[-1]:.0f} kPa do more "
-            f"than {top} of the {path.connected} connected suckers touch it (need "
-            f"{MIN_TOUCHING})",
+            f"cannot be held by the suckers: at no pressure up to {path.pressures_kpa[-1]:.0f} "
+            f"kPa are more than {top} of the {path.connected} connected suckers engaged on it "
+            f"(need {MIN_TOUCHING})",
         )
-    return 0.5 * (lo + hi), path
+    return best, path
+
+
+@dataclass(frozen=True)
+class Grip:
+    """How the arm holds an object of this radius, and at what pressure."""
+
+    kind: str  # "suckers" (the row on a bulky object) or "tip curl" (caged in the tip's loop)
+    pressure_kpa: float
+    path: WrapPath | None  # the suckers' protocol path (None for the tip curl)
+    curl: tip_curl.Curl | None  # the tip's curl at the pressure (None for the suckers)
+
+
+def grip(design: Design, object_radius_mm: float) -> Grip:
+    """The suckers' wrap pressure where at least MIN_TOUCHING of them are ever engaged on the
+    object; for a smaller object, the tip's curl (tip_curl.grip_kpa). ModelError
+    (object_radius_mm) when neither holds it, saying why each cannot."""
+    r = check_radius(object_radius_mm)
+    try:
+        p, path = wrap_pressure_kpa(design, r)
+        return Grip("suckers", p, path, None)
+    except ModelError as by_suckers:
+        try:
+            p, curl = tip_curl.grip_kpa(design, r)
+        except ModelError as by_curl:
+            raise ModelError(
+                "object_radius_mm",
+                object_radius_mm,
+                f"{by_suckers.reason}; and {by_curl.reason}",
+            ) from None
+        return Grip("tip curl", p, None, curl)
 
 
 def best_pressure_kpa(design: Design, object_radius_mm: float) -> float:
     """The wrap pressure the task commands for an object of this radius (object_radius_mm):
-    wrap_pressure_kpa's answer, the same scene the simulated board counts suckers with
-    (solved once per arm and object, cached). ModelError(object_radius_mm) where too few
-    suckers ever touch the object."""
-    return wrap_pressure_kpa(design, object_radius_mm)[0]
+    grip()'s answer, from the same scene the simulated board counts suckers with (solved once
+    per arm and object, cached). ModelError(object_radius_mm) where the arm cannot hold it."""
+    return grip(design, object_radius_mm).pressure_kpa

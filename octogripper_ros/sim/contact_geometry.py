@@ -1,12 +1,13 @@
 """Which suckers touch a curved object: level 4 (what the board counts) and a rigid level-3
 estimate (the cheaper candidate model.levels weighs against it).
 
-Level 4 (``touch_table``): model.wrap's scene, the arm with its soft suckers laid on the object
-at its base sucker and pressed on lightly, suckers that touch sealing and pulling (zipping),
-solved along the pressure path from 0 to the model's limit. The same scene gives the task its
-wrap pressure (model.wrap.best_pressure_kpa), so what the task commands and what the board
-counts come from one model. Tabulated once per arm and object (about a second), then each
-0.5 ms sub-step is one look-up.
+Level 4 (``touch_table``): model.wrap's scene, the paper's curved-surface protocol: the arm
+with its soft suckers and its weight, its base sucker engaged on the object, inflated along
+the pressure path from 0 to the model's limit; at each pressure the cups that lie on the
+object are what the vacuum seals. The same scene gives the task its wrap pressure
+(model.wrap.best_pressure_kpa), so what the task commands and what the board counts come from
+one model. Tabulated once per arm and object (a second or two), then each 0.5 ms sub-step is
+one look-up.
 
 Level 3 (``rigid_touch_counts``): the free level-3 bend shape, rigid, laid against the object
 from the base (the object pressed onto the face of sucker 1 and the arm rolled onto it until it
@@ -95,8 +96,7 @@ class TouchTable:
     counts: tuple[int, ...]
     connected: int
     step_kpa: float
-    best_kpa: float  # the middle of the widest window with the most suckers touching
-    window_kpa: tuple[float, float]
+    best_kpa: float  # the lowest pressure with the most suckers engaged
     level: int
     build_seconds: float
 
@@ -116,7 +116,6 @@ def touch_table(alpha_deg: float, curvature_per_mm: float) -> TouchTable:
     """Level 4: the touching count along model.wrap's loading path (STEP_KPA grid)."""
     t0 = time.perf_counter()
     path = wrap.wrap_path(Design(alpha_deg=alpha_deg), 1.0 / curvature_per_mm)
-    lo, hi, _ = path.best_window()
     return TouchTable(
         alpha_deg,
         curvature_per_mm,
@@ -124,8 +123,7 @@ def touch_table(alpha_deg: float, curvature_per_mm: float) -> TouchTable:
         tuple(int(c) for c in path.counts),
         path.connected,
         wrap.STEP_KPA,
-        0.5 * (lo + hi),
-        (lo, hi),
+        path.best_kpa,
         4,
         time.perf_counter() - t0,
     )
@@ -143,7 +141,7 @@ def rigid_touch_table(alpha_deg: float, curvature_per_mm: float) -> TouchTable:
         int(np.count_nonzero(touching_suckers(design, bend(design, float(p)), curvature_per_mm)))
         for p in pressures
     ]
-    lo, hi, _ = wrap.best_window(pressures, np.array(counts))
+    best, _ = wrap.best_pressure(pressures, np.array(counts))
     return TouchTable(
         alpha_deg,
         curvature_per_mm,
@@ -151,8 +149,7 @@ def rigid_touch_table(alpha_deg: float, curvature_per_mm: float) -> TouchTable:
         tuple(counts),
         int(np.count_nonzero(sucker_layout(design).active)),
         RIGID_STEP_KPA,
-        0.5 * (float(lo) + float(hi)),
-        (float(lo), float(hi)),
+        best,
         3,
         time.perf_counter() - t0,
     )

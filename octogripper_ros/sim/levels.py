@@ -86,11 +86,10 @@ class SceneModels:
             if name == "wrap_pressure" and self.wrap_kpa is not None:
                 line += f": {self.wrap_kpa:.1f} kPa"
             if name == "sucker_contact_count" and self.touch is not None:
-                lo, hi = self.touch.window_kpa
                 top = max(self.touch.counts)
                 line += (
-                    f": {max(top - 1, 1)}-{top} of {self.touch.connected} suckers touch over "
-                    f"{lo:g}-{hi:g} kPa"
+                    f": {top} of {self.touch.connected} suckers engaged from "
+                    f"{self.touch.best_kpa:g} kPa"
                 )
             lines.append(line)
         return "\n".join(lines)
