@@ -26,7 +26,7 @@ from _graph import graph, profile_with, write_yaml
 from std_srvs.srv import Trigger
 
 from octogripper_ros.safety import HARD_CAP_INFLATION_KPA
-from octogripper_ros.sim.scene import PULL_OFF_N
+from octogripper_ros.sim.scene import flat_pull_off_n
 
 TIMINGS = {
     "seal_settle_s": 0.2,
@@ -54,7 +54,7 @@ class Draw:
         if not self.present:
             return {"attach_timeout"} | ({"link_lost"} if self.cut_after_s is not None else set())
         ok = {"delivered"}
-        if self.weight_n > PULL_OFF_N[4.5]["smooth"]:  # too heavy: drops as soon as it is lifted
+        if self.weight_n > flat_pull_off_n(4.5):  # too heavy: drops as soon as it is lifted
             ok = {"object_lost", "attach_timeout"}
         if self.knock_after_seal_s is not None:
             ok |= {"object_lost"}

@@ -13,7 +13,11 @@ suckers on a round object) over a grid of taper angles and object radii, for the
 object_radius_mm (wrap_estimates.wrap_table_pressure_kpa interpolates it). About five minutes
 on two cores.
 
-    nice -n 19 python scripts/build_model_tables.py [--h 0.05] [--jobs 2] [--wrap]
+pulloff_tables.npz (--pulloff): the level-4 flat pull-off (pulloff.pull_off: the arm's suckers
+sealed on a flat smooth surface at -80 kPa, peeled off at the base) over a grid of taper angles,
+for the simulated board's hold (pulloff_table.flat_pull_off_n interpolates it).
+
+    nice -n 19 python scripts/build_model_tables.py [--h 0.05] [--jobs 2] [--wrap | --pulloff]
 """
 
 from __future__ import annotations
@@ -96,15 +100,52 @@ def build_wrap(a: argparse.Namespace) -> int:
     return 0
 
 
+PULLOFF_ALPHAS = np.round(np.arange(3.0, 13.51, 1.5), 4)  # the paper's study grid
+
+
+def pulloff_row(alpha: float) -> tuple[float, float, str, float]:
+    from octogripper_ros.model import pulloff
+    from octogripper_ros.model.errors import ModelError
+
+    t0 = time.perf_counter()
+    try:
+        r = pulloff.pull_off(Design(alpha))
+    except ModelError as exc:
+        return alpha, np.nan, f"no answer: {exc}", time.perf_counter() - t0
+    return alpha, r.peak_n, r.peel, time.perf_counter() - t0
+
+
+def build_pulloff(a: argparse.Namespace) -> int:
+    from octogripper_ros.model import pulloff_table
+
+    t0 = time.perf_counter()
+    with Pool(a.jobs) as pool:
+        rows = sorted(pool.map(pulloff_row, [float(x) for x in PULLOFF_ALPHAS], chunksize=1))
+    for alpha, force, peel, sec in rows:
+        print(f"alpha {alpha:4.1f}: {force:6.3f} N ({peel}, {sec:.0f} s)")
+    out = a.out.parent / pulloff_table.PULLOFF_TABLE_FILE
+    np.savez_compressed(
+        out,
+        alpha=PULLOFF_ALPHAS,
+        force_n=np.array([r[1] for r in rows]),
+        **pulloff_table.model_constants(),  # type: ignore[arg-type]
+    )
+    print(f"wrote {out} ({out.stat().st_size / 1024:.1f} KiB, {time.perf_counter() - t0:.0f} s)")
+    return 0
+
+
 def main(argv: list[str] | None = None) -> int:
     ap = argparse.ArgumentParser(description=__doc__.splitlines()[0])
     ap.add_argument("--h", type=float, default=calibration.TABLE_H)
     ap.add_argument("--jobs", type=int, default=2)
     ap.add_argument("--out", type=Path, default=OUT / TABLE_FILE)
     ap.add_argument("--wrap", action="store_true", help="build wrap_tables.npz instead")
+    ap.add_argument("--pulloff", action="store_true", help="build pulloff_tables.npz instead")
     a = ap.parse_args(argv)
     if a.wrap:
         return build_wrap(a)
+    if a.pulloff:
+        return build_pulloff(a)
     with Pool(a.jobs) as pool:
         results = pool.map(section_row, [(float(k), a.h) for k in K_GRID])
     nk, npr = len(K_GRID), len(P_GRID)

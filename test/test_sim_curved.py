@@ -17,10 +17,10 @@ from octogripper_ros.sim.contact_geometry import rigid_touch_table, touch_table
 from octogripper_ros.sim.grippers import gripper_params
 from octogripper_ros.sim.pneumatics import VacuumParams
 from octogripper_ros.sim.scene import (
-    CURVED_PULL_OFF_N,
     ContactState,
     SceneContact,
     SceneError,
+    flat_pull_off_n,
     load_scene,
     scene_from_dict,
 )
@@ -106,8 +106,8 @@ def test_curved_scene_count_rises_to_every_sucker_at_the_published_best_pressure
         assert 0 < counts[0] < best  # a straight arm touches only a part
         assert np.all(counts[pressures >= best_p] >= best - 1)  # tighter: it hugs the object
         contact = SceneContact(scene, alpha)
-        # calibrated: the published best pull-off at -80 kPa, at the model's best pressure
-        assert contact.pull_off_n(-80.0, best_p) == pytest.approx(CURVED_PULL_OFF_N[alpha])
+        # every sucker engaged: the arm's whole predicted pull-off at -80 kPa
+        assert contact.pull_off_n(-80.0, best_p) == pytest.approx(flat_pull_off_n(alpha))
         assert contact.pull_off_n(-80.0, 0.0) < contact.pull_off_n(-80.0, best_p)
         # the cheaper rigid level-3 estimate sits elsewhere (what the rule weighs: its best
         # pressure is off by more than the tolerance)
@@ -137,7 +137,7 @@ def test_the_curved_scene_says_which_level_answers_what() -> None:
     contact = SceneContact(load_scene("curved"), 9.0)
     text = contact.describe()
     lines = text.splitlines()
-    assert len(lines) == 3  # gas volume, contact count, wrap pressure
+    assert len(lines) == 4  # gas volume, contact count, wrap pressure, the hold
     assert lines[0].startswith("chamber gas volume: level 3") and "per evaluation" in lines[0]
     for line, card in zip(
         lines[:3], ("gas_volume", "sucker_contact_count", "wrap_pressure"), strict=True
@@ -151,9 +151,12 @@ def test_the_curved_scene_says_which_level_answers_what() -> None:
     assert f"{contact.models.wrap_kpa:.1f} kPa" in lines[2]
     # the task's pressure is the board's best
     assert known(contact.models.wrap_kpa) == known(contact.touch).best_kpa
+    assert lines[3].startswith("sucker hold: level 4 pull-off, predicted")
+    assert f"{flat_pull_off_n(9.0):.2f} N" in lines[3]
     lumped = SceneContact(load_scene("sheet"), 4.5)
     assert lumped.describe().splitlines()[0].startswith("chamber gas volume: level 3")
-    assert len(lumped.describe().splitlines()) == 1
+    assert len(lumped.describe().splitlines()) == 2
+    assert "all connected suckers sealed" in lumped.describe()
 
 
 def test_a_tip_force_scene_answers_from_level_4() -> None:

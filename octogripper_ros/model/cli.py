@@ -169,6 +169,55 @@ def cmd_wrap(a: argparse.Namespace) -> None:
     )
 
 
+def cmd_pull_off(a: argparse.Namespace) -> None:
+    from octogripper_ros.model import pulloff
+
+    t0 = time.perf_counter()
+    surface = a.surface
+    if surface == "flat" and a.pressure not in (None, 0.0):
+        raise ModelError(
+            "pressure_kpa",
+            a.pressure,
+            "the flat pull-off is run uninflated (the paper's Fig. 4A-C); --surface curved "
+            "takes a pressure",
+        )
+    if surface == "curved" and a.object_radius is None:
+        raise ModelError("object_radius_mm", None, "--surface curved needs --object-radius")
+    r = pulloff.pull_off(
+        _design(a),
+        surface,
+        a.object_radius if surface == "curved" else None,
+        a.pressure or 0.0,
+        a.vacuum_kpa,
+    )
+    sec = time.perf_counter() - t0
+    data = {
+        "force_n": r.peak_n,
+        "peel": r.peel,
+        "sealed": r.sealed,
+        "connected": r.connected,
+        "releases": [[e.lift_mm, e.force_before_n, e.force_after_n, e.cups] for e in r.releases],
+        "curve": {"lift_mm": r.lift_mm.tolist(), "force_n": r.force_n.tolist()},
+        "weight_n": r.weight_n,
+        "level": 4,
+        "seconds": sec,
+        "alpha_deg": a.alpha,
+        "tapered": not a.cylindrical,
+        "surface": surface,
+        "object_radius_mm": r.object_radius_mm,
+        "pressure_kpa": r.pressure_kpa,
+        "vacuum_kpa": r.vacuum_kpa,
+    }
+    where = "flat surface" if surface == "flat" else f"r = {r.object_radius_mm:g} mm object"
+    _emit(
+        a,
+        data,
+        f"pull-off {r.peak_n:.2f} N on a {where} at {r.vacuum_kpa:g} kPa vacuum "
+        f"({r.sealed} of {r.connected} suckers sealed, {r.peel}: {len(r.releases)} let-go "
+        f"events; beyond the arm's {r.weight_n:.2f} N weight; level 4, {sec:.1f} s)",
+    )
+
+
 def cmd_map(a: argparse.Namespace) -> None:
     from pathlib import Path
 
@@ -239,6 +288,17 @@ def build_parser() -> argparse.ArgumentParser:
         help="4 rod with suckers on the object (~1 s, the task's answer), 3 its table",
     )
     p.set_defaults(func=cmd_wrap)
+    p = sub.add_parser("pull-off", help="pull-off force of the sealed suckers (N), and its curve")
+    design_args(p)
+    p.add_argument("--surface", choices=("flat", "curved"), default="flat")
+    p.add_argument("--object-radius", type=float, help="the curved object's radius (mm)")
+    p.add_argument(
+        "--pressure",
+        type=float,
+        help="inflation before the vacuum (kPa; curved only: the flat test is uninflated)",
+    )
+    p.add_argument("--vacuum-kpa", type=float, default=-80.0, help="gauge vacuum (kPa)")
+    p.set_defaults(func=cmd_pull_off)
     p = sub.add_parser("map", help="heat maps over alpha x P, and the Fig. S11 force chart")
     p.add_argument("--out", required=True, help="PNG file to write (Fig. 3 layout)")
     p.add_argument(

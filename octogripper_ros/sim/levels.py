@@ -51,10 +51,6 @@ class SceneModels:
         fn = {"rod": touch_table, "rigid": rigid_touch_table}[key]
         return fn(self.alpha_deg, curvature_per_mm)
 
-    def reference_touch(self, curvature_per_mm: float) -> TouchTable:
-        """The same level's table for another object (the pull-off calibration surface)."""
-        return self._touch_table(curvature_per_mm)
-
     def _wrap_pressure(self) -> float:
         key = self.choices["wrap_pressure"].chosen.key
         r = 1.0 / self.curvature_per_mm

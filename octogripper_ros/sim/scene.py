@@ -28,29 +28,24 @@ from enum import StrEnum
 from pathlib import Path
 from typing import Any
 
+from ..model import pulloff_table
 from ..model.errors import ModelError
+from ..model.geometry import Design
 from ..quote import number_hint, quote
 from ..resources import config_file, missing_name
 from ..yaml_file import YamlFileError, read_yaml, shown
 from . import levels
 from .contact_geometry import TouchTable
 
-# Pull-off force at -80 kPa on a flat surface, by gripper and surface (the paper's attachment
-# tests).
-# The alpha=9 deg rough-surface values are not published: scaled by the alpha=4.5 deg ratios.
-PULL_OFF_N = {
-    4.5: {"smooth": 1.31, "rough_20um": 1.86, "rough_200um": 0.81},
-    9.0: {"smooth": 6.59, "rough_20um": 6.59 * 1.86 / 1.31, "rough_200um": 6.59 * 0.81 / 1.31},
-}
-SURFACES = ("smooth", "rough_20um", "rough_200um")
+# What holds the object: the model's predicted pull-off at -80 kPa on a flat smooth surface
+# (model.pulloff: each sealed cup holds the vacuum over its opening, the arm peels them off one
+# by one; tabulated, model.pulloff_table), the same for every object. The model has no surface
+# roughness: a rough finish scales it by the paper's measured ratio on the alpha = 4.5 deg arm
+# (attachment tests: 1.86 N at Ra 20 um, 0.81 N at Ra 200 um, against 1.31 N smooth).
+SURFACE_FACTOR = {"smooth": 1.0, "rough_20um": 1.86 / 1.31, "rough_200um": 0.81 / 1.31}
+SURFACES = tuple(SURFACE_FACTOR)
 REFERENCE_VACUUM_KPA = -80.0
 CURVED_NEEDS = ("sucker_contact_count", "wrap_pressure")  # need object.curvature_per_mm
-
-# Best pull-off on the paper's curved test surface, and its curvature (attachment tests). The
-# bend model's per-sucker share is this force over the touching count at the model's own best
-# pressure on that surface, so the published best is reproduced wherever the model puts it.
-CURVED_REFERENCE_PER_MM = 1.0 / 260.0
-CURVED_PULL_OFF_N = {4.5: 1.85, 9.0: 6.55}
 MAX_CURVATURE_PER_MM = 0.4  # a 5 mm object, the smallest the paper's arms gripped
 MIN_CURVATURE_PER_MM = 1e-4  # a 20 m object: the model's flattest (wrap.R_MAX_MM)
 
@@ -85,8 +80,14 @@ class Scene:
 
     def pull_off_n(self, alpha_deg: float, vacuum_kpa: float) -> float:
         """Holding force of the fully sealed suckers at the given vacuum level."""
-        table = PULL_OFF_N[min(PULL_OFF_N, key=lambda a: abs(a - alpha_deg))]
-        return table[self.surface] * max(0.0, vacuum_kpa / REFERENCE_VACUUM_KPA)
+        full = flat_pull_off_n(alpha_deg, self.surface)
+        return full * max(0.0, vacuum_kpa / REFERENCE_VACUUM_KPA)
+
+
+def flat_pull_off_n(alpha_deg: float, surface: str = "smooth") -> float:
+    """The model's predicted pull-off of the arm's sealed suckers on a flat surface of this
+    finish at -80 kPa (N)."""
+    return pulloff_table.flat_pull_off_n(Design(alpha_deg)) * SURFACE_FACTOR[surface]
 
 
 def _number(source: str, data: dict[str, Any], key: str, default: float, lo: float) -> float:
@@ -244,10 +245,6 @@ class ContactState(StrEnum):
     DETACHED = "detached"  # slipped off; stays off until the vacuum is cycled
 
 
-def _nearest(table: dict[float, Any], alpha_deg: float) -> Any:
-    return table[min(table, key=lambda a: abs(a - alpha_deg))]
-
-
 class SceneContact:
     """Sucker contact over time for one scene: the sealed fraction the vacuum line sees.
 
@@ -275,30 +272,38 @@ class SceneContact:
             )
             if scene.counts_suckers and scene.object_present:
                 self.touch = self.models.touch
-                ref = self.models.reference_touch(CURVED_REFERENCE_PER_MM)
-                best = ref.count_at(ref.peak()[0])  # touching at the model's best pressure
+                # each engaged cup holds its share of the arm's predicted flat pull-off
+                self.per_sucker_n = (
+                    flat_pull_off_n(alpha_deg, scene.surface) / self.models.touch.connected
+                    if self.models.touch is not None
+                    else 0.0
+                )
         except ModelError as exc:
             raise SceneError(
                 f"scene {scene.name!r}: the actuator model cannot answer: {exc}"
             ) from None
-        if self.touch is not None:
-            # Calibrated on the paper's curved test surface (treated as smooth); other finishes
-            # scale it as they scale the flat pull-off.
-            surface = _nearest(PULL_OFF_N, alpha_deg)
-            self.per_sucker_n = (
-                _nearest(CURVED_PULL_OFF_N, alpha_deg)
-                / max(best, 1)
-                * surface[scene.surface]
-                / surface["smooth"]
-            )
 
     def describe(self) -> str:
-        """Which model level answers each of the scene's needs (printed at start-up)."""
-        return self.models.describe()
+        """Which model level answers each of the scene's needs, and what holds the object
+        (printed at start-up)."""
+        text = self.models.describe()
+        if not self.scene.object_present:
+            return text
+        full = flat_pull_off_n(self.alpha_deg, self.scene.surface)
+        how = (
+            f"each engaged sucker's share, {self.per_sucker_n:.3f} N"
+            if self.touch is not None
+            else "all connected suckers sealed"
+        )
+        return (
+            f"{text}\nsucker hold: level 4 pull-off, predicted (model.pulloff, tabulated): "
+            f"{full:.2f} N at -80 kPa on this {self.scene.surface} surface; {how}"
+        )
 
     def pull_off_n(self, vacuum_kpa: float, inflation_kpa: float) -> float:
-        """Holding force now: the lumped scene's full pull-off, or per-sucker share x touching
-        count for a bend scene; both scaled by the vacuum depth."""
+        """Holding force now: the arm's predicted flat pull-off (all connected suckers sealed), or
+        a per-sucker share of it x the engaged count for a curved scene; both scaled by the
+        vacuum depth."""
         if self.touch is None:
             return self.scene.pull_off_n(self.alpha_deg, vacuum_kpa)
         count = self.touch.count_at(inflation_kpa)
