@@ -11,13 +11,16 @@ from __future__ import annotations
 
 import contextlib
 import io
+import json
 import math
 import time
+from pathlib import Path
 
 import numpy as np
+from _model_published import Point
 
 from octogripper_ros.model import tables
-from octogripper_ros.model.calibration import CURVATURE_GAIN
+from octogripper_ros.model.calibration import CURVATURE_GAIN, PUBLISHED_200KPA_K2
 from octogripper_ros.model.geometry import Design
 
 
@@ -160,7 +163,7 @@ def tune_elastica(n_elem: int) -> tuple[float, float]:
     cases = [(Design(a), p) for a in (3.0, 13.5) for p in (100.0, 250.0)]
     best = (math.inf, 2.0, 0.8)
     for nu in (1.0, 2.0, 4.0, 8.0):
-        for f in (0.8, 1.0, 1.2, 1.4):
+        for f in (1.0, 1.5, 2.0, 3.0, 4.0):
             worst, sec = 0.0, 0.0
             for d, p in cases:
                 e = ElasticaRod(d, p, n_elem)
@@ -180,13 +183,17 @@ def tune_elastica(n_elem: int) -> tuple[float, float]:
 
 def elastica_rows(
     results: list, quick: bool, alphas: tuple[float, ...], pressures: tuple[float, ...]
-) -> None:
-    """Append PyElastica's rows (as first run, tuned) to `results`; a note if not installed."""
+) -> list:
+    """Append PyElastica's free-arm rows (as first run, tuned) to `results`; return its points
+    against the paper (the tuned free arm's 200 kPa curvatures: calibration points, since it is
+    given the calibrated law; the loaded runs' best pressures from model_peer_loaded.py's
+    JSON: predictions). A note and no points if not installed."""
+    points = loaded_points()
     try:
         import elastica  # noqa: F401
     except ImportError:
         print("note: PyElastica not installed (pip install -r requirements-bench.txt): skipped")
-        return
+        return points
     for n in (25, 50) if quick else (25, 50, 100):
         ks, secs = [], []
         for al in alphas:
@@ -222,6 +229,55 @@ def elastica_rows(
             f"  PyElastica {res}: {np.median(secs):.2f} s, {np.median(sims):.2f} s simulated",
             flush=True,
         )
+        i200 = pressures.index(200.0)
+        for a, pub in PUBLISHED_200KPA_K2.items():
+            if a in alphas:
+                k = float(np.array(ks)[alphas.index(a), i200])
+                points.append(
+                    Point(
+                        f"PyElastica {n} el.",
+                        "curvature",
+                        f"kappa_avg 200 kPa, alpha {a:g}",
+                        pub,
+                        k,
+                        float(np.median(secs)),
+                        True,
+                    )
+                )
+    return _past_the_step(points)
+
+
+def loaded_points() -> list:
+    """PyElastica's best pressures on the curved object (bench/out/model_peer_loaded.json)."""
+    path = Path(__file__).resolve().parent / "out" / "model_peer_loaded.json"
+    if not path.is_file():
+        print(f"note: {path.name} missing (run bench/model_peer_loaded.py): no loaded PyElastica")
+        return []
+    data = json.loads(path.read_text())
+    pts = []
+    for row in data.get("curved", []):
+        if math.isfinite(row["best_kpa"]):
+            pts.append(
+                Point(
+                    f"PyElastica {row['elements']} el. (loaded)",
+                    "best pressure",
+                    f"alpha {row['alpha']:g}",
+                    row["published_kpa"],
+                    row["best_kpa"],
+                    row["seconds"],
+                    False,
+                )
+            )
+    for row in data.get("rig", []):
+        print(
+            f"  PyElastica {row['elements']} el. on the force rig, alpha {row['alpha']:g}: "
+            f"{row['force_n']:.3f} N in {row['seconds']:.1f} s; level 4 {row['level4_n']:.3f} N "
+            f"in {row['level4_s']:.2f} s ({100 * (row['force_n'] / row['level4_n'] - 1):+.1f} %)"
+        )
+    return pts
+
+
+def _past_the_step(points: list) -> list:
     # an explicit integrator past its stable step: same arm, 25 elements
     k_ok = tables.bend(Design(4.5), 250.0).kappa_avg
     for fac in (1.5, 3.0):
@@ -235,3 +291,4 @@ def elastica_rows(
             f"note: PyElastica, alpha 4.5 at 250 kPa, 25 elements, {fac}x the stable step: "
             f"kappa_avg {k_bad:.4f} vs {k_ok:.4f}: {verdict}"
         )
+    return points

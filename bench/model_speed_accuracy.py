@@ -47,16 +47,15 @@ ROOT = Path(__file__).resolve().parents[1]
 sys.path.insert(0, str(ROOT))
 
 from _model_peer import avg_from_discrete, elastica_rows  # noqa: E402
+from _model_published import plot_headline, print_points, published_points  # noqa: E402
 from _model_sensitivity import plot_sensitivity, sensitivity  # noqa: E402
 from _timing import seconds_per_call  # noqa: E402
 
-from octogripper_ros.model import beam, rod, tables, wrap, wrap_estimates  # noqa: E402
+from octogripper_ros.model import beam, rod, tables  # noqa: E402
 from octogripper_ros.model.calibration import CURVATURE_GAIN, PUBLISHED_200KPA_K2  # noqa: E402
 from octogripper_ros.model.geometry import Design  # noqa: E402
 from octogripper_ros.model.section_fe import solve_section  # noqa: E402
 from octogripper_ros.model.shape import bend_from_section  # noqa: E402
-
-PUBLISHED_BEST_KPA = {4.5: 130.0, 9.0: 170.0}  # best pressure on the 1/260 mm^-1 surface
 
 ALPHAS = (3.0, 6.0, 9.0, 13.5)
 PRESSURES = (100.0, 150.0, 200.0, 250.0)
@@ -123,17 +122,6 @@ def _l2_kappa_table(curve, gain: float = CURVATURE_GAIN) -> np.ndarray:
     )
 
 
-def _published_wrap() -> dict[str, dict[float, float]]:
-    """Best pressure on the paper's curved surface: level 3's fit and level 4, vs published."""
-    out: dict[str, dict[float, float]] = {"L3 curvature fit": {}, "L4 rod + suckers": {}}
-    for alpha in PUBLISHED_BEST_KPA:
-        out["L3 curvature fit"][alpha] = wrap_estimates.curvature_fit_pressure_kpa(
-            Design(alpha), 260.0
-        )
-        out["L4 rod + suckers"][alpha] = wrap.best_pressure_kpa(Design(alpha), 260.0)
-    return out
-
-
 def main(argv: list[str] | None = None) -> int:
     ap = argparse.ArgumentParser(description=__doc__.splitlines()[0])
     ap.add_argument("--quick", action="store_true", help="coarser reference, fewer runs")
@@ -179,17 +167,21 @@ def main(argv: list[str] | None = None) -> int:
                 kappa_table(lambda d, p, n=n: _rod_kappa(d, p, n)),
             )
         )
-    elastica_rows(results, a.quick, ALPHAS, PRESSURES)
-    wrap_pub = _published_wrap()
+    peers = elastica_rows(results, a.quick, ALPHAS, PRESSURES)
+    i200 = PRESSURES.index(200.0)
+    l2 = next(r for r in rows if r["h"] == (0.05 if 0.05 in curves else h_ref))
+    l2_uncal = {al: float(uncal[ALPHAS.index(al), i200]) for al in PUBLISHED_200KPA_K2}
+    print("published points (levels 3-4 on the paper's scenes) ...", flush=True)
+    points = published_points(l2_uncal, l2["seconds"]) + peers
     sens = None
     if not a.no_sensitivity:
         print("sensitivity: mu +- 10 %, Jm 10..14 (level 2, h = 0.1) ...", flush=True)
         sens = sensitivity()
-    _report(results, ref, h_ref, uncal, wrap_pub, sens)
+    _report(results, ref, h_ref, points, sens)
     return 0
 
 
-def _report(results, ref, h_ref, uncal, wrap_pub, sens) -> None:
+def _report(results, ref, h_ref, points, sens) -> None:
     import matplotlib
 
     matplotlib.use("Agg")
@@ -202,8 +194,8 @@ def _report(results, ref, h_ref, uncal, wrap_pub, sens) -> None:
         f"\n{'level':17s} {'resolution':34s} {'s/eval':>9s} {'vs L2 fine':>11s} "
         f"{'vs paper a=3':>13s} {'a=13.5':>8s}"
     )
-    fig, axes = plt.subplots(2, 2, figsize=(14, 10.5))
-    ax, axp, axk, axf = axes.ravel()
+    fig, axes = plt.subplots(2, 2, figsize=(15, 11.5))
+    axh, ax, axk, axf = axes.ravel()
     markers = {
         "L1 beam": "s",
         "L2 section FE": "o",
@@ -246,7 +238,9 @@ def _report(results, ref, h_ref, uncal, wrap_pub, sens) -> None:
     ax.set_xlabel("seconds per evaluation")
     ax.set_ylabel(f"discretisation error: max |kappa_avg / level 2 (h={h_ref}) - 1|")
     ax.set_title(
-        "(a) speed against discretisation error (K = 2, alpha 3-13.5, 100-250 kPa)", fontsize=9
+        "(b) speed against discretisation error (K = 2, alpha 3-13.5, 100-250 kPa):\n"
+        "the model against itself (level 2 on a finer mesh), not against the arm",
+        fontsize=9,
     )
     ax.axvline(1e-3, color="grey", ls=":", lw=1)
     ax.text(
@@ -258,35 +252,8 @@ def _report(results, ref, h_ref, uncal, wrap_pub, sens) -> None:
         transform=ax.get_xaxis_transform(),
     )
     ax.legend(fontsize=6)
-    # (b) against the paper's published points
-    labels, vals = [], []
-    u3, u13 = uncal[ia3, i200] / pub3 - 1, uncal[ia13, i200] / pub13 - 1
-    labels.append("L2 h=0.05, uncalibrated")
-    vals.append((u3, u13))
-    for level, (res, _, e3, e13) in finest.items():
-        labels.append(f"{level} {res}"[:38])
-        vals.append((e3, e13))
-    for name, by_alpha in wrap_pub.items():
-        labels.append(f"best pressure r=260: {name}")
-        vals.append(tuple(by_alpha[a_] / PUBLISHED_BEST_KPA[a_] - 1 for a_ in PUBLISHED_BEST_KPA))
-        for a_, p in by_alpha.items():
-            print(
-                f"best pressure, alpha {a_}, r = 260 mm: {name} {p:.1f} kPa vs published "
-                f"{PUBLISHED_BEST_KPA[a_]:.0f} ({p - PUBLISHED_BEST_KPA[a_]:+.1f} kPa)"
-            )
-    y = np.arange(len(labels))
-    v = 100 * np.array(vals)
-    axp.barh(y - 0.2, v[:, 0], 0.4, label="curvature: alpha 3 / best pressure: alpha 4.5")
-    axp.barh(y + 0.2, v[:, 1], 0.4, label="curvature: alpha 13.5 / best pressure: alpha 9")
-    axp.set_yticks(y, labels, fontsize=7)
-    axp.axvline(0, color="k", lw=0.8)
-    axp.set_xlabel("error against the paper's published points (%)")
-    axp.set_title(
-        "(b) against the paper's published points (200 kPa curvatures: the one\n"
-        "calibration gain was fitted to these two; best pressures on the 1/260 surface)",
-        fontsize=9,
-    )
-    axp.legend(fontsize=7)
+    print_points(points)
+    plot_headline(axh, points)
     if sens is not None:
         plot_sensitivity(axk, axf, sens)
     fig.tight_layout()
