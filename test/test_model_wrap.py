@@ -80,6 +80,9 @@ def test_small_objects_the_slender_tip_curls_around_the_thick_one_cannot() -> No
     assert small.curl.turn_deg >= 360.0 and small.curl.room_mm >= 10.0
     assert 0.0 < small.pressure_kpa <= 250.0  # within the sheet task's inflation
     assert wrap.best_pressure_kpa(Design(4.5), 2.5) == small.pressure_kpa  # 5 mm: caged too
+    with pytest.raises(ModelError) as err:  # below the paper's smallest item: no grip
+        wrap.grip(Design(4.5), 2.4)
+    assert "smallest item" in err.value.reason
     with pytest.raises(ModelError) as err:
         wrap.grip(Design(9.0), 10.0)  # the 9 deg tip never turns a full turn
     assert err.value.parameter == "object_radius_mm"

@@ -28,6 +28,9 @@ from octogripper_ros.model.geometry import Design, sucker_layout
 from octogripper_ros.model.tables import bend, max_pressure_kpa
 
 STEP_KPA = 2.5
+# the smallest item the paper's arms gripped was 5 mm across: below that the model has no grip
+# (a closed loop far wider than the object cages it only in the loop's plane)
+MIN_RADIUS_MM = 2.5
 
 
 @dataclass(frozen=True)
@@ -64,6 +67,13 @@ def grip_kpa(design: Design, object_radius_mm: float) -> tuple[float, Curl]:
     is caged from there on until the loop tightens onto it), and the curl there;
     ModelError(object_radius_mm) if no loop closes up to the model's limit, or the loop is
     too small for it when it does."""
+    if object_radius_mm < MIN_RADIUS_MM:
+        raise ModelError(
+            "object_radius_mm",
+            object_radius_mm,
+            f"smaller than the smallest item the paper's arms gripped ({2 * MIN_RADIUS_MM:g} mm "
+            "across): the model has no grip for it",
+        )
     top = max_pressure_kpa(design)
     for p in [*np.arange(0.0, top - 1e-9, STEP_KPA), top]:
         c = curl_at(design, float(p))
