@@ -8,7 +8,7 @@ import time
 import numpy as np
 
 from ..model import force, wrap, wrap_estimates
-from ..model.geometry import Design
+from ..model.geometry import Design, study_warnings
 from ..model.levels import NEEDS, Choice, plan, seconds_text
 from .contact_geometry import TouchTable, rigid_touch_table, touch_table
 
@@ -51,10 +51,6 @@ class SceneModels:
         fn = {"rod": touch_table, "rigid": rigid_touch_table}[key]
         return fn(self.alpha_deg, curvature_per_mm)
 
-    def reference_touch(self, curvature_per_mm: float) -> TouchTable:
-        """The same level's table for another object (the pull-off calibration surface)."""
-        return self._touch_table(curvature_per_mm)
-
     def _wrap_pressure(self) -> float:
         key = self.choices["wrap_pressure"].chosen.key
         r = 1.0 / self.curvature_per_mm
@@ -76,8 +72,9 @@ class SceneModels:
         return float(np.interp(pressure_kpa, p, f))
 
     def describe(self) -> str:
-        """One line per need: which level answers it, at what cost (start-up cost too)."""
-        lines = []
+        """One line per need: which level answers it, at what cost (start-up cost too); first
+        a warning for an arm outside the paper's study (its answers are extrapolated)."""
+        lines = [f"warning: {w}" for w in study_warnings(self.design)]
         for name, choice in self.choices.items():
             line = choice.describe()
             if name in self.built:
@@ -85,11 +82,10 @@ class SceneModels:
             if name == "wrap_pressure" and self.wrap_kpa is not None:
                 line += f": {self.wrap_kpa:.1f} kPa"
             if name == "sucker_contact_count" and self.touch is not None:
-                lo, hi = self.touch.window_kpa
                 top = max(self.touch.counts)
                 line += (
-                    f": {max(top - 1, 1)}-{top} of {self.touch.connected} suckers touch over "
-                    f"{lo:g}-{hi:g} kPa"
+                    f": {top} of {self.touch.connected} suckers engaged from "
+                    f"{self.touch.best_kpa:g} kPa"
                 )
             lines.append(line)
         return "\n".join(lines)
