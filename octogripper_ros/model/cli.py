@@ -13,7 +13,7 @@ import time
 
 from octogripper_ros.model.calibration import TABLE_H
 from octogripper_ros.model.errors import ModelError
-from octogripper_ros.model.geometry import Design
+from octogripper_ros.model.geometry import Design, study_warnings
 from octogripper_ros.model.shape import BendResult
 
 
@@ -46,7 +46,15 @@ def _design(a: argparse.Namespace) -> Design:
 
 
 def _emit(a: argparse.Namespace, data: dict[str, object], text: str) -> None:
-    print(json.dumps(data) if a.json else text)
+    """The answer (one JSON object, or a line), with the design's study warnings: in the
+    JSON's "warnings", and on stderr."""
+    warnings = study_warnings(_design(a)) if hasattr(a, "alpha") else []
+    if a.json:
+        print(json.dumps({**data, "warnings": warnings}))
+    else:
+        print(text)
+    for w in warnings:
+        print(f"octogripper-model: warning: {w}", file=sys.stderr)
 
 
 def cmd_curvature(a: argparse.Namespace) -> None:
@@ -127,10 +135,23 @@ def cmd_wrap(a: argparse.Namespace) -> None:
     elif a.level == 4:
         from octogripper_ros.model import wrap
 
-        p, path = wrap.wrap_pressure_kpa(d, a.object_radius)
-        lo, hi, top = path.best_window()
-        data |= {"window_kpa": [lo, hi], "touching": top, "connected": path.connected}
-        how = f"rod with suckers: {top} of {path.connected} suckers touch over {lo:g}-{hi:g} kPa"
+        g = wrap.grip(d, a.object_radius)
+        p = g.pressure_kpa
+        data["grip"] = g.kind
+        if g.path is not None:
+            _, top = g.path.best()
+            data |= {"engaged": top, "connected": g.path.connected}
+            how = (
+                f"rod with suckers, the paper's curved-surface protocol: {top} of "
+                f"{g.path.connected} suckers engaged from there on"
+            )
+        else:
+            assert g.curl is not None
+            data |= {"turn_deg": g.curl.turn_deg, "room_mm": g.curl.room_mm}
+            how = (
+                f"too small for the sucker row: the tip curls {g.curl.turn_deg:.0f} deg into a "
+                f"closed loop with {g.curl.room_mm:.1f} mm of room, caging it"
+            )
     else:
         raise ModelError("level", a.level, "wrap pressure comes from level 3 or 4")
     data |= {"pressure_kpa": p, "seconds": time.perf_counter() - t0}
@@ -145,6 +166,55 @@ def cmd_wrap(a: argparse.Namespace) -> None:
         f"wrap pressure {p:.1f} kPa for an object of radius {a.object_radius:g} mm "
         f"(level {a.level}, {how}; a curvature fit of the free arm would say "
         f"{'no answer' if fit is None else f'{fit:.1f} kPa'})",
+    )
+
+
+def cmd_pull_off(a: argparse.Namespace) -> None:
+    from octogripper_ros.model import pulloff
+
+    t0 = time.perf_counter()
+    surface = a.surface
+    if surface == "flat" and a.pressure not in (None, 0.0):
+        raise ModelError(
+            "pressure_kpa",
+            a.pressure,
+            "the flat pull-off is run uninflated (the paper's Fig. 4A-C); --surface curved "
+            "takes a pressure",
+        )
+    if surface == "curved" and a.object_radius is None:
+        raise ModelError("object_radius_mm", None, "--surface curved needs --object-radius")
+    r = pulloff.pull_off(
+        _design(a),
+        surface,
+        a.object_radius if surface == "curved" else None,
+        a.pressure or 0.0,
+        a.vacuum_kpa,
+    )
+    sec = time.perf_counter() - t0
+    data = {
+        "force_n": r.peak_n,
+        "peel": r.peel,
+        "sealed": r.sealed,
+        "connected": r.connected,
+        "releases": [[e.lift_mm, e.force_before_n, e.force_after_n, e.cups] for e in r.releases],
+        "curve": {"lift_mm": r.lift_mm.tolist(), "force_n": r.force_n.tolist()},
+        "weight_n": r.weight_n,
+        "level": 4,
+        "seconds": sec,
+        "alpha_deg": a.alpha,
+        "tapered": not a.cylindrical,
+        "surface": surface,
+        "object_radius_mm": r.object_radius_mm,
+        "pressure_kpa": r.pressure_kpa,
+        "vacuum_kpa": r.vacuum_kpa,
+    }
+    where = "flat surface" if surface == "flat" else f"r = {r.object_radius_mm:g} mm object"
+    _emit(
+        a,
+        data,
+        f"pull-off {r.peak_n:.2f} N on a {where} at {r.vacuum_kpa:g} kPa vacuum "
+        f"({r.sealed} of {r.connected} suckers sealed, {r.peel}: {len(r.releases)} let-go "
+        f"events; beyond the arm's {r.weight_n:.2f} N weight; level 4, {sec:.1f} s)",
     )
 
 
@@ -170,7 +240,12 @@ def build_parser() -> argparse.ArgumentParser:
     def design_args(p: argparse.ArgumentParser) -> None:
         p.add_argument("--alpha", type=float, required=True, help="taper angle (deg)")
         p.add_argument("--K", type=float, default=2.0, help="chamber placement R_o/(R_o-R_i)")
-        p.add_argument("--cylindrical", action="store_true", help="the cylindrical counterpart")
+        p.add_argument(
+            "--cylindrical",
+            "--cylinder",
+            action="store_true",
+            help="the cylindrical counterpart (the tapered arm's base radius all along)",
+        )
         p.add_argument("--json", action="store_true", help="print one JSON object")
 
     p = sub.add_parser("curvature", help="curvature min/avg/max along the arm (1/mm)")
@@ -213,6 +288,17 @@ def build_parser() -> argparse.ArgumentParser:
         help="4 rod with suckers on the object (~1 s, the task's answer), 3 its table",
     )
     p.set_defaults(func=cmd_wrap)
+    p = sub.add_parser("pull-off", help="pull-off force of the sealed suckers (N), and its curve")
+    design_args(p)
+    p.add_argument("--surface", choices=("flat", "curved"), default="flat")
+    p.add_argument("--object-radius", type=float, help="the curved object's radius (mm)")
+    p.add_argument(
+        "--pressure",
+        type=float,
+        help="inflation before the vacuum (kPa; curved only: the flat test is uninflated)",
+    )
+    p.add_argument("--vacuum-kpa", type=float, default=-80.0, help="gauge vacuum (kPa)")
+    p.set_defaults(func=cmd_pull_off)
     p = sub.add_parser("map", help="heat maps over alpha x P, and the Fig. S11 force chart")
     p.add_argument("--out", required=True, help="PNG file to write (Fig. 3 layout)")
     p.add_argument(
