@@ -14,7 +14,7 @@ from diagnostic_msgs.msg import DiagnosticArray
 from helpers import wait_until
 from lifecycle_helpers import RosoutLog
 from rclpy.node import Node
-from ros_helpers import hardware_of, overrides, ros_context, spinning
+from ros_helpers import RIG_LINK, hardware_of, overrides, ros_context, spinning
 from rosgraph_msgs.msg import Clock
 from task_graph import Graph, assert_safe, fast_profile, scene_file
 from test_driver_node import Probe
@@ -35,7 +35,7 @@ def sim_time_graph(scene: str, profile: str) -> Iterator[tuple[Graph, Probe, Ros
     with ros_context() as context:
         sim = overrides(use_sim_time=True)
         driver = DriverNode(
-            context=context, parameter_overrides=[*sim, *overrides(sim_scene=scene)]
+            context=context, parameter_overrides=[*sim, *overrides(sim_scene=scene, **RIG_LINK)]
         )
         task = TaskNode(context=context, parameter_overrides=[*sim, *overrides(profile=profile)])
         user = Node("user", context=context)
