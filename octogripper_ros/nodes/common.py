@@ -9,6 +9,7 @@ import time
 from collections.abc import Callable, Sequence
 from dataclasses import dataclass
 from enum import StrEnum
+from itertools import chain
 from typing import Any
 
 from rcl_interfaces.msg import FloatingPointRange, IntegerRange, ParameterDescriptor
@@ -174,11 +175,6 @@ def ros_arguments(argv: Sequence[str], *flags: str) -> list[str]:
     return values
 
 
-def params_files(argv: Sequence[str]) -> list[str]:
-    """The `--params-file` paths among the ROS arguments of a command line."""
-    return ros_arguments(argv, "--params-file")
-
-
 def override_problem(rule: str) -> str:
     """Why rcl should not be handed this `-p [node:]name:=value` rule, in one line ('' if it
     looks fine): its value is YAML to rcl, read first within yaml_file's budget (20 000 nested
@@ -223,9 +219,9 @@ def run_node(make: Callable[[], Node]) -> int:
 
     name = getattr(make, "__name__", "node")
     confine_dds_to_localhost()
-    problems = [params_file_problem(path) for path in params_files(sys.argv)]
-    problems += [override_problem(rule) for rule in ros_arguments(sys.argv, "-p", "--param")]
-    for problem in filter(None, problems):
+    files = map(params_file_problem, ros_arguments(sys.argv, "--params-file"))
+    rules = map(override_problem, ros_arguments(sys.argv, "-p", "--param"))
+    if problem := next(filter(None, chain(files, rules)), ""):  # the first, read no further
         print(f"[{name}] error: {problem}", file=sys.stderr)
         return 2
     # A thread woken by serial data waits for the GIL up to the switch interval (5 ms by

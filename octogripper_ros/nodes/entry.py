@@ -8,39 +8,34 @@ traceback and the signal's status.
 
 from __future__ import annotations
 
+from importlib import import_module
+
 from .stop_signals import StopSignals
 
 
-def driver_node() -> int:
+def _run(node_module: str) -> int:
+    """The signals first, then the import of nodes/<node_module>.py, then its main()."""
     StopSignals.install()
-    from .driver_node import main
+    main = import_module(f"{__package__}.{node_module}").main
+    code: int = main()
+    return code
 
-    return main()
+
+def driver_node() -> int:
+    return _run("driver_node")
 
 
 def task_node() -> int:
-    StopSignals.install()
-    from .task_node import main
-
-    return main()
+    return _run("task_node")
 
 
 def sim_board_node() -> int:
-    StopSignals.install()
-    from .sim_board_node import main
-
-    return main()
+    return _run("sim_board_node")
 
 
 def recorder_node() -> int:
-    StopSignals.install()
-    from .recorder_node import main
-
-    return main()
+    return _run("recorder_node")
 
 
 def phase_marker_node() -> int:
-    StopSignals.install()
-    from .phase_marker_node import main
-
-    return main()
+    return _run("phase_marker_node")
