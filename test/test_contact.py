@@ -9,7 +9,7 @@ import pytest
 from helpers import known
 from hypothesis import given, settings
 from hypothesis import strategies as st
-from synthetic_vacuum import noise_trace, vacuum_trace
+from synthetic_vacuum import Step, first_order_levels, noise_trace, vacuum_trace
 
 from octogripper_ros.task.contact import (
     ContactConfig,
@@ -240,6 +240,27 @@ def test_direct_seal_splits_the_stated_ranges(level, offset, noise, expect):
     assert det.state is (ContactState.SEALED if expect else ContactState.OPEN)
     if expect:
         assert expect in events[0].evidence
+
+
+def test_grip_straight_after_a_release_learns_the_open_level_not_the_turn():
+    """Issue 17 item 2's real-node sequence, under load: the vacuum comes back on while the line
+    is still venting from the last seal (or before the vent reached the board). The windows
+    going up and coming down again averaged alike, the turn was taken as settled (at -49.6 kPa
+    with 8 kPa of 'noise') and the seal 25 kPa deeper went unseen."""
+    wrong = []
+    t = np.arange(0.0, 2.5, 0.01)
+    noise = np.random.default_rng(34).normal(0.0, 0.3, t.size)
+    for vent_at in np.arange(0.0, 0.1, 0.02):
+        for on_at in np.arange(vent_at + 0.02, 0.3, 0.02):
+            seal_at = on_at + 1.2  # once the pull-down has settled: the open level is learned
+            steps = [Step(vent_at, 0.0, 0.05), Step(on_at, -60.0, 0.3), Step(seal_at, -75.0, 0.012)]
+            det = ContactDetector()
+            det.start(0.0)
+            events = feed(det, t, first_order_levels(t, steps, start_kpa=-75.0) + noise)
+            learned = [e.level_kpa for e in events if e.kind is READY]  # none if sealed first
+            if any(abs(x + 60.0) > 1.5 for x in learned) or events[-1].kind is not SEALED:
+                wrong.append((round(vent_at, 2), round(on_at, 2), [e.evidence for e in events]))
+    assert wrong == []
 
 
 def test_direct_seal_can_be_switched_off():

@@ -4,9 +4,10 @@ How it decides (all numbers in `ContactConfig`):
 
 1. learning: after `start(t)` (vacuum switched on) the line pulls down. The signal is cut into
    windows of `settle_window_s`; when the mean changes across the last three windows at less
-   than `settle_slope_kpa_s` (the slope term), the open-sucker level is taken as the last
-   window's mean and the noise as the residual scatter about straight-line fits; a `ready`
-   event says so.
+   than `settle_slope_kpa_s` (the slope term), and from each window to the next at less than
+   twice that (a line that turned, vented and pulled down again, is not settled), the
+   open-sucker level is taken as the last window's mean and the noise as the residual scatter
+   about straight-line fits; a `ready` event says so.
    If the level falls clearly below `direct_seal_kpa` while learning, or settles below it, the
    suckers sealed during pull-down (or were on the surface at vacuum-on): `sealed` at once.
 2. open: baseline tracks slow leak drift (first-order, `baseline_tau_s`), the noise estimate is
@@ -211,10 +212,14 @@ class ContactDetector:
         elapsed = t - self._t_start
         if len(self._closed) < 3 or w.mean > cfg.open_max_kpa:
             return None
-        first = self._closed[0]
+        first, middle = self._closed[0], self._closed[1]
         # Slope across two window lengths: half the noise of adjacent windows, same cadence.
-        slope = (w.mean - first.mean) / max(w.t_mid - first.t_mid, 1e-9)
-        settled = abs(slope) <= cfg.settle_slope_kpa_s and elapsed >= cfg.min_learn_s
+        slope = _slope(first, w)
+        # A line that turned (still venting from the last seal when the vacuum came back on)
+        # can end where it began: each step must be flat too, within the same noise margin.
+        step = max(abs(_slope(first, middle)), abs(_slope(middle, w)))
+        steady = step <= 2 * cfg.settle_slope_kpa_s
+        settled = abs(slope) <= cfg.settle_slope_kpa_s and steady and elapsed >= cfg.min_learn_s
         timed_out = elapsed >= cfg.learn_timeout_s
         if not (settled or timed_out):
             return None
@@ -352,3 +357,8 @@ class ContactDetector:
                 break
             onset = t
         return onset
+
+
+def _slope(a: FitWindow, b: FitWindow) -> float:
+    """Mean level change per second from window `a` to the later window `b`."""
+    return (b.mean - a.mean) / max(b.t_mid - a.t_mid, 1e-9)
