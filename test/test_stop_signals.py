@@ -28,6 +28,7 @@ def test_the_first_stop_signal_calls_back_once_and_no_interrupt_is_raised() -> N
         import os, signal, threading
         from octogripper_ros.nodes.stop_signals import StopSignals
         stopped, called = threading.Event(), []
+        before = signal.getsignal(signal.SIGINT)  # SIG_IGN when started as a background job
         signals = StopSignals.install()
         assert StopSignals.install() is signals  # one per process
         signals.when_stopped(lambda name: (called.append(name), stopped.set()))
@@ -38,7 +39,7 @@ def test_the_first_stop_signal_calls_back_once_and_no_interrupt_is_raised() -> N
         for _ in range(1000):
             sum(range(100))  # Python-level handlers run here: none may raise
         signals.uninstall()
-        restored = signal.getsignal(signal.SIGINT) is signal.default_int_handler
+        restored = signal.getsignal(signal.SIGINT) is before
         print(called, signals.received, restored)
         """
     )

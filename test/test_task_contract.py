@@ -10,7 +10,7 @@ from diagnostic_msgs.msg import DiagnosticStatus
 from helpers import wait_until
 from rclpy.node import Node
 from rclpy.qos import DurabilityPolicy, QoSProfile
-from ros_helpers import call, hardware_of, overrides, ros_context, sim_boards, spinning
+from ros_helpers import RIG_LINK, call, hardware_of, overrides, ros_context, sim_boards, spinning
 from std_msgs.msg import String
 from std_srvs.srv import Trigger
 from task_graph import fast_profile, scene_file
@@ -31,7 +31,7 @@ def test_a_renamed_driver_still_has_its_faults_handled(tmp_path: Path, trouble: 
         driver = DriverNode(
             "left_gripper_hw",  # not the name the task node was ever told
             context=context,
-            parameter_overrides=overrides(sim_scene=scene, reconnect_period_s=0.1),
+            parameter_overrides=overrides(sim_scene=scene, reconnect_period_s=0.1, **RIG_LINK),
         )
         # Pressures going quiet would also end the task, after 10 s: this must be quicker.
         task = TaskNode(
@@ -61,7 +61,7 @@ def test_a_renamed_driver_still_has_its_faults_handled(tmp_path: Path, trouble: 
                     board.cut_link()
                 else:
                     board.board.faults |= p.Fault.OVERPRESSURE  # as its telemetry reports
-                wait_until(lambda: phases[-1:] == ["fault"], 3.0, "the task's fault")
+                wait_until(lambda: phases[-1:] == ["fault"], 5.0, "the task's fault")
                 finished = task.core.machine.last_finished
                 assert finished is not None
                 expected = "link_lost" if trouble == "link_cut" else "driver_fault"

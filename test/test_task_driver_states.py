@@ -14,7 +14,7 @@ from diagnostic_msgs.msg import DiagnosticStatus, KeyValue
 from helpers import wait_until
 from lifecycle_helpers import RosoutLog, change_state
 from rclpy.node import Node
-from ros_helpers import call, hardware_of, overrides, ros_context, sim_boards, spinning
+from ros_helpers import RIG_LINK, call, hardware_of, overrides, ros_context, sim_boards, spinning
 from std_srvs.srv import Trigger
 from task_graph import fast_profile, scene_file
 
@@ -82,7 +82,9 @@ def rig(tmp_path: Path, **driver_params: object) -> Iterator[Rig]:
     with ros_context() as context:
         driver = DriverNode(
             context=context,
-            parameter_overrides=overrides(sim_scene=scene, reconnect_period_s=0.1, **driver_params),
+            parameter_overrides=overrides(
+                sim_scene=scene, reconnect_period_s=0.1, **{**RIG_LINK, **driver_params}
+            ),
         )
         # A pressure timeout longer than a loaded machine's stalls: the causes here are the
         # driver's own word (the quiet stream is test_driver_watch.py's).
