@@ -3,11 +3,11 @@
     python scripts/mutants.py [--max-children N]
 
 mutmut (requirements-mutants.txt) changes the code of octogripper_ros/safety.py, link/engine.py,
-hardware.py and board_faults.py one small edit at a time (a comparison flipped, a constant
-changed, a call removed, ...) and runs the tests that cover the changed function against each
-mutant: a mutant the tests do not notice "survives". The run happens in a copy of the
-repository under build/mutants/ with its own mutmut configuration, so nothing here touches the
-project's files.
+link/handshake.py, link/events.py, hardware.py and board_faults.py one small edit at a time (a
+comparison flipped, a constant changed, a call removed, ...) and runs the tests that cover the
+changed function against each mutant: a mutant the tests do not notice "survives". The run
+happens in a copy of the repository under build/mutants/ with its own mutmut configuration, so
+nothing here touches the project's files.
 Prints the score and every survivor by name (`mutmut show <name>` in build/mutants/ shows the
 edit); docs/MUTANTS.md explains the survivors that are not on a safety path.
 """
@@ -27,6 +27,8 @@ WORK = ROOT / "build" / "mutants"
 MUTATED = [
     "octogripper_ros/safety.py",
     "octogripper_ros/link/engine.py",
+    "octogripper_ros/link/handshake.py",
+    "octogripper_ros/link/events.py",
     "octogripper_ros/hardware.py",
     "octogripper_ros/board_faults.py",
 ]

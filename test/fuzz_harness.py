@@ -10,11 +10,11 @@ build: an answer to the current try, a late answer to an earlier try, a fresh or
 ...; or time passing until the current try times out; or a request), `mutation` whether a
 frame goes clean, with one bit flipped, or cut short, and `x`/`y` pick the details. The model
 (test/fuzz_model.py: docs/PROTOCOL.md sections 10 and 11, written out independently of
-link/engine.py) predicts what every clean frame and every poll must do, and how many rejections
-every damaged frame must cost. After each operation `check()` demands the engine agree exactly:
-counters (frames, rejections, stale, telemetry, drops, timeouts, retries, completions, restarts,
-connects), the telemetry it handed on, what it wrote, which request completed with which frame
-or error, and the link state.
+link/engine.py and link/handshake.py) predicts what every clean frame and every poll must do,
+and how many rejections every damaged frame must cost. After each operation `check()` demands
+the engine agree exactly: counters (frames, rejections, stale, telemetry, drops, timeouts,
+retries, completions, restarts, connects), the telemetry it handed on, what it wrote, which
+request completed with which frame or error, and the link state.
 """
 
 from __future__ import annotations

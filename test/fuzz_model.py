@@ -1,6 +1,7 @@
 """The protocol as docs/PROTOCOL.md sections 10 and 11 state it, written out independently of
-link/engine.py: what every clean frame and every poll must do to a link, and what one flipped
-bit costs. test/fuzz_harness.py drives the real LinkEngine and holds it to this model.
+link/engine.py and link/handshake.py: what every clean frame and every poll must do to a link,
+and what one flipped bit costs. test/fuzz_harness.py drives the real LinkEngine and holds it to
+this model.
 """
 
 from __future__ import annotations

@@ -4,6 +4,8 @@ Layers, each a module named by its job (docs/PROTOCOL.md describes the wire):
 
     wire       frames, CRC-16, the stream decoder, typed Telemetry and Identity (no I/O)
     checks     what the engine judges without state of its own: telemetry order, identity
+    events     the words the engine speaks: Request in; Write, Open, Close, ... Resolve out
+    handshake  ID, VENT, LIM, CLR, RATE on every (re)connect, without I/O (the engine drives it)
     engine     LinkEngine: the host side of the protocol as a state machine without I/O
     client     LinkClient: a LinkEngine and a Transport on one I/O thread; callers get Futures
     transport  Transport and TransportFactory; serial ports; PortRouter
@@ -16,17 +18,7 @@ The names below are the package's public surface; the rest is internal to it.
 
 from . import wire
 from .client import LinkClient, StateCallback, TelemetryCallback
-from .engine import (
-    Close,
-    Event,
-    LinkEngine,
-    Open,
-    Request,
-    Resolve,
-    StateChanged,
-    TelemetryReceived,
-    Write,
-)
+from .engine import LinkEngine
 from .errors import (
     LinkError,
     LinkLost,
@@ -35,6 +27,16 @@ from .errors import (
     Superseded,
     WrongDevice,
     describe_open_error,
+)
+from .events import (
+    Close,
+    Event,
+    Open,
+    Request,
+    Resolve,
+    StateChanged,
+    TelemetryReceived,
+    Write,
 )
 from .settings import BoardLimits, LinkSettings
 from .status import LinkState, LinkStats

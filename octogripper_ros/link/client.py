@@ -21,10 +21,11 @@ from errno import ENOENT
 from ..futures import then
 from . import wire as p
 from .checks import parse_cleared
-from .engine import (
+from .engine import LinkEngine
+from .errors import LinkError, LinkLost, describe_open_error
+from .events import (
     Close,
     Event,
-    LinkEngine,
     Open,
     Request,
     Resolve,
@@ -32,7 +33,6 @@ from .engine import (
     TelemetryReceived,
     Write,
 )
-from .errors import LinkError, LinkLost, describe_open_error
 from .settings import BoardLimits, LinkSettings
 from .status import LinkState, LinkStats
 from .transport import Transport, TransportError, present_ports

@@ -8,117 +8,41 @@ the task. Everything that happens reaches it as a call with the time:
     poll(now)                                                      time passing
     submit(request)                                                a request from a user
 
-and each returns the events to carry out, in order: `Write(data)`, `Open()`, `Close(reason)`,
-`TelemetryReceived(telemetry, host_time)`, `StateChanged(state, message)` and `Resolve(future,
-answer, error)`. The engine never completes a Future itself: completing one runs its caller's
-callbacks, so the shell that carries out the events does it (`Resolve.apply()`), after the
-engine's call has returned and its state is consistent. A request's `future` so completes with
-its answer frame or a LinkError.
+and each returns the events to carry out, in order (events.py: the requests and events, and why
+the engine never completes a Future itself). A request's `future` so completes with its answer
+frame or a LinkError.
 
-The engine owns sequence numbers, ack timeouts and retries, the handshake (ID, VENT, LIM, CLR,
-RATE) on every (re)connect, heartbeats, telemetry gaps and replays, and reboot detection. On a
-lost link every queued or outstanding request fails and nothing is ever replayed on a later
-connection. A VENT jumps the queue: it goes to the wire at once, even while another request is
-outstanding, and every setpoint it overtakes is dropped so it can never land after the vent.
+The engine owns the connection's state, sequence numbers, ack timeouts and retries, heartbeats,
+telemetry gaps and replays (checks.py judges them), and reboot detection; it drives the
+handshake (handshake.py: ID, VENT, LIM, CLR, RATE) on every (re)connect. On a lost link every
+queued or outstanding request fails and nothing is ever replayed on a later connection. A VENT
+jumps the queue: it goes to the wire at once, even while another request is outstanding, and
+every setpoint it overtakes is dropped so it can never land after the vent.
 """
 
 from __future__ import annotations
 
 import math
 from collections import deque
-from concurrent.futures import Future
-from dataclasses import dataclass, field
-from enum import StrEnum
 
 from . import wire as p
-from .checks import TelemetryOrder, Verdict, check_identity, parse_cleared
-from .errors import LinkError, LinkLost, NoAnswer, RequestRefused, Superseded, WrongDevice
+from .checks import TelemetryOrder, Verdict
+from .errors import LinkError, LinkLost, NoAnswer, RequestRefused, Superseded
+from .events import (
+    Close,
+    Event,
+    Open,
+    Request,
+    Resolve,
+    Role,
+    StateChanged,
+    TelemetryReceived,
+    Write,
+    vent_voids,
+)
+from .handshake import Connected, Failed, Handshake
 from .settings import BoardLimits, LinkSettings
 from .status import LinkState, LinkStats
-
-SETPOINT_KINDS = frozenset({p.Kind.SET_INFLATION, p.Kind.SET_VACUUM})
-
-
-class Role(StrEnum):
-    USER = "user"  # its future tells the caller
-    HANDSHAKE = "handshake"  # the engine acts on its answer itself
-    HEARTBEAT = "heartbeat"  # only keeps the board's watchdog fed
-
-
-@dataclass(eq=False)
-class Request:
-    """One request to the board; `future` completes with its answer or a LinkError."""
-
-    kind: str
-    fields: tuple[str, ...] = ()
-    generation: int = 0  # the connection it was issued on; it is never sent on another
-    urgent: bool = False  # VENT: to the wire now, ahead of everything queued
-    future: Future[p.Frame] = field(default_factory=Future)
-    role: Role = Role.USER
-    seq: int = -1
-    attempts: int = 0
-    deadline: float = math.inf
-
-
-@dataclass(frozen=True)
-class Write:
-    data: bytes
-
-
-@dataclass(frozen=True)
-class Open:
-    pass
-
-
-@dataclass(frozen=True)
-class Close:
-    reason: str
-
-
-@dataclass(frozen=True)
-class TelemetryReceived:
-    telemetry: p.Telemetry
-    host_time: float
-
-
-@dataclass(frozen=True)
-class StateChanged:
-    state: LinkState
-    message: str
-
-
-@dataclass(frozen=True)
-class Resolve:
-    """A request is over: complete its caller's future with `answer`, or fail it with `error`."""
-
-    future: Future[p.Frame]
-    answer: p.Frame | None = None
-    error: LinkError | None = None
-
-    def apply(self) -> None:
-        """Complete the future (the shell's job: its callbacks run here); one its caller has
-        cancelled is left as it is."""
-        if self.future.done() or not self.future.set_running_or_notify_cancel():
-            return
-        if self.error is not None:
-            self.future.set_exception(self.error)
-        else:
-            assert self.answer is not None, "a request ends with its answer or an error"
-            self.future.set_result(self.answer)
-
-
-Event = Write | Open | Close | TelemetryReceived | StateChanged | Resolve
-
-
-def _vent_voids(request: Request) -> bool:
-    """A setpoint away from zero: a VENT that overtakes it must never be followed by it.
-    (A zero setpoint is the vent's own direction: it still goes out, after the vent.)"""
-    if request.kind not in SETPOINT_KINDS:
-        return False
-    try:
-        return float(request.fields[0]) != 0.0  # NaN too: not zero
-    except (IndexError, ValueError):
-        return True  # not a setpoint the engine understands: not after a vent either
 
 
 class LinkEngine:
@@ -138,12 +62,10 @@ class LinkEngine:
         self.required_lines = required_lines
         self.state = LinkState.DISCONNECTED
         self.state_message = "not started"
-        self.identity: p.Identity | None = None
         self.stats = LinkStats()
         self.decoder = p.FrameDecoder()
         self.generation = 0  # counts port openings; requests carry the one they were issued on
         self.connected_generation: int | None = None  # set only while CONNECTED
-        self.cleared_at_connect = p.Fault(0)  # what the last handshake's CLR cleared
         self._port_open = False
         # When to ask for the port (again): inf while an Open is out, and once stopped.
         self._reopen_at = now
@@ -151,9 +73,18 @@ class LinkEngine:
         self._current: Request | None = None
         self._seq = seq % p.SEQ_MODULO
         self._last_sent: float  # set by every _send; read only once the link is up
-        self._connected_text: str  # set when the board has identified itself
-        self._handshake_limits: tuple[str, ...] = ()  # the LIM fields this handshake sent
+        self._handshake = Handshake(port, settings, required_lines)
         self._telemetry = TelemetryOrder()
+
+    @property
+    def identity(self) -> p.Identity | None:
+        """Who the last identified board said it was."""
+        return self._handshake.identity
+
+    @property
+    def cleared_at_connect(self) -> p.Fault:
+        """What the last handshake's CLR cleared."""
+        return self._handshake.cleared
 
     # --- what the port did --------------------------------------------------------------------
 
@@ -163,7 +94,7 @@ class LinkEngine:
         self.generation += 1
         self.decoder.reset()
         self._telemetry.reset()
-        self._queue.append(Request(p.Kind.IDENTIFY, role=Role.HANDSHAKE))
+        self._queue.append(self._handshake.start())
         self._set_state(LinkState.CONNECTING, f"identifying the board on {self.port}", events)
         self._pump(now, events)
         return events
@@ -216,13 +147,13 @@ class LinkEngine:
         if not request.urgent:
             self._queue.append(request)
             return events
-        for queued in [r for r in self._queue if _vent_voids(r)]:
+        for queued in [r for r in self._queue if vent_voids(r)]:
             self._queue.remove(queued)
             self._supersede(queued, events)
         current = self._current
         if current is not None and current.kind != p.Kind.VENT:
             self._current = None
-            if current.role is Role.USER and _vent_voids(current):
+            if current.role is Role.USER and vent_voids(current):
                 self._supersede(current, events)
             elif current.role is Role.USER:
                 current.attempts = 0
@@ -341,16 +272,7 @@ class LinkEngine:
             f"({s.ack_timeout_s:.2f} s each)"
         )
         if current.role is Role.HANDSHAKE:
-            if current.kind == p.Kind.IDENTIFY and self.stats.connects:
-                message = (
-                    f"board on {self.port} stopped answering (it answered before): frozen, "
-                    "overloaded or restarting"
-                )
-            elif current.kind == p.Kind.IDENTIFY:
-                message = (
-                    f"no answer from {self.port} at {s.baud} baud: wrong baud rate, wrong "
-                    "device, or the board is not powered"
-                )
+            message = self._handshake.unanswered(current, message, bool(self.stats.connects))
             self._drop(message, now + s.reconnect_period_s, events)
             return
         self._current = None
@@ -392,43 +314,14 @@ class LinkEngine:
         now: float,
         events: list[Event],
     ) -> None:
-        retry = self.settings.reconnect_period_s
-        if refused is not None:
-            self._drop(f"{refused} (during the handshake)", now + retry, events)
-            return
-        kind = request.kind
-        if kind == p.Kind.IDENTIFY:
-            try:
-                identity = check_identity(frame, self.port, self.settings, self.required_lines)
-            except WrongDevice as exc:
-                self._drop(str(exc), now + retry, events)
-                return
-            self.identity = identity
-            self._connected_text = f"connected to {identity.model} on {self.port}"
-            # Safe state first, then the board's own limits, then clear what it latched meanwhile.
-            steps = [
-                (p.Kind.VENT, ()),
-                (p.Kind.SET_LIMITS, self.limits.to_fields()),
-                (p.Kind.CLEAR_FAULTS, ()),
-                (p.Kind.SET_RATE, (f"{self.settings.publish_rate_hz:g}",)),
-            ]
-            self._queue.extend(Request(k, f, role=Role.HANDSHAKE) for k, f in steps)
-        elif kind == p.Kind.SET_LIMITS:
-            self._handshake_limits = request.fields
-        elif kind == p.Kind.CLEAR_FAULTS:
-            self.cleared_at_connect = parse_cleared(frame)
-        elif kind == p.Kind.SET_RATE:
-            if self._handshake_limits != self.limits.to_fields():
-                # set_limits while handshaking (a maximum lowered then) was refused as not
-                # connected: the board gets the new limits before the link says connected.
-                again = Request(p.Kind.SET_LIMITS, self.limits.to_fields(), role=Role.HANDSHAKE)
-                self._queue.extend((again, Request(kind, request.fields, role=Role.HANDSHAKE)))
-                return
+        step = self._handshake.answered(request, frame, refused, self.limits)
+        if isinstance(step, Failed):
+            self._drop(step.message, now + self.settings.reconnect_period_s, events)
+        elif isinstance(step, Connected):
             self.stats.connects += 1
-            text, cleared = self._connected_text, self.cleared_at_connect
-            if cleared:
-                text += f" (board had latched faults {p.flag_names(cleared)}; cleared)"
-            self._set_state(LinkState.CONNECTED, text, events)
+            self._set_state(LinkState.CONNECTED, step.message, events)
+        else:
+            self._queue.extend(step.requests)
 
     def _on_telemetry(self, frame: p.Frame, now: float, events: list[Event]) -> None:
         try:
