@@ -59,8 +59,8 @@ $(MUTANTS_STAMP): $(STAMP) requirements-mutants.txt
 	$(PY) -m pip install --quiet -r requirements-mutants.txt
 	touch $(MUTANTS_STAMP)
 
-# Mutation testing of safety.py, the link engine and hardware.py (mutmut; tens of minutes,
-# not part of make test): prints the score and every surviving mutant (docs/MUTANTS.md).
+# Mutation testing of safety.py, the link engine and the hardware modules (mutmut; tens of
+# minutes, not part of make test): prints the score and every surviving mutant (docs/MUTANTS.md).
 mutants: $(MUTANTS_STAMP)
 	nice -n 19 $(PY) scripts/mutants.py
 

@@ -13,7 +13,7 @@ from collections.abc import Mapping
 from dataclasses import dataclass, field, fields
 from typing import TYPE_CHECKING, Any, TypeVar
 
-from .hardware import HardwareSettings
+from .hardware_types import HardwareSettings
 from .link import LinkSettings, PortRouter, SerialPorts, TransportFactory
 from .link.ports import PORTS, BoardPlugin, PortRegistry, PortSettingsError
 from .safety import EnvelopeError, SafetyEnvelope, dwell_threshold_for

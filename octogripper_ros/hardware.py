@@ -12,10 +12,15 @@ It commands the board only between `start_commanding()` and `stop_commanding()` 
 lifecycle 'active'): outside that window nothing but VENT, LIM and the link's own housekeeping
 (the handshake, heartbeats) reaches the wire, whatever the caller does.
 
+The inflation setpoint's own path (envelope, target, ramp, dwell, what the board was told) is
+an InflationPath (inflation_path.py, no I/O): this class decides when it may go out and sends
+it. The links as a set (built, viewed, vented and stopped) are board_links.py's; the value
+types (Line, Sample, HardwareSettings, LinkView, the errors) are hardware_types.py's.
+
 Threads: the caller's (the driver's executor) and each link's I/O thread, which calls back with
 telemetry and link changes. The locking rule: every field either thread writes after
-construction (the targets and what the board was told, the ramp and dwell, the envelope, the
-last samples, the board faults, the counters, commanding/stopping) is read and written only
+construction (the inflation path: its target, what the board was told, ramp, dwell, envelope;
+the last samples, the board faults, the counters, commanding/stopping) is read and written only
 under `_lock`; readers get it through a method or property that takes the lock. The lock is
 never held while calling out (on_sample, on_event, on_link, a future's callbacks), and the one
 call into a link made under it is `_send_inflation`'s, so that the commanding check and the INF
@@ -24,97 +29,31 @@ going out cannot be split by stop_commanding().
 
 from __future__ import annotations
 
-import math
 import threading
 import time
 from collections.abc import Callable
-from concurrent.futures import Future, wait
-from dataclasses import dataclass, field, replace
-from enum import StrEnum
+from concurrent.futures import Future
+from dataclasses import replace
 
 from .board_faults import BoardFaults, vented_by_itself
+from .board_links import build_links, link_views, unique, vent_and_stop, worst
 from .driver_report import DriverState
 from .futures import failed, gather, then
-from .link import (
-    BoardLimits,
-    LinkClient,
-    LinkError,
-    LinkLost,
-    LinkSettings,
-    LinkState,
-    LinkStats,
-    Superseded,
-    TransportFactory,
+from .hardware_types import (
+    EventCallback,
+    FaultLatched,
+    HardwareSettings,
+    Line,
+    LinkCallback,
+    LinkView,
+    NotCommanding,
+    Sample,
+    SampleCallback,
 )
+from .inflation_path import InflationPath
+from .link import LinkClient, LinkError, LinkLost, LinkState, Superseded, TransportFactory
 from .link import wire as p
-from .safety import DwellMonitor, EnvelopeError, RampLimiter, SafetyEnvelope
-
-SETPOINT_RESEND_KPA = 0.1  # the wire resolution: smaller changes are not worth a frame
-
-
-class Line(StrEnum):
-    INFLATION = "inflation"
-    VACUUM = "vacuum"
-
-
-WIRE_LINE = {Line.INFLATION: "INF", Line.VACUUM: "VAC"}
-
-
-class FaultLatched(LinkError):
-    """A command the board would refuse: it has a fault latched (clear_faults first)."""
-
-
-class NotCommanding(LinkError):
-    """A command while the hardware is not commanding the board (the driver is not active)."""
-
-
-@dataclass(frozen=True)
-class Sample:
-    line: Line
-    kpa: float  # gauge
-    board_time_ms: int
-    host_time: float  # the hardware's clock when the frame was decoded
-    status: p.Status
-    faults: p.Fault
-
-
-@dataclass(frozen=True)
-class HardwareSettings:
-    port: str = "sim"
-    vacuum_port: str = ""  # '' = the vacuum generator sits on the same board as the regulator
-    link: LinkSettings = field(default_factory=LinkSettings)
-    envelope: SafetyEnvelope = field(default_factory=SafetyEnvelope)
-    vacuum_level_kpa: float = -80.0  # what "vacuum on" commands
-    watchdog_timeout_ms: float = 500.0
-
-    @property
-    def board_limits(self) -> BoardLimits:
-        e = self.envelope
-        return BoardLimits(
-            e.max_inflation_kpa, e.ramp_kpa_per_s, e.max_dwell_s, self.watchdog_timeout_ms
-        )
-
-
-@dataclass(frozen=True)
-class LinkView:
-    """One link to a board as it is now: its port, the lines it carries, its state and counts."""
-
-    port: str
-    lines: tuple[Line, ...]
-    state: LinkState
-    message: str  # the state's own words
-    stats: LinkStats
-    decoder: p.DecoderStats
-    faults: p.Fault  # latched on its board
-    identity: p.Identity | None  # the board's answer to ID (None: not heard yet)
-
-
-_LINK_ORDER = (LinkState.DISCONNECTED, LinkState.CONNECTING, LinkState.CONNECTED)
-
-
-SampleCallback = Callable[[Sample], None]
-EventCallback = Callable[[str, str], None]  # (severity 'info'|'warn'|'error', message)
-LinkCallback = Callable[[str, LinkState, str], None]  # (port, state, message) on each change
+from .safety import SafetyEnvelope
 
 
 class GripperHardware:
@@ -135,56 +74,23 @@ class GripperHardware:
         self.on_link = on_link  # if set, link changes go here instead of to on_event
         self.clock = clock
         self._lock = threading.Lock()  # guards every field below (the module's locking rule)
-        self._envelope = settings.envelope
-        self._target_kpa = 0.0
-        # What the board last acknowledged; NaN = unknown, so the next step states 0 again.
-        self._sent_inflation_kpa = math.nan
-        self._inflight: tuple[Future[float], float] | None = None
-        self._ramp = RampLimiter(self._envelope.ramp_kpa_per_s)
-        self._dwell = DwellMonitor(self._envelope)
-        # INF travels as %.1f: the largest value on that grid not above the max, so rounding
-        # can never send a setpoint past max_inflation (which the board's LIM would refuse).
-        self._wire_max_kpa = math.floor(self._envelope.max_inflation_kpa * 10 + 1e-9) / 10
+        self._inflation = InflationPath(settings.envelope)
         self._last: dict[Line, Sample] = {}
         self._refused_setpoints = 0
         self._last_refusal = ""
-        self._dwell_trips = 0
-        self._board_faults = BoardFaults()  # per port, as its telemetry last said
         self._stopping = False
-        self.clients: dict[Line, LinkClient] = {}  # fixed once built
         self._commanding = False  # start_commanding() .. stop_commanding(): setpoints may go out
-        self._build_links()
-
-    # --- construction -----------------------------------------------------------------------
-
-    def _build_links(self) -> None:
-        s = self.settings
-        if not s.vacuum_port:  # one board carries both lines
-            client = self._client(s.port, frozenset(WIRE_LINE.values()))
-            self.clients = dict.fromkeys(Line, client)
-            return
-        for line, port in ((Line.INFLATION, s.port), (Line.VACUUM, s.vacuum_port)):
-            self.clients[line] = self._client(port, frozenset({WIRE_LINE[line]}))
-
-    def _client(self, port: str, lines: frozenset[str]) -> LinkClient:
-        transport = self.transports.transport(port, lines)
-        name = transport.name
-        self._board_faults.add(name)
-        return LinkClient(
-            transport,
-            self.settings.link,
-            self.settings.board_limits,
-            lines,
-            on_telemetry=lambda tel, t: self._on_telemetry(name, tel, t),
-            on_state=lambda state, message: self._on_link_state(name, state, message),
-            clock=self.clock,
+        self.clients: dict[Line, LinkClient] = build_links(  # fixed once built
+            settings, transports, self._on_telemetry, self._on_link_state, clock
         )
+        # Per port, as its telemetry last said.
+        self._board_faults = BoardFaults(c.port for c in self.unique_clients)
 
     # --- lifecycle ---------------------------------------------------------------------------
 
     @property
     def unique_clients(self) -> list[LinkClient]:
-        return list({id(c): c for c in self.clients.values()}.values())
+        return unique(self.clients)
 
     def start(self) -> None:
         for client in self.unique_clients:
@@ -202,18 +108,7 @@ class GripperHardware:
             self._stopping = True
         self._hold()
         self.forget_setpoints()
-        # Each link as it was, and its VENT (failed at once where the link is not up).
-        links = [(client, client.state, client.vent()) for client in self.unique_clients]
-        wait([vent for _client, _state, vent in links], timeout=confirm_s)
-        outcomes = [(client.port, vent_outcome(vent, state)) for client, state, vent in links]
-        for client, state, _vent in links:
-            # A connected link's VENT above is queued: it goes before the port closes. One
-            # still in its handshake gets its VENT from the engine as it stops.
-            client.stop(vent=state is not LinkState.CONNECTED)
-        self.transports.close()
-        if len(outcomes) == 1:
-            return outcomes[0][1]
-        return "; ".join(f"{port}: {outcome}" for port, outcome in outcomes)
+        return vent_and_stop(self.unique_clients, self.transports, confirm_s)
 
     @property
     def connected(self) -> bool:
@@ -229,13 +124,13 @@ class GripperHardware:
     def envelope(self) -> SafetyEnvelope:
         """The host's envelope now (lower_max_inflation tightens it)."""
         with self._lock:
-            return self._envelope
+            return self._inflation.envelope
 
     @property
     def inflation_target_kpa(self) -> float:
         """Where the ramp is heading (0 once a setpoint is forgotten)."""
         with self._lock:
-            return self._target_kpa
+            return self._inflation.target_kpa
 
     @property
     def refused_setpoints(self) -> int:
@@ -251,7 +146,7 @@ class GripperHardware:
     def dwell_trips(self) -> int:
         """Times the host's own dwell check vented the arm."""
         with self._lock:
-            return self._dwell_trips
+            return self._inflation.dwell_trips
 
     def last_sample(self, line: Line) -> Sample | None:
         """The line's latest sample (None: none since start, or since its link was lost)."""
@@ -293,7 +188,7 @@ class GripperHardware:
         if kpa > 0.0:  # zero is the safe direction: always allowed
             self._check_no_fault(Line.INFLATION, f"inflation setpoint {kpa!r} kPa")
         with self._lock:
-            self._target_kpa = kpa
+            self._inflation.set_target(kpa)
 
     def refuse(self, message: str) -> None:
         """Count a refused setpoint (the caller tells the user: it knows how loudly)."""
@@ -350,12 +245,7 @@ class GripperHardware:
     def forget_setpoints(self) -> None:
         """Void the inflation target (vacuum commands are one-shot: never re-sent anyway)."""
         with self._lock:
-            self._target_kpa = 0.0
-            self._sent_inflation_kpa = math.nan  # the next step tells the board 0 again
-            # A setpoint still on its way is void too (a VENT overtakes it, a lost link fails
-            # it): nothing may be judged against it any more.
-            self._inflight = None
-            self._ramp.reset()
+            self._inflation.forget()
 
     def control_step(self, now: float) -> None:
         """Ramp the inflation setpoint toward its target and watch the dwell; call at ~50 Hz.
@@ -363,27 +253,15 @@ class GripperHardware:
         Sends at most one setpoint at a time (a lower one may overtake: the safe direction)."""
         with self._lock:
             sample = self._last.get(Line.INFLATION)
-            tripped = sample is not None and self._dwell.exceeded(sample.kpa, now)
-            if tripped:
-                self._dwell_trips += 1
-                self._dwell.reset()  # one trip; the timer starts again if it stays inflated
-            max_dwell_s = self._envelope.max_dwell_s
+            tripped = self._inflation.dwell_tripped(None if sample is None else sample.kpa, now)
+            max_dwell_s = self._inflation.envelope.max_dwell_s
         if tripped:
             self.forget_setpoints()
             self._event("error", f"inflation held over {max_dwell_s:.0f} s: vented")
         with self._lock:
-            goal = min(self._target_kpa, self._wire_max_kpa)
-            value = min(self._ramp.step(self._target_kpa, now), self._wire_max_kpa)
-            inflight = self._inflight
-            # Compared with what the board was last told: acknowledged, or still on its way.
-            told = inflight[1] if inflight is not None else self._sent_inflation_kpa
-            # Small steps are not worth a frame, but a ramp's last one is: else a ramp ending
-            # 0.05 kPa short (timer jitter) would leave the board 0.1 kPa off for good.
-            if value == told or (abs(value - told) < SETPOINT_RESEND_KPA and value != goal):
-                return
-            if inflight is not None and value > inflight[1]:
-                return  # a rise waits for the board's answer; a fall goes at once
-        self._send_inflation(value)
+            value = self._inflation.step(now)
+        if value is not None:
+            self._send_inflation(value)
 
     def _send_inflation(self, value: float) -> None:
         client = self.clients[Line.INFLATION]
@@ -392,7 +270,7 @@ class GripperHardware:
             if not self._commanding or client.state is not LinkState.CONNECTED:
                 return
             future = client.set_inflation(value)
-            self._inflight = (future, value)
+            self._inflation.sent(future, value)
         future.add_done_callback(lambda f: self._inflation_answered(f, value))
 
     def lower_max_inflation(self, kpa: float) -> Future[str]:
@@ -404,34 +282,17 @@ class GripperHardware:
 
         Raises EnvelopeError, changing nothing, for a value above the present maximum."""
         with self._lock:
-            present = self._envelope
-            if kpa > present.max_inflation_kpa:
-                raise EnvelopeError(
-                    f"max_inflation_kpa can only be lowered while configured "
-                    f"({present.max_inflation_kpa!r} -> {kpa!r})"
-                )
-            self._envelope = self._dwell.envelope = present.lowered(kpa)
-            self._wire_max_kpa = wire_max = math.floor(kpa * 10 + 1e-9) / 10
-            self._target_kpa = min(self._target_kpa, kpa)
-            inflight = self._inflight
-            # What the board was last told: still on its way, or acknowledged.
-            told = inflight[1] if inflight is not None else self._sent_inflation_kpa
-        if math.isnan(told):
-            self._send_inflation(0.0)  # what the next control step would tell it anyway
-        elif told > wire_max:
-            self._send_inflation(wire_max)  # queued ahead of the LIM
+            first = self._inflation.lower_max(kpa)
+        if first is not None:
+            self._send_inflation(first)  # queued ahead of the LIM
         client = self.clients[Line.INFLATION]
         limits = replace(self.settings.board_limits, max_inflation_kpa=kpa)
         return then(client.set_limits(limits), lambda _answer: f"max inflation {kpa!r} kPa")
 
     def _inflation_answered(self, future: Future[float], value: float) -> None:
-        # In order: an answer from before a forget is followed by the 0 sent after it.
         error = future.exception()
         with self._lock:
-            if self._inflight is not None and self._inflight[0] is future:
-                self._inflight = None
-            if error is None:
-                self._sent_inflation_kpa = value
+            self._inflation.answered(future, value, ok=error is None)
         if error is not None and not isinstance(error, Superseded | LinkLost):
             self._event("warn", f"inflation setpoint not sent: {error}")
 
@@ -471,8 +332,8 @@ class GripperHardware:
         with self._lock:
             if state is LinkState.CONNECTED:
                 self._board_faults.clear(port)  # the handshake cleared them
-                if self.clients[Line.INFLATION].port == port and self._target_kpa == 0.0:
-                    self._sent_inflation_kpa = 0.0  # the handshake vented it
+                if self.clients[Line.INFLATION].port == port:
+                    self._inflation.handshake_vented()
             stopping = self._stopping
         if stopping:
             return
@@ -498,15 +359,15 @@ class GripperHardware:
         return f"{client.state.value}: {client.state_message}"
 
     def state(self) -> DriverState:
-        worst = min(self.unique_clients, key=lambda c: _LINK_ORDER.index(c.state))
+        link = worst(self.unique_clients)
         with self._lock:
             return DriverState(
-                worst.state,
-                worst.state_message,
+                link.state,
+                link.state_message,
                 self._board_faults.latched,
                 self._refused_setpoints,
                 self._last_refusal,
-                self._dwell_trips,
+                self._inflation.dwell_trips,
             )
 
     @property
@@ -517,43 +378,7 @@ class GripperHardware:
 
     def links(self) -> list[LinkView]:
         """Each link as it is now (for diagnostics: nodes/driver_diagnostics.py words them)."""
-        faults = self.board_faults()
-        return [
-            LinkView(
-                client.port,
-                tuple(line for line, c in self.clients.items() if c is client),
-                client.state,
-                client.state_message,
-                replace(client.stats),  # copies: the counters go on on the I/O thread
-                replace(client.decoder_stats),
-                faults[client.port],
-                client.identity,
-            )
-            for client in self.unique_clients
-        ]
+        return link_views(self.clients, self.board_faults())
 
 
-def vent_outcome(vent: Future[p.Frame], link: LinkState) -> str:
-    """What became of a stop's VENT on a link that was `link`, in words for a log line."""
-    if link is LinkState.CONNECTING:
-        return "VENT sent during the link's handshake, not confirmed"
-    if link is LinkState.DISCONNECTED:
-        return "not vented (the link is down): the board vents by its own watchdog"
-    if not vent.done():
-        return "VENT sent, not yet confirmed by the board"
-    if (error := vent.exception()) is not None:
-        return f"VENT sent, not confirmed ({error})"
-    return "vented (the board confirmed)"
-
-
-__all__ = [
-    "EnvelopeError",
-    "FaultLatched",
-    "GripperHardware",
-    "HardwareSettings",
-    "Line",
-    "LinkView",
-    "NotCommanding",
-    "Sample",
-    "vent_outcome",
-]
+__all__ = ["GripperHardware"]

@@ -3,7 +3,8 @@
     python scripts/mutants.py [--max-children N]
 
 mutmut (requirements-mutants.txt) changes the code of octogripper_ros/safety.py, link/engine.py,
-hardware.py and board_faults.py one small edit at a time (a comparison flipped, a constant
+hardware.py (with inflation_path.py, board_links.py, hardware_types.py) and board_faults.py one
+small edit at a time (a comparison flipped, a constant
 changed, a call removed, ...) and runs the tests that cover the changed function against each
 mutant: a mutant the tests do not notice "survives". The run happens in a copy of the
 repository under build/mutants/ with its own mutmut configuration, so nothing here touches the
@@ -28,6 +29,9 @@ MUTATED = [
     "octogripper_ros/safety.py",
     "octogripper_ros/link/engine.py",
     "octogripper_ros/hardware.py",
+    "octogripper_ros/hardware_types.py",
+    "octogripper_ros/inflation_path.py",
+    "octogripper_ros/board_links.py",
     "octogripper_ros/board_faults.py",
 ]
 # The tests that drive those modules with no ROS and no real time (a mutant that hangs a

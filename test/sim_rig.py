@@ -19,7 +19,8 @@ import math
 from dataclasses import dataclass, field
 from typing import Any
 
-from octogripper_ros.hardware import GripperHardware, HardwareSettings
+from octogripper_ros.hardware import GripperHardware
+from octogripper_ros.hardware_types import HardwareSettings
 from octogripper_ros.link import LinkSettings, Transport
 from octogripper_ros.link import wire as p
 from octogripper_ros.safety import HARD_CAP_INFLATION_KPA, SafetyEnvelope

@@ -12,7 +12,8 @@ from helpers import wait_until
 
 from octogripper_ros.driver_settings import driver_settings, transports_for
 from octogripper_ros.emulated.factory import EmulatedBoards
-from octogripper_ros.hardware import GripperHardware, Line
+from octogripper_ros.hardware import GripperHardware
+from octogripper_ros.hardware_types import Line
 from octogripper_ros.link import LinkState, PortRouter
 
 

@@ -14,7 +14,7 @@ import yaml
 from test_sim_board import Host
 
 from octogripper_ros.driver_settings import DriverSettings, SettingsError, driver_settings
-from octogripper_ros.hardware import HardwareSettings
+from octogripper_ros.hardware_types import HardwareSettings
 from octogripper_ros.link import wire as p
 from octogripper_ros.nodes.common import Param
 from octogripper_ros.nodes.driver_params import PARAMS

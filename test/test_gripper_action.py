@@ -15,7 +15,7 @@ from helpers import wait_until
 from ros_helpers import hardware_of, sim_boards
 from task_graph import Graph, assert_safe, fast_profile, graph, scene_file
 
-from octogripper_ros.hardware import Line
+from octogripper_ros.hardware_types import Line
 from octogripper_ros.model.geometry import Design
 from octogripper_ros.task.effort import EffortModel
 

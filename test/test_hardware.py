@@ -10,7 +10,8 @@ import pytest
 from sim_rig import Rig
 from test_safety_property import user_setpoint
 
-from octogripper_ros.hardware import FaultLatched, GripperHardware, HardwareSettings, Line
+from octogripper_ros.hardware import GripperHardware
+from octogripper_ros.hardware_types import FaultLatched, HardwareSettings, Line
 from octogripper_ros.link import (
     LinkError,
     LinkLost,

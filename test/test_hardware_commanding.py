@@ -19,7 +19,8 @@ from sim_rig import Rig
 from test_safety_property import user_setpoint
 from wire_tap import commands
 
-from octogripper_ros.hardware import GripperHardware, HardwareSettings, NotCommanding
+from octogripper_ros.hardware import GripperHardware
+from octogripper_ros.hardware_types import HardwareSettings, NotCommanding
 from octogripper_ros.link import wire as p
 from octogripper_ros.sim.factory import SimBoards, SimSettings
 

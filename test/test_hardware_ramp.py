@@ -5,7 +5,8 @@ from __future__ import annotations
 import pytest
 from helpers import wait_until
 
-from octogripper_ros.hardware import GripperHardware, HardwareSettings
+from octogripper_ros.hardware import GripperHardware
+from octogripper_ros.hardware_types import HardwareSettings
 from octogripper_ros.safety import SafetyEnvelope
 from octogripper_ros.sim.factory import SimBoards, SimSettings
 

@@ -16,7 +16,7 @@ from hypothesis import strategies as st
 from hypothesis_profiles import examples
 from sim_rig import Rig
 
-from octogripper_ros.hardware import FaultLatched, Line, NotCommanding
+from octogripper_ros.hardware_types import FaultLatched, Line, NotCommanding
 from octogripper_ros.link import LinkError, LinkState
 from octogripper_ros.safety import EnvelopeError, SafetyEnvelope
 

@@ -7,7 +7,8 @@ from dataclasses import dataclass
 
 from diagnostic_msgs.msg import DiagnosticStatus, KeyValue
 
-from ..hardware import GripperHardware, Line, LinkView
+from ..hardware import GripperHardware
+from ..hardware_types import Line, LinkView
 from ..link import LinkState
 from ..link import wire as p
 from ..reporting import CauseLog

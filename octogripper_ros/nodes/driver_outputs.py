@@ -26,7 +26,8 @@ from sensor_msgs.msg import FluidPressure
 from visualization_msgs.msg import Marker
 
 from ..driver_report import NOT_CONFIGURED, DriverReport
-from ..hardware import GripperHardware, Line, Sample
+from ..hardware import GripperHardware
+from ..hardware_types import Line, Sample
 from ..model.errors import ModelError
 from ..model.geometry import Design
 from ..reporting import CauseLog, LogLine

@@ -8,7 +8,7 @@ import re
 from typing import Any
 
 from ..driver_settings import DriverSettings, SettingsError, driver_settings
-from ..hardware import HardwareSettings
+from ..hardware_types import HardwareSettings
 from ..link import LinkSettings, describe_open_error, not_a_serial_port, present_ports
 from ..link.ports import PORTS
 from ..safety import HARD_CAP_INFLATION_KPA, SafetyEnvelope
