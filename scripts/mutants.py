@@ -44,6 +44,8 @@ TESTS = [
     "test/test_link_shell.py",
     "test/test_fuzz_device.py",
     "test/test_hardware.py",
+    "test/test_hardware_faults.py",
+    "test/test_hardware_links.py",
     "test/test_hardware_ramp.py",
     "test/test_hardware_commanding.py",
     "test/test_board_faults.py",
