@@ -3,11 +3,12 @@
     python scripts/mutants.py [--max-children N]
 
 mutmut (requirements-mutants.txt) changes the code of octogripper_ros/safety.py, link/engine.py,
-link/handshake.py, link/events.py, hardware.py and board_faults.py one small edit at a time (a
-comparison flipped, a constant changed, a call removed, ...) and runs the tests that cover the
-changed function against each mutant: a mutant the tests do not notice "survives". The run
-happens in a copy of the repository under build/mutants/ with its own mutmut configuration, so
-nothing here touches the project's files.
+link/handshake.py, link/events.py, hardware.py (with inflation_path.py, board_links.py,
+hardware_types.py) and board_faults.py one small edit at a time (a comparison flipped, a constant
+changed, a call removed, ...) and runs the tests that cover the changed function against each
+mutant: a mutant the tests do not notice "survives". The run happens in a copy of the
+repository under build/mutants/ with its own mutmut configuration, so nothing here touches the
+project's files.
 Prints the score and every survivor by name (`mutmut show <name>` in build/mutants/ shows the
 edit); docs/MUTANTS.md explains the survivors that are not on a safety path.
 """
@@ -30,6 +31,9 @@ MUTATED = [
     "octogripper_ros/link/handshake.py",
     "octogripper_ros/link/events.py",
     "octogripper_ros/hardware.py",
+    "octogripper_ros/hardware_types.py",
+    "octogripper_ros/inflation_path.py",
+    "octogripper_ros/board_links.py",
     "octogripper_ros/board_faults.py",
 ]
 # The tests that drive those modules with no ROS and no real time (a mutant that hangs a
@@ -42,6 +46,8 @@ TESTS = [
     "test/test_link_shell.py",
     "test/test_fuzz_device.py",
     "test/test_hardware.py",
+    "test/test_hardware_faults.py",
+    "test/test_hardware_links.py",
     "test/test_hardware_ramp.py",
     "test/test_hardware_commanding.py",
     "test/test_board_faults.py",
