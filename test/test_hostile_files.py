@@ -49,6 +49,11 @@ HOSTILE_VALUES = [
     ("alias_bomb", "{" + alias_bomb().decode().replace("\n", ", ")[:-2] + "}", "aliases are not"),
     ("long_list", "[" + "1," * 20_000 + "1]", "more than"),  # argv takes 128 KiB an argument
     ("beyond_int64", "9" * 23, "does not fit a 64-bit integer"),
+    # rclpy declared these itself before the node read any: a 25-line ValueError, exit 1
+    ("empty_list", "[]", "empty list"),
+    # rcl refused these, after a line of its own
+    ("mixed_list", "[1, a]", "all of one type"),
+    ("mapping", "{a: 1}", "is a mapping"),
 ]
 
 
@@ -66,3 +71,31 @@ def test_a_hostile_parameter_value_is_refused_with_one_short_line_and_exit_2(
     assert outcome.returncode == 2, f"exit {outcome.returncode}: {outcome.stderr[-2000:]}"
     assert len(lines) == 1 and len(lines[0]) <= SHORT, outcome.stderr[:1000]
     assert f"parameter '{name}'" in lines[0] and says in lines[0], lines[0]
+
+
+# In a parameter file: rclpy declared these before the node read any (a traceback, exit 1),
+# or rcl refused them after a line of its own.
+BAD_PARAMETERS = [
+    ("empty_list", "{name}: []", "empty list"),
+    ("mixed_list", "{name}: [1, a]", "all of one type"),
+    ("nameless", '"\\u0000{name}": x', "not a name ROS can use"),
+    ("nested_empty_list", "group:\n      {name}: []", "'group.{name}' is an empty list"),
+]
+
+
+@pytest.mark.parametrize(
+    ("line", "says"), [v[1:] for v in BAD_PARAMETERS], ids=[v[0] for v in BAD_PARAMETERS]
+)
+@pytest.mark.parametrize("node", ["driver_node", "task_node"])
+def test_a_parameter_file_no_node_could_take_is_refused_with_one_short_line_and_exit_2(
+    node: str, line: str, says: str, tmp_path: Path
+) -> None:
+    name = "port" if node == "driver_node" else "profile"
+    text = "/**:\n  ros__parameters:\n    " + line.format(name=name) + "\n"
+    kind = Kind("bad_parameter", lambda path, role: path.write_text(text), says)
+    entry = EntryPoint(node, "file", lambda f, t: node_argv(node, "--params-file", str(f)))
+    outcome = run_on(entry, kind, tmp_path)
+    lines = outcome.stderr.strip().splitlines()
+    assert outcome.returncode == 2, f"exit {outcome.returncode}: {outcome.stderr[-2000:]}"
+    assert len(lines) == 1 and len(lines[0]) <= SHORT, outcome.stderr[:1000]
+    assert "parameter file" in lines[0] and says.format(name=name) in lines[0], lines[0]

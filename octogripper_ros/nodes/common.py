@@ -6,7 +6,7 @@ import difflib
 import os
 import sys
 import time
-from collections.abc import Callable, Sequence
+from collections.abc import Callable, Iterator, Sequence
 from dataclasses import dataclass
 from enum import StrEnum
 from itertools import chain
@@ -175,18 +175,61 @@ def ros_arguments(argv: Sequence[str], *flags: str) -> list[str]:
     return values
 
 
+def parameter_problem(name: str, value: Any) -> str:
+    """Why no node could take this parameter, in one line ('' if one could). rclpy declares
+    every override itself before the node reads any: an empty list (no type) or an empty name
+    there was a traceback; a list of mixed types or a mapping rcl refuses in two lines."""
+    if not name or "\0" in name or any(c.isspace() for c in name):
+        return f"parameter name {quote(name)} is not a name ROS can use"
+    if isinstance(value, dict):
+        return f"parameter {quote(name)} is a mapping; a parameter holds one value or a list"
+    if not isinstance(value, list):
+        return ""
+    if not value:
+        return (
+            f"parameter {quote(name)} is an empty list: ROS cannot tell its type (give an element)"
+        )
+    if len({type(item) for item in value}) > 1 or type(value[0]) not in (bool, int, float, str):
+        return (
+            f"parameter {quote(name)} is {quote(value)}: a list holds booleans, integers, floats "
+            "or strings, all of one type"
+        )
+    return ""
+
+
 def override_problem(rule: str) -> str:
     """Why rcl should not be handed this `-p [node:]name:=value` rule, in one line ('' if it
     looks fine): its value is YAML to rcl, read first within yaml_file's budget (20 000 nested
     '[' made rcl print three lines, one of them the whole value)."""
-    name, assigns, value = rule.partition(":=")
+    target, assigns, value = rule.partition(":=")
     if not assigns:
         return ""  # rcl's own message names a rule without ':='
     try:
-        parse_yaml(value, f"-p {name}")
+        parsed = parse_yaml(value, f"-p {target}")
     except YamlFileError as exc:
-        return f"parameter {quote(name)}: {exc.problem}"
-    return ""
+        return f"parameter {quote(target)}: {exc.problem}"
+    return parameter_problem(target.rpartition(":")[2], parsed)
+
+
+def _file_parameters(data: Any) -> Iterator[tuple[str, Any]]:
+    """(name, value) of every parameter under any `ros__parameters` of a parameter file; a
+    nested mapping there is a dotted name."""
+    if not isinstance(data, dict):
+        return
+    for key, value in data.items():
+        if key == "ros__parameters" and isinstance(value, dict):
+            yield from _flattened(value, "")
+        else:
+            yield from _file_parameters(value)
+
+
+def _flattened(values: dict[Any, Any], prefix: str) -> Iterator[tuple[str, Any]]:
+    for key, value in values.items():
+        name = f"{prefix}{key}"
+        if isinstance(value, dict) and value:
+            yield from _flattened(value, f"{name}.")
+        else:
+            yield name, value
 
 
 def params_file_problem(path: str) -> str:
@@ -201,6 +244,9 @@ def params_file_problem(path: str) -> str:
             f"parameter file {shown(path)}: expected node names mapping to 'ros__parameters', "
             f"got {type(data).__name__}"
         )
+    problems = (parameter_problem(name, value) for name, value in _file_parameters(data))
+    if problem := next(filter(None, problems), ""):
+        return f"parameter file {shown(path)}: {problem}"
     return ""
 
 
