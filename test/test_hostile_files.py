@@ -92,7 +92,11 @@ def test_a_parameter_file_no_node_could_take_is_refused_with_one_short_line_and_
 ) -> None:
     name = "port" if node == "driver_node" else "profile"
     text = "/**:\n  ros__parameters:\n    " + line.format(name=name) + "\n"
-    kind = Kind("bad_parameter", lambda path, role: path.write_text(text), says)
+
+    def write(path: Path, role: str) -> None:
+        path.write_text(text)
+
+    kind = Kind("bad_parameter", write, says)
     entry = EntryPoint(node, "file", lambda f, t: node_argv(node, "--params-file", str(f)))
     outcome = run_on(entry, kind, tmp_path)
     lines = outcome.stderr.strip().splitlines()
