@@ -25,6 +25,7 @@ from __future__ import annotations
 import math
 from dataclasses import dataclass
 from enum import StrEnum
+from functools import lru_cache
 from pathlib import Path
 from typing import Any
 
@@ -84,6 +85,7 @@ class Scene:
         return full * max(0.0, vacuum_kpa / REFERENCE_VACUUM_KPA)
 
 
+@lru_cache(maxsize=64)  # asked at every physics sub-step while sealed: a Design is costly
 def flat_pull_off_n(alpha_deg: float, surface: str = "smooth") -> float:
     """The model's predicted pull-off of the arm's sealed suckers on a flat surface of this
     finish at -80 kPa (N)."""
