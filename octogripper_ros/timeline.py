@@ -2,8 +2,14 @@
 
 from __future__ import annotations
 
+import math
+import statistics
+from collections.abc import Sequence
 from dataclasses import dataclass
+from itertools import pairwise
 from pathlib import Path
+
+MIN_GAP_S = 0.25  # samples further apart than this (and 10 intervals) are not joined
 
 PHASE_COLOURS = {
     "idle": "#ffffff",
@@ -25,6 +31,24 @@ class PhaseSpan:
     end: float
 
 
+def broken_at_gaps(data: Sequence[tuple[float, float]]) -> tuple[list[float], list[float]]:
+    """(t, kPa) as two lists, with a NaN wherever the stream went quiet (a lost link, a stopped
+    driver), so the chart breaks the line there instead of drawing a ramp nobody measured."""
+    t = [x for x, _ in data]
+    kpa = [y for _, y in data]
+    if len(t) < 3:
+        return t, kpa
+    gap = max(MIN_GAP_S, 10 * statistics.median(b - a for a, b in pairwise(t)))
+    out_t, out_kpa = [t[0]], [kpa[0]]
+    for i in range(1, len(t)):
+        if t[i] - t[i - 1] > gap:
+            out_t.append((t[i] + t[i - 1]) / 2)
+            out_kpa.append(math.nan)
+        out_t.append(t[i])
+        out_kpa.append(kpa[i])
+    return out_t, out_kpa
+
+
 def plot_timeline(
     samples: dict[str, list[tuple[float, float]]],
     spans: list[PhaseSpan],
@@ -44,7 +68,7 @@ def plot_timeline(
             ax.axvspan(span.start, span.end, color=PHASE_COLOURS.get(span.phase, "#f0f0f0"), lw=0)
         data = samples.get(line, [])
         if data:
-            t, kpa = zip(*data, strict=True)
+            t, kpa = broken_at_gaps(data)
             ax.plot(t, kpa, lw=1.2, color="#b03030" if line == "inflation" else "#2050a0")
         ax.set_ylabel(units[line])
         ax.grid(alpha=0.3)

@@ -4,6 +4,7 @@ or no MCAP at all; and McapBag's own files read back by rosbags."""
 
 from __future__ import annotations
 
+import math
 from pathlib import Path
 from typing import Any
 
@@ -14,6 +15,7 @@ from rosbags.typesys import Stores, get_typestore
 
 from octogripper_ros import plot
 from octogripper_ros.recording import GRIPPER_TOPICS, McapBag, RecordingError, message_definition
+from octogripper_ros.timeline import broken_at_gaps
 
 STORE = get_typestore(Stores.ROS2_JAZZY)
 FluidPressure = STORE.types["sensor_msgs/msg/FluidPressure"]
@@ -181,3 +183,15 @@ def test_mcap_bag_files_have_what_rosbag2s_mcap_reader_reads(tmp_path: Path) -> 
     )
     assert stats.channel_message_counts[channel.id] == 3
     assert "reliability: 2" in channel.metadata["offered_qos_profiles"]  # best effort
+
+
+def test_the_chart_breaks_the_line_where_the_stream_went_quiet() -> None:
+    # 100 Hz, then 11 s without a reading (a lost link), then 100 Hz again.
+    data = [(i / 100, 250.0) for i in range(100)] + [(12.0 + i / 100, 0.0) for i in range(100)]
+    t, kpa = broken_at_gaps(data)
+    gaps = [i for i, v in enumerate(kpa) if math.isnan(v)]
+    assert len(gaps) == 1 and t[gaps[0] - 1] == 0.99 and t[gaps[0] + 1] == 12.0
+    assert [v for v in kpa if not math.isnan(v)] == [v for _, v in data]
+    # A slow but steady stream is never broken.
+    steady = [(i * 0.5, 1.0) for i in range(20)]
+    assert broken_at_gaps(steady) == ([x for x, _ in steady], [y for _, y in steady])
