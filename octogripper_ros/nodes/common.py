@@ -10,6 +10,7 @@ from collections.abc import Callable, Iterator, Sequence
 from dataclasses import dataclass
 from enum import StrEnum
 from itertools import chain
+from pathlib import Path
 from typing import Any
 
 from rcl_interfaces.msg import FloatingPointRange, IntegerRange, ParameterDescriptor
@@ -197,6 +198,26 @@ def parameter_problem(name: str, value: Any) -> str:
     return ""
 
 
+def non_ros_arguments(argv: Sequence[str]) -> list[str]:
+    """A command line's arguments outside `--ros-args ... [--]` (rclpy's remove_ros_args)."""
+    from rclpy.utilities import remove_ros_args
+
+    return list(remove_ros_args(list(argv))[1:])
+
+
+def usage(executable: str, doc: str | None) -> str:
+    """What `<executable> --help` prints: how to pass parameters, where they are described."""
+    about = [line.partition(": ")[2] for line in (doc or "").strip().splitlines()[:1]]
+    return "\n".join(
+        [
+            f"usage: ros2 run octogripper_ros {executable} "
+            "[--ros-args [-p NAME:=VALUE]... [--params-file FILE]... [-r __ns:=/NAMESPACE]]",
+            *about,
+            "Parameters: docs/ROS_NODES.md; on a running node: ros2 param list / describe.",
+        ]
+    )
+
+
 def override_problem(rule: str) -> str:
     """Why rcl should not be handed this `-p [node:]name:=value` rule, in one line ('' if it
     looks fine): its value is YAML to rcl, read first within yaml_file's budget (20 000 nested
@@ -264,6 +285,9 @@ def run_node(make: Callable[[], Node]) -> int:
     from rclpy.task import Future
 
     name = getattr(make, "__name__", "node")
+    if {"-h", "--help"} & set(non_ros_arguments(sys.argv)):
+        print(usage(Path(sys.argv[0]).stem, sys.modules[make.__module__].__doc__))
+        return 0
     confine_dds_to_localhost()
     files = map(params_file_problem, ros_arguments(sys.argv, "--params-file"))
     rules = map(override_problem, ros_arguments(sys.argv, "-p", "--param"))
