@@ -1,9 +1,10 @@
 """The package's executables (setup.py console scripts, so `ros2 run` and launch files).
 
 Each takes SIGINT and SIGTERM over (nodes/stop_signals.py) before it imports rclpy and the rest,
-which takes a second or two: a Ctrl-C at any moment, a launch stopped right after it started
+which takes a second or two: a Ctrl-C from then on, a launch stopped right after it started
 included, ends the process the orderly way with exit status 0, never with a KeyboardInterrupt
-traceback and the signal's status.
+traceback and the signal's status. Before then (the interpreter's own start-up, its .pth files:
+0.1-0.3 s, no project code yet) a signal has its default action (red team).
 """
 
 from __future__ import annotations
