@@ -34,7 +34,7 @@ from octogripper_ros.task.events import (
     SetVacuum,
     Vent,
 )
-from octogripper_ros.task.machine import Status, TaskMachine
+from octogripper_ros.task.machine import TaskMachine, TaskStatus
 from octogripper_ros.task.params import ConfigError
 from octogripper_ros.task.profiles import (
     ProfileError,
@@ -70,10 +70,10 @@ __all__ = [
     "Request",
     "SetInflation",
     "SetVacuum",
-    "Status",
     "TaskConfig",
     "TaskCore",
     "TaskMachine",
+    "TaskStatus",
     "Vent",
     "flat_parameters",
     "load_profile",

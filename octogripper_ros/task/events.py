@@ -90,8 +90,8 @@ class Outcome(StrEnum):
 
 
 @dataclass(frozen=True)
-class Status:
-    """Snapshot for diagnostics and for answering service calls."""
+class TaskStatus:
+    """The task machine's snapshot, for diagnostics and for answering service calls."""
 
     phase: Phase
     flow: Flow | None

@@ -50,11 +50,11 @@ from octogripper_ros.task.events import (
     Request,
     SetInflation,
     SetVacuum,
-    Status,
+    TaskStatus,
     Vent,
 )
 
-__all__ = ["Event", "Status", "TaskMachine"]
+__all__ = ["Event", "TaskMachine", "TaskStatus"]
 
 Event = ContactEvent | Pressures | ArmResult | DriverFault | LinkLost | LinkRestored
 
@@ -132,8 +132,8 @@ class TaskMachine:
         """The most recent attempt result (also emitted as a `Finished` action)."""
         return self._last_finished
 
-    def status(self) -> Status:
-        return Status(
+    def status(self) -> TaskStatus:
+        return TaskStatus(
             self._phase, self._flow, self._attempt, self._reason, self._text, self._entered,
             self._vacuum_on, self._inflation_sp, self._link_ok, self._attempt_open,
         )  # fmt: skip
