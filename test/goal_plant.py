@@ -17,9 +17,9 @@ from octogripper_ros.task.events import (
     Finished,
     LinkLost,
     LinkRestored,
-    Request,
     SetInflation,
     SetVacuum,
+    TaskRequest,
     Vent,
 )
 from octogripper_ros.task.gripper_goal import GoalEnd, GoalSettings, GripperGoals
@@ -55,7 +55,7 @@ class Plant:
         self.finished: list[tuple[float, Finished]] = []  # every attempt's end, when
         self.goals = GripperGoals(self.core, settings or GoalSettings(), EFFORT, self.submit)
 
-    def submit(self, request: Request, wrap_kpa: float | None) -> Decision:
+    def submit(self, request: TaskRequest, wrap_kpa: float | None) -> Decision:
         decision = self.core.request(request, self.t, wrap_kpa)
         self.apply(decision.actions)
         return decision

@@ -19,9 +19,9 @@ from octogripper_ros.task.events import (
     Phase,
     PhaseChanged,
     Pressures,
-    Request,
     SetInflation,
     SetVacuum,
+    TaskRequest,
     Vent,
 )
 from octogripper_ros.task.machine import TaskMachine
@@ -89,7 +89,7 @@ class Plant:
                 self.arm_calls.append((self.t + self.arm_delay, a))
         return actions
 
-    def request(self, req: Request):
+    def request(self, req: TaskRequest):
         d = self.m.request(req, self.t)
         self.apply(d.actions)
         return d
@@ -151,7 +151,7 @@ def drive_to(phase: Phase, config: TaskConfig | None = None, **plant) -> Plant:
         cfg = replace(cfg, release_s=2.0)
         plant.setdefault("vent_works", False)  # never reads ambient: release lasts release_s
     p = Plant(cfg, **plant)
-    p.request(Request.GRIP if phase is Phase.HOLD else Request.START_TASK)
+    p.request(TaskRequest.GRIP if phase is Phase.HOLD else TaskRequest.START_TASK)
     if phase is not Phase.ATTACH:
         p.run_until(phase)
     p.record.clear()

@@ -18,8 +18,8 @@ from octogripper_ros.task.events import (
     LinkLost,
     LinkRestored,
     Phase,
-    Request,
     SetVacuum,
+    TaskRequest,
 )
 from octogripper_ros.task.gripper_goal import GoalKind, GoalSettings, GoalStatus
 
@@ -81,8 +81,8 @@ class GoalSequences(RuleBasedStateMachine):
         if mine:
             self.p.cancel(mine[-1] if latest else mine[0])
 
-    @rule(request=st.sampled_from(list(Request)))
-    def service(self, request: Request) -> None:
+    @rule(request=st.sampled_from(list(TaskRequest)))
+    def service(self, request: TaskRequest) -> None:
         self.p.submit(request, None)
         self._note_attempt()
 

@@ -14,9 +14,9 @@ from octogripper_ros.task.events import (
     LinkLost,
     Phase,
     Reason,
-    Request,
     SetInflation,
     SetVacuum,
+    TaskRequest,
     Vent,
 )
 from octogripper_ros.task.gripper_goal import GoalKind, GoalSettings, GoalStatus
@@ -33,7 +33,7 @@ def test_check_rejects_bad_numbers_and_grips_during_the_task_sequence() -> None:
     ]:
         assert word in p.goals.check(position, effort)
     assert p.core.machine.phase is Phase.IDLE and not p.commands  # checking changes nothing
-    p.submit(Request.START_TASK, None)
+    p.submit(TaskRequest.START_TASK, None)
     assert "start_task" in p.goals.check(1.0, 0.0)
     assert p.goals.check(0.0, 0.0) == ""  # letting go is always allowed
     assert p.goals.kind_of(0.5) == "release" and p.goals.kind_of(0.51) == "grip"
@@ -150,7 +150,7 @@ def test_the_abort_service_during_a_goal_aborts_it() -> None:
     p = Plant(seal_after_s=None)
     p.start("a", 1.0)
     p.run(0.2)
-    p.submit(Request.ABORT, None)
+    p.submit(TaskRequest.ABORT, None)
     assert p.end_of("a").status is GoalStatus.ABORTED
     assert p.end_of("a").reason == "aborted"
 
@@ -197,13 +197,13 @@ def test_the_machine_takes_a_lower_wrap_never_a_higher_one() -> None:
     p = Plant()
     for bad in (0.0, -5.0, 250.1, math.nan):
         with pytest.raises(ValueError, match="wrap_kpa"):
-            p.core.request(Request.GRIP, p.t, bad)
+            p.core.request(TaskRequest.GRIP, p.t, bad)
     assert p.core.machine.phase is Phase.IDLE  # refused before anything changed
 
 
 def test_a_grip_goal_after_a_failed_task_is_a_fresh_attempt_not_busy() -> None:
     p = Plant(seal_after_s=None)
-    p.submit(Request.START_TASK, None)
+    p.submit(TaskRequest.START_TASK, None)
     p.run(5.0)  # no object: attach_timeout, the task's flow stays on record in fault
     assert p.core.machine.phase is Phase.FAULT
     assert p.goals.check(1.0, 0.0) == ""  # not "busy: the start_task sequence is in fault"
@@ -216,7 +216,7 @@ def test_a_grip_goal_after_a_failed_task_is_a_fresh_attempt_not_busy() -> None:
 def test_a_release_goal_overtaken_by_the_grip_service_ends_at_once() -> None:
     p = Plant(seal_after_s=None)
     p.start("r", 0.0)  # idle: waits for ambient readings
-    p.submit(Request.GRIP, None)  # another client, through the service
+    p.submit(TaskRequest.GRIP, None)  # another client, through the service
     p.run(DT)
     end = p.end_of("r")
     assert (end.status, end.reason) == (GoalStatus.ABORTED, "preempted")

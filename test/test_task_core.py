@@ -17,9 +17,9 @@ from octogripper_ros.task.events import (
     Phase,
     PhaseChanged,
     Reason,
-    Request,
     SetInflation,
     SetVacuum,
+    TaskRequest,
     Vent,
 )
 
@@ -67,7 +67,7 @@ def simulate(rate_hz=1000.0, contact_t=4.0, slip_t=None, end_t=14.0, start_t=2.0
     for i in range(n):
         t = i / rate_hz
         if abs(t - start_t) < 0.5 / rate_hz:
-            d = core.request(Request.START_TASK, t)
+            d = core.request(TaskRequest.START_TASK, t)
             assert d.accepted
             record += [(t, a) for a in d.actions]
             line.apply(d.actions)

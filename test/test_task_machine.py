@@ -30,9 +30,9 @@ from octogripper_ros.task.events import (
     Phase,
     PhaseChanged,
     Reason,
-    Request,
     SetInflation,
     SetVacuum,
+    TaskRequest,
 )
 
 
@@ -41,7 +41,7 @@ def test_sheet_task_timeline():
     # Seed timeline: vacuum at 2 s, seal at 4 s, wrap at 6.5 s, transport at 8 s, deliver at 12 s.
     p = Plant(t0=0.0, seal_at=2.0)
     p.run(2.0)
-    d = p.request(Request.START_TASK)
+    d = p.request(TaskRequest.START_TASK)
     assert d.accepted and d.attempt_id == 1 and SetVacuum(True) in d.actions
     p.run_until(Phase.IDLE, limit=15.0)
     times = dict(p.phase_times())
@@ -69,7 +69,7 @@ def test_sheet_task_timeline():
 
 def test_task_with_arm_services():
     p = Plant(ARM_CFG, arm_delay=0.7)
-    p.request(Request.START_TASK)
+    p.request(TaskRequest.START_TASK)
     p.run_until(Phase.IDLE)
     calls = p.of(CallArm)
     assert [(c.motion, c.service) for c in calls] == [
@@ -88,7 +88,7 @@ def test_task_with_arm_services():
 
 def test_grip_hold_release():
     p = Plant()
-    d = p.request(Request.GRIP)
+    d = p.request(TaskRequest.GRIP)
     assert d.accepted and d.reason is Reason.GRIP_REQUESTED
     p.run_until(Phase.HOLD)
     (fin,) = p.of(Finished)
@@ -97,7 +97,7 @@ def test_grip_hold_release():
     assert p.m.status().vacuum_on and p.m.status().inflation_setpoint_kpa == 250.0
     p.run(5.0)
     assert p.m.phase is Phase.HOLD  # holds indefinitely
-    r = p.request(Request.RELEASE)
+    r = p.request(TaskRequest.RELEASE)
     assert r.accepted
     assert_made_safe(r.actions)
     p.run_until(Phase.IDLE)
@@ -106,7 +106,7 @@ def test_grip_hold_release():
 
 def test_grip_without_wrap_never_inflates():
     p = Plant(TaskConfig(grip_wraps=False))
-    p.request(Request.GRIP)
+    p.request(TaskRequest.GRIP)
     p.run_until(Phase.HOLD)
     assert [ph for ph, _ in p.phase_times()] == [Phase.ATTACH, Phase.HOLD]
     assert all(a.kpa == 0.0 for a in p.of(SetInflation))
@@ -114,13 +114,13 @@ def test_grip_without_wrap_never_inflates():
 
 def test_wrap_time_only_when_pressure_not_required():
     p = Plant(TaskConfig(wrap_require_pressure=False), inflation_max=10.0)
-    p.request(Request.GRIP)
+    p.request(TaskRequest.GRIP)
     p.run_until(Phase.HOLD, limit=3.0)
 
 
 def test_lost_while_settling_waits_for_next_seal():
     p = Plant(seal_at=None)
-    p.request(Request.START_TASK)
+    p.request(TaskRequest.START_TASK)
     p.run(1.0)
     p.event(contact(ContactEventKind.SEALED, p.t))
     p.run(0.3)
@@ -135,7 +135,7 @@ def test_lost_while_settling_waits_for_next_seal():
 # ---- failure exits --------------------------------------------------------------------------
 def test_attach_timeout():
     p = Plant(seal_at=None)
-    p.request(Request.START_TASK)
+    p.request(TaskRequest.START_TASK)
     p.run(9.9)
     assert p.m.phase is Phase.ATTACH
     p.run(0.2)
@@ -150,7 +150,7 @@ def test_attach_timeout():
 
 def test_attach_timeout_text_after_ready():
     p = Plant(seal_at=None)
-    p.request(Request.GRIP)
+    p.request(TaskRequest.GRIP)
     p.event(ContactEvent(ContactEventKind.READY, p.t, p.t, -60, -60, 0, 10, "learned"))
     p.run(10.1)
     assert "no seal" in p.of(Finished)[-1].text
@@ -187,7 +187,7 @@ def test_arm_failure_keeps_object(phase):
     assert_made_safe(acts, vacuum_off=False)  # default: hold the object, vent inflation
     assert p.m.status().vacuum_on and "vacuum kept on" in change.text
     # The user lets go explicitly.
-    r = p.request(Request.RELEASE)
+    r = p.request(TaskRequest.RELEASE)
     assert r.accepted and SetVacuum(False) in r.actions
     p.run_until(Phase.IDLE)
 
@@ -228,7 +228,7 @@ def test_abort_in_every_phase(phase):
     else:
         p = drive_to(phase)
     open_attempt = phase in ACTIVE_PHASES and phase is not Phase.HOLD
-    d = p.request(Request.ABORT)
+    d = p.request(TaskRequest.ABORT)
     assert d.accepted and d.reason is Reason.ABORTED
     assert_made_safe(d.actions, vacuum_off=True)
     assert p.m.phase is Phase.IDLE

@@ -20,9 +20,9 @@ from octogripper_ros.task.events import (
     Phase,
     PhaseChanged,
     Pressures,
-    Request,
     SetInflation,
     SetVacuum,
+    TaskRequest,
     Vent,
 )
 
@@ -33,7 +33,7 @@ def in_phase(where: str) -> Plant:
     """A plant whose machine sits in `where` (a phase, or 'letting_go': release after hold)."""
     if where == "letting_go":
         p = drive_to(Phase.HOLD)
-        p.request(Request.RELEASE)
+        p.request(TaskRequest.RELEASE)
         return p
     phase = Phase(where)
     if phase is Phase.IDLE:
@@ -72,11 +72,11 @@ INPUTS: dict[str, Input] = {
 }
 
 
-def requesting(request: Request) -> Input:
+def requesting(request: TaskRequest) -> Input:
     return lambda p: p.request(request).actions
 
 
-INPUTS |= {f"request_{r.value}": requesting(r) for r in Request}
+INPUTS |= {f"request_{r.value}": requesting(r) for r in TaskRequest}
 
 
 def expected(where: str, name: str) -> Phase:

@@ -20,9 +20,9 @@ from octogripper_ros.task.events import (
     Phase,
     PhaseChanged,
     Pressures,
-    Request,
     SetInflation,
     SetVacuum,
+    TaskRequest,
     Vent,
 )
 from octogripper_ros.task.machine import Event, TaskMachine
@@ -41,7 +41,7 @@ readings = st.one_of(
 # Progress-making steps are listed several times so that runs get deep into the flows
 # (lift, wrap, transport, hold ...) before a fault or abort ends them.
 progress = st.one_of(
-    st.tuples(st.just("request"), st.sampled_from([Request.GRIP, Request.START_TASK])),
+    st.tuples(st.just("request"), st.sampled_from([TaskRequest.GRIP, TaskRequest.START_TASK])),
     st.tuples(st.just("contact"), st.just(ContactEventKind.SEALED)),
     st.tuples(st.just("pressure"), readings, readings),
     st.tuples(st.just("arm"), st.just(True), st.just(True)),
@@ -51,7 +51,7 @@ steps = st.one_of(
     st.tuples(st.just("advance")),  # whatever the current phase waits for, then time passes
     st.tuples(st.just("advance")),
     progress,
-    st.tuples(st.just("request"), st.sampled_from(list(Request))),
+    st.tuples(st.just("request"), st.sampled_from(list(TaskRequest))),
     st.tuples(st.just("contact"), st.sampled_from(list(ContactEventKind))),
     st.tuples(st.just("arm"), st.booleans(), st.booleans()),  # (answer the last call?, success)
     st.tuples(st.sampled_from(["fault", "link_lost", "link_restored"])),
@@ -113,7 +113,7 @@ def test_random_sequences_keep_promises(cfg, script):
             if not d.accepted:
                 assert d.actions == [] and m.status() == before
             c.actions(d.actions)
-            if step[1] is Request.ABORT:
+            if step[1] is TaskRequest.ABORT:
                 assert m.phase is Phase.IDLE and not c.vacuum and c.inflation == 0.0
             continue
         ev: Event
@@ -143,7 +143,7 @@ def test_random_sequences_keep_promises(cfg, script):
             c.actions(m.tick(now))
             continue
         c.actions(m.handle(ev, now))
-    d = m.request(Request.ABORT, now)
+    d = m.request(TaskRequest.ABORT, now)
     c.actions(d.actions)
     assert m.phase is Phase.IDLE and d.accepted
     c.actions(m.tick(now + 1000.0))

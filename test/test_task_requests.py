@@ -24,20 +24,20 @@ from octogripper_ros.task.events import (
     PhaseChanged,
     Pressures,
     Reason,
-    Request,
     SetVacuum,
+    TaskRequest,
 )
 from octogripper_ros.task.machine import TaskMachine
 
 
 @pytest.mark.parametrize("phase", ALL_PHASES)
-@pytest.mark.parametrize("req", [Request.GRIP, Request.START_TASK, Request.RELEASE])
+@pytest.mark.parametrize("req", [TaskRequest.GRIP, TaskRequest.START_TASK, TaskRequest.RELEASE])
 def test_refused_requests_change_nothing(phase, req):
     p = plant_in(phase)
     accepted_in = {
-        Request.GRIP: {Phase.IDLE, Phase.FAULT},
-        Request.START_TASK: {Phase.IDLE, Phase.FAULT},
-        Request.RELEASE: {Phase.HOLD, Phase.FAULT},
+        TaskRequest.GRIP: {Phase.IDLE, Phase.FAULT},
+        TaskRequest.START_TASK: {Phase.IDLE, Phase.FAULT},
+        TaskRequest.RELEASE: {Phase.HOLD, Phase.FAULT},
     }[req]
     before = p.m.status()
     can = p.m.can(req)
@@ -51,21 +51,21 @@ def test_refused_requests_change_nothing(phase, req):
 def test_start_refused_while_link_down_and_accepted_after_restore():
     p = Plant()
     p.event(LinkLost())
-    assert not p.m.can(Request.GRIP)
-    d = p.request(Request.GRIP)
+    assert not p.m.can(TaskRequest.GRIP)
+    d = p.request(TaskRequest.GRIP)
     assert not d.accepted and d.reason is Reason.LINK_DOWN and d.actions == []
     assert d.text == "grip refused: link to the board lost"
     p.event(LinkLost("driver is connected but not active"))
-    assert p.request(Request.GRIP).text == "grip refused: driver is connected but not active"
+    assert p.request(TaskRequest.GRIP).text == "grip refused: driver is connected but not active"
     p.event(LinkRestored())
-    assert p.request(Request.GRIP).accepted
+    assert p.request(TaskRequest.GRIP).accepted
 
 
 def test_new_attempt_from_fault_and_stale_arm_result_ignored():
     p = drive_to(Phase.LIFT, ARM_CFG, arm_answers=False)
     (_, old_call) = p.arm_calls[-1]  # issued on entering lift, never answered
-    p.request(Request.ABORT)
-    d = p.request(Request.START_TASK)
+    p.request(TaskRequest.ABORT)
+    d = p.request(TaskRequest.START_TASK)
     assert d.attempt_id == 2
     p.run_until(Phase.LIFT)
     acts = p.event(ArmResult(old_call.call_id, True, "late"))
@@ -74,7 +74,7 @@ def test_new_attempt_from_fault_and_stale_arm_result_ignored():
 
 def test_clock_jumping_back_does_not_rewind_timers():
     p = Plant(seal_at=None)
-    p.request(Request.GRIP)
+    p.request(TaskRequest.GRIP)
     p.run(9.0)
     p.m.tick(1.0)  # sim time reset: clamped
     acts = p.m.tick(p.t + 1.1)
@@ -89,7 +89,7 @@ def test_unknown_event_is_a_programming_error():
 
 def test_release_needs_a_reading_after_the_vent():
     m = TaskMachine(TaskConfig(deliver_s=0.0, release_s=1.0))
-    m.request(Request.START_TASK, 0.0)
+    m.request(TaskRequest.START_TASK, 0.0)
     m.handle(contact(ContactEventKind.SEALED, 0.1), 0.1)
     m.tick(0.6)  # lift
     m.tick(2.6)  # wrap
@@ -104,22 +104,22 @@ def test_release_needs_a_reading_after_the_vent():
     assert m.phase is Phase.IDLE and m.status().reason is Reason.VENTED
 
 
-@pytest.mark.parametrize("req", [Request.GRIP, Request.START_TASK])
+@pytest.mark.parametrize("req", [TaskRequest.GRIP, TaskRequest.START_TASK])
 def test_a_new_attempt_cuts_letting_go_short_with_a_fresh_attach(req):
     p = drive_to(Phase.HOLD)
-    p.request(Request.RELEASE)
+    p.request(TaskRequest.RELEASE)
     assert p.m.phase is Phase.RELEASE and not p.m.status().attempt_open
-    again = p.request(Request.RELEASE)
+    again = p.request(TaskRequest.RELEASE)
     assert not again.accepted and "already releasing" in again.text
     d = p.request(req)
     assert d.accepted and d.attempt_id == 2 and p.m.phase is Phase.ATTACH
     assert d.actions[0] == SetVacuum(True)  # the vent was done on entering release
-    p.run_until(Phase.HOLD if req is Request.GRIP else Phase.IDLE)
+    p.run_until(Phase.HOLD if req is TaskRequest.GRIP else Phase.IDLE)
 
 
 def test_the_task_s_own_release_is_not_cut_short():
     p = drive_to(Phase.RELEASE)  # the end of start_task: its attempt is still open
     assert p.m.status().attempt_open
-    for req in (Request.GRIP, Request.START_TASK):
+    for req in (TaskRequest.GRIP, TaskRequest.START_TASK):
         d = p.request(req)
         assert not d.accepted and d.reason is Reason.BUSY and p.m.phase is Phase.RELEASE

@@ -41,10 +41,10 @@ from ..task import (
     Phase,
     PhaseChanged,
     Reason,
-    Request,
     SetInflation,
     SetVacuum,
     TaskCore,
+    TaskRequest,
     Vent,
 )
 from ..task.driver_calls import Call, CallKind, DriverCalls
@@ -112,7 +112,7 @@ class TaskNode(Node):
             DiagnosticStatus, driver_state.TOPIC, self._on_driver_state, driver_state.QOS
         )
         self.create_subscription(Joy, "joy", self._on_joy, 10)
-        for request in Request:
+        for request in TaskRequest:
             self.create_service(
                 Trigger,
                 request.value,
@@ -185,7 +185,7 @@ class TaskNode(Node):
             self._execute(self.core.on_event(event, now))
 
     def _handler(
-        self, request: Request
+        self, request: TaskRequest
     ) -> Callable[[Trigger.Request, Trigger.Response], Awaitable[Trigger.Response]]:
         # rclpy awaits a callback only if it is itself a coroutine function (not a lambda).
         async def handle(_req: Trigger.Request, response: Trigger.Response) -> Trigger.Response:
@@ -193,13 +193,19 @@ class TaskNode(Node):
 
         return handle
 
-    async def _on_request(self, request: Request, response: Trigger.Response) -> Trigger.Response:
+    async def _on_request(
+        self, request: TaskRequest, response: Trigger.Response
+    ) -> Trigger.Response:
         """Answer a request; a grip is a coroutine that answers once the object is held or
         the attempt failed, while the executor keeps serving telemetry and other calls."""
         with self._lock:
             decision = self.submit(request)
             waiting: tuple[int, Future] | None = None  # a grip's attempt and its answer
-            if decision.accepted and request is Request.GRIP and decision.attempt_id is not None:
+            if (
+                decision.accepted
+                and request is TaskRequest.GRIP
+                and decision.attempt_id is not None
+            ):
                 waiting = (decision.attempt_id, Future())
                 last = self.core.machine.last_finished
                 if last is not None and last.attempt_id == decision.attempt_id:
@@ -224,7 +230,7 @@ class TaskNode(Node):
         if finished is None:
             with self._lock:
                 self._waiters.pop(attempt_id, None)
-                self.submit(Request.ABORT)
+                self.submit(TaskRequest.ABORT)
             response.success = False
             response.message = f"no outcome within {self.values['grip_timeout_s']:.0f} s: aborted"
             return response
@@ -232,12 +238,12 @@ class TaskNode(Node):
         response.message = f"{finished.outcome} ({finished.reason}): {finished.text}"
         return response
 
-    def submit(self, request: Request, wrap_kpa: float | None = None) -> Decision:
+    def submit(self, request: TaskRequest, wrap_kpa: float | None = None) -> Decision:
         """The one way in for grip/release/start_task/abort: the services and the action.
 
         `wrap_kpa` lowers a grip's wrap pressure (the action's effort cap)."""
         with self._lock:
-            if request in (Request.GRIP, Request.START_TASK) and (why := self.not_ready()):
+            if request in (TaskRequest.GRIP, TaskRequest.START_TASK) and (why := self.not_ready()):
                 return Decision(False, Reason.NOT_READY, why)
             decision = self.core.request(request, self._now(), wrap_kpa)
             self._execute(decision.actions)

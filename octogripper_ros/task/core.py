@@ -1,7 +1,7 @@
 """Detector and machine wired together, so the task node only does I/O.
 
     core = TaskCore(task_cfg, contact_cfg, now)
-    decision = core.request(Request.GRIP, now)               # service callbacks, the action
+    decision = core.request(TaskRequest.GRIP, now)           # service callbacks, the action
     actions  = core.on_pressures(t, inflation_kpa, vacuum_kpa)  # every telemetry sample
     actions  = core.on_event(ArmResult(...) | DriverFault(...) | LinkLost() | ..., now)
     actions  = core.tick(now)                                 # a timer, e.g. 20 Hz
@@ -26,8 +26,8 @@ from octogripper_ros.task.events import (
     LinkLost,
     LinkRestored,
     Pressures,
-    Request,
     SetVacuum,
+    TaskRequest,
 )
 from octogripper_ros.task.machine import TaskMachine
 
@@ -47,7 +47,7 @@ class TaskCore:
         self.readings = Pressures()
         self.sample_counts = (0, 0)  # (inflation, vacuum)
 
-    def request(self, request: Request, now: float, wrap_kpa: float | None = None) -> Decision:
+    def request(self, request: TaskRequest, now: float, wrap_kpa: float | None = None) -> Decision:
         decision = self.machine.request(request, now, wrap_kpa)
         self._follow(decision.actions, now)
         return decision

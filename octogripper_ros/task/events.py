@@ -32,7 +32,9 @@ class Flow(StrEnum):
     GRIP = "grip"  # grip: attach, (wrap), hold; release ends it
 
 
-class Request(StrEnum):
+class TaskRequest(StrEnum):
+    """What a user asks of the task machine; each is a service of the task node (its value)."""
+
     GRIP = "grip"
     RELEASE = "release"
     START_TASK = "start_task"

@@ -49,8 +49,15 @@ from enum import StrEnum
 from octogripper_ros.description import wrap_fraction
 from octogripper_ros.task.core import TaskCore
 from octogripper_ros.task.effort import EffortModel
-from octogripper_ros.task.events import ACTIVE_PHASES, Decision, Finished, Flow, Outcome, Phase
-from octogripper_ros.task.events import Request as TaskRequest
+from octogripper_ros.task.events import (
+    ACTIVE_PHASES,
+    Decision,
+    Finished,
+    Flow,
+    Outcome,
+    Phase,
+    TaskRequest,
+)
 from octogripper_ros.task.params import check, check_finite
 
 Submit = Callable[[TaskRequest, float | None], Decision]

@@ -1,8 +1,8 @@
 """The grip-task state machine: pure transition logic, clock injected, no ROS.
 
-    decision = m.request(Request.START_TASK, now)  # accept/refuse, with actions
-    actions = m.handle(event, now)                 # contact / pressure / arm / fault events
-    actions = m.tick(now)                          # timeouts and timed phases
+    decision = m.request(TaskRequest.START_TASK, now)  # accept/refuse, with actions
+    actions = m.handle(event, now)                     # contact / pressure / arm / fault events
+    actions = m.tick(now)                              # timeouts and timed phases
 
 The node executes the returned actions in order. Flows (see `_NEXT`):
 
@@ -47,9 +47,9 @@ from octogripper_ros.task.events import (
     PhaseChanged,
     Pressures,
     Reason,
-    Request,
     SetInflation,
     SetVacuum,
+    TaskRequest,
     TaskStatus,
     Vent,
 )
@@ -84,11 +84,11 @@ _FAILS_IN: dict[Reason, frozenset[Phase]] = {
     Reason.LINK_LOST: ACTIVE_PHASES,
 }
 # Phases in which each request is accepted; everywhere else it is refused and changes nothing.
-_ACCEPTS: dict[Request, frozenset[Phase]] = {
-    Request.GRIP: frozenset({Phase.IDLE, Phase.FAULT}),
-    Request.START_TASK: frozenset({Phase.IDLE, Phase.FAULT}),
-    Request.RELEASE: frozenset({Phase.HOLD, Phase.FAULT}),
-    Request.ABORT: frozenset(Phase),
+_ACCEPTS: dict[TaskRequest, frozenset[Phase]] = {
+    TaskRequest.GRIP: frozenset({Phase.IDLE, Phase.FAULT}),
+    TaskRequest.START_TASK: frozenset({Phase.IDLE, Phase.FAULT}),
+    TaskRequest.RELEASE: frozenset({Phase.HOLD, Phase.FAULT}),
+    TaskRequest.ABORT: frozenset(Phase),
 }
 _ARM_MOTION = {Phase.LIFT: "lift", Phase.TRANSPORT: "transport", Phase.DELIVER: "deliver"}
 _EPS = 1e-9  # s
@@ -138,20 +138,20 @@ class TaskMachine:
             self._vacuum_on, self._inflation_sp, self._link_ok, self._attempt_open,
         )  # fmt: skip
 
-    def can(self, request: Request) -> bool:
+    def can(self, request: TaskRequest) -> bool:
         """Would `request` be accepted now?"""
-        needs_link = request in (Request.GRIP, Request.START_TASK)
+        needs_link = request in (TaskRequest.GRIP, TaskRequest.START_TASK)
         return self._accepts(request) and (self._link_ok or not needs_link)
 
-    def _accepts(self, request: Request) -> bool:
+    def _accepts(self, request: TaskRequest) -> bool:
         if self._phase in _ACCEPTS[request]:
             return True
         # Letting go after hold or a fault is no attempt's work: a new attempt cuts it short.
-        new_attempt = request in (Request.GRIP, Request.START_TASK)
+        new_attempt = request in (TaskRequest.GRIP, TaskRequest.START_TASK)
         return new_attempt and self._phase is Phase.RELEASE and not self._attempt_open
 
     # -- inputs ---------------------------------------------------------------------------
-    def request(self, request: Request, now: float, wrap_kpa: float | None = None) -> Decision:
+    def request(self, request: TaskRequest, now: float, wrap_kpa: float | None = None) -> Decision:
         """Accept or refuse a user request. Refused: no actions, nothing changed.
 
         Requests act on the current phase; call `tick` regularly so timeouts are current.
@@ -163,23 +163,23 @@ class TaskMachine:
             raise ValueError(
                 f"wrap_kpa must be in (0, {self.config.wrap_kpa}] kPa (got {wrap_kpa!r})"
             )
-        if request is Request.ABORT:
+        if request is TaskRequest.ABORT:
             return self._abort(now)
         if not self._accepts(request):
-            code = Reason.NOTHING_TO_RELEASE if request is Request.RELEASE else Reason.BUSY
+            code = Reason.NOTHING_TO_RELEASE if request is TaskRequest.RELEASE else Reason.BUSY
             what = "busy"
-            if request is Request.RELEASE:
+            if request is TaskRequest.RELEASE:
                 releasing = self._phase is Phase.RELEASE
                 what = "already releasing" if releasing else "nothing is held"
             return Decision(False, code, f"{request.value} refused in phase {self._phase}: {what}")
-        if request is Request.RELEASE:
+        if request is TaskRequest.RELEASE:
             actions = self._enter(Phase.RELEASE, Reason.RELEASE_REQUESTED, "release requested", now)
             return Decision(
                 True, Reason.RELEASE_REQUESTED, "releasing", None, actions + self._poll(now)
             )
         if not self._link_ok:
             return Decision(False, Reason.LINK_DOWN, f"{request.value} refused: {self._link_text}")
-        flow = Flow.GRIP if request is Request.GRIP else Flow.TASK
+        flow = Flow.GRIP if request is TaskRequest.GRIP else Flow.TASK
         code = Reason.GRIP_REQUESTED if flow is Flow.GRIP else Reason.TASK_STARTED
         self._wrap_kpa = self.config.wrap_kpa if wrap_kpa is None else wrap_kpa
         self._attempt += 1
