@@ -25,7 +25,7 @@ from octogripper_ros.task.events import (
     TaskRequest,
     Vent,
 )
-from octogripper_ros.task.machine import Event, TaskMachine
+from octogripper_ros.task.machine import TaskInput, TaskMachine
 
 CONFIGS = [
     TaskConfig(),
@@ -116,7 +116,7 @@ def test_random_sequences_keep_promises(cfg, script):
             if step[1] is TaskRequest.ABORT:
                 assert m.phase is Phase.IDLE and not c.vacuum and c.inflation == 0.0
             continue
-        ev: Event
+        ev: TaskInput
         if kind == "advance":
             for ev in (
                 ContactEvent(ContactEventKind.SEALED, now, now, -60.0, -80.0, -20.0, 3, "prop"),

@@ -54,9 +54,10 @@ from octogripper_ros.task.events import (
     Vent,
 )
 
-__all__ = ["Event", "TaskMachine", "TaskStatus"]
+__all__ = ["TaskInput", "TaskMachine", "TaskStatus"]
 
-Event = ContactEvent | Pressures | ArmResult | DriverFault | LinkLost | LinkRestored
+# What `handle` takes: the detector's decisions, readings, arm answers and driver news.
+TaskInput = ContactEvent | Pressures | ArmResult | DriverFault | LinkLost | LinkRestored
 
 # Where a flow goes when a phase's work is done. HOLD leaves only on a request.
 _NEXT: dict[Flow, dict[Phase, Phase]] = {
@@ -193,7 +194,7 @@ class TaskMachine:
         """Advance timed phases and fire timeouts due at `now`."""
         return self._poll(self._clock(now))
 
-    def handle(self, event: Event, now: float) -> list[Action]:
+    def handle(self, event: TaskInput, now: float) -> list[Action]:
         """Process one observed event (timeouts due at `now` are processed first)."""
         now = self._clock(now)
         actions = self._poll(now)
@@ -201,7 +202,7 @@ class TaskMachine:
         return actions + self._poll(now)
 
     # -- event dispatch -------------------------------------------------------------------
-    def _dispatch(self, event: Event, now: float) -> list[Action]:
+    def _dispatch(self, event: TaskInput, now: float) -> list[Action]:
         phase = self._phase
         if isinstance(event, Pressures):
             self._pressures(event, now)
