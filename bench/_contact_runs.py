@@ -17,8 +17,7 @@ import numpy as np
 
 from octogripper_ros.sim.factory import make_world
 from octogripper_ros.sim.grippers import gripper_params
-from octogripper_ros.sim.scene import ContactState as SceneState
-from octogripper_ros.sim.scene import Scene, SceneContact, scene_from_dict
+from octogripper_ros.sim.scene import Scene, SceneContact, SceneContactState, scene_from_dict
 from octogripper_ros.sim.world import SimWorld
 from octogripper_ros.task.contact import (
     ContactConfig,
@@ -102,7 +101,10 @@ class _TouchClock(SceneContact):
         self, now: float, vacuum_on: bool, vacuum_kpa: float, inflation_kpa: float = 0.0
     ) -> float:
         fraction = super().update(now, vacuum_on, vacuum_kpa, inflation_kpa)
-        if self.touched_at is None and self.state in (SceneState.SEALING, SceneState.SEALED):
+        if self.touched_at is None and self.state in (
+            SceneContactState.SEALING,
+            SceneContactState.SEALED,
+        ):
             self.touched_at = now
         return fraction
 

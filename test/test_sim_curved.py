@@ -17,8 +17,8 @@ from octogripper_ros.sim.contact_geometry import rigid_touch_table, touch_table
 from octogripper_ros.sim.grippers import gripper_params
 from octogripper_ros.sim.pneumatics import VacuumParams
 from octogripper_ros.sim.scene import (
-    ContactState,
     SceneContact,
+    SceneContactState,
     SceneError,
     flat_pull_off_n,
     load_scene,
@@ -209,7 +209,7 @@ def test_board_on_the_curved_scene_seals_at_the_optimum_and_partly_when_straight
         count = known(host.board.world.contact.touch).count_at(
             host.board.world.inflation.pressure_kpa
         )
-        assert host.board.world.contact.state is ContactState.SEALED
+        assert host.board.world.contact.state is SceneContactState.SEALED
         assert host.vacuum_kpa == pytest.approx(_level(count, table.connected), abs=0.5)
         assert all(
             t.vacuum_kpa is not None
@@ -236,12 +236,12 @@ def test_a_straight_arm_drops_the_shipped_object_the_curled_one_holds_it() -> No
     host = _curved_host()
     host.send("VAC", "-80.0")
     host.run(3.5)
-    assert host.board.world.contact.state is ContactState.DETACHED
+    assert host.board.world.contact.state is SceneContactState.DETACHED
     host = _curved_host()
     host.send("INF", f"{best_p:.1f}")
     host.send("VAC", "-80.0")
     host.run(3.5)
-    assert host.board.world.contact.state is ContactState.SEALED
+    assert host.board.world.contact.state is SceneContactState.SEALED
 
 
 def test_curling_tighter_than_the_object_keeps_it() -> None:
@@ -254,6 +254,6 @@ def test_curling_tighter_than_the_object_keeps_it() -> None:
     host.send("INF", "250.0")  # the sheet task's wrap: far tighter than a 260 mm object
     host.run(1.0)
     # the arm cannot curl through the object: it hugs it, its suckers stay on
-    assert host.board.world.contact.state is ContactState.SEALED
+    assert host.board.world.contact.state is SceneContactState.SEALED
     assert host.vacuum_kpa == pytest.approx(held, abs=1.0)
     assert all(t.vacuum_kpa is not None and math.isfinite(t.vacuum_kpa) for t in host.telemetry)

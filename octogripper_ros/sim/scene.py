@@ -237,7 +237,10 @@ def load_scene(name_or_path: str) -> Scene:
     return scene_from_dict(data, shown(path))
 
 
-class ContactState(StrEnum):
+class SceneContactState(StrEnum):
+    """Where a SceneContact is, in the simulated world (the task's ContactDetector has its own
+    ContactState: what it concludes from the vacuum line)."""
+
     AWAY = "away"  # vacuum off: the arm is not at the object
     APPROACHING = "approaching"
     SEALING = "sealing"
@@ -257,7 +260,7 @@ class SceneContact:
     def __init__(self, scene: Scene, alpha_deg: float) -> None:
         self.scene = scene
         self.alpha_deg = alpha_deg
-        self.state = ContactState.AWAY
+        self.state = SceneContactState.AWAY
         self._since = 0.0
         self.sealed_at: float | None = None
         self.detached_at: float | None = None
@@ -319,31 +322,34 @@ class SceneContact:
         suckers off (or bring more onto the object)."""
         scene = self.scene
         if not vacuum_on:
-            self.state = ContactState.AWAY
+            self.state = SceneContactState.AWAY
             return 0.0
-        if self.state is ContactState.AWAY:
-            self.state, self._since = ContactState.APPROACHING, now
+        if self.state is SceneContactState.AWAY:
+            self.state, self._since = SceneContactState.APPROACHING, now
         if not scene.object_present:
             return 0.0
-        if self.state is ContactState.APPROACHING and now - self._since >= scene.contact_delay_s:
-            self.state, self._since = ContactState.SEALING, now
+        if (
+            self.state is SceneContactState.APPROACHING
+            and now - self._since >= scene.contact_delay_s
+        ):
+            self.state, self._since = SceneContactState.SEALING, now
         touching = 1.0  # share of the connected suckers on the object
         touch = self.touch
         if touch is not None:
             touching = touch.count_at(inflation_kpa) / touch.connected
-        if self.state is ContactState.SEALING:
+        if self.state is SceneContactState.SEALING:
             fraction = (now - self._since) / scene.seal_duration_s
             if fraction < 1.0:
                 return fraction * touching
-            self.state, self._since, self.sealed_at = ContactState.SEALED, now, now
-        if self.state is ContactState.SEALED:
+            self.state, self._since, self.sealed_at = SceneContactState.SEALED, now, now
+        if self.state is SceneContactState.SEALED:
             load = scene.weight_n
             dist = scene.disturbance
             if dist is not None and now - self._since >= dist.after_seal_s:
                 load += dist.load_n
             if load > self.pull_off_n(vacuum_kpa, inflation_kpa) and now > self._since + 0.5:
                 # Grace of 0.5 s after sealing: the line is still pulling down to full depth.
-                self.state, self.detached_at = ContactState.DETACHED, now
+                self.state, self.detached_at = SceneContactState.DETACHED, now
                 return 0.0
             return touching
         return 0.0
