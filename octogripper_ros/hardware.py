@@ -51,7 +51,7 @@ from .hardware_types import (
     SampleCallback,
 )
 from .inflation_path import InflationPath
-from .link import LinkClient, LinkError, LinkLost, LinkState, Superseded, TransportFactory
+from .link import LinkClient, LinkDown, LinkError, LinkState, Superseded, TransportFactory
 from .link import wire as p
 from .safety import SafetyEnvelope
 
@@ -293,7 +293,7 @@ class GripperHardware:
         error = future.exception()
         with self._lock:
             self._inflation.answered(future, value, ok=error is None)
-        if error is not None and not isinstance(error, Superseded | LinkLost):
+        if error is not None and not isinstance(error, Superseded | LinkDown):
             self._event("warn", f"inflation setpoint not sent: {error}")
 
     def _check_no_fault(self, line: Line, what: str) -> None:

@@ -27,8 +27,8 @@ from octogripper_ros.link import (
     BoardLimits,
     Close,
     Event,
+    LinkDown,
     LinkEngine,
-    LinkLost,
     LinkSettings,
     LinkState,
     Open,
@@ -247,7 +247,7 @@ class ClientHarness:
         if stale:
             self.expected.stale_requests += 1
             assert written == [], "a request from an earlier connection reached the wire"
-            assert isinstance(request.future.exception(timeout=0), LinkLost)
+            assert isinstance(request.future.exception(timeout=0), LinkDown)
             return
         assert [f.kind for f in written] == [kind], f"{kind} not sent at once: {written}"
         self.model.pending = Pending(kind, request)

@@ -8,7 +8,7 @@ from __future__ import annotations
 
 from dataclasses import dataclass, field
 
-from octogripper_ros.link import LinkLost, LinkSettings, NoAnswer, Request
+from octogripper_ros.link import LinkDown, LinkSettings, NoAnswer, Request
 from octogripper_ros.link import wire as p
 
 HALF = p.SEQ_MODULO // 2
@@ -23,7 +23,7 @@ class Pending:
     tries: list[int] = field(default_factory=list)  # seq of each try, read off the wire
     deadline: float = 0.0
     answer: p.Frame | None = None
-    lost_by: type | None = None  # LinkLost or NoAnswer once the link went down under it
+    lost_by: type | None = None  # LinkDown or NoAnswer once the link went down under it
 
 
 @dataclass
@@ -155,7 +155,7 @@ class ProtocolModel:
                 self.connected = False
                 pending = self.unanswered()
                 if pending is not None:
-                    pending.lost_by = LinkLost
+                    pending.lost_by = LinkDown
                 return
             self.reboot_candidate = tel
             e.stale += 1

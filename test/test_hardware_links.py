@@ -14,8 +14,8 @@ from test_safety_property import user_setpoint
 from octogripper_ros.hardware import GripperHardware
 from octogripper_ros.hardware_types import HardwareSettings, Line
 from octogripper_ros.link import (
+    LinkDown,
     LinkError,
-    LinkLost,
     LinkState,
     SerialPorts,
 )
@@ -113,7 +113,7 @@ def test_before_the_link_is_up_nothing_is_latched_and_commands_fail_as_not_conne
     assert report["lines"] == "inflation+vacuum" and report["board"] == ""
     assert report["callback_errors"] == "0" and report["last_callback_error"] == ""
     assert report["reconnects"] == "0" and report["faults"] == "none"
-    with pytest.raises(LinkLost):
+    with pytest.raises(LinkDown):
         hw.set_vacuum(True).result(0)
 
 

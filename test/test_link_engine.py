@@ -10,8 +10,8 @@ from link_wire import BOTH, LIMITS, SETTINGS, Wire, tel
 
 from octogripper_ros.link import (
     Close,
+    LinkDown,
     LinkEngine,
-    LinkLost,
     LinkState,
     Open,
     Request,
@@ -106,7 +106,7 @@ def test_a_request_from_an_earlier_connection_is_never_sent_on_a_later_one() -> 
     stale = Request("INF", ("120.0",), generation=earlier)
     wire.run(engine.submit(stale))
     wire.poll(0.001)
-    assert isinstance(stale.future.exception(timeout=0), LinkLost)
+    assert isinstance(stale.future.exception(timeout=0), LinkDown)
     assert "re-established" in str(stale.future.exception(timeout=0))
     assert wire.sent[sent:] == []
 
@@ -120,7 +120,7 @@ def test_a_lost_link_fails_what_was_outstanding_and_queued_and_reopens_at_once()
     wire.run(events)
     assert Close("link to test lost: EIO") in events
     for request in (first, second):
-        assert isinstance(request.future.exception(timeout=0), LinkLost)
+        assert isinstance(request.future.exception(timeout=0), LinkDown)
     assert wire.engine.poll(wire.now) == [Open()]
 
 
@@ -129,7 +129,7 @@ def test_shutdown_fails_everything_and_never_reopens() -> None:
     wire.connect()
     request = wire.request("CLR")
     wire.run(wire.engine.shutdown())
-    assert isinstance(request.future.exception(timeout=0), LinkLost)
+    assert isinstance(request.future.exception(timeout=0), LinkDown)
     assert wire.engine.poll(100.0) == [] and wire.engine.state is LinkState.DISCONNECTED
 
 

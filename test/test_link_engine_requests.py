@@ -7,8 +7,8 @@ import pytest
 from link_wire import BOTH, LIMITS, SETTINGS, Wire, tel
 
 from octogripper_ros.link import (
+    LinkDown,
     LinkEngine,
-    LinkLost,
     LinkSettings,
     LinkState,
     NoAnswer,
@@ -120,7 +120,7 @@ def test_only_a_connected_link_has_a_generation_to_issue_requests_on() -> None:
     early = Request("INF", ("10.0",), generation=wire.engine.generation)
     wire.run(wire.engine.submit(early))  # during the handshake: refused, not queued behind it
     error = early.future.exception(timeout=0)
-    assert isinstance(error, LinkLost)
+    assert isinstance(error, LinkDown)
     assert str(error) == "test: link is connecting: identifying the board on test"
 
 

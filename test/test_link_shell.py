@@ -11,7 +11,7 @@ from link_wire import Wire
 from octogripper_ros.link import (
     BoardLimits,
     LinkClient,
-    LinkLost,
+    LinkDown,
     LinkSettings,
     LinkState,
     Request,
@@ -72,13 +72,13 @@ def test_a_refused_submit_is_handed_back_too() -> None:
     [resolve] = wire.engine.submit(early)  # not connected: refused, as an event
     assert isinstance(resolve, Resolve) and not early.future.done()
     resolve.apply()
-    assert isinstance(early.future.exception(timeout=0), LinkLost)
+    assert isinstance(early.future.exception(timeout=0), LinkDown)
 
 
 def test_a_future_its_caller_cancelled_is_left_cancelled() -> None:
     future: Future[p.Frame] = Future()
     assert future.cancel()
-    Resolve(future, error=LinkLost("gone")).apply()
+    Resolve(future, error=LinkDown("gone")).apply()
     assert future.cancelled()
 
 
@@ -86,7 +86,7 @@ def test_a_future_its_caller_completed_is_left_as_it_is_and_the_shell_goes_on() 
     future: Future[p.Frame] = Future()  # submit() hands callers the request's own future
     mine = p.Frame(1, p.Kind.OK, (p.Kind.VENT,))
     future.set_result(mine)
-    Resolve(future, error=LinkLost("gone")).apply()  # must not raise on the I/O thread
+    Resolve(future, error=LinkDown("gone")).apply()  # must not raise on the I/O thread
     assert future.result(timeout=0) is mine
 
 
@@ -96,7 +96,7 @@ def test_set_limits_reaches_the_engine_on_the_io_loop_and_the_next_handshake_sen
     client = LinkClient(port, LinkSettings(), BoardLimits(), clock=lambda: now[0])
     lowered = BoardLimits(max_inflation_kpa=120.0)
     refused = client.set_limits(lowered)  # the link is down: the LIM itself fails at once
-    assert isinstance(refused.exception(timeout=0), LinkLost)
+    assert isinstance(refused.exception(timeout=0), LinkDown)
     assert client.engine.limits == BoardLimits()  # the caller's thread wrote no engine state
     for _ in range(12):  # the I/O loop's turns: it takes the limits, then opens and handshakes
         client.step()

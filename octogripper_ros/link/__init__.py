@@ -20,8 +20,8 @@ from . import wire
 from .client import LinkClient, StateCallback, TelemetryCallback
 from .engine import LinkEngine
 from .errors import (
+    LinkDown,
     LinkError,
-    LinkLost,
     NoAnswer,
     RequestRefused,
     Superseded,
@@ -56,9 +56,9 @@ __all__ = [
     "Close",
     "Event",
     "LinkClient",
+    "LinkDown",
     "LinkEngine",
     "LinkError",
-    "LinkLost",
     "LinkSettings",
     "LinkState",
     "LinkStats",

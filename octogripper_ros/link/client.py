@@ -22,7 +22,7 @@ from ..futures import then
 from . import wire as p
 from .checks import parse_cleared
 from .engine import LinkEngine
-from .errors import LinkError, LinkLost, describe_open_error
+from .errors import LinkDown, LinkError, describe_open_error
 from .events import (
     Close,
     Event,
@@ -135,7 +135,7 @@ class LinkClient:
         )
         if generation is None:
             request.future.set_exception(
-                LinkLost(f"{self.port}: link is {self.state.value}: {self.state_message}")
+                LinkDown(f"{self.port}: link is {self.state.value}: {self.state_message}")
             )
             return request.future
         self._inbox.append(request)

@@ -27,7 +27,7 @@ from collections import deque
 
 from . import wire as p
 from .checks import TelemetryOrder, Verdict
-from .errors import LinkError, LinkLost, NoAnswer, RequestRefused, Superseded
+from .errors import LinkDown, LinkError, NoAnswer, RequestRefused, Superseded
 from .events import (
     Close,
     Event,
@@ -131,12 +131,12 @@ class LinkEngine:
         events: list[Event] = []
         if self.state is not LinkState.CONNECTED:
             message = f"{self.port}: link is {self.state.value}: {self.state_message}"
-            events.append(Resolve(request.future, error=LinkLost(message)))
+            events.append(Resolve(request.future, error=LinkDown(message)))
             return events
         if request.generation != self.generation:
             # Issued on a connection that is gone: it must never reach the board on this one.
             message = f"{self.port}: the link was re-established since {request.kind} was issued"
-            events.append(Resolve(request.future, error=LinkLost(message)))
+            events.append(Resolve(request.future, error=LinkDown(message)))
             return events
         try:
             p.check_request(request.kind, request.fields)
@@ -230,9 +230,9 @@ class LinkEngine:
         self._port_open = False
         current, self._current = self._current, None
         if current is not None:
-            events.append(Resolve(current.future, error=LinkLost(reason)))
+            events.append(Resolve(current.future, error=LinkDown(reason)))
         while self._queue:
-            events.append(Resolve(self._queue.popleft().future, error=LinkLost(reason)))
+            events.append(Resolve(self._queue.popleft().future, error=LinkDown(reason)))
         self._reopen_at = reopen_at
         self._set_state(LinkState.DISCONNECTED, reason, events)
         if was_open:

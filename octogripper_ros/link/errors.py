@@ -9,8 +9,9 @@ class LinkError(RuntimeError):
     """A link problem; the message names the port and says what to do about it."""
 
 
-class LinkLost(LinkError):
-    pass
+class LinkDown(LinkError):
+    """A request not carried out: its connection was down when it was submitted, or went down
+    before the board answered (the task machine's LinkLost is the driver's news of that)."""
 
 
 class NoAnswer(LinkError):

@@ -42,7 +42,7 @@ from std_msgs.msg import Float64
 
 from ..driver_settings import transports_for
 from ..hardware import GripperHardware
-from ..link import LinkError, LinkLost, LinkState
+from ..link import LinkDown, LinkError, LinkState
 from ..reporting import CauseLog, LogLine
 from ..safety import EnvelopeError
 from .common import (
@@ -344,7 +344,7 @@ class DriverNode(LifecycleNode):
 
     def _report_lowered(self, future: ConcurrentFuture[str]) -> None:
         # A link that is down sends the new limit with its next handshake: not an error.
-        if (error := future.exception()) is not None and not isinstance(error, LinkLost):
+        if (error := future.exception()) is not None and not isinstance(error, LinkDown):
             text = f"the board did not take the lowered max_inflation_kpa: {error}"
             self.log(LogLine("error", text))
 
