@@ -1,6 +1,6 @@
 """What the driver tells whoever acts on its faults, as typed values (no ROS).
 
-`DriverState` is the hardware's own account (GripperHardware.state()); `DriverReport` adds the
+`HardwareState` is the hardware's own account (GripperHardware.state()); `DriverReport` adds the
 node's lifecycle. The driver's driver_state topic carries a DriverReport: nodes/driver_state.py
 writes it into the message and reads it back out, and the task node's DriverWatch
 (task/driver_watch.py) acts on what it reads.
@@ -15,7 +15,7 @@ from .link import wire as p
 
 
 @dataclass(frozen=True)
-class DriverState:
+class HardwareState:
     """What users of the driver act on: is every link up, is a fault latched, what was refused."""
 
     link: LinkState  # the worst of the links
@@ -31,7 +31,7 @@ class DriverState:
 
 
 # A driver with no port open (unconfigured, or after an error): no link at all.
-NOT_CONFIGURED = DriverState(
+NOT_CONFIGURED = HardwareState(
     LinkState.DISCONNECTED, "driver is not configured", p.Fault(0), 0, "", 0
 )
 
@@ -40,8 +40,8 @@ NOT_CONFIGURED = DriverState(
 class DriverReport:
     """The driver's state and whether it commands and publishes (lifecycle 'active')."""
 
-    state: DriverState
+    state: HardwareState
     active: bool
 
 
-__all__ = ["NOT_CONFIGURED", "DriverReport", "DriverState"]
+__all__ = ["NOT_CONFIGURED", "DriverReport", "HardwareState"]

@@ -37,7 +37,7 @@ from dataclasses import replace
 
 from .board_faults import BoardFaults, vented_by_itself
 from .board_links import build_links, link_views, unique, vent_and_stop, worst
-from .driver_report import DriverState
+from .driver_report import HardwareState
 from .futures import failed, gather, then
 from .hardware_types import (
     EventCallback,
@@ -358,10 +358,10 @@ class GripperHardware:
         client = self.clients[line]
         return f"{client.state.value}: {client.state_message}"
 
-    def state(self) -> DriverState:
+    def state(self) -> HardwareState:
         link = worst(self.unique_clients)
         with self._lock:
-            return DriverState(
+            return HardwareState(
                 link.state,
                 link.state_message,
                 self._board_faults.latched,

@@ -10,18 +10,18 @@ from diagnostic_msgs.msg import DiagnosticStatus, KeyValue
 from hypothesis import given
 from hypothesis import strategies as st
 
-from octogripper_ros.driver_report import NOT_CONFIGURED, DriverReport, DriverState
+from octogripper_ros.driver_report import NOT_CONFIGURED, DriverReport, HardwareState
 from octogripper_ros.link import LinkState
 from octogripper_ros.link import wire as p
 from octogripper_ros.nodes import driver_state
 from octogripper_ros.nodes.driver_state import DriverStateError, read, write
 
-CONNECTED = DriverState(LinkState.CONNECTED, "connected to sim", p.Fault(0), 0, "", 0)
+CONNECTED = HardwareState(LinkState.CONNECTED, "connected to sim", p.Fault(0), 0, "", 0)
 words = st.text(st.characters(codec="utf-8"), max_size=40)
 reports = st.builds(
     DriverReport,
     st.builds(
-        DriverState,
+        HardwareState,
         st.sampled_from(LinkState),
         words,
         st.integers(0, 0x1F).map(p.Fault),

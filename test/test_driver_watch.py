@@ -9,13 +9,13 @@ from hypothesis import given, settings
 from hypothesis import strategies as st
 from hypothesis_profiles import examples
 
-from octogripper_ros.driver_report import NOT_CONFIGURED, DriverReport, DriverState
+from octogripper_ros.driver_report import NOT_CONFIGURED, DriverReport, HardwareState
 from octogripper_ros.link import LinkState
 from octogripper_ros.link import wire as p
 from octogripper_ros.task.driver_watch import Cause, DriverWatch, Report
 from octogripper_ros.task.events import DriverFault, LinkLost, LinkRestored
 
-CONNECTED = DriverState(LinkState.CONNECTED, "connected to sim", p.Fault(0), 0, "", 0)
+CONNECTED = HardwareState(LinkState.CONNECTED, "connected to sim", p.Fault(0), 0, "", 0)
 OK = DriverReport(CONNECTED, active=True)
 UNCONFIGURED = DriverReport(NOT_CONFIGURED, active=False)
 INACTIVE = replace(OK, active=False)

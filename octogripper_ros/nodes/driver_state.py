@@ -23,7 +23,7 @@ from __future__ import annotations
 from diagnostic_msgs.msg import DiagnosticStatus, KeyValue
 from rclpy.qos import DurabilityPolicy, QoSProfile, ReliabilityPolicy
 
-from ..driver_report import DriverReport, DriverState
+from ..driver_report import DriverReport, HardwareState
 from ..link import LinkState
 from ..link import wire as p
 
@@ -80,7 +80,7 @@ def read(msg: DiagnosticStatus) -> DriverReport:
     if missing := [key for key in KEYS if key not in values]:
         raise DriverStateError(f"driver_state without {', '.join(missing)}")
     try:
-        state = DriverState(
+        state = HardwareState(
             LinkState(values["link"]),
             values["link_message"],
             _faults(values["faults"]),
