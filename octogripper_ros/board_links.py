@@ -11,12 +11,12 @@ from collections.abc import Callable
 from concurrent.futures import Future, wait
 from dataclasses import replace
 
-from .hardware_types import WIRE_LINE, HardwareSettings, Line, LinkView
+from .hardware_types import WIRE_LINE, HardwareSettings, Line, LinkCallback, LinkView
 from .link import LinkClient, LinkState, TransportFactory
 from .link import wire as p
 
-TelemetryCallback = Callable[[str, p.Telemetry, float], None]  # (port, telemetry, host time)
-StateCallback = Callable[[str, LinkState, str], None]  # (port, state, message)
+# link.TelemetryCallback with the port in front, so one callback serves both boards.
+PortTelemetryCallback = Callable[[str, p.Telemetry, float], None]  # (port, telemetry, host time)
 
 _LINK_ORDER = (LinkState.DISCONNECTED, LinkState.CONNECTING, LinkState.CONNECTED)
 
@@ -24,8 +24,8 @@ _LINK_ORDER = (LinkState.DISCONNECTED, LinkState.CONNECTING, LinkState.CONNECTED
 def build_links(
     settings: HardwareSettings,
     transports: TransportFactory,
-    on_telemetry: TelemetryCallback,
-    on_state: StateCallback,
+    on_telemetry: PortTelemetryCallback,
+    on_state: LinkCallback,
     clock: Callable[[], float],
 ) -> dict[Line, LinkClient]:
     """Line -> the link that carries it (one link for both when there is no vacuum_port)."""
@@ -109,8 +109,7 @@ def vent_outcome(vent: Future[p.Frame], link: LinkState) -> str:
 
 
 __all__ = [
-    "StateCallback",
-    "TelemetryCallback",
+    "PortTelemetryCallback",
     "build_links",
     "link_views",
     "unique",
