@@ -41,6 +41,7 @@ from .events import (
 from .settings import BoardLimits, LinkSettings
 from .status import LinkState, LinkStats
 from .transport import (
+    LOCK_SUFFIX,
     PortRouter,
     SerialPorts,
     SerialTransport,
@@ -52,6 +53,7 @@ from .transport import (
 )
 
 __all__ = [
+    "LOCK_SUFFIX",
     "BoardLimits",
     "Close",
     "Event",

@@ -25,7 +25,7 @@ import weakref
 from pathlib import Path
 from typing import IO
 
-from ..link.transport import LOCK_SUFFIX
+from ..link import LOCK_SUFFIX
 from .board import SimBoard
 
 # Read at most this much before the board's periodic work runs again: a flood of requests costs
