@@ -1,5 +1,5 @@
-"""The package's imports, read from the source with ast: every
-import statement of every module counts, at module level, inside a function or under
+"""The import rules of docs/ARCHITECTURE.md, read from the source with ast: every import
+statement of every module counts, at module level, inside a function or under
 `if TYPE_CHECKING:` alike (a circle or a forbidden import through any of them is still one)."""
 
 from __future__ import annotations
@@ -13,6 +13,54 @@ from pathlib import Path
 import pytest
 
 PACKAGE = Path(__file__).resolve().parents[1] / "octogripper_ros"
+PKG = "octogripper_ros"
+
+# The layers (docs/ARCHITECTURE.md's picture); a module belongs to the longest prefix listed.
+LAYER_OF = {
+    PKG: "base",  # the package root's small helpers: safety, quote, futures, yaml_file, ...
+    f"{PKG}.link": "link",
+    f"{PKG}.model": "model",
+    f"{PKG}.description": "model",  # the URDF's numbers, from the model
+    f"{PKG}.hardware": "driver",
+    f"{PKG}.hardware_types": "driver",
+    f"{PKG}.board_links": "driver",
+    f"{PKG}.board_faults": "driver",
+    f"{PKG}.inflation_path": "driver",
+    f"{PKG}.driver_report": "driver",
+    f"{PKG}.driver_settings": "driver",
+    f"{PKG}.task": "task",
+    f"{PKG}.sim": "sim",
+    f"{PKG}.emulated": "emulated",
+    f"{PKG}.nodes": "nodes",
+    f"{PKG}.nodes.demo": "edge",  # programs that start a board themselves
+    f"{PKG}.nodes.sim_board_node": "edge",
+}
+# What each layer may import: layers, or single modules of a layer not named.
+MAY_IMPORT = {
+    "base": {"base"},
+    "link": {"base", "link"},
+    "model": {"base", "model"},
+    "driver": {"base", "link", "driver"},
+    "task": {"base", "link", "model", "task", f"{PKG}.driver_report"},  # the driver's report
+    "sim": {"base", "link", "model", "sim"},
+    "emulated": {"base", "link", "model", "sim", "emulated"},
+    "nodes": {"base", "link", "model", "driver", "task", "nodes"},
+    "edge": {"base", "link", "model", "driver", "task", "nodes", "sim", "emulated"},
+}
+# The link's face: outside link/, nothing else of it is imported (engine, client, events, ...).
+LINK_FACE = {f"{PKG}.link", f"{PKG}.link.wire", f"{PKG}.link.ports"}
+# Imports the rules forbid but the package still has, each with its reason; one that is gone
+# must leave this list too (test_every_named_exception_is_still_needed).
+EXCEPTIONS = {
+    (f"{PKG}.nodes.driver_params", f"{PKG}.sim.factory"): (
+        "the driver declares the sim_* parameters (SimSettings' defaults) whichever port it "
+        "opens: a parameters file may set them; ends when a BoardPlugin carries its own specs"
+    ),
+    (f"{PKG}.nodes.driver_params", f"{PKG}.sim.grippers"): "sim_gripper's choices, the same",
+}
+# Packages of the ROS client library, its messages and launch: nodes/ only.
+ROS = {"rclpy", "launch", "launch_ros", "rosbag2_py", "rosidl_runtime_py", "tf2_ros"}
+ROS_SUFFIXES = ("_msgs", "_srvs", "_interfaces")
 
 
 @dataclass(frozen=True)
@@ -109,6 +157,38 @@ def circles(imports: Iterable[Import], names: set[str]) -> list[list[Import]]:
     ]
 
 
+def layer(module: str) -> str:
+    prefixes = [p for p in LAYER_OF if module == p or module.startswith(p + ".")]
+    return LAYER_OF[max(prefixes, key=len)]
+
+
+def is_ros(target: str) -> bool:
+    top = target.split(".")[0]
+    return top in ROS or top.endswith(ROS_SUFFIXES)
+
+
+def broken_rules(imports: Iterable[Import]) -> list[str]:
+    """Each import the rules forbid, with the rule it breaks (named exceptions left out)."""
+    found = []
+    for imp in imports:
+        if (imp.importer, imp.target) in EXCEPTIONS:
+            continue
+        here = layer(imp.importer)
+        if is_ros(imp.target) and here not in ("nodes", "edge"):
+            found.append(f"{imp}: ROS is imported in nodes/ only")
+        if imp.target.split(".")[0] == "serial" and here != "link":
+            found.append(f"{imp}: only link/ opens serial ports")
+        if imp.target != PKG and not imp.target.startswith(PKG + "."):
+            continue
+        there = layer(imp.target)
+        allowed = MAY_IMPORT[here]
+        if there not in allowed and imp.target not in allowed:
+            found.append(f"{imp}: the {here} layer may not import the {there} layer")
+        elif there == "link" != here and imp.target not in LINK_FACE:
+            found.append(f"{imp}: outside link/, only {', '.join(sorted(LINK_FACE))}")
+    return found
+
+
 # ---- the reader itself: it must see what it claims to see ------------------------------
 def _package(tmp_path: Path, files: dict[str, str]) -> Path:
     root = tmp_path / "pkg"
@@ -173,3 +253,55 @@ def test_the_package_reader_sees_the_package(name: str) -> None:
     assert name in modules()
     mine = [i for i in package_imports() if i.importer == name]
     assert any(i.target.startswith("octogripper_ros.") for i in mine)
+
+
+def test_every_module_is_in_a_layer() -> None:
+    assert {layer(name) for name in modules()} == set(MAY_IMPORT)
+    assert all(group <= set(MAY_IMPORT) | set(LAYER_OF) for group in MAY_IMPORT.values())
+
+
+def test_no_import_breaks_a_layer_rule() -> None:
+    found = broken_rules(package_imports())
+    assert found == [], "forbidden imports (docs/ARCHITECTURE.md):\n" + "\n".join(found)
+
+
+def test_every_named_exception_is_still_needed() -> None:
+    present = {(i.importer, i.target) for i in package_imports()}
+    assert set(EXCEPTIONS) <= present, set(EXCEPTIONS) - present
+
+
+@pytest.mark.parametrize(
+    "importer, target, rule",
+    [
+        (f"{PKG}.task.machine", "rclpy.node", "ROS is imported in nodes/ only"),
+        (f"{PKG}.link.engine", "std_msgs.msg", "ROS is imported in nodes/ only"),
+        (f"{PKG}.model.rod", f"{PKG}.nodes.common", "model layer may not import the nodes"),
+        (f"{PKG}.hardware", f"{PKG}.sim.factory", "driver layer may not import the sim"),
+        (f"{PKG}.driver_settings", f"{PKG}.emulated", "driver layer may not import the emulated"),
+        (f"{PKG}.link.client", f"{PKG}.hardware", "link layer may not import the driver"),
+        (f"{PKG}.task.driver_watch", f"{PKG}.link.engine", "outside link/, only"),
+        (f"{PKG}.task.core", f"{PKG}.hardware", "task layer may not import the driver"),
+        (f"{PKG}.sim.board", f"{PKG}.task.events", "sim layer may not import the task"),
+        (f"{PKG}.nodes.driver_node", f"{PKG}.sim.factory", "nodes layer may not import the sim"),
+        (f"{PKG}.nodes.driver_params", f"{PKG}.sim.scene", "nodes layer may not import the sim"),
+        (f"{PKG}.sim.pty_runner", "serial", "only link/ opens serial ports"),
+    ],
+)
+def test_a_forbidden_import_is_named(importer: str, target: str, rule: str) -> None:
+    (found,) = broken_rules([Import(importer, target, 7)])
+    assert found.startswith(f"{importer}:7 imports {target}") and rule in found
+
+
+@pytest.mark.parametrize(
+    "importer, target",
+    [
+        (f"{PKG}.task.driver_watch", f"{PKG}.driver_report"),
+        (f"{PKG}.sim.factory", f"{PKG}.link.ports"),
+        (f"{PKG}.emulated.server", f"{PKG}.sim.scene"),
+        (f"{PKG}.nodes.sim_board_node", f"{PKG}.sim.factory"),
+        (f"{PKG}.link.client", f"{PKG}.link.engine"),
+        (f"{PKG}.resources", "ament_index_python.packages"),  # files only, no ROS graph
+    ],
+)
+def test_an_allowed_import_passes(importer: str, target: str) -> None:
+    assert broken_rules([Import(importer, target, 1)]) == []
