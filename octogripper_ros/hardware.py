@@ -37,7 +37,7 @@ from dataclasses import replace
 
 from .board_faults import BoardFaults, vented_by_itself
 from .board_links import build_links, link_views, unique, vent_and_stop, worst
-from .driver_report import DriverState
+from .driver_report import HardwareState
 from .futures import failed, gather, then
 from .hardware_types import (
     EventCallback,
@@ -51,7 +51,7 @@ from .hardware_types import (
     SampleCallback,
 )
 from .inflation_path import InflationPath
-from .link import LinkClient, LinkError, LinkLost, LinkState, Superseded, TransportFactory
+from .link import LinkClient, LinkDown, LinkError, LinkState, Superseded, TransportFactory
 from .link import wire as p
 from .safety import SafetyEnvelope
 
@@ -293,7 +293,7 @@ class GripperHardware:
         error = future.exception()
         with self._lock:
             self._inflation.answered(future, value, ok=error is None)
-        if error is not None and not isinstance(error, Superseded | LinkLost):
+        if error is not None and not isinstance(error, Superseded | LinkDown):
             self._event("warn", f"inflation setpoint not sent: {error}")
 
     def _check_no_fault(self, line: Line, what: str) -> None:
@@ -358,10 +358,10 @@ class GripperHardware:
         client = self.clients[line]
         return f"{client.state.value}: {client.state_message}"
 
-    def state(self) -> DriverState:
+    def state(self) -> HardwareState:
         link = worst(self.unique_clients)
         with self._lock:
-            return DriverState(
+            return HardwareState(
                 link.state,
                 link.state_message,
                 self._board_faults.latched,

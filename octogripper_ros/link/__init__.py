@@ -20,8 +20,8 @@ from . import wire
 from .client import LinkClient, StateCallback, TelemetryCallback
 from .engine import LinkEngine
 from .errors import (
+    LinkDown,
     LinkError,
-    LinkLost,
     NoAnswer,
     RequestRefused,
     Superseded,
@@ -41,6 +41,7 @@ from .events import (
 from .settings import BoardLimits, LinkSettings
 from .status import LinkState, LinkStats
 from .transport import (
+    LOCK_SUFFIX,
     PortRouter,
     SerialPorts,
     SerialTransport,
@@ -52,13 +53,14 @@ from .transport import (
 )
 
 __all__ = [
+    "LOCK_SUFFIX",
     "BoardLimits",
     "Close",
     "Event",
     "LinkClient",
+    "LinkDown",
     "LinkEngine",
     "LinkError",
-    "LinkLost",
     "LinkSettings",
     "LinkState",
     "LinkStats",

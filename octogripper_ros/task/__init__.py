@@ -29,12 +29,12 @@ from octogripper_ros.task.events import (
     PhaseChanged,
     Pressures,
     Reason,
-    Request,
     SetInflation,
     SetVacuum,
+    TaskRequest,
     Vent,
 )
-from octogripper_ros.task.machine import Status, TaskMachine
+from octogripper_ros.task.machine import TaskMachine, TaskStatus
 from octogripper_ros.task.params import ConfigError
 from octogripper_ros.task.profiles import (
     ProfileError,
@@ -67,13 +67,13 @@ __all__ = [
     "Pressures",
     "ProfileError",
     "Reason",
-    "Request",
     "SetInflation",
     "SetVacuum",
-    "Status",
     "TaskConfig",
     "TaskCore",
     "TaskMachine",
+    "TaskRequest",
+    "TaskStatus",
     "Vent",
     "flat_parameters",
     "load_profile",
