@@ -14,8 +14,8 @@ for a simulated board, once that board says its link exists (no start-up race, n
 `managed_driver` is that for driver_node itself (the shipped launch files use it).
 
 A configure that fails (the port cannot be opened yet) is retried after `retry_s`, then twice as
-long each time up to RETRY_MAX_S; the driver is activated once, the first time it reaches
-inactive (a later deactivate stays deactivated).
+long each time up to RETRY_MAX_S, until the driver's process ends; the driver is activated
+once, the first time it reaches inactive (a later deactivate stays deactivated).
 """
 
 from __future__ import annotations
@@ -27,7 +27,7 @@ from typing import Any
 import lifecycle_msgs.msg
 from ament_index_python.packages import get_package_share_directory
 from launch.actions import EmitEvent, OpaqueFunction, RegisterEventHandler, TimerAction
-from launch.event_handlers import OnProcessIO, OnProcessStart
+from launch.event_handlers import OnProcessExit, OnProcessIO, OnProcessStart
 from launch.events import matches_action
 from launch_ros.actions import LifecycleNode, Node
 from launch_ros.event_handlers import OnStateTransition
@@ -73,16 +73,28 @@ def drive_lifecycle(
             OnProcessIO(target_action=process, on_stdout=on_output, on_stderr=on_output)
         )
     failures: list[bool] = []
+    retries: list[TimerAction] = []  # the one waiting, if any
+    exited: list[bool] = []
 
     def again(context: Any) -> list[TimerAction]:
         # 1, 2, 4 ... 30 s: a board that is not plugged in costs a line now and then, not
         # one a second (launch_ros logs each failed transition as an ERROR).
+        if exited:
+            return []
         failures.append(True)
         period = min(retry_s * 2 ** (len(failures) - 1), RETRY_MAX_S)
-        return [TimerAction(period=period, actions=[_change(driver, CONFIGURE)])]
+        retries[:] = [TimerAction(period=period, actions=[_change(driver, CONFIGURE)])]
+        return retries
 
     def reset(context: Any) -> None:
         failures.clear()
+
+    def stop_retrying(event: Any, context: Any) -> None:
+        # The driver is gone (a lifecycle shutdown, a crash): a retry would wait for its
+        # change_state service forever and keep launch from ending.
+        exited.append(True)
+        for timer in retries:
+            timer.cancel()
 
     def after_configure(goal: str, entities: list[Any], once: bool = False) -> Any:
         return RegisterEventHandler(
@@ -97,6 +109,7 @@ def drive_lifecycle(
 
     return [
         start,
+        RegisterEventHandler(OnProcessExit(target_action=driver, on_exit=stop_retrying)),
         after_configure("unconfigured", [OpaqueFunction(function=again)]),  # FAILURE: retry
         after_configure("inactive", [OpaqueFunction(function=reset)]),
         after_configure("inactive", [_change(driver, ACTIVATE)], once=True),
