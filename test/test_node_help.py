@@ -35,3 +35,10 @@ def test_help_among_ros_arguments_is_not_asked_for() -> None:
     argv = ["driver_node", "--ros-args", "-p", "port:=sim", "--", "-h"]
     assert non_ros_arguments(argv) == ["-h"]
     assert non_ros_arguments(["driver_node", "--ros-args", "-p", "a:=1"]) == []
+
+
+def test_hostile_ros_arguments_are_not_parsed_to_look_for_help() -> None:
+    from octogripper_ros.nodes.common import non_ros_arguments
+
+    hostile = ["driver_node", "--ros-args", "-p", "port:=" + "[" * 20000, "--params-file"]
+    assert non_ros_arguments(hostile) == []

@@ -199,10 +199,17 @@ def parameter_problem(name: str, value: Any) -> str:
 
 
 def non_ros_arguments(argv: Sequence[str]) -> list[str]:
-    """A command line's arguments outside `--ros-args ... [--]` (rclpy's remove_ros_args)."""
-    from rclpy.utilities import remove_ros_args
-
-    return list(remove_ros_args(list(argv))[1:])
+    """A command line's arguments (after the program) outside `--ros-args ... [--]`. Read here,
+    not by rcl's parser, which raises on the hostile values the checks below are for."""
+    values, in_ros_args = [], False
+    for arg in argv[1:]:
+        if arg == "--ros-args":
+            in_ros_args = True
+        elif arg == "--" and in_ros_args:
+            in_ros_args = False
+        elif not in_ros_args:
+            values.append(arg)
+    return values
 
 
 def usage(executable: str, doc: str | None) -> str:
