@@ -48,6 +48,11 @@ def host(rig: tuple[BoardUnderTest, WireHost]) -> WireHost:
     return wire
 
 
+# The watchdog of the cases that are not about it: a test process starved past 500 ms on a
+# loaded machine (the suite beside other jobs) latched WATCHDOG, and CLR then answered it too.
+QUIET_WATCHDOG_MS = "2000"
+
+
 def ok(host: WireHost, kind: str, *fields: str) -> tuple[str, ...]:
     answer = host.request(kind, *fields)
     assert answer.kind == "OK", f"{kind} {fields}: {answer}"
@@ -107,7 +112,7 @@ def test_telemetry_follows_rate(host: WireHost) -> None:
 
 
 def test_setpoint_ramps_at_the_limit_and_falls_at_once(host: WireHost) -> None:
-    ok(host, "LIM", "250", "200", "120", "500")  # 200 kPa/s
+    ok(host, "LIM", "250", "200", "120", QUIET_WATCHDOG_MS)  # 200 kPa/s
     mark = host.mark()
     assert ok(host, "INF", "100.0") == ("INF", "100.0")
     host.heartbeat_for(0.8)
@@ -145,7 +150,7 @@ def test_vacuum_on_and_off(host: WireHost) -> None:
 
 
 def test_refused_requests_change_nothing(host: WireHost) -> None:
-    ok(host, "LIM", "250", "1000", "120", "500")
+    ok(host, "LIM", "250", "1000", "120", QUIET_WATCHDOG_MS)
     ok(host, "INF", "120.0")
     assert refused(host, "LIM", "100", "1000", "120", "500") == "RANGE"  # setpoint above it
     assert refused(host, "LIM", "301", "1000", "120", "500") == "RANGE"  # past the firmware's
@@ -174,7 +179,9 @@ def test_refused_requests_change_nothing(host: WireHost) -> None:
 
 
 def test_watchdog_vents_when_the_host_stops(host: WireHost) -> None:
-    ok(host, "LIM", "250", "1000", "120", "200")
+    # 500 ms, the default: at 200 a test process starved between two heartbeats (0.1 s apart)
+    # tripped it before the silence this test makes.
+    ok(host, "LIM", "250", "1000", "120", "500")
     ok(host, "INF", "100.0")
     ok(host, "VAC", "-80.0")
     host.heartbeat_for(0.6)
@@ -183,7 +190,7 @@ def test_watchdog_vents_when_the_host_stops(host: WireHost) -> None:
     tripped = host.wait_telemetry(lambda t: t.faults & p.Fault.WATCHDOG, 2.0, "WATCHDOG latched")
     assert tripped.status == VENTED  # disarmed, both setpoints zero
     silence = host.wait_telemetry(lambda t: t.faults & p.Fault.WATCHDOG, 0.1, "trip", start=0)
-    assert silence.board_time_ms - host_board_time(host, last) >= 200
+    assert silence.board_time_ms - host_board_time(host, last) >= 500
     host.wait_telemetry(lambda t: t.inflation_kpa < 5.0 and t.vacuum_kpa > -5.0, 2.0, "vented")
     assert refused(host, "INF", "50.0") == "FAULT"
     assert refused(host, "VAC", "-80.0") == "FAULT"
@@ -203,7 +210,7 @@ def host_board_time(host: WireHost, answer: object) -> int:
 
 
 def test_dwell_vents_the_inflation_line_only(host: WireHost) -> None:
-    ok(host, "LIM", "250", "5000", "0.5", "500")
+    ok(host, "LIM", "250", "5000", "0.5", QUIET_WATCHDOG_MS)
     ok(host, "VAC", "-80.0")
     mark = host.mark()
     ok(host, "INF", "100.0")
@@ -321,12 +328,13 @@ def test_a_flood_at_wire_speed_keeps_the_loop_the_telemetry_and_whole_frames(
 def field_edge_requests() -> list[tuple[str, tuple[str, ...]]]:
     """Every request kind with every field edge, and every LIM field past its bound: under a
     LIM of 100 kPa, so no INF the board takes inflates the rig far."""
-    requests: list[tuple[str, tuple[str, ...]]] = [("LIM", ("100", "1000", "120", "500"))]
+    base = ["100", "1000", "120", QUIET_WATCHDOG_MS]
+    requests: list[tuple[str, tuple[str, ...]]] = [("LIM", tuple(base))]
     requests += [(kind, (text,)) for kind in ("INF", "VAC", "RATE") for text in FIELD_EDGES]
     requests += [("RATE", ("100",)), ("INF", ("50",))]
     for position in range(4):
         for text in ("0", "-1", "301", "5001", "121", "49", "10001", "abc", "1e39", "40", "60"):
-            fields = ["100", "1000", "120", "500"]
+            fields = list(base)
             fields[position] = text
             requests.append(("LIM", tuple(fields)))
     requests += [("ID", ()), ("CLR", ()), ("HB", ("1",)), ("VENT", ("x",)), ("NOPE", ())]
