@@ -72,7 +72,6 @@ class GripperHardware:
         self.on_sample = on_sample
         self.on_event = on_event
         self.on_link = on_link  # if set, link changes go here instead of to on_event
-        self.clock = clock
         self._lock = threading.Lock()  # guards every field below (the module's locking rule)
         self._inflation = InflationPath(settings.envelope)
         self._last: dict[Line, Sample] = {}

@@ -32,7 +32,7 @@ def test_latched_is_every_board_together_and_clear_is_per_board() -> None:
 def test_a_port_it_does_not_know_is_an_error_not_a_new_record() -> None:
     faults = BoardFaults(["inf"])
     for call in (faults.clear, faults.of, lambda port: faults.report(port, F.DWELL)):
-        with pytest.raises(KeyError):
+        with pytest.raises(KeyError, match="vac"):  # the error names the port
             call("vac")
     assert faults.by_port() == {"inf": F(0)}
 
@@ -49,3 +49,15 @@ def test_the_venting_faults_are_the_ones_whose_board_action_vents() -> None:
     others = [bit for bit in F if bit not in (F.WATCHDOG, F.OVERPRESSURE, F.DWELL)]
     assert all(not vented_by_itself(bit) for bit in others)
     assert not vented_by_itself(F(0))
+
+
+def test_a_board_added_has_nothing_latched_even_where_one_had_before() -> None:
+    faults = BoardFaults()
+    faults.add("inf")
+    assert faults.of("inf") == F(0) and faults.latched == F(0)
+    every = F(0)
+    for flag in F:
+        every |= flag
+    assert faults.report("inf", every) == every  # each bit news: none was taken as latched
+    faults.add("inf")  # the board on that port again (a reconnect): a fresh record
+    assert faults.of("inf") == F(0)

@@ -65,7 +65,8 @@ def test_limits_changed_during_the_handshake_reach_the_board_before_it_is_connec
     assert wire.engine.state is LinkState.CONNECTED
     limits = [f.fields for f in wire.sent if f.kind == "LIM"]
     assert limits[-1] == lowered.to_fields()
-    assert wire.sent[-1].kind == "RATE"  # the connect's last step still comes last
+    # The connect's last step still comes last, and asks for the same rate again.
+    assert (wire.sent[-1].kind, wire.sent[-1].fields) == ("RATE", ("50",))
     assert len(limits) == (1 if outstanding == "ID" else 2)
 
 
@@ -143,6 +144,13 @@ def test_a_stop_in_the_middle_of_the_handshake_vents_the_board_before_closing() 
     events = wire.engine.shutdown(vent=True)
     assert [f.kind for f in wire.run(events)] == ["VENT"]
     assert isinstance(events[-1], Close)  # written before the port closes
+
+
+def test_a_shutdown_vents_a_handshaking_board_only_when_asked() -> None:
+    wire = Wire()
+    wire.engine.poll(0.0)
+    wire.run(wire.engine.opened(0.0))
+    assert wire.run(wire.engine.shutdown()) == []  # the default: no VENT of its own
 
 
 @pytest.mark.parametrize("state", ["connected", "handshake without vent", "closed"])
