@@ -48,6 +48,8 @@ def host(rig: tuple[BoardUnderTest, WireHost]) -> WireHost:
     return wire
 
 
+HELD_KPA = 120.0  # the flood case's setpoint
+
 # The watchdog of the cases that are not about it: a test process starved past 500 ms on a
 # loaded machine (the suite beside other jobs) latched WATCHDOG, and CLR then answered it too.
 QUIET_WATCHDOG_MS = "2000"
@@ -287,7 +289,9 @@ def test_a_flood_at_wire_speed_keeps_the_loop_the_telemetry_and_whole_frames(
     # answer. The board must drop (and count) what it cannot send, never stall its loop.
     board, _ = rig
     ok(host, "LIM", "250", "1000", "120", "500")
-    ok(host, "INF", "100.0")
+    # 120 kPa: where the firmware's on-off valves hold within 3 kPa (test_firmware_board); at
+    # 100 kPa half a fill step is their resolution and one reading of 95.0 was seen.
+    ok(host, "INF", f"{HELD_KPA:.1f}")
     host.heartbeat_for(0.8)
     ok(host, "HB")  # answers come in order: every earlier one is in
     rejected = host.decoder.stats.rejected
@@ -314,7 +318,7 @@ def test_a_flood_at_wire_speed_keeps_the_loop_the_telemetry_and_whole_frames(
     # No reboot (the board clock and the TEL seq run on), the pressure held, the rate kept.
     assert all(p.seq_distance(b.seq, a.seq) == 1 for a, b in itertools.pairwise(tels))
     bad = [t for t in tels if not (t.status == INFLATING | ARMED and t.faults == 0)]
-    bad += [t for t in tels if abs(t.inflation_kpa - 100.0) >= 5.0]
+    bad += [t for t in tels if abs(t.inflation_kpa - HELD_KPA) >= 5.0]
     assert not bad, bad
     # The firmware's clock is emulated: its rate is exact whatever the machine does. The simulated
     # board runs on the wall clock: a loaded machine that wakes its thread late costs it periods

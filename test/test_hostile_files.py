@@ -19,6 +19,7 @@ from hostile_files import (
     SHORT,
     EntryPoint,
     Kind,
+    Outcome,
     alias_bomb,
     node_argv,
     run_on,
@@ -57,6 +58,14 @@ HOSTILE_VALUES = [
 ]
 
 
+def assert_refused_in_one_line(outcome: Outcome, *says: str) -> None:
+    """Exit 2 and one short line on stderr that says each of `says`."""
+    lines = outcome.stderr.strip().splitlines()
+    assert outcome.returncode == 2, f"exit {outcome.returncode}: {outcome.stderr[-2000:]}"
+    assert len(lines) == 1 and len(lines[0]) <= SHORT, outcome.stderr[:1000]
+    assert all(text in lines[0] for text in says), lines[0]
+
+
 @pytest.mark.parametrize(
     ("value", "says"), [v[1:] for v in HOSTILE_VALUES], ids=[v[0] for v in HOSTILE_VALUES]
 )
@@ -67,10 +76,7 @@ def test_a_hostile_parameter_value_is_refused_with_one_short_line_and_exit_2(
     name = "port" if node == "driver_node" else "profile"
     entry = EntryPoint(node, "value", lambda f, t: node_argv(node, "-p", f"{name}:={value}"))
     outcome = run_on(entry, Kind("value", lambda path, role: None, says), tmp_path)
-    lines = outcome.stderr.strip().splitlines()
-    assert outcome.returncode == 2, f"exit {outcome.returncode}: {outcome.stderr[-2000:]}"
-    assert len(lines) == 1 and len(lines[0]) <= SHORT, outcome.stderr[:1000]
-    assert f"parameter '{name}'" in lines[0] and says in lines[0], lines[0]
+    assert_refused_in_one_line(outcome, f"parameter '{name}'", says)
 
 
 # In a parameter file: rclpy declared these before the node read any (a traceback, exit 1),
@@ -99,7 +105,4 @@ def test_a_parameter_file_no_node_could_take_is_refused_with_one_short_line_and_
     kind = Kind("bad_parameter", write, says)
     entry = EntryPoint(node, "file", lambda f, t: node_argv(node, "--params-file", str(f)))
     outcome = run_on(entry, kind, tmp_path)
-    lines = outcome.stderr.strip().splitlines()
-    assert outcome.returncode == 2, f"exit {outcome.returncode}: {outcome.stderr[-2000:]}"
-    assert len(lines) == 1 and len(lines[0]) <= SHORT, outcome.stderr[:1000]
-    assert "parameter file" in lines[0] and says.format(name=name) in lines[0], lines[0]
+    assert_refused_in_one_line(outcome, "parameter file", says.format(name=name))
