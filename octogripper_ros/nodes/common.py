@@ -163,17 +163,26 @@ def make_executor(context: Any = None) -> Any:
     return SingleThreadedExecutor(context=context)
 
 
-def ros_arguments(argv: Sequence[str], *flags: str) -> list[str]:
-    """The values given to `flags` (e.g. `--params-file`) among a command line's ROS arguments."""
-    values, in_ros_args = [], False
-    for i, arg in enumerate(argv):
+def _among_ros_arguments(argv: Sequence[str]) -> list[bool]:
+    """For each argument: is it inside `--ros-args ... [--]` (the two markers counted in)."""
+    inside, in_ros_args = [], False
+    for arg in argv:
         if arg == "--ros-args":
             in_ros_args = True
-        elif arg == "--":
+        inside.append(in_ros_args)
+        if arg == "--":
             in_ros_args = False
-        elif in_ros_args and arg in flags and i + 1 < len(argv):
-            values.append(argv[i + 1])
-    return values
+    return inside
+
+
+def ros_arguments(argv: Sequence[str], *flags: str) -> list[str]:
+    """The values given to `flags` (e.g. `--params-file`) among a command line's ROS arguments."""
+    inside = _among_ros_arguments(argv)
+    return [
+        argv[i + 1]
+        for i, arg in enumerate(argv[:-1])
+        if inside[i] and arg in flags and inside[i + 1]
+    ]
 
 
 def parameter_problem(name: str, value: Any) -> str:
@@ -201,15 +210,8 @@ def parameter_problem(name: str, value: Any) -> str:
 def non_ros_arguments(argv: Sequence[str]) -> list[str]:
     """A command line's arguments (after the program) outside `--ros-args ... [--]`. Read here,
     not by rcl's parser, which raises on the hostile values the checks below are for."""
-    values, in_ros_args = [], False
-    for arg in argv[1:]:
-        if arg == "--ros-args":
-            in_ros_args = True
-        elif arg == "--" and in_ros_args:
-            in_ros_args = False
-        elif not in_ros_args:
-            values.append(arg)
-    return values
+    inside = _among_ros_arguments(argv)
+    return [arg for i, arg in enumerate(argv) if i > 0 and not inside[i]]
 
 
 def usage(executable: str, doc: str | None) -> str:
