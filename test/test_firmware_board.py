@@ -156,8 +156,15 @@ def test_the_proportional_valve_build_holds_any_pressure() -> None:
         host.wait_telemetry(lambda t: t.status == VENTED, 5.0, "the proportional build streaming")
         assert all(abs(v - 250.0) < 2.0 for v in settled(host, "250.0", 0.8))
         # Held on average to a fraction of a kPa; one reading is the sensor's noise on top (0.3
-        # kPa sigma, 0.6 kPa ADC steps: 28.1 is seen, 3 steps off, about 1 reading in 80).
-        readings = settled(host, "30.0", 1.0)
+        # kPa sigma, 0.6 kPa ADC steps: 28.1 is seen, 3 steps off, about 1 reading in 80). The
+        # mean of 100 readings sits 0.2 kPa low (29.78-29.83 in 5 runs); 20 readings (0.2 s)
+        # scatter 0.1 kPa more, and a loaded run once saw 29.5 against this bound.
+        ok(host, "INF", "30.0")
+        host.heartbeat_for(0.6)  # 250 -> 30 kPa is over by 0.5 s
+        mark = host.mark()
+        host.heartbeat_for(1.0)
+        readings = [t.inflation_kpa for t in host.telemetry_since(mark)]
+        assert len(readings) >= 50, readings
         assert abs(statistics.fmean(readings) - 30.0) < 0.5, readings
         assert all(abs(v - 30.0) < 2.5 for v in readings), readings
         ok(host, "VENT")
