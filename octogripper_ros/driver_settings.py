@@ -10,22 +10,14 @@ itself (the simulated board's parameters take a `sim_` prefix): nothing here kno
 from __future__ import annotations
 
 from collections.abc import Mapping
-from dataclasses import dataclass, field, fields
-from typing import TYPE_CHECKING, Any, TypeVar
+from dataclasses import dataclass, field
+from typing import Any
 
 from .hardware_types import HardwareSettings
 from .link import LinkSettings, PortRouter, SerialPorts, TransportFactory
-from .link.ports import PORTS, BoardPlugin, PortRegistry, PortSettingsError
+from .link.ports import PORTS, BoardPlugin, PortRegistry
 from .safety import EnvelopeError, SafetyEnvelope, dwell_threshold_for
-
-if TYPE_CHECKING:
-    from _typeshed import DataclassInstance
-
-T = TypeVar("T", bound="DataclassInstance")
-
-
-class SettingsError(ValueError):
-    """A parameter value the driver cannot run with; the message names the parameter."""
+from .settings import SettingsError, from_mapping
 
 
 @dataclass(frozen=True)
@@ -33,16 +25,6 @@ class DriverSettings:
     hardware: HardwareSettings
     # The settings of each board plug-in a port names, by the plug-in's name ('sim').
     boards: Mapping[str, object] = field(default_factory=dict)
-
-
-def _by_name(cls: type[T], values: Mapping[str, Any], prefix: str = "", **nested: Any) -> T:
-    """`cls` built from the values named like its fields; fields not given keep defaults."""
-    given = {
-        f.name: values[prefix + f.name]
-        for f in fields(cls)
-        if prefix + f.name in values and f.name not in nested
-    }
-    return cls(**given, **nested)
 
 
 def driver_settings(values: Mapping[str, Any], registry: PortRegistry = PORTS) -> DriverSettings:
@@ -53,11 +35,11 @@ def driver_settings(values: Mapping[str, Any], registry: PortRegistry = PORTS) -
     default_max = SafetyEnvelope().max_inflation_kpa
     threshold = dwell_threshold_for(values.get("max_inflation_kpa", default_max))
     try:
-        envelope = _by_name(SafetyEnvelope, values, dwell_threshold_kpa=threshold)
+        envelope = from_mapping(SafetyEnvelope, values, shared=True, dwell_threshold_kpa=threshold)
     except EnvelopeError as exc:
         raise SettingsError(f"parameter {exc}") from exc
-    link = _by_name(LinkSettings, values)
-    hardware = _by_name(HardwareSettings, values, link=link, envelope=envelope)
+    link = from_mapping(LinkSettings, values, shared=True)
+    hardware = from_mapping(HardwareSettings, values, shared=True, link=link, envelope=envelope)
     if link.heartbeat_period_s * 1000.0 >= hardware.watchdog_timeout_ms / 2:
         raise SettingsError(
             f"parameter 'heartbeat_period_s' ({link.heartbeat_period_s!r} s) must be under half "
@@ -76,10 +58,7 @@ def driver_settings(values: Mapping[str, Any], registry: PortRegistry = PORTS) -
     shared = plugin.shared_ports if plugin is not None else frozenset()
     if hardware.vacuum_port and hardware.vacuum_port == port and port not in shared:
         raise SettingsError("parameter 'vacuum_port' names the same port as 'port'; leave it ''")
-    try:
-        boards = {name: plugin.settings(values) for name, plugin in sorted(plugins.items())}
-    except PortSettingsError as exc:
-        raise SettingsError(str(exc)) from exc
+    boards = {name: plugin.settings(values) for name, plugin in sorted(plugins.items())}
     return DriverSettings(hardware, boards)
 
 

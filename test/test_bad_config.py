@@ -14,7 +14,8 @@ from rclpy.node import Node
 from ros_helpers import overrides, ros_context
 
 from octogripper_ros.nodes import driver_node, sim_board_node, task_node
-from octogripper_ros.nodes.common import Param, ParameterError
+from octogripper_ros.nodes.common import Param
+from octogripper_ros.settings import SettingsError
 
 ROOT = Path(__file__).resolve().parents[1]
 NODES: dict[str, tuple[type[Node], list[Param]]] = {
@@ -49,7 +50,7 @@ def test_every_parameter_out_of_range_or_of_the_wrong_type_is_refused(
     node: str, name: str, value: object
 ) -> None:
     cls = NODES[node][0]
-    with ros_context() as context, pytest.raises(ParameterError, match=f"'{name}'"):
+    with ros_context() as context, pytest.raises(SettingsError, match=f"'{name}'"):
         cls(context=context, parameter_overrides=overrides(**{name: value}))
 
 
@@ -106,7 +107,7 @@ def test_an_unknown_parameter_is_refused_naming_the_closest_declared_one(
     node: str, typo: str, closest: str
 ) -> None:
     cls = NODES[node][0]
-    with ros_context() as context, pytest.raises(ParameterError) as caught:
+    with ros_context() as context, pytest.raises(SettingsError) as caught:
         cls(context=context, parameter_overrides=overrides(**{typo: 1.0}))
     assert f"'{typo}'" in str(caught.value) and f"did you mean '{closest}'" in str(caught.value)
 
@@ -133,23 +134,23 @@ def test_the_shipped_parameter_files_set_only_declared_parameters(node: str, fil
 def test_a_binary_scene_or_profile_file_is_refused_in_one_line(tmp_path: Path) -> None:
     blob = tmp_path / "blob.yaml"
     blob.write_bytes(b"\x89PNG\r\n\x1a\n\x00\xff\xfe")
-    with ros_context() as context, pytest.raises(ParameterError, match="not a text file"):
+    with ros_context() as context, pytest.raises(SettingsError, match="not a text file"):
         driver_node.DriverNode(context=context, parameter_overrides=overrides(sim_scene=str(blob)))
-    with ros_context() as context, pytest.raises(ParameterError, match="not a text file"):
+    with ros_context() as context, pytest.raises(SettingsError, match="not a text file"):
         task_node.TaskNode(context=context, parameter_overrides=overrides(profile=str(blob)))
-    with ros_context() as context, pytest.raises(ParameterError, match="not a text file"):
+    with ros_context() as context, pytest.raises(SettingsError, match="not a text file"):
         sim_board_node.SimBoardNode(context=context, parameter_overrides=overrides(scene=str(blob)))
 
 
 def test_malformed_scene_file_is_refused_naming_the_file(tmp_path: Path) -> None:
     scene = tmp_path / "bad_scene.yaml"
     scene.write_text("object: {surface: [smooth\n")
-    with ros_context() as context, pytest.raises(ParameterError, match=r"bad_scene\.yaml"):
+    with ros_context() as context, pytest.raises(SettingsError, match=r"bad_scene\.yaml"):
         driver_node.DriverNode(context=context, parameter_overrides=overrides(sim_scene=str(scene)))
 
 
 def test_missing_scene_file_is_refused_naming_the_file() -> None:
-    with ros_context() as context, pytest.raises(ParameterError, match=r"nowhere\.yaml"):
+    with ros_context() as context, pytest.raises(SettingsError, match=r"nowhere\.yaml"):
         driver_node.DriverNode(
             context=context, parameter_overrides=overrides(sim_scene="/nowhere.yaml")
         )
@@ -158,13 +159,13 @@ def test_missing_scene_file_is_refused_naming_the_file() -> None:
 def test_malformed_profile_is_refused_naming_the_file(tmp_path: Path) -> None:
     profile = tmp_path / "bad_profile.yaml"
     profile.write_text("task: {lift_s: [1\n")
-    with ros_context() as context, pytest.raises(ParameterError, match=r"bad_profile\.yaml"):
+    with ros_context() as context, pytest.raises(SettingsError, match=r"bad_profile\.yaml"):
         task_node.TaskNode(context=context, parameter_overrides=overrides(profile=str(profile)))
 
 
 def test_a_number_beyond_float_range_on_the_command_line_says_why() -> None:
     # rcl reads -p max_inflation_kpa:=1e400 as the text '1e400' (strtod overflows)
-    with ros_context() as context, pytest.raises(ParameterError) as caught:
+    with ros_context() as context, pytest.raises(SettingsError) as caught:
         driver_node.DriverNode(context=context, parameter_overrides=overrides(baud="1e400"))
     assert "'baud'" in str(caught.value) and "beyond the largest number" in str(caught.value)
 
@@ -172,6 +173,6 @@ def test_a_number_beyond_float_range_on_the_command_line_says_why() -> None:
 def test_a_scene_name_that_is_no_string_is_refused_quoted_short(tmp_path: Path) -> None:
     scene = tmp_path / "named.yaml"
     scene.write_text(f"name: [{', '.join(['x'] * 5000)}]\n")
-    with ros_context() as context, pytest.raises(ParameterError) as caught:
+    with ros_context() as context, pytest.raises(SettingsError) as caught:
         driver_node.DriverNode(context=context, parameter_overrides=overrides(sim_scene=str(scene)))
     assert "'name' must be a string" in str(caught.value) and len(str(caught.value)) < 250

@@ -13,6 +13,7 @@ from hypothesis import strategies as st
 from synthetic_vacuum import vacuum_trace
 from test_contact import feed, random_scene, run
 
+from octogripper_ros.settings import SettingsError
 from octogripper_ros.task.contact import (
     ContactConfig,
     ContactDetector,
@@ -20,7 +21,6 @@ from octogripper_ros.task.contact import (
     ContactState,
 )
 from octogripper_ros.task.contact_evidence import EvidenceRun
-from octogripper_ros.task.params import ConfigError
 
 SEALED, LOST, READY = ContactEventKind.SEALED, ContactEventKind.LOST, ContactEventKind.READY
 
@@ -98,7 +98,7 @@ def test_defaults_valid_and_from_dict_roundtrip():
     ],
 )
 def test_config_validation_names_field(field, value):
-    with pytest.raises(ConfigError, match=field) as info:
+    with pytest.raises(SettingsError, match=field) as info:
         ContactConfig(**{field: value})
     assert info.value.field == f"ContactConfig.{field}"
 
@@ -114,7 +114,7 @@ def test_config_validation_names_field(field, value):
     ],
 )
 def test_from_dict_errors_name_field(data, field):
-    with pytest.raises(ConfigError) as info:
+    with pytest.raises(SettingsError) as info:
         ContactConfig.from_dict(data, "contact")
     assert info.value.field == f"contact.{field}"
     assert f"contact.{field}" in str(info.value)

@@ -18,8 +18,8 @@ from std_srvs.srv import SetBool, Trigger
 from visualization_msgs.msg import Marker
 
 from octogripper_ros.link.wire import Fault
-from octogripper_ros.nodes.common import ParameterError
 from octogripper_ros.nodes.driver_node import DriverNode
+from octogripper_ros.settings import SettingsError
 
 AMBIENT = 101325.0
 pytestmark = pytest.mark.ros
@@ -206,7 +206,7 @@ def test_cut_link_shows_on_diagnostics_and_recovers(driver_and_probe) -> None:
     ],
 )
 def test_bad_parameter_stops_the_node_naming_it(bad: dict, name: str) -> None:
-    with ros_context() as context, pytest.raises(ParameterError, match=name):
+    with ros_context() as context, pytest.raises(SettingsError, match=name):
         DriverNode(context=context, parameter_overrides=overrides(**bad))
 
 

@@ -29,7 +29,7 @@ from octogripper_ros.link import (
     not_a_serial_port,
     present_ports,
 )
-from octogripper_ros.nodes.common import Param, ParameterError
+from octogripper_ros.nodes.common import Param
 from octogripper_ros.nodes.driver_node import DriverNode
 from octogripper_ros.nodes.driver_params import (
     PARAMS,
@@ -37,6 +37,7 @@ from octogripper_ros.nodes.driver_params import (
     port_problem,
     settings_from,
 )
+from octogripper_ros.settings import SettingsError
 from octogripper_ros.sim.scene import SceneError, load_scene
 
 DEFAULTS = {spec.name: spec.default for spec in PARAMS}
@@ -65,7 +66,7 @@ def test_a_value_inside_its_range_is_taken_or_refused_naming_that_parameter(
 ) -> None:
     try:
         settings_from({**DEFAULTS, spec.name: value})
-    except ParameterError as exc:
+    except SettingsError as exc:
         assert f"'{spec.name}'" in str(exc), str(exc)
 
 
@@ -77,7 +78,7 @@ def test_every_maximum_in_its_range_is_taken_its_dwell_threshold_following() -> 
 
 
 def test_a_cross_check_says_both_values_and_the_rule() -> None:
-    with pytest.raises(ParameterError) as info:
+    with pytest.raises(SettingsError) as info:
         settings_from({**DEFAULTS, "watchdog_timeout_ms": 150.0})
     assert str(info.value) == (
         "parameter 'heartbeat_period_s' (0.1 s) must be under half of 'watchdog_timeout_ms' "
@@ -91,7 +92,7 @@ def test_a_cross_check_says_both_values_and_the_rule() -> None:
 def test_a_frame_id_against_the_ros_name_rules_is_refused_by_name(value: str) -> None:
     why = frame_id_problem(value)
     assert why.startswith(f"parameter 'frame_id' = {value!r} is not a frame name")
-    with pytest.raises(ParameterError, match="'frame_id'"):
+    with pytest.raises(SettingsError, match="'frame_id'"):
         settings_from({**DEFAULTS, "frame_id": value})
 
 
@@ -108,7 +109,7 @@ def test_a_frame_name_is_taken(value: str) -> None:
 
 
 def test_frame_id_is_checked_at_start_up_and_when_set() -> None:
-    with ros_context() as context, pytest.raises(ParameterError, match="'frame_id'"):
+    with ros_context() as context, pytest.raises(SettingsError, match="'frame_id'"):
         DriverNode(context=context, parameter_overrides=overrides(frame_id="left hand"))
     with ros_context() as context:
         driver = DriverNode(context=context, parameter_overrides=overrides(autostart=False))
@@ -209,5 +210,5 @@ def test_a_scene_that_is_a_directory_or_no_file_is_named_for_what_it_is(tmp_path
         load_scene(str(tmp_path / "fifo.yaml"))
     with pytest.raises(SceneError, match=r"none\.yaml: does not exist"):
         load_scene(str(tmp_path / "none.yaml"))
-    with pytest.raises(ParameterError, match=r"'sim_scene': scene file .* is a directory"):
+    with pytest.raises(SettingsError, match=r"'sim_scene': scene file .* is a directory"):
         settings_from({**DEFAULTS, "sim_scene": str(tmp_path)})

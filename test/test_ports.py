@@ -11,7 +11,7 @@ from typing import Any
 
 import pytest
 
-from octogripper_ros.driver_settings import SettingsError, driver_settings, transports_for
+from octogripper_ros.driver_settings import driver_settings, transports_for
 from octogripper_ros.link import (
     PortRouter,
     SerialPorts,
@@ -19,7 +19,8 @@ from octogripper_ros.link import (
     Transport,
     TransportFactory,
 )
-from octogripper_ros.link.ports import PORTS, BoardPlugin, PortRegistry, PortSettingsError
+from octogripper_ros.link.ports import PORTS, BoardPlugin, PortRegistry
+from octogripper_ros.settings import SettingsError
 
 
 class BenchBoards:
@@ -37,7 +38,7 @@ class BenchBoards:
 
 def bench_settings(values: Mapping[str, Any]) -> object:
     if values.get("bench_fail"):
-        raise PortSettingsError("parameter 'bench_fail': asked to fail")
+        raise SettingsError("parameter 'bench_fail': asked to fail")
     return ("bench", values.get("bench_rate", 1))
 
 

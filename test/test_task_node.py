@@ -12,8 +12,8 @@ from sensor_msgs.msg import Joy
 from std_srvs.srv import Trigger
 from task_graph import assert_safe, fast_profile, graph, scene_file
 
-from octogripper_ros.nodes.common import ParameterError
 from octogripper_ros.nodes.task_node import TaskNode
+from octogripper_ros.settings import SettingsError
 
 pytestmark = pytest.mark.ros
 TASK_ORDER = ["attach", "lift", "wrap", "transport", "deliver", "release", "idle"]
@@ -113,7 +113,7 @@ def test_bad_profile_stops_the_node_naming_it(tmp_path: Path) -> None:
     bad = tmp_path / "bad.yaml"
     bad.write_text("task:\n  wrap_kpa: lots\n")
     for profile, name in ((str(bad), "wrap_kpa"), ("no_such_profile", "profile")):
-        with ros_context() as context, pytest.raises(ParameterError, match=name):
+        with ros_context() as context, pytest.raises(SettingsError, match=name):
             TaskNode(context=context, parameter_overrides=overrides(profile=profile))
 
 
@@ -174,5 +174,5 @@ def test_wrap_pressure_is_picked_by_the_model_for_an_object_size(tmp_path: Path)
         finally:
             big.destroy_node()
             small.destroy_node()
-        with pytest.raises(ParameterError, match="object_radius_mm"):
+        with pytest.raises(SettingsError, match="object_radius_mm"):
             TaskNode(context=context, parameter_overrides=overrides(object_radius_mm=1.0))

@@ -6,8 +6,8 @@ import pytest
 
 from octogripper_ros.model.geometry import Design
 from octogripper_ros.model.wrap import best_pressure_kpa
-from octogripper_ros.nodes.common import ParameterError
 from octogripper_ros.nodes.task_params import task_profile
+from octogripper_ros.settings import SettingsError
 
 
 def chosen_wrap_kpa(profile: str, radius_mm: float) -> float:
@@ -29,5 +29,5 @@ def test_without_an_object_the_profiles_wrap_pressure_stands() -> None:
 
 
 def test_an_object_too_tight_for_the_arm_names_the_parameter() -> None:
-    with pytest.raises(ParameterError, match="object_radius_mm"):
+    with pytest.raises(SettingsError, match="object_radius_mm"):
         chosen_wrap_kpa("alpha_9", 1.0)

@@ -7,11 +7,10 @@ from typing import Any
 
 import pytest
 
+from octogripper_ros.settings import SettingsError
 from octogripper_ros.task.config import TaskConfig
 from octogripper_ros.task.contact import ContactConfig
-from octogripper_ros.task.params import ConfigError
 from octogripper_ros.task.profiles import (
-    ProfileError,
     flat_parameters,
     load_profile,
     profile_from_dict,
@@ -68,21 +67,21 @@ def write(tmp_path: Path, text: str) -> Path:
 )
 def test_bad_profile_names_file_and_field(tmp_path, text, field, words):
     path = write(tmp_path, text)
-    with pytest.raises(ProfileError) as info:
+    with pytest.raises(SettingsError) as info:
         load_profile(path)
     err = info.value
-    assert isinstance(err, ConfigError) and isinstance(err, ValueError)
+    assert isinstance(err, SettingsError) and isinstance(err, ValueError)
     assert err.field == field and err.source == str(path)
     assert str(err).startswith(f"{path}: {field}: ") and words in str(err)
 
 
 def test_unreadable_and_malformed_files(tmp_path):
     missing = tmp_path / "nope.yaml"
-    with pytest.raises(ProfileError, match=r"nope\.yaml: does not exist"):
+    with pytest.raises(SettingsError, match=r"nope\.yaml: does not exist"):
         load_profile(missing)
-    with pytest.raises(ProfileError, match=r"bad\.yaml: not valid YAML"):
+    with pytest.raises(SettingsError, match=r"bad\.yaml: not valid YAML"):
         load_profile(write(tmp_path, "task: [unclosed\n"))
-    with pytest.raises(ProfileError, match=r"bad\.yaml: expected a mapping at the top"):
+    with pytest.raises(SettingsError, match=r"bad\.yaml: expected a mapping at the top"):
         load_profile(write(tmp_path, "- 1\n- 2\n"))
 
 
@@ -98,7 +97,7 @@ def test_flat_dotted_keys_as_from_ros_parameters():
     )
     assert task.wrap_kpa == 170.0 and task.lift_service == "arm/lift"
     assert contact.seal_drop_kpa == 5.0
-    with pytest.raises(ProfileError, match=r"^ros parameters: task\.wrap_kpa: "):
+    with pytest.raises(SettingsError, match=r"^ros parameters: task\.wrap_kpa: "):
         profile_from_dict({"task.wrap_kpa": -1}, "ros parameters")
 
 
@@ -113,7 +112,7 @@ def test_task_config_validation_names_field():
         ({"arm_taper_deg": 20.1}, "arm_taper_deg"),
     ]
     for kwargs, field in cases:
-        with pytest.raises(ConfigError, match=field) as info:
+        with pytest.raises(SettingsError, match=field) as info:
             TaskConfig(**kwargs)
         assert info.value.field == f"TaskConfig.{field}"
 

@@ -20,15 +20,11 @@ from .transport import TransportFactory
 ENTRY_POINTS = "octogripper_ros.boards"
 
 
-class PortSettingsError(ValueError):
-    """A plug-in's parameter the driver cannot run with; the message names the parameter."""
-
-
 @dataclass(frozen=True)
 class BoardPlugin:
     name: str  # the key of its settings in the driver's settings ('sim')
     ports: frozenset[str]  # the port names it serves
-    # The driver's parameters -> its typed settings (PortSettingsError naming the culprit).
+    # The driver's parameters -> its typed settings (settings.SettingsError naming the culprit).
     settings: Callable[[Mapping[str, Any]], object]
     # Its settings and the baud rate -> the transports to its ports (boards start on demand).
     factory: Callable[[object, int], TransportFactory]

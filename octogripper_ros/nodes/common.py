@@ -23,6 +23,7 @@ from rclpy.exceptions import (
 from rclpy.node import Node
 
 from ..quote import number_hint, one_line, quote
+from ..settings import SettingsError
 from ..yaml_file import YamlFileError, parse_yaml, read_yaml, shown
 from .stop_signals import StopSignals
 
@@ -43,10 +44,6 @@ def steady_clock() -> Clock:
 def steady_now() -> float:
     """Seconds on the same steady clock as `steady_clock()` timers (CLOCK_MONOTONIC)."""
     return time.monotonic()
-
-
-class ParameterError(ValueError):
-    """A parameter value the node cannot start with; the message names the parameter."""
 
 
 class Change(StrEnum):
@@ -89,23 +86,23 @@ def coerce(spec: Param, value: Any) -> Any:
     if kind is float and isinstance(value, int) and not isinstance(value, bool):
         value = float(value)
     if type(value) is not kind:
-        raise ParameterError(
+        raise SettingsError(
             f"parameter '{spec.name}' must be of type {kind.__name__}, "
             f"got {quote(value)}{number_hint(value)}"
         )
     if spec.low is not None and spec.high is not None and not spec.low <= value <= spec.high:
-        raise ParameterError(
+        raise SettingsError(
             f"parameter '{spec.name}' = {value!r} is out of range [{spec.low}, {spec.high}]"
         )
     if spec.choices and value not in spec.choices:
-        raise ParameterError(
+        raise SettingsError(
             f"parameter '{spec.name}' is {quote(value)}; expected one of {list(spec.choices)}"
         )
     return value
 
 
 def declare_all(node: Node, params: Sequence[Param]) -> dict[str, Any]:
-    """Declare each parameter with its descriptor; return the values, or raise ParameterError.
+    """Declare each parameter with its descriptor; return the values, or raise SettingsError.
 
     The node must be built with `automatically_declare_parameters_from_overrides=True`: every
     key a parameter file or `-p` sets is then visible, so once the node has declared all its
@@ -126,13 +123,13 @@ def declare_all(node: Node, params: Sequence[Param]) -> dict[str, Any]:
             InvalidParameterTypeException,
             ParameterException,
         ) as exc:
-            raise ParameterError(f"parameter '{spec.name}': {exc}") from exc
+            raise SettingsError(f"parameter '{spec.name}': {exc}") from exc
         values[spec.name] = coerce(spec, value)
     return values
 
 
 def check_no_unknown_parameters(node: Node, params: Sequence[Param]) -> None:
-    """Raise ParameterError naming the first key set for this node that is none of `params`
+    """Raise SettingsError naming the first key set for this node that is none of `params`
     (all the node declares: call it once everything is declared)."""
     declared = {spec.name for spec in params}
     for name in sorted(node.list_parameters([], 0).names):
@@ -140,7 +137,7 @@ def check_no_unknown_parameters(node: Node, params: Sequence[Param]) -> None:
             continue
         close = difflib.get_close_matches(name, sorted(declared), n=1, cutoff=0.6)
         hint = f"; did you mean '{close[0]}'?" if close else ""
-        raise ParameterError(
+        raise SettingsError(
             f"parameter '{one_line(name)}' is not a parameter of {node.get_name()}{hint}"
         )
 
@@ -344,7 +341,7 @@ def run_node(make: Callable[[], Node]) -> int:
         executor.add_node(node)
         executor.spin_until_future_complete(stop)  # at once if a signal came meanwhile
         why = stop.result() if stop.done() else "the ROS context shut down"
-    except ParameterError as exc:
+    except SettingsError as exc:
         print(f"[{name}] error: {exc}", file=sys.stderr)
         return 2
     except ExternalShutdownException:

@@ -25,9 +25,9 @@ from std_srvs.srv import Trigger
 
 from .. import plot
 from ..description import urdf_xml
+from ..settings import SettingsError
 from ..sim.factory import sim_runners
 from ..sim.scene import SceneError, load_scene
-from ..task import ProfileError
 from ..timeline import plot_timeline
 from ..yaml_file import shown
 from .common import confine_dds_to_localhost, make_executor
@@ -128,7 +128,7 @@ def file_problem(scene: str, profile: str, out: Path) -> str:
     try:
         load_scene(scene)
         named_profile(profile)
-    except (SceneError, ProfileError) as exc:
+    except (SceneError, SettingsError) as exc:
         return str(exc)
     if out.is_dir():
         return f"--out {shown(out)} is a directory, not a file to write the chart to"

@@ -45,8 +45,8 @@ from ..hardware import GripperHardware
 from ..link import LinkDown, LinkError, LinkState
 from ..reporting import CauseLog, LogLine
 from ..safety import EnvelopeError
+from ..settings import SettingsError
 from .common import (
-    ParameterError,
     check_no_unknown_parameters,
     coerce,
     declare_all,
@@ -172,7 +172,7 @@ class DriverNode(LifecycleNode):
         try:
             self.values = read_all(self, PARAMS)
             settings = settings_from(self.values)
-        except ParameterError as exc:
+        except SettingsError as exc:
             return self._configure_failed(str(exc))
         ports = [port for port in (settings.hardware.port, settings.hardware.vacuum_port) if port]
         for port in ports:

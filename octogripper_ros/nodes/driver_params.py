@@ -7,14 +7,15 @@ import os
 import re
 from typing import Any
 
-from ..driver_settings import DriverSettings, SettingsError, driver_settings
+from ..driver_settings import DriverSettings, driver_settings
 from ..hardware_types import HardwareSettings
 from ..link import LinkSettings, describe_open_error, not_a_serial_port, present_ports
 from ..link.ports import PORTS
 from ..safety import HARD_CAP_INFLATION_KPA, SafetyEnvelope
+from ..settings import SettingsError
 from ..sim.factory import SimSettings
 from ..sim.grippers import FILL_TIME_S
-from .common import Change, Param, ParameterError, coerce
+from .common import Change, Param, coerce
 
 CONFIGURE, LIVE, STARTUP = Change.CONFIGURE, Change.LIVE, Change.STARTUP
 # Defaults come from the settings dataclasses: declared once, config/driver.yaml checked
@@ -223,13 +224,10 @@ SPECS = {spec.name: spec for spec in PARAMS}
 
 
 def settings_from(v: dict[str, Any]) -> DriverSettings:
-    """The one typed settings object the parameters make; ParameterError names the culprit."""
+    """The one typed settings object the parameters make; SettingsError names the culprit."""
     if why := frame_id_problem(v["frame_id"]):
-        raise ParameterError(why)
-    try:
-        return driver_settings(v)
-    except SettingsError as exc:
-        raise ParameterError(str(exc)) from exc
+        raise SettingsError(why)
+    return driver_settings(v)
 
 
 def port_problem(port: str) -> str:
@@ -309,12 +307,12 @@ def parameter_refusal(values: dict[str, Any], new: dict[str, Any], configured_as
             continue  # rclpy's own (use_sim_time): rclpy checks them
         try:
             candidate[name] = coerce(SPECS[name], value)
-        except ParameterError as exc:
+        except SettingsError as exc:
             return str(exc)
         if why := change_refusal(name, values[name], candidate[name], configured_as):
             return why
     try:
         settings_from(candidate)
-    except ParameterError as exc:
+    except SettingsError as exc:
         return str(exc)
     return ""

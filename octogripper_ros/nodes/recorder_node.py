@@ -20,7 +20,8 @@ from rclpy.node import Node
 from rclpy.qos import DurabilityPolicy, QoSProfile, ReliabilityPolicy
 
 from ..recording import GRIPPER_TOPICS, McapBag, Qos, RecordingError, Topic
-from .common import Param, ParameterError, check_no_unknown_parameters, declare_all, run_node
+from ..settings import SettingsError
+from .common import Param, check_no_unknown_parameters, declare_all, run_node
 
 PARAMS = [Param("path", "", "the MCAP file to write (its folder is made)")]
 
@@ -52,7 +53,7 @@ class RecorderNode(Node):
         values = declare_all(self, PARAMS)
         check_no_unknown_parameters(self, PARAMS)
         if not values["path"]:
-            raise ParameterError("parameter 'path': name the MCAP file to write")
+            raise SettingsError("parameter 'path': name the MCAP file to write")
         try:
             self.bag = McapBag(values["path"])
             for topic in topics:
@@ -66,7 +67,7 @@ class RecorderNode(Node):
                     raw=True,
                 )
         except RecordingError as exc:
-            raise ParameterError(f"parameter 'path': {exc}") from exc
+            raise SettingsError(f"parameter 'path': {exc}") from exc
         self.get_logger().info(f"recording {len(topics)} topics to {self.bag.path}")
 
     def _writer_for(self, topic: str) -> Any:

@@ -13,10 +13,11 @@ from typing import Any
 from rclpy.node import Node
 from std_srvs.srv import SetBool
 
+from ..settings import SettingsError
 from ..sim.factory import LINE_CHOICES, SimSettings, board_runner
 from ..sim.grippers import FILL_TIME_S
 from ..sim.scene import SceneError
-from .common import Param, ParameterError, check_no_unknown_parameters, declare_all, run_node
+from .common import Param, check_no_unknown_parameters, declare_all, run_node
 
 PARAMS = [
     Param("link_path", "/tmp/octogripper_sim/board", "symlink to the simulated board's pty"),
@@ -37,7 +38,7 @@ class SimBoardNode(Node):
             settings = SimSettings(v["scene"], v["gripper"], v["noise_kpa"], v["link_path"])
             self.runner = board_runner(settings, LINE_CHOICES[v["lines"]])
         except SceneError as exc:
-            raise ParameterError(f"parameter 'scene': {exc}") from exc
+            raise SettingsError(f"parameter 'scene': {exc}") from exc
         self.runner.start()
         self.create_service(SetBool, "~/cut_link", self._on_cut_link)
         self.create_service(SetBool, "~/freeze", self._on_freeze)

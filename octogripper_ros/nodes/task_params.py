@@ -9,9 +9,10 @@ from ..model.errors import ModelError
 from ..model.geometry import Design
 from ..model.wrap import best_pressure_kpa
 from ..resources import config_file, missing_name
-from ..task import ContactConfig, ProfileError, TaskConfig, load_profile
+from ..settings import SettingsError
+from ..task import ContactConfig, TaskConfig, load_profile
 from ..yaml_file import shown
-from .common import Param, ParameterError
+from .common import Param
 
 PARAMS = [
     Param("profile", "alpha_4_5", "gripper profile: name in config/profiles or a YAML path"),
@@ -40,9 +41,9 @@ def wrap_for_object(task: TaskConfig, radius_mm: float) -> TaskConfig:
     try:
         kpa = best_pressure_kpa(Design(alpha_deg=task.arm_taper_deg), radius_mm)
     except ModelError as exc:
-        raise ParameterError(f"parameter 'object_radius_mm': {exc}") from exc
+        raise SettingsError(f"parameter 'object_radius_mm': {exc}") from exc
     if kpa > task.max_inflation_kpa:
-        raise ParameterError(
+        raise SettingsError(
             f"parameter 'object_radius_mm': wrapping it takes {kpa:.0f} kPa, above the "
             f"profile's max_inflation_kpa {task.max_inflation_kpa:.0f}"
         )
@@ -50,21 +51,21 @@ def wrap_for_object(task: TaskConfig, radius_mm: float) -> TaskConfig:
 
 
 def named_profile(name_or_path: str) -> tuple[TaskConfig, ContactConfig]:
-    """The profile config/profiles/<name>.yaml, or the one at a YAML path; ProfileError if
-    there is none (naming the profiles there are) or it is bad."""
+    """The profile config/profiles/<name>.yaml, or the one at a YAML path; SettingsError naming
+    the file if there is none (naming the profiles there are) or it is bad."""
     path = config_file("profiles", name_or_path)
     if missing := missing_name("profiles", name_or_path):
-        raise ProfileError(shown(path), "", missing)
+        raise SettingsError(missing, source=shown(path))
     return load_profile(path)
 
 
 def task_profile(values: dict[str, Any]) -> tuple[TaskConfig, ContactConfig]:
     """The profile the parameters name, its wrap pressure chosen for `object_radius_mm` if
-    set; ParameterError names the parameter at fault."""
+    set; SettingsError names the parameter at fault."""
     try:
         task, contact = named_profile(values["profile"])
-    except ProfileError as exc:
-        raise ParameterError(f"parameter 'profile': {exc}") from exc
+    except SettingsError as exc:
+        raise SettingsError(f"parameter 'profile': {exc}") from exc
     if values["object_radius_mm"] > 0:
         task = wrap_for_object(task, values["object_radius_mm"])
     return task, contact

@@ -8,11 +8,12 @@ runner (`python -m octogripper_ros.sim`), sim_board_node, the tests and the benc
 from __future__ import annotations
 
 from collections.abc import Mapping
-from dataclasses import dataclass, fields
+from dataclasses import dataclass
 from typing import Any
 
 from ..link import PortRouter, SerialTransport, Transport, TransportFactory
-from ..link.ports import BoardPlugin, PortSettingsError
+from ..link.ports import BoardPlugin
+from ..settings import SettingsError, from_mapping
 from .board import BoardConfig, SimBoard
 from .grippers import gripper_params
 from .pty_runner import PtyBoardRunner
@@ -108,15 +109,14 @@ class SimBoards:
 
 def sim_settings_from(values: Mapping[str, Any]) -> SimSettings:
     """SimSettings from the driver's `sim_*` parameters (those not given keep their defaults),
-    checked: PortSettingsError names the parameter whose scene or gripper does not exist."""
-    names = (f.name for f in fields(SimSettings))
-    settings = SimSettings(**{n: values[SIM_PREFIX + n] for n in names if SIM_PREFIX + n in values})
+    checked: SettingsError names the parameter whose scene or gripper does not exist."""
+    settings = from_mapping(SimSettings, values, prefix=SIM_PREFIX, shared=True)
     try:
         settings.load()
     except SceneError as exc:
-        raise PortSettingsError(f"parameter 'sim_scene': {exc}") from exc
+        raise SettingsError(f"parameter 'sim_scene': {exc}") from exc
     except ValueError as exc:
-        raise PortSettingsError(f"parameter 'sim_gripper': {exc}") from exc
+        raise SettingsError(f"parameter 'sim_gripper': {exc}") from exc
     return settings
 
 

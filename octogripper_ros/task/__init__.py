@@ -35,19 +35,12 @@ from octogripper_ros.task.events import (
     Vent,
 )
 from octogripper_ros.task.machine import TaskMachine, TaskStatus
-from octogripper_ros.task.params import ConfigError
-from octogripper_ros.task.profiles import (
-    ProfileError,
-    flat_parameters,
-    load_profile,
-    profile_from_dict,
-)
+from octogripper_ros.task.profiles import flat_parameters, load_profile, profile_from_dict
 
 __all__ = [
     "Action",
     "ArmResult",
     "CallArm",
-    "ConfigError",
     "ContactConfig",
     "ContactDetector",
     "ContactEvent",
@@ -65,7 +58,6 @@ __all__ = [
     "Phase",
     "PhaseChanged",
     "Pressures",
-    "ProfileError",
     "Reason",
     "SetInflation",
     "SetVacuum",

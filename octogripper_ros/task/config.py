@@ -13,7 +13,7 @@ from dataclasses import dataclass
 from typing import Any
 
 from octogripper_ros.quote import quote
-from octogripper_ros.task.params import check, check_at_least, check_finite, from_mapping
+from octogripper_ros.settings import check, check_at_least, check_finite, from_mapping
 
 # Failure reason codes after which the vacuum may stay on (see TaskConfig.hold_vacuum_on).
 # Kept as strings here so the config does not import the machine's enums.

@@ -6,7 +6,7 @@ from collections.abc import Mapping
 from dataclasses import dataclass
 from typing import Any
 
-from octogripper_ros.task.params import check, check_at_least, check_finite, from_mapping
+from octogripper_ros.settings import check, check_at_least, check_finite, from_mapping
 
 
 @dataclass(frozen=True)

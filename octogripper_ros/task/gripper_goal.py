@@ -47,6 +47,7 @@ from dataclasses import dataclass
 from enum import StrEnum
 
 from octogripper_ros.description import wrap_fraction
+from octogripper_ros.settings import check, check_finite
 from octogripper_ros.task.core import TaskCore
 from octogripper_ros.task.effort import EffortModel
 from octogripper_ros.task.events import (
@@ -58,7 +59,6 @@ from octogripper_ros.task.events import (
     Phase,
     TaskRequest,
 )
-from octogripper_ros.task.params import check, check_finite
 
 Submit = Callable[[TaskRequest, float | None], Decision]
 

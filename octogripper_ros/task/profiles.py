@@ -16,25 +16,12 @@ from dataclasses import fields
 from pathlib import Path
 from typing import Any
 
+from octogripper_ros.settings import SettingsError
 from octogripper_ros.task.config import TaskConfig
 from octogripper_ros.task.contact import ContactConfig
-from octogripper_ros.task.params import ConfigError
 from octogripper_ros.yaml_file import YamlFileError, read_yaml, shown
 
 _SECTIONS = ("task", "contact")
-
-
-class ProfileError(ConfigError):
-    """A bad profile: `source` is the file (or other origin), `field` the dotted field name."""
-
-    def __init__(self, source: str, field: str, message: str) -> None:
-        self.source = source
-        super().__init__(field, message)
-        field = self.field  # as ConfigError cleaned it: cut short, one line
-        self.args = (f"{source}: {field}: {message}" if field else f"{source}: {message}",)
-
-    def __str__(self) -> str:
-        return str(self.args[0])
 
 
 def _nest(data: Mapping[str, Any], source: str) -> dict[str, Any]:
@@ -42,14 +29,14 @@ def _nest(data: Mapping[str, Any], source: str) -> dict[str, Any]:
     out: dict[str, Any] = {}
     for key, value in data.items():
         if not isinstance(key, str):
-            raise ProfileError(source, str(key), "keys must be strings")
+            raise SettingsError("keys must be strings", str(key), source)
         section, dot, name = key.partition(".")
         if section == "description" and not dot:
             out[section] = value
             continue
         if section not in _SECTIONS:
-            raise ProfileError(
-                source, key, f"unknown key (expected description, {', '.join(_SECTIONS)})"
+            raise SettingsError(
+                f"unknown key (expected description, {', '.join(_SECTIONS)})", key, source
             )
         if dot:
             out.setdefault(section, {})[name] = value
@@ -58,26 +45,29 @@ def _nest(data: Mapping[str, Any], source: str) -> dict[str, Any]:
         elif isinstance(value, Mapping):
             out.setdefault(section, {}).update(value)
         else:
-            raise ProfileError(source, key, f"expected a mapping, got {type(value).__name__}")
+            raise SettingsError(f"expected a mapping, got {type(value).__name__}", key, source)
     return out
 
 
 def profile_from_dict(
     data: Mapping[str, Any] | None, source: str = "<profile>"
 ) -> tuple[TaskConfig, ContactConfig]:
-    """Build (TaskConfig, ContactConfig) from a parsed profile; errors name source and field."""
+    """Build (TaskConfig, ContactConfig) from a parsed profile; a SettingsError names the
+    source and the dotted field."""
     if data is None:
         data = {}
     if not isinstance(data, Mapping):
-        raise ProfileError(source, "", f"expected a mapping at the top, got {type(data).__name__}")
+        raise SettingsError(
+            f"expected a mapping at the top, got {type(data).__name__}", source=source
+        )
     nested = _nest(data, source)
     if "description" in nested and not isinstance(nested["description"], str):
-        raise ProfileError(source, "description", "expected a string")
+        raise SettingsError("expected a string", "description", source)
     try:
         task = TaskConfig.from_dict(nested.get("task"), "task")
         contact = ContactConfig.from_dict(nested.get("contact"), "contact")
-    except ConfigError as exc:
-        raise ProfileError(source, exc.field, exc.message) from None
+    except SettingsError as exc:
+        raise SettingsError(exc.problem, exc.field, source) from None
     return task, contact
 
 
@@ -94,9 +84,9 @@ def flat_parameters(task: TaskConfig, contact: ContactConfig) -> dict[str, Any]:
 
 def load_profile(path: str | Path) -> tuple[TaskConfig, ContactConfig]:
     """Read a profile YAML file (yaml_file.read_yaml: hostile files refused in one line);
-    raises ProfileError naming the file (and field) on a bad one."""
+    raises SettingsError naming the file (and field) on a bad one."""
     try:
         data = read_yaml(path)
     except YamlFileError as exc:
-        raise ProfileError(shown(path), "", exc.problem) from None
+        raise SettingsError(exc.problem, source=shown(path)) from None
     return profile_from_dict(data, shown(path))
