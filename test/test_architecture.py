@@ -49,15 +49,6 @@ MAY_IMPORT = {
 }
 # The link's face: outside link/, nothing else of it is imported (engine, client, events, ...).
 LINK_FACE = {f"{PKG}.link", f"{PKG}.link.wire", f"{PKG}.link.ports"}
-# Imports the rules forbid but the package still has, each with its reason; one that is gone
-# must leave this list too (test_every_named_exception_is_still_needed).
-EXCEPTIONS = {
-    (f"{PKG}.nodes.driver_params", f"{PKG}.sim.factory"): (
-        "the driver declares the sim_* parameters (SimSettings' defaults) whichever port it "
-        "opens: a parameters file may set them; ends when a BoardPlugin carries its own specs"
-    ),
-    (f"{PKG}.nodes.driver_params", f"{PKG}.sim.grippers"): "sim_gripper's choices, the same",
-}
 # Packages of the ROS client library, its messages and launch: nodes/ only.
 ROS = {"rclpy", "launch", "launch_ros", "rosbag2_py", "rosidl_runtime_py", "tf2_ros"}
 ROS_SUFFIXES = ("_msgs", "_srvs", "_interfaces")
@@ -168,11 +159,9 @@ def is_ros(target: str) -> bool:
 
 
 def broken_rules(imports: Iterable[Import]) -> list[str]:
-    """Each import the rules forbid, with the rule it breaks (named exceptions left out)."""
+    """Each import the rules forbid, with the rule it breaks (there are no exceptions)."""
     found = []
     for imp in imports:
-        if (imp.importer, imp.target) in EXCEPTIONS:
-            continue
         here = layer(imp.importer)
         if is_ros(imp.target) and here not in ("nodes", "edge"):
             found.append(f"{imp}: ROS is imported in nodes/ only")
@@ -265,16 +254,14 @@ def test_no_import_breaks_a_layer_rule() -> None:
     assert found == [], "forbidden imports (docs/ARCHITECTURE.md):\n" + "\n".join(found)
 
 
-def test_every_named_exception_is_still_needed() -> None:
-    present = {(i.importer, i.target) for i in package_imports()}
-    assert set(EXCEPTIONS) <= present, set(EXCEPTIONS) - present
-
-
 @pytest.mark.parametrize(
     "importer, target, rule",
     [
         (f"{PKG}.task.machine", "rclpy.node", "ROS is imported in nodes/ only"),
         (f"{PKG}.link.engine", "std_msgs.msg", "ROS is imported in nodes/ only"),
+        (f"{PKG}.parameters", "rcl_interfaces.msg", "ROS is imported in nodes/ only"),
+        (f"{PKG}.settings", "rclpy.exceptions", "ROS is imported in nodes/ only"),
+        (f"{PKG}.settings", f"{PKG}.nodes.common", "base layer may not import the nodes"),
         (f"{PKG}.model.rod", f"{PKG}.nodes.common", "model layer may not import the nodes"),
         (f"{PKG}.hardware", f"{PKG}.sim.factory", "driver layer may not import the sim"),
         (f"{PKG}.driver_settings", f"{PKG}.emulated", "driver layer may not import the emulated"),
@@ -284,6 +271,9 @@ def test_every_named_exception_is_still_needed() -> None:
         (f"{PKG}.sim.board", f"{PKG}.task.events", "sim layer may not import the task"),
         (f"{PKG}.nodes.driver_node", f"{PKG}.sim.factory", "nodes layer may not import the sim"),
         (f"{PKG}.nodes.driver_params", f"{PKG}.sim.scene", "nodes layer may not import the sim"),
+        # the driver declares the boards' parameters from the plug-ins, not from sim/ (issue 21)
+        (f"{PKG}.nodes.driver_params", f"{PKG}.sim.factory", "nodes layer may not import the sim"),
+        (f"{PKG}.nodes.driver_params", f"{PKG}.sim.grippers", "nodes layer may not import the sim"),
         (f"{PKG}.sim.pty_runner", "serial", "only link/ opens serial ports"),
     ],
 )
@@ -297,6 +287,8 @@ def test_a_forbidden_import_is_named(importer: str, target: str, rule: str) -> N
     [
         (f"{PKG}.task.driver_watch", f"{PKG}.driver_report"),
         (f"{PKG}.sim.factory", f"{PKG}.link.ports"),
+        (f"{PKG}.link.ports", f"{PKG}.parameters"),  # a plug-in's parameter specs
+        (f"{PKG}.task.profiles", f"{PKG}.settings"),
         (f"{PKG}.emulated.server", f"{PKG}.sim.scene"),
         (f"{PKG}.nodes.sim_board_node", f"{PKG}.sim.factory"),
         (f"{PKG}.link.client", f"{PKG}.link.engine"),

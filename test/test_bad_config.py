@@ -14,7 +14,7 @@ from rclpy.node import Node
 from ros_helpers import overrides, ros_context
 
 from octogripper_ros.nodes import driver_node, sim_board_node, task_node
-from octogripper_ros.nodes.common import Param
+from octogripper_ros.parameters import Param
 from octogripper_ros.settings import SettingsError
 
 ROOT = Path(__file__).resolve().parents[1]

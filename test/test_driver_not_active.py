@@ -31,9 +31,9 @@ from wire_tap import WireTap, commands
 
 from octogripper_ros.emulated import EmulatedBoard
 from octogripper_ros.link import wire as p
-from octogripper_ros.nodes.common import Change, Param
 from octogripper_ros.nodes.driver_node import DriverNode
 from octogripper_ros.nodes.driver_params import PARAMS
+from octogripper_ros.parameters import Change, Param
 
 pytestmark = pytest.mark.ros
 

@@ -29,7 +29,6 @@ from octogripper_ros.link import (
     not_a_serial_port,
     present_ports,
 )
-from octogripper_ros.nodes.common import Param
 from octogripper_ros.nodes.driver_node import DriverNode
 from octogripper_ros.nodes.driver_params import (
     PARAMS,
@@ -37,6 +36,7 @@ from octogripper_ros.nodes.driver_params import (
     port_problem,
     settings_from,
 )
+from octogripper_ros.parameters import Param
 from octogripper_ros.settings import SettingsError
 from octogripper_ros.sim.scene import SceneError, load_scene
 

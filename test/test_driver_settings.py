@@ -16,8 +16,8 @@ from test_sim_board import Host
 from octogripper_ros.driver_settings import DriverSettings, driver_settings
 from octogripper_ros.hardware_types import HardwareSettings
 from octogripper_ros.link import wire as p
-from octogripper_ros.nodes.common import Param
 from octogripper_ros.nodes.driver_params import PARAMS
+from octogripper_ros.parameters import Param
 from octogripper_ros.settings import SettingsError
 from octogripper_ros.sim.board import MAX_ERROR_TEXT, SimBoard, fit_text
 from octogripper_ros.sim.factory import SimSettings

@@ -20,6 +20,8 @@ from octogripper_ros.link import (
     TransportFactory,
 )
 from octogripper_ros.link.ports import PORTS, BoardPlugin, PortRegistry
+from octogripper_ros.nodes.driver_params import DRIVER_PARAMS, PARAMS, with_boards
+from octogripper_ros.parameters import Change, Param
 from octogripper_ros.settings import SettingsError
 
 
@@ -46,7 +48,13 @@ def bench_factory(settings: object, baud: int) -> TransportFactory:
     return BenchBoards(settings, baud)
 
 
-BENCH = BoardPlugin("bench", frozenset({"bench"}), bench_settings, bench_factory)
+BENCH_RATE = Param("bench_rate", 1, "rate of the bench board", 1, 10, change=Change.CONFIGURE)
+BENCH = BoardPlugin(
+    "bench", frozenset({"bench"}), bench_settings, bench_factory, parameters=(BENCH_RATE,)
+)
+SIM_PARAMETERS = {
+    "sim_scene", "sim_gripper", "sim_noise_kpa", "sim_link_path", "sim_seed", "sim_leak_per_s"
+}  # fmt: skip
 
 
 def test_the_installed_plugins_serve_the_simulated_and_emulated_ports() -> None:
@@ -92,6 +100,50 @@ def test_one_port_for_both_lines_only_where_the_plugin_allows_it() -> None:
     driver_settings({"port": "sim", "vacuum_port": "sim"})  # two simulated boards, one world
     with pytest.raises(SettingsError, match="'vacuum_port' names the same port"):
         driver_settings({"port": "emulated", "vacuum_port": "emulated"})
+
+
+def test_the_installed_plugins_carry_the_sim_parameters_once() -> None:
+    # The simulated board and the emulated firmware's rig read the same sim_* parameters.
+    assert {p.name for p in PORTS.plugin("sim").parameters} == SIM_PARAMETERS
+    assert PORTS.plugin("emulated").parameters == PORTS.plugin("sim").parameters
+    assert sorted(p.name for p in PORTS.parameters()) == sorted(SIM_PARAMETERS)
+
+
+def test_the_driver_declares_its_own_parameters_and_the_plugins() -> None:
+    assert [*DRIVER_PARAMS, *PORTS.parameters()] == PARAMS
+    assert not SIM_PARAMETERS & {p.name for p in DRIVER_PARAMS}  # it names no board itself
+    registry = PortRegistry(group=None)
+    assert with_boards(DRIVER_PARAMS, registry) == DRIVER_PARAMS
+    registry.register(BENCH)
+    assert with_boards(DRIVER_PARAMS, registry) == [*DRIVER_PARAMS, BENCH_RATE]
+
+
+def test_a_plugin_parameter_named_like_the_drivers_own_is_refused() -> None:
+    registry = PortRegistry(group=None)
+    baud = Param("baud", 9600, "the bench's own baud rate")
+    registry.register(
+        BoardPlugin("x", frozenset({"x"}), bench_settings, bench_factory, parameters=(baud,))
+    )
+    with pytest.raises(ValueError, match="the driver's own parameter 'baud'"):
+        with_boards(DRIVER_PARAMS, registry)
+
+
+def test_two_plugins_share_a_parameter_only_if_they_describe_it_alike() -> None:
+    registry = PortRegistry(group=None)
+    registry.register(BENCH)
+    same = BoardPlugin(
+        "twin", frozenset({"twin"}), bench_settings, bench_factory, parameters=(BENCH_RATE,)
+    )
+    registry.register(same)
+    assert registry.parameters() == (BENCH_RATE,)
+    other_range = Param("bench_rate", 1, "rate of the bench board", 1, 20, change=Change.CONFIGURE)
+    registry.register(
+        BoardPlugin(
+            "odd", frozenset({"odd"}), bench_settings, bench_factory, parameters=(other_range,)
+        )
+    )
+    with pytest.raises(ValueError, match="'bench' and 'odd' describe parameter 'bench_rate'"):
+        registry.parameters()
 
 
 def test_a_broken_entry_point_is_named_every_time_it_is_asked_for(tmp_path: Path) -> None:

@@ -9,7 +9,7 @@ from __future__ import annotations
 
 from ..link import SerialTransport, Transport, TransportFactory
 from ..link.ports import BoardPlugin
-from ..sim.factory import SimSettings, sim_settings_from
+from ..sim.factory import SIM_PARAMETERS, SimSettings, sim_settings_from
 from .runner import EmulatedBoard
 
 EMULATED_PORTS = {"emulated": "valves", "emulated-proportional": "proportional"}
@@ -50,4 +50,10 @@ def _factory(settings: object, baud: int) -> TransportFactory:
 
 
 # The emulated firmware runs on the simulated rig the driver's `sim_*` parameters describe.
-BOARD_PLUGIN = BoardPlugin("emulated", frozenset(EMULATED_PORTS), sim_settings_from, _factory)
+BOARD_PLUGIN = BoardPlugin(
+    "emulated",
+    frozenset(EMULATED_PORTS),
+    sim_settings_from,
+    _factory,
+    parameters=SIM_PARAMETERS,
+)

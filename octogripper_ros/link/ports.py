@@ -1,8 +1,9 @@
 """Port names that are not device paths: boards a process starts itself, brought by plug-ins.
 
 The link and the driver know no simulated or emulated board. A plug-in (`BoardPlugin`) names the
-ports it serves ('sim', 'emulated'), reads its own settings from the driver's parameters and
-builds the transport factory for those ports. Plug-ins come from the `octogripper_ros.boards`
+ports it serves ('sim', 'emulated'), carries the specs of the driver parameters it reads (which
+the driver declares, whichever port it opens), reads its own settings from them and builds the
+transport factory for those ports. Plug-ins come from the `octogripper_ros.boards`
 entry point group (setup.py registers the simulated board and the emulated firmware there), or
 from `PORTS.register(plugin)` at a program's edge; every other port name is a serial device.
 """
@@ -15,6 +16,7 @@ from dataclasses import dataclass
 from importlib.metadata import entry_points
 from typing import Any
 
+from ..parameters import Param
 from .transport import TransportFactory
 
 ENTRY_POINTS = "octogripper_ros.boards"
@@ -30,6 +32,9 @@ class BoardPlugin:
     factory: Callable[[object, int], TransportFactory]
     # Ports that may name the regulator and the vacuum board at once (two boards, one rig).
     shared_ports: frozenset[str] = frozenset()
+    # The driver parameters `settings` reads: the driver declares them whichever port it opens
+    # (a parameters file may set them). Plug-ins that read the same ones carry equal specs.
+    parameters: tuple[Param, ...] = ()
 
 
 class PortRegistry:
@@ -57,6 +62,20 @@ class PortRegistry:
 
     def serves(self, port: str) -> bool:
         return self.plugin_for(port) is not None
+
+    def parameters(self) -> tuple[Param, ...]:
+        """Every plug-in's parameters, each once (plug-ins by name); ValueError if two plug-ins
+        describe one parameter differently."""
+        found: dict[str, tuple[str, Param]] = {}
+        for name, plugin in sorted(self._all().items()):
+            for spec in plugin.parameters:
+                first, known = found.setdefault(spec.name, (name, spec))
+                if known != spec:
+                    raise ValueError(
+                        f"board plug-ins '{first}' and '{name}' describe parameter "
+                        f"'{spec.name}' differently"
+                    )
+        return tuple(spec for _name, spec in found.values())
 
     def _all(self) -> dict[str, BoardPlugin]:
         with self._lock:

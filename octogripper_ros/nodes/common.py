@@ -7,8 +7,6 @@ import os
 import sys
 import time
 from collections.abc import Callable, Iterator, Sequence
-from dataclasses import dataclass
-from enum import StrEnum
 from itertools import chain
 from pathlib import Path
 from typing import Any
@@ -22,7 +20,8 @@ from rclpy.exceptions import (
 )
 from rclpy.node import Node
 
-from ..quote import number_hint, one_line, quote
+from ..parameters import Change, Param, coerce
+from ..quote import one_line, quote
 from ..settings import SettingsError
 from ..yaml_file import YamlFileError, parse_yaml, read_yaml, shown
 from .stop_signals import StopSignals
@@ -46,59 +45,21 @@ def steady_now() -> float:
     return time.monotonic()
 
 
-class Change(StrEnum):
-    """When a new value of a parameter takes effect."""
-
-    STARTUP = "read at start-up"  # read-only afterwards
-    CONFIGURE = "read at configure"  # lifecycle nodes: set it while unconfigured
-    LIVE = "applied at once"
-
-
-@dataclass(frozen=True)
-class Param:
-    name: str
-    default: Any
-    description: str
-    low: float | None = None
-    high: float | None = None
-    choices: Sequence[str] = ()
-    change: Change = Change.STARTUP
-
-    def descriptor(self) -> ParameterDescriptor:
-        text = f"{self.description} [{self.change.value}]"
-        if self.choices:
-            text += f" (one of: {', '.join(self.choices)})"
-        d = ParameterDescriptor(description=text, read_only=self.change is Change.STARTUP)
-        if self.low is not None and self.high is not None:
-            if isinstance(self.default, float):
-                d.floating_point_range = [
-                    FloatingPointRange(from_value=float(self.low), to_value=float(self.high))
-                ]
-            elif isinstance(self.default, int) and not isinstance(self.default, bool):
-                d.integer_range = [IntegerRange(from_value=int(self.low), to_value=int(self.high))]
-        return d
-
-
-def coerce(spec: Param, value: Any) -> Any:
-    """Check a parameter's value against its spec; ints are fine where floats are expected
-    (`-p publish_rate_hz:=100` is what people type)."""
-    kind = type(spec.default)
-    if kind is float and isinstance(value, int) and not isinstance(value, bool):
-        value = float(value)
-    if type(value) is not kind:
-        raise SettingsError(
-            f"parameter '{spec.name}' must be of type {kind.__name__}, "
-            f"got {quote(value)}{number_hint(value)}"
-        )
-    if spec.low is not None and spec.high is not None and not spec.low <= value <= spec.high:
-        raise SettingsError(
-            f"parameter '{spec.name}' = {value!r} is out of range [{spec.low}, {spec.high}]"
-        )
-    if spec.choices and value not in spec.choices:
-        raise SettingsError(
-            f"parameter '{spec.name}' is {quote(value)}; expected one of {list(spec.choices)}"
-        )
-    return value
+def descriptor(spec: Param) -> ParameterDescriptor:
+    """The spec as `ros2 param describe` shows it: the description with when a change takes
+    effect and the choices, read-only if read at start-up, its range as the value's type."""
+    text = f"{spec.description} [{spec.change.value}]"
+    if spec.choices:
+        text += f" (one of: {', '.join(spec.choices)})"
+    d = ParameterDescriptor(description=text, read_only=spec.change is Change.STARTUP)
+    if spec.low is not None and spec.high is not None:
+        if isinstance(spec.default, float):
+            d.floating_point_range = [
+                FloatingPointRange(from_value=float(spec.low), to_value=float(spec.high))
+            ]
+        elif isinstance(spec.default, int) and not isinstance(spec.default, bool):
+            d.integer_range = [IntegerRange(from_value=int(spec.low), to_value=int(spec.high))]
+    return d
 
 
 def declare_all(node: Node, params: Sequence[Param]) -> dict[str, Any]:
@@ -112,12 +73,12 @@ def declare_all(node: Node, params: Sequence[Param]) -> dict[str, Any]:
     """
     values: dict[str, Any] = {}
     for spec in params:
-        descriptor = spec.descriptor()
-        descriptor.dynamic_typing = True  # so a wrong type reaches coerce() and its message
+        described = descriptor(spec)
+        described.dynamic_typing = True  # so a wrong type reaches coerce() and its message
         try:
             if node.has_parameter(spec.name):
                 node.undeclare_parameter(spec.name)
-            value = node.declare_parameter(spec.name, spec.default, descriptor).value
+            value = node.declare_parameter(spec.name, spec.default, described).value
         except (
             InvalidParameterValueException,
             InvalidParameterTypeException,

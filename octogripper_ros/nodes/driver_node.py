@@ -43,12 +43,12 @@ from std_msgs.msg import Float64
 from ..driver_settings import transports_for
 from ..hardware import GripperHardware
 from ..link import LinkDown, LinkError, LinkState
+from ..parameters import coerce
 from ..reporting import CauseLog, LogLine
 from ..safety import EnvelopeError
 from ..settings import SettingsError
 from .common import (
     check_no_unknown_parameters,
-    coerce,
     declare_all,
     read_all,
     run_node,

@@ -1,4 +1,9 @@
-"""driver_node's parameters: declarations, the settings they build, when a change applies."""
+"""driver_node's parameters: declarations, the settings they build, when a change applies.
+
+The driver declares its own parameters and those of every board plug-in (link/ports.py: each
+carries the specs of the parameters it reads, such as the simulated board's `sim_*`), whichever
+port it opens, so a parameters file may set them either way; it knows no board itself.
+"""
 
 from __future__ import annotations
 
@@ -10,19 +15,17 @@ from typing import Any
 from ..driver_settings import DriverSettings, driver_settings
 from ..hardware_types import HardwareSettings
 from ..link import LinkSettings, describe_open_error, not_a_serial_port, present_ports
-from ..link.ports import PORTS
+from ..link.ports import PORTS, PortRegistry
+from ..parameters import Change, Param, coerce
 from ..safety import HARD_CAP_INFLATION_KPA, SafetyEnvelope
 from ..settings import SettingsError
-from ..sim.factory import SimSettings
-from ..sim.grippers import FILL_TIME_S
-from .common import Change, Param, coerce
 
 CONFIGURE, LIVE, STARTUP = Change.CONFIGURE, Change.LIVE, Change.STARTUP
 # Defaults come from the settings dataclasses: declared once, config/driver.yaml checked
 # against them (test_driver_settings).
-LINK, ENVELOPE, HARDWARE, SIM = LinkSettings(), SafetyEnvelope(), HardwareSettings(), SimSettings()
+LINK, ENVELOPE, HARDWARE = LinkSettings(), SafetyEnvelope(), HardwareSettings()
 
-PARAMS = [
+DRIVER_PARAMS = [
     Param(
         "port",
         HARDWARE.port,
@@ -159,33 +162,6 @@ PARAMS = [
         change=LIVE,
     ),
     Param(
-        "sim_scene",
-        SIM.scene,
-        "scene of the simulated board (name in config/scenes or path)",
-        change=CONFIGURE,
-    ),
-    Param(
-        "sim_gripper",
-        SIM.gripper,
-        "gripper the simulated board plays",
-        choices=tuple(FILL_TIME_S),
-        change=CONFIGURE,
-    ),
-    Param(
-        "sim_noise_kpa",
-        SIM.noise_kpa,
-        "simulated sensor noise (standard deviation)",
-        0.0,
-        10.0,
-        change=CONFIGURE,
-    ),
-    Param(
-        "sim_link_path",
-        SIM.link_path,
-        "where the simulated board's pty appears ('' = temporary path)",
-        change=CONFIGURE,
-    ),
-    Param(
         "arm_taper_deg",
         4.5,
         "taper angle of the arm, for the bend shape marker",
@@ -203,23 +179,20 @@ PARAMS = [
         HARD_CAP_INFLATION_KPA,
         change=LIVE,
     ),
-    Param(
-        "sim_seed",
-        SIM.seed,
-        "seed of the simulated sensor noise (-1 = random)",
-        -1,
-        2**31 - 1,
-        change=CONFIGURE,
-    ),
-    Param(
-        "sim_leak_per_s",
-        SIM.leak_per_s,
-        "simulated inflation leak, share of pressure lost per s",
-        0.0,
-        10.0,
-        change=CONFIGURE,
-    ),
 ]
+
+
+def with_boards(own: list[Param], registry: PortRegistry = PORTS) -> list[Param]:
+    """The driver's own parameters, then every board plug-in's; ValueError if a plug-in's
+    parameter is named like one of the driver's own."""
+    boards = registry.parameters()
+    names = {spec.name for spec in own}
+    if clash := sorted(names & {spec.name for spec in boards}):
+        raise ValueError(f"a board plug-in declares the driver's own parameter '{clash[0]}'")
+    return [*own, *boards]
+
+
+PARAMS = with_boards(DRIVER_PARAMS)  # the plug-ins are loaded here (entry points)
 SPECS = {spec.name: spec for spec in PARAMS}
 
 

@@ -29,11 +29,12 @@ from rclpy.qos import QoSProfile
 from rclpy.task import Future
 
 from ..model.geometry import Design
+from ..parameters import Param
 from ..reporting import CauseLog
 from ..task import Finished, TaskCore
 from ..task.effort import EffortModel
 from ..task.gripper_goal import GoalEnd, GoalKind, GoalSettings, GoalStatus, GripperGoals, Submit
-from .common import Param, declare_all
+from .common import declare_all
 
 ACTION_PARAMS = [
     Param("gripper_action", "gripper_cmd", "name of the control_msgs/GripperCommand action"),

@@ -14,7 +14,8 @@ from rclpy.qos import DurabilityPolicy, QoSProfile
 from std_msgs.msg import String
 from visualization_msgs.msg import Marker
 
-from .common import Param, check_no_unknown_parameters, declare_all, run_node
+from ..parameters import Param
+from .common import check_no_unknown_parameters, declare_all, run_node
 from .driver_params import frame_id
 
 PARAMS = [Param("frame_id", "", "frame of the text ('' = <namespace>/octogripper)")]

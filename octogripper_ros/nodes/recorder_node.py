@@ -19,9 +19,10 @@ from typing import Any
 from rclpy.node import Node
 from rclpy.qos import DurabilityPolicy, QoSProfile, ReliabilityPolicy
 
+from ..parameters import Param
 from ..recording import GRIPPER_TOPICS, McapBag, Qos, RecordingError, Topic
 from ..settings import SettingsError
-from .common import Param, check_no_unknown_parameters, declare_all, run_node
+from .common import check_no_unknown_parameters, declare_all, run_node
 
 PARAMS = [Param("path", "", "the MCAP file to write (its folder is made)")]
 

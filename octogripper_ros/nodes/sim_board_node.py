@@ -13,11 +13,12 @@ from typing import Any
 from rclpy.node import Node
 from std_srvs.srv import SetBool
 
+from ..parameters import Param
 from ..settings import SettingsError
 from ..sim.factory import LINE_CHOICES, SimSettings, board_runner
 from ..sim.grippers import FILL_TIME_S
 from ..sim.scene import SceneError
-from .common import Param, check_no_unknown_parameters, declare_all, run_node
+from .common import check_no_unknown_parameters, declare_all, run_node
 
 PARAMS = [
     Param("link_path", "/tmp/octogripper_sim/board", "symlink to the simulated board's pty"),

@@ -8,11 +8,11 @@ from typing import Any
 from ..model.errors import ModelError
 from ..model.geometry import Design
 from ..model.wrap import best_pressure_kpa
+from ..parameters import Param
 from ..resources import config_file, missing_name
 from ..settings import SettingsError
 from ..task import ContactConfig, TaskConfig, load_profile
 from ..yaml_file import shown
-from .common import Param
 
 PARAMS = [
     Param("profile", "alpha_4_5", "gripper profile: name in config/profiles or a YAML path"),

@@ -13,9 +13,10 @@ from typing import Any
 
 from ..link import PortRouter, SerialTransport, Transport, TransportFactory
 from ..link.ports import BoardPlugin
+from ..parameters import Change, Param
 from ..settings import SettingsError, from_mapping
 from .board import BoardConfig, SimBoard
-from .grippers import gripper_params
+from .grippers import FILL_TIME_S, gripper_params
 from .pty_runner import PtyBoardRunner
 from .scene import Scene, SceneError, load_scene
 from .world import GripperParams, SensorParams, SimWorld
@@ -47,6 +48,57 @@ class SimSettings:
         scene, gripper = self.load()
         seed = None if self.seed < 0 else self.seed
         return make_world(gripper, scene, self.noise_kpa, seed, self.leak_per_s)
+
+
+SIM_DEFAULTS = SimSettings()
+# The driver parameters that set SimSettings (SIM_PREFIX + a field's name), read at configure.
+# The simulated board and the emulated firmware's rig both read them; the driver declares them
+# from the plug-ins that carry them, whichever port it opens.
+SIM_PARAMETERS = (
+    Param(
+        "sim_scene",
+        SIM_DEFAULTS.scene,
+        "scene of the simulated board (name in config/scenes or path)",
+        change=Change.CONFIGURE,
+    ),
+    Param(
+        "sim_gripper",
+        SIM_DEFAULTS.gripper,
+        "gripper the simulated board plays",
+        choices=tuple(FILL_TIME_S),
+        change=Change.CONFIGURE,
+    ),
+    Param(
+        "sim_noise_kpa",
+        SIM_DEFAULTS.noise_kpa,
+        "simulated sensor noise (standard deviation)",
+        0.0,
+        10.0,
+        change=Change.CONFIGURE,
+    ),
+    Param(
+        "sim_link_path",
+        SIM_DEFAULTS.link_path,
+        "where the simulated board's pty appears ('' = temporary path)",
+        change=Change.CONFIGURE,
+    ),
+    Param(
+        "sim_seed",
+        SIM_DEFAULTS.seed,
+        "seed of the simulated sensor noise (-1 = random)",
+        -1,
+        2**31 - 1,
+        change=Change.CONFIGURE,
+    ),
+    Param(
+        "sim_leak_per_s",
+        SIM_DEFAULTS.leak_per_s,
+        "simulated inflation leak, share of pressure lost per s",
+        0.0,
+        10.0,
+        change=Change.CONFIGURE,
+    ),
+)
 
 
 def make_world(
@@ -128,7 +180,12 @@ def _factory(settings: object, baud: int) -> TransportFactory:
 # Port 'sim' names a simulated board this process starts; naming it twice (regulator and vacuum
 # generator) gives two boards on one world.
 BOARD_PLUGIN = BoardPlugin(
-    "sim", frozenset({SIM_PORT}), sim_settings_from, _factory, shared_ports=frozenset({SIM_PORT})
+    "sim",
+    frozenset({SIM_PORT}),
+    sim_settings_from,
+    _factory,
+    shared_ports=frozenset({SIM_PORT}),
+    parameters=SIM_PARAMETERS,
 )
 
 
