@@ -1,4 +1,9 @@
-"""driver_node's parameters: declarations, the settings they build, when a change applies."""
+"""driver_node's parameters: declarations, the settings they build, when a change applies.
+
+The driver declares its own parameters and those of every board plug-in (link/ports.py: each
+carries the specs of the parameters it reads, such as the simulated board's `sim_*`), whichever
+port it opens, so a parameters file may set them either way; it knows no board itself.
+"""
 
 from __future__ import annotations
 
@@ -7,21 +12,20 @@ import os
 import re
 from typing import Any
 
-from ..driver_settings import DriverSettings, SettingsError, driver_settings
+from ..driver_settings import DriverSettings, driver_settings
 from ..hardware_types import HardwareSettings
 from ..link import LinkSettings, describe_open_error, not_a_serial_port, present_ports
-from ..link.ports import PORTS
+from ..link.ports import PORTS, PortRegistry
+from ..parameters import Change, Param, coerce
 from ..safety import HARD_CAP_INFLATION_KPA, SafetyEnvelope
-from ..sim.factory import SimSettings
-from ..sim.grippers import FILL_TIME_S
-from .common import Change, Param, ParameterError, coerce
+from ..settings import SettingsError
 
 CONFIGURE, LIVE, STARTUP = Change.CONFIGURE, Change.LIVE, Change.STARTUP
 # Defaults come from the settings dataclasses: declared once, config/driver.yaml checked
 # against them (test_driver_settings).
-LINK, ENVELOPE, HARDWARE, SIM = LinkSettings(), SafetyEnvelope(), HardwareSettings(), SimSettings()
+LINK, ENVELOPE, HARDWARE = LinkSettings(), SafetyEnvelope(), HardwareSettings()
 
-PARAMS = [
+DRIVER_PARAMS = [
     Param(
         "port",
         HARDWARE.port,
@@ -158,33 +162,6 @@ PARAMS = [
         change=LIVE,
     ),
     Param(
-        "sim_scene",
-        SIM.scene,
-        "scene of the simulated board (name in config/scenes or path)",
-        change=CONFIGURE,
-    ),
-    Param(
-        "sim_gripper",
-        SIM.gripper,
-        "gripper the simulated board plays",
-        choices=tuple(FILL_TIME_S),
-        change=CONFIGURE,
-    ),
-    Param(
-        "sim_noise_kpa",
-        SIM.noise_kpa,
-        "simulated sensor noise (standard deviation)",
-        0.0,
-        10.0,
-        change=CONFIGURE,
-    ),
-    Param(
-        "sim_link_path",
-        SIM.link_path,
-        "where the simulated board's pty appears ('' = temporary path)",
-        change=CONFIGURE,
-    ),
-    Param(
         "arm_taper_deg",
         4.5,
         "taper angle of the arm, for the bend shape marker",
@@ -202,34 +179,28 @@ PARAMS = [
         HARD_CAP_INFLATION_KPA,
         change=LIVE,
     ),
-    Param(
-        "sim_seed",
-        SIM.seed,
-        "seed of the simulated sensor noise (-1 = random)",
-        -1,
-        2**31 - 1,
-        change=CONFIGURE,
-    ),
-    Param(
-        "sim_leak_per_s",
-        SIM.leak_per_s,
-        "simulated inflation leak, share of pressure lost per s",
-        0.0,
-        10.0,
-        change=CONFIGURE,
-    ),
 ]
+
+
+def with_boards(own: list[Param], registry: PortRegistry = PORTS) -> list[Param]:
+    """The driver's own parameters, then every board plug-in's; ValueError if a plug-in's
+    parameter is named like one of the driver's own."""
+    boards = registry.parameters()
+    names = {spec.name for spec in own}
+    if clash := sorted(names & {spec.name for spec in boards}):
+        raise ValueError(f"a board plug-in declares the driver's own parameter '{clash[0]}'")
+    return [*own, *boards]
+
+
+PARAMS = with_boards(DRIVER_PARAMS)  # the plug-ins are loaded here (entry points)
 SPECS = {spec.name: spec for spec in PARAMS}
 
 
 def settings_from(v: dict[str, Any]) -> DriverSettings:
-    """The one typed settings object the parameters make; ParameterError names the culprit."""
+    """The one typed settings object the parameters make; SettingsError names the culprit."""
     if why := frame_id_problem(v["frame_id"]):
-        raise ParameterError(why)
-    try:
-        return driver_settings(v)
-    except SettingsError as exc:
-        raise ParameterError(str(exc)) from exc
+        raise SettingsError(why)
+    return driver_settings(v)
 
 
 def port_problem(port: str) -> str:
@@ -309,12 +280,12 @@ def parameter_refusal(values: dict[str, Any], new: dict[str, Any], configured_as
             continue  # rclpy's own (use_sim_time): rclpy checks them
         try:
             candidate[name] = coerce(SPECS[name], value)
-        except ParameterError as exc:
+        except SettingsError as exc:
             return str(exc)
         if why := change_refusal(name, values[name], candidate[name], configured_as):
             return why
     try:
         settings_from(candidate)
-    except ParameterError as exc:
+    except SettingsError as exc:
         return str(exc)
     return ""
