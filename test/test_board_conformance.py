@@ -336,13 +336,18 @@ def field_edge_requests() -> list[tuple[str, tuple[str, ...]]]:
     requests: list[tuple[str, tuple[str, ...]]] = [("LIM", tuple(base))]
     requests += [(kind, (text,)) for kind in ("INF", "VAC", "RATE") for text in FIELD_EDGES]
     requests += [("RATE", ("100",)), ("INF", ("50",))]
-    for position in range(4):
-        for text in ("0", "-1", "301", "5001", "121", "49", "10001", "abc", "1e39", "40", "60"):
-            fields = list(base)
-            fields[position] = text
-            requests.append(("LIM", tuple(fields)))
+    edges = ("0", "-1", "301", "5001", "121", "49", "10001", "abc", "1e39", "40", "60")
+
+    def lim_edges(position: int) -> list[tuple[str, tuple[str, ...]]]:
+        return [("LIM", tuple(text if i == position else f for i, f in enumerate(base)))
+                for text in edges]  # fmt: skip
+
+    requests += [r for position in range(3) for r in lim_edges(position)]
     requests += [("ID", ()), ("CLR", ()), ("HB", ("1",)), ("VENT", ("x",)), ("NOPE", ())]
-    return [*requests, ("VENT", ())]
+    # The watchdog's edges come last: once one of 60..301 ms is taken, a loaded machine's pause
+    # between two requests may trip it (CLR then answers 02, a latched WATCHDOG). Only LIM and
+    # VENT follow, and neither answer depends on a fault.
+    return [*requests, *lim_edges(3), ("VENT", ())]
 
 
 def test_every_field_edge_and_refusal_is_answered_word_for_word_as_the_simulated_board(
