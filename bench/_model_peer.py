@@ -102,7 +102,7 @@ class ElasticaRod:
         self.sim.finalize()
         stages = (0.15, 0.15, 0.15, 0.55)
         stepper, t_now = ea.PositionVerlet(), 0.0
-        t0 = time.perf_counter()
+        t0 = time.process_time()
         with contextlib.redirect_stdout(io.StringIO()):
             for i, t_stage in enumerate(stages, start=1):
                 self.arm.rest_kappa[1, :] = self.k_rest * i / len(stages)
@@ -114,7 +114,7 @@ class ElasticaRod:
                     restart_time=t_now,
                     progress_bar=False,
                 )
-        sec = time.perf_counter() - t0
+        sec = time.process_time() - t0
         return (self.kappa_avg() if self.finite() else math.nan), sec
 
     def run_tuned(
@@ -122,7 +122,7 @@ class ElasticaRod:
     ) -> tuple[float, float, float]:
         """At its best: damping nu_factor * omega1, step dt_factor * dt_est, the rest curvature
         ramped in over 1/omega1, stopped when kappa_avg changes < tol over 0.1/omega1.
-        Returns (kappa_avg, wall seconds, simulated seconds)."""
+        Returns (kappa_avg, CPU seconds, simulated seconds)."""
         ea = self.ea
         dt = dt_factor * self.dt_est
         self.sim.dampen(self.arm).using(
@@ -134,14 +134,14 @@ class ElasticaRod:
         stepper, t = ea.PositionVerlet(), 0.0
         t_ramp, n_chunk = 1.0 / self.omega1, max(1, int(0.1 / self.omega1 / dt))
         hist: list[float] = []
-        t0 = time.perf_counter()
+        t0 = time.process_time()
         while t < t_max:
             for _ in range(n_chunk):
                 if t < t_ramp:
                     self.arm.rest_kappa[1, :] = self.k_rest * min(1.0, (t + dt) / t_ramp)
                 t = stepper.step(self.sim, t, dt)
             if not self.finite():
-                return math.nan, time.perf_counter() - t0, t
+                return math.nan, time.process_time() - t0, t
             hist.append(self.kappa_avg())
             # settled: three chunks in a row each changed it by < tol (a single chunk can sit
             # on an oscillation's turning point)
@@ -149,7 +149,7 @@ class ElasticaRod:
                 steps = np.abs(np.diff(hist[-4:]))
                 if np.all(steps < tol * abs(hist[-1])):
                     break
-        return self.kappa_avg(), time.perf_counter() - t0, t
+        return self.kappa_avg(), time.process_time() - t0, t
 
 
 def elastica_kappa(design: Design, p: float, n_elem: int, dt_factor: float = 1.0):
@@ -167,9 +167,9 @@ def tune_elastica(n_elem: int) -> tuple[float, float]:
             worst, sec = 0.0, 0.0
             for d, p in cases:
                 e = ElasticaRod(d, p, n_elem)
-                k, wall, _ = e.run_tuned(nu, f)
+                k, cpu, _ = e.run_tuned(nu, f)
                 worst = max(worst, abs(k / e.static_kappa() - 1) if math.isfinite(k) else math.inf)
-                sec += wall
+                sec += cpu
             ok = worst < 1e-3
             print(
                 f"    tune {n_elem} el.: nu {nu:g} w1, dt {f:g} x: {sec:6.2f} s for 4 cases, "

@@ -53,7 +53,7 @@ def _law(design: Design, p: float) -> dict[str, float]:
 @dataclass
 class Run:
     value: float  # the force (N) or the best pressure (kPa)
-    wall_s: float
+    cpu_s: float
     sim_s: float
     finite: bool
 
@@ -216,19 +216,19 @@ def run_rig(design: Design, n: int, nu_factor: float, dt_factor: float, p: float
     t, t_ramp = 0.0, 2.0 / arm.omega1
     chunk = max(1, int(0.1 / arm.omega1 / dt))
     hist: list[float] = []
-    t0 = time.perf_counter()
+    t0 = time.process_time()
     while t < T_MAX_S:
         arm.set_law(p * min(1.0, t / t_ramp))
         for _ in range(chunk):
             t = stepper.step(arm.sim, t, dt)
         if not arm.finite():
-            return Run(math.nan, time.perf_counter() - t0, t, False)
+            return Run(math.nan, time.process_time() - t0, t, False)
         hist.append(arm.plane_force_n())
         if t >= t_ramp and len(hist) > SETTLE_CHUNKS:
             last = np.abs(np.diff(hist[-SETTLE_CHUNKS - 1 :]))
             if np.all(last <= SETTLE_TOL * max(abs(hist[-1]), 1e-3)):
                 break
-    return Run(hist[-1], time.perf_counter() - t0, t, True)
+    return Run(hist[-1], time.process_time() - t0, t, True)
 
 
 def run_curved(design: Design, n: int, nu_factor: float, dt_factor: float) -> Run:
@@ -239,7 +239,7 @@ def run_curved(design: Design, n: int, nu_factor: float, dt_factor: float) -> Ru
     dt = dt_factor * arm.dt_est
     stepper = _prepare(arm, nu_factor, dt)
     chunk = max(1, int(0.1 / arm.omega1 / dt))
-    t, t0, t_ramp = 0.0, time.perf_counter(), 2.0 / arm.omega1
+    t, t0, t_ramp = 0.0, time.process_time(), 2.0 / arm.omega1
     while t < t_ramp:
         arm.set_law(100.0 * t / t_ramp)
         for _ in range(chunk):
@@ -252,12 +252,12 @@ def run_curved(design: Design, n: int, nu_factor: float, dt_factor: float) -> Ru
             for _ in range(chunk):
                 t = stepper.step(arm.sim, t, dt)
             if not arm.finite():
-                return Run(math.nan, time.perf_counter() - t0, t, False)
+                return Run(math.nan, time.process_time() - t0, t, False)
             hist.append(arm.row_gap_mm())
             if len(hist) > SETTLE_CHUNKS and np.all(
                 np.abs(np.diff(hist[-SETTLE_CHUNKS - 1 :])) < 0.01
             ):
                 break
         if hist[-1] <= wrap.SEAL_GAP_MM:
-            return Run(float(p), time.perf_counter() - t0, t, True)
-    return Run(math.nan, time.perf_counter() - t0, t, True)
+            return Run(float(p), time.process_time() - t0, t, True)
+    return Run(math.nan, time.process_time() - t0, t, True)

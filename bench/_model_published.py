@@ -63,9 +63,9 @@ def _curved(d: Design, p: float) -> float:
 
 
 def _timed(fn: Callable[[], float]) -> tuple[float, float]:
-    t0 = time.perf_counter()
+    t0 = time.process_time()
     v = fn()
-    return v, time.perf_counter() - t0
+    return v, time.process_time() - t0
 
 
 def curvature_points(level: str, kappa: Callable[[Design], float], sec: float, calibrated: bool):
@@ -189,13 +189,15 @@ def plot_headline(ax, points: list[Point]) -> None:
             label=label,
         )
     ax.axvline(1e-3, color="grey", ls=":", lw=1)
-    ax.text(1.1e-3, 0.12, "1 ms", fontsize=7, color="grey")
-    ax.set_xlabel("seconds per evaluation")
+    # x in data, y in axes fractions: the label sits at the foot of the line whatever the errors
+    ax.text(1.1e-3, 0.02, "1 ms", fontsize=7, color="grey", transform=ax.get_xaxis_transform())
+    ax.set_xlabel("CPU seconds per evaluation")
     ax.set_ylabel("|error against the published value| (%)")
     ax.set_title(
         "(a) speed against accuracy on the paper: every published number a level answers\n"
         "(filled: predictions; hollow, grey edge: calibration points = fit residuals)",
         fontsize=9,
     )
+    ax.set_ylim(top=2000.0)  # headroom: the legend sits above the worst error, not on it
     ax.legend(fontsize=6, ncol=2, loc="upper left")
     ax.grid(alpha=0.3, which="both")

@@ -44,7 +44,7 @@ def tune(n: int) -> dict:
     d9 = Design(9.0)
     ref = run_rig(d9, n, 4.0, 1.0)
     print(
-        f"  {n} el.: careful run (dt 1x, nu 4 w1): {ref.value:.3f} N, {ref.wall_s:.1f} s",
+        f"  {n} el.: careful run (dt 1x, nu 4 w1): {ref.value:.3f} N, {ref.cpu_s:.1f} s",
         flush=True,
     )
     best_dt, best = 1.0, ref
@@ -52,7 +52,7 @@ def tune(n: int) -> dict:
         r = run_rig(d9, n, 4.0, f)
         ok = r.finite and abs(r.value / ref.value - 1) < CONVERGED
         print(
-            f"  {n} el.: dt {f:g}x: {r.value:.3f} N, {r.wall_s:.1f} s {'ok' if ok else 'REJECTED'}",
+            f"  {n} el.: dt {f:g}x: {r.value:.3f} N, {r.cpu_s:.1f} s {'ok' if ok else 'REJECTED'}",
             flush=True,
         )
         if not ok:
@@ -63,11 +63,11 @@ def tune(n: int) -> dict:
         r = run_rig(d9, n, nu, best_dt)
         ok = r.finite and abs(r.value / ref.value - 1) < CONVERGED
         print(
-            f"  {n} el.: nu {nu:g} w1 at dt {best_dt:g}x: {r.value:.3f} N, {r.wall_s:.1f} s "
+            f"  {n} el.: nu {nu:g} w1 at dt {best_dt:g}x: {r.value:.3f} N, {r.cpu_s:.1f} s "
             f"{'ok' if ok else 'REJECTED'}",
             flush=True,
         )
-        if ok and r.wall_s < best.wall_s:
+        if ok and r.cpu_s < best.cpu_s:
             best_nu, best = nu, r
     return {"elements": n, "dt_factor": best_dt, "nu_factor": best_nu, "careful_n": ref.value}
 
@@ -103,7 +103,7 @@ def main(argv: list[str] | None = None) -> int:
                     "elements": n,
                     "alpha": alpha,
                     "force_n": r.value,
-                    "seconds": r.wall_s,
+                    "seconds": r.cpu_s,
                     "sim_s": r.sim_s,
                     "level4_n": f4,
                     "level4_s": s4,
@@ -111,7 +111,7 @@ def main(argv: list[str] | None = None) -> int:
             )
             (OUT / "model_peer_loaded.json").write_text(json.dumps(out, indent=1))
             print(
-                f"  rig {n} el. alpha {alpha:g}: {r.value:.3f} N ({r.wall_s:.1f} s) vs level 4 "
+                f"  rig {n} el. alpha {alpha:g}: {r.value:.3f} N ({r.cpu_s:.1f} s) vs level 4 "
                 f"{f4:.3f} N ({s4:.1f} s): {100 * (r.value / f4 - 1):+.1f} %",
                 flush=True,
             )
@@ -125,7 +125,7 @@ def main(argv: list[str] | None = None) -> int:
                     "elements": n,
                     "alpha": alpha,
                     "best_kpa": r.value,
-                    "seconds": r.wall_s,
+                    "seconds": r.cpu_s,
                     "level4_kpa": p4,
                     "level4_s": s4,
                     "published_kpa": PUBLISHED_BEST_KPA[alpha],
@@ -135,7 +135,7 @@ def main(argv: list[str] | None = None) -> int:
             pub = PUBLISHED_BEST_KPA[alpha]
             err = "no answer" if not math.isfinite(r.value) else f"{r.value - pub:+.1f} kPa"
             print(
-                f"  curved {n} el. alpha {alpha:g}: best {r.value:g} kPa ({r.wall_s:.1f} s) vs "
+                f"  curved {n} el. alpha {alpha:g}: best {r.value:g} kPa ({r.cpu_s:.1f} s) vs "
                 f"level 4 {p4:g} ({s4:.1f} s), published {pub:g}: {err}",
                 flush=True,
             )

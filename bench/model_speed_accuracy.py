@@ -67,16 +67,16 @@ def level2_rows(hs: list[float], h_ref: float) -> tuple[dict, list[dict]]:
     at 200 kPa (continuation from 0), except for the reference (its path time per pressure)."""
     rows, curves = [], {}
     for h in [*hs, h_ref]:
-        t0 = time.perf_counter()
+        t0 = time.process_time()
         curves[h] = solve_section(PRESSURES, h=h)
-        t_path = time.perf_counter() - t0
+        t_path = time.process_time() - t0
         print(f"  level 2, h={h:g}: path {t_path:.1f} s", flush=True)
         if h == h_ref:
             sec = t_path / len(PRESSURES)
         else:
-            t0 = time.perf_counter()
+            t0 = time.process_time()
             solve_section([200.0], h=h)
-            sec = time.perf_counter() - t0
+            sec = time.process_time() - t0
         rows.append(
             {
                 "level": "L2 section FE",
@@ -235,7 +235,7 @@ def _report(results, ref, h_ref, points, sens) -> None:
             )
         finest[r["level"]] = (r["res"], k[:, i200], e3, e13)
     _equal_error(table_rows)
-    ax.set_xlabel("seconds per evaluation")
+    ax.set_xlabel("CPU seconds per evaluation")
     ax.set_ylabel(f"discretisation error: max |kappa_avg / level 2 (h={h_ref}) - 1|")
     ax.set_title(
         "(b) speed against discretisation error (K = 2, alpha 3-13.5, 100-250 kPa):\n"
