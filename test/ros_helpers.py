@@ -30,6 +30,9 @@ if TYPE_CHECKING:
 # a reason not its own. The tests of the watchdog and of a frozen board keep their settings.
 RIG_WATCHDOG_MS = 2000.0
 RIG_LINK = {"watchdog_timeout_ms": RIG_WATCHDOG_MS, "ack_timeout_s": 0.5, "retries": 3}
+# The task node's "no pressure readings for this long = link lost" in the same rigs: a loaded
+# run starved a graph's process 1.58 s mid-attach, past the shipped 1 s.
+RIG_TASK_LINK_TIMEOUT_S = 5.0
 
 
 def overrides(**values: Any) -> list[Parameter]:

@@ -12,7 +12,16 @@ from action_client import GripperClient
 from helpers import wait_until
 from rclpy.node import Node
 from rclpy.qos import DurabilityPolicy, QoSProfile
-from ros_helpers import RIG_LINK, call, hardware_of, overrides, ros_context, sim_boards, spinning
+from ros_helpers import (
+    RIG_LINK,
+    RIG_TASK_LINK_TIMEOUT_S,
+    call,
+    hardware_of,
+    overrides,
+    ros_context,
+    sim_boards,
+    spinning,
+)
 from std_msgs.msg import String
 from std_srvs.srv import Trigger
 
@@ -97,7 +106,10 @@ def graph(scene: str, profile: str, **driver_params: object) -> Iterator[Graph]:
                 }
             ),
         )
-        task = TaskNode(context=context, parameter_overrides=overrides(profile=profile))
+        task = TaskNode(
+            context=context,
+            parameter_overrides=overrides(profile=profile, link_timeout_s=RIG_TASK_LINK_TIMEOUT_S),
+        )
         user = Node("user", context=context)
         g = Graph(driver, task, user)
         try:
