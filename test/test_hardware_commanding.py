@@ -12,7 +12,7 @@ from __future__ import annotations
 
 import pytest
 from helpers import wait_until
-from hypothesis import HealthCheck, given, settings
+from hypothesis import HealthCheck, example, given, settings
 from hypothesis import strategies as st
 from hypothesis_profiles import examples
 from sim_rig import Rig
@@ -217,6 +217,10 @@ OPERATIONS = st.one_of(
 
 @settings(max_examples=examples(120), deadline=None, suppress_health_check=[HealthCheck.too_slow])
 @given(st.lists(OPERATIONS, min_size=3, max_size=16))
+# A maximum lowered while the reconnect's handshake ran: its LIM and RATE go again (the RATE was
+# once taken for a command).
+@example([("unplug",), ("setpoint", 0.0), ("plug",), ("deactivate",), ("stall", 0.5),
+          ("clear_faults",), ("lower", 0.5)])  # fmt: skip
 def test_outside_commanding_no_operation_sequence_commands_the_board(sequence: list) -> None:
     rig = Rig()  # commanding, the node's 50 Hz control loop played throughout
     hw = rig.hw

@@ -35,14 +35,24 @@ def commands(frames: list[p.Frame], zero_setpoints: bool = True) -> list[str]:
     vent's own direction, so the VENT does not void it). Once what was queued has drained,
     not even that may come (`zero_setpoints=False`)."""
     found, handshake = [], False
+    # After the handshake's RATE a maximum lowered while it ran is sent as LIM, then RATE again
+    # (link/handshake.py): that RATE is still the handshake's own, a RATE without a LIM is not.
+    resent_lim: bool | None = None  # None: no handshake just ended
     for frame in frames:
-        if frame.kind == p.Kind.IDENTIFY:
-            handshake = True
-        elif frame.kind in HANDSHAKE_ONLY and handshake:
-            handshake = frame.kind != p.Kind.SET_RATE  # RATE ends it
-        elif zero_setpoints and frame.kind in SETPOINTS and frame.fields in (("0.0",), ("-0.0",)):
+        kind = frame.kind
+        if kind == p.Kind.IDENTIFY:
+            handshake, resent_lim = True, None
+        elif kind in HANDSHAKE_ONLY and handshake:
+            handshake = kind != p.Kind.SET_RATE  # RATE ends it
+            resent_lim = None if handshake else False
+        elif kind == p.Kind.SET_LIMITS and resent_lim is not None:
+            resent_lim = True
+        elif kind == p.Kind.SET_RATE and resent_lim:
+            resent_lim = False
+        elif zero_setpoints and kind in SETPOINTS and frame.fields in (("0.0",), ("-0.0",)):
             continue
-        elif frame.kind not in ALWAYS:
+        elif kind not in ALWAYS:
+            resent_lim = None
             found.append(p.encode(frame).decode().strip())
     return found
 
