@@ -1,5 +1,6 @@
-"""Contact detector: what it takes and refuses (bad samples, clock jumps, configuration) and a
-property over arbitrary input (seeded, deterministic, no sleeps). Detection is test_contact.py."""
+"""Contact detector: what only a Python caller can send, the configuration, and a property over
+arbitrary input (seeded, deterministic, no sleeps). Bad samples, clock jumps and detection are
+the shared table's (test_contact_table.py) and test_contact.py's."""
 
 from __future__ import annotations
 
@@ -7,11 +8,8 @@ import math
 
 import numpy as np
 import pytest
-from helpers import known
 from hypothesis import given, settings
 from hypothesis import strategies as st
-from synthetic_vacuum import vacuum_trace
-from test_contact import feed, random_scene, run
 
 from octogripper_ros.task.contact import (
     ContactConfig,
@@ -26,51 +24,15 @@ SEALED, LOST, READY = ContactEventKind.SEALED, ContactEventKind.LOST, ContactEve
 
 
 # ---- input hygiene --------------------------------------------------------------------------
-def test_bad_samples_ignored_and_counted():
-    tr = vacuum_trace(1000.0, end_t=5.0, seal_t=4.0, seed=40)
+def test_values_that_are_not_numbers_and_times_that_are_not_finite_are_refused():
+    # What only a Python caller can send (the board's times are whole ms); the rest of input
+    # hygiene (NaN/inf/out-of-range values, repeated and backward times) is the shared table's.
     det = ContactDetector()
-    det.start(known(tr.vacuum_on_t))
-    events = []
-    bad = 0
-    for i, (ti, vi) in enumerate(zip(tr.t.tolist(), tr.kpa.tolist(), strict=True)):
-        if ti < tr.vacuum_on_t:
-            continue
-        if i % 97 == 0:
-            for args in ((ti, math.nan), (ti, math.inf), (math.nan, vi), (ti, -500.0), (ti, None)):
-                assert det.update(*args) is None
-                bad += 1
-        ev = det.update(ti, vi)
-        if i % 89 == 0:
-            assert det.update(ti, vi) is None  # duplicate timestamp
-            assert det.update(ti - 0.5, vi) is None  # backwards
-            bad += 2
-        if ev:
-            events.append(ev)
-    assert [e.kind for e in events] == [READY, SEALED]
-    assert det.stats.rejected == bad
-    assert det.stats.rejected_time > 0 and det.stats.rejected_range > 0
-
-
-def test_off_ignores_samples():
-    det = ContactDetector()
-    assert det.state is ContactState.OFF
-    assert det.update(0.0, -80.0) is None
-    det.start(1.0)
-    det.stop()
-    assert det.update(2.0, -80.0) is None
-    assert det.stats.ignored_off == 2
-    assert det.state is ContactState.OFF and det.baseline_kpa is None
-
-
-def test_start_resets_after_clock_jump_back():
-    det = ContactDetector()
-    tr = vacuum_trace(100.0, end_t=5.0, seal_t=4.0, seed=41)
-    det.start(known(tr.vacuum_on_t))
-    feed(det, tr.t[tr.t >= 2.0], tr.kpa[tr.t >= 2.0])
-    det.stop()
-    # Sim time restarted from 0: start() accepts the new clock.
-    _, events = run(tr)
-    assert [e.kind for e in events] == [READY, SEALED]
+    det.start(0.0)
+    for args in ((0.001, None), (0.001, "x"), (math.nan, -60.0), (math.inf, -60.0)):
+        assert det.update(*args) is None
+    assert det.stats.rejected_nonfinite == 4 and det.stats.accepted == 0
+    assert det.update(0.001, -60.0) is None and det.stats.accepted == 1
 
 
 # ---- configuration --------------------------------------------------------------------------
@@ -173,15 +135,9 @@ def test_any_input_keeps_events_consistent(segments, seed, noise):
 
 
 def test_time_debounce_of_one_period_needs_two_samples_despite_float_rounding() -> None:
-    # k/1000 - (k-1)/1000 < 0.001 for many k: a 1 ms debounce must still count as met.
+    # k/1000 - (k-1)/1000 < 0.001 for many k: a 1 ms debounce must still count as met (through
+    # the detector: the table's one_period_debounce_decides_on_the_second_sample).
     run_ = EvidenceRun()  # the debounce every decision of the detector runs through
     hits = [run_.extend(k / 1000, -70.0, True, 2, 0.001) for k in (8, 9)]
     assert hits == [False, True]
     assert (9 / 1000 - 8 / 1000) < 0.001  # the rounding this guards against
-    # Through the detector: at 1 kHz every seal is decided on its second sample (2 samples,
-    # 1 ms: the shipped debounce), never held back to a third by the rounding.
-    rng = np.random.default_rng(1234)
-    for seed in range(10):
-        tr = vacuum_trace(1000.0, end_t=5.0, noise_kpa=0.3, seed=seed, **random_scene(rng))
-        _, events = run(tr, ContactConfig(seal_debounce_samples=2, seal_debounce_s=0.001))
-        assert [e.samples for e in events if e.kind is SEALED] == [2], seed

@@ -9,6 +9,7 @@ from octogripper_ros.task.contact import (
     ContactDetector,
     ContactEvent,
     ContactEventKind,
+    ContactRule,
     ContactState,
     DetectorStats,
 )
@@ -52,6 +53,7 @@ __all__ = [
     "ContactDetector",
     "ContactEvent",
     "ContactEventKind",
+    "ContactRule",
     "ContactState",
     "Decision",
     "DetectorStats",

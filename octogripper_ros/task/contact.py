@@ -40,6 +40,7 @@ __all__ = [
     "ContactDetector",
     "ContactEvent",
     "ContactEventKind",
+    "ContactRule",
     "ContactState",
     "DetectorStats",
 ]
@@ -58,6 +59,18 @@ class ContactEventKind(StrEnum):
     LOST = "lost"
 
 
+class ContactRule(StrEnum):
+    """Which of the detector's rules made a decision (one per path through it)."""
+
+    SETTLED = "settled"  # ready: the pull-down settled
+    LEARN_TIMEOUT = "learn_timeout"  # ready: not settled by learn_timeout_s, last window taken
+    DROP = "drop"  # sealed: the level fell below the open level
+    PULL_DOWN = "pull_down"  # sealed: clearly below the direct-seal level while learning
+    VACUUM_ON = "vacuum_on"  # sealed: the pull-down settled below the direct-seal level
+    BACK_OPEN = "back_open"  # lost: back at the open level (-> open)
+    RISE = "rise"  # lost: risen above the sealed level, short of the open level (-> learning)
+
+
 @dataclass(frozen=True)
 class ContactEvent:
     """A decision of the detector and the evidence behind it."""
@@ -70,6 +83,7 @@ class ContactEvent:
     delta_kpa: float  # level - reference (open level, or sealed level for a rise)
     samples: int  # samples in the evidence
     evidence: str  # for humans and logs
+    rule: ContactRule | None = None  # None: an event made outside the detector (tests, plants)
 
     @property
     def latency_s(self) -> float:
@@ -239,6 +253,7 @@ class ContactDetector:
                 f"sealed at vacuum-on: line {how} at {w.mean:.2f} kPa, below the direct-seal "
                 f"level {cfg.direct_seal_kpa:.1f} kPa; noise {noise:.2f} kPa; onset unknown "
                 f"(reported as the start of the last window, {t - w.t0:.3f} s before)",
+                ContactRule.VACUUM_ON,
             )  # fmt: skip
         self._baseline = w.mean
         self._state = ContactState.OPEN
@@ -246,6 +261,7 @@ class ContactDetector:
             ContactEventKind.READY, t, w.t0, w.mean, w.mean, 0.0, w.n,
             f"open-sucker level {w.mean:.2f} kPa learned {elapsed:.2f} s after vacuum-on: {how}; "
             f"noise {noise:.2f} kPa; seal threshold {self.seal_threshold_kpa:.2f} kPa below it",
+            ContactRule.SETTLED if settled else ContactRule.LEARN_TIMEOUT,
         )  # fmt: skip
 
     def _early_direct_seal(self, t: float, v: float) -> ContactEvent | None:
@@ -271,6 +287,7 @@ class ContactDetector:
             f"{cfg.direct_seal_kpa:.1f} kPa less {cfg.noise_k:g} x noise {noise:.2f} kPa for "
             f"{n} samples / {(t - onset) * 1e3:.1f} ms; open level not learned (onset reported "
             f"as the first sample below)",
+            ContactRule.PULL_DOWN,
         )  # fmt: skip
 
     def _open(self, t: float, v: float) -> ContactEvent | None:
@@ -300,6 +317,7 @@ class ContactDetector:
             f"vacuum {level:.2f} kPa is {base - level:.2f} kPa below the open level "
             f"{base:.2f} kPa (threshold {drop:.2f}) for {n} samples / {span * 1e3:.1f} ms; "
             f"onset ~{(t - onset) * 1e3:.1f} ms before the decision",
+            ContactRule.DROP,
         )  # fmt: skip
 
     def _sealed(self, t: float, v: float) -> ContactEvent | None:
@@ -324,9 +342,11 @@ class ContactDetector:
         base = self._baseline
         if base is not None and level - base >= -cfg.lost_drop_kpa:
             why = f"back within {cfg.lost_drop_kpa:.2f} kPa of the open level {base:.2f} kPa"
+            rule = ContactRule.BACK_OPEN
             self._state = ContactState.OPEN
         else:
             why = f"risen {level - ref:.2f} kPa above the sealed level (threshold {rise_thr:.2f})"
+            rule = ContactRule.RISE
             # Not (yet) at the known open level: learn where the line settles now. Staying open
             # on the old baseline could call a seal on the way up, or never re-arm if the open
             # level has moved.
@@ -338,6 +358,7 @@ class ContactDetector:
             ContactEventKind.LOST, t, onset, base, level, level - ref, n,
             f"vacuum {level:.2f} kPa, sealed level was {ref:.2f} kPa: {why}, for {n} samples / "
             f"{span * 1e3:.1f} ms; onset ~{(t - onset) * 1e3:.1f} ms before the decision",
+            rule,
         )  # fmt: skip
 
     def _enter_sealed(self, level: float) -> None:
