@@ -14,7 +14,7 @@ endif
 
 CORE_SRC := src/core/crc16.c src/core/frame.c src/core/bignum.c src/core/number_parse.c \
 	src/core/number_print.c src/core/err_text.c src/core/requests.c src/core/board.c \
-	src/core/control.c src/core/tx_share.c
+	src/core/control.c src/core/tx_share.c src/core/contact.c
 AVR_SRC := src/avr/main.c src/avr/clock.c src/avr/sensors.c src/avr/uart.c src/avr/outputs.c
 HEADERS := $(wildcard include/*.h src/core/*.h src/avr/*.h)
 INCLUDES := -Iinclude -Isrc/core -Isrc/avr
@@ -33,7 +33,7 @@ SIMAVR_LIBS := -lsimavr -lelf -lpthread -lm
 ELF_valves := $(BUILD)/octoboard.elf
 ELF_proportional := $(BUILD)/octoboard-proportional.elf
 
-.PHONY: all firmware emulator host flash size clean
+.PHONY: all firmware emulator host flash size clean contact-bench
 all: firmware emulator host
 
 firmware: $(ELF_valves) $(ELF_proportional) $(BUILD)/octoboard.hex $(BUILD)/octoboard-proportional.hex size
@@ -60,15 +60,33 @@ $(BUILD)/octoboard-emu: $(HARNESS_SRC) harness/wire.h include/pins.h | $(BUILD)
 
 host: $(BUILD)/libocto_core.so $(BUILD)/libocto_core_vac.so $(BUILD)/test_core
 
-$(BUILD)/libocto_core.so: test/host_api.c $(CORE_SRC) $(HEADERS) | $(BUILD)
-	gcc $(HOST_CFLAGS) -shared test/host_api.c $(CORE_SRC) -o $@ -lm
+HOST_API := test/host_api.c test/host_contact.c
+
+$(BUILD)/libocto_core.so: $(HOST_API) $(CORE_SRC) $(HEADERS) | $(BUILD)
+	gcc $(HOST_CFLAGS) -shared $(HOST_API) $(CORE_SRC) -o $@ -lm
 
 # A vacuum-only board (the vacuum generator's half of a split rig), for the host tests.
-$(BUILD)/libocto_core_vac.so: test/host_api.c $(CORE_SRC) $(HEADERS) | $(BUILD)
-	gcc $(HOST_CFLAGS) -DBOARD_HAS_INFLATION=0 -shared test/host_api.c $(CORE_SRC) -o $@ -lm
+$(BUILD)/libocto_core_vac.so: $(HOST_API) $(CORE_SRC) $(HEADERS) | $(BUILD)
+	gcc $(HOST_CFLAGS) -DBOARD_HAS_INFLATION=0 -shared $(HOST_API) $(CORE_SRC) -o $@ -lm
 
 $(BUILD)/test_core: test/test_core.c $(CORE_SRC) $(HEADERS) | $(BUILD)
 	gcc $(HOST_CFLAGS) test/test_core.c $(CORE_SRC) -o $@ -lm
+
+# The contact detector alone on the emulated MCU, for bench/contact_firmware.py (which writes
+# build/contact_stream.h, a table case's stream): with and without the detector, and the
+# harness that counts each sample's cycles.
+CONTACT_BENCH_SRC := bench/contact_bench.c src/core/contact.c
+
+contact-bench: $(BUILD)/contact_bench.elf $(BUILD)/contact_bench_bare.elf $(BUILD)/contact-bench-emu
+
+$(BUILD)/contact_bench.elf: $(CONTACT_BENCH_SRC) src/core/contact.h $(BUILD)/contact_stream.h
+	$(AVR_CC) $(AVR_CFLAGS) -I$(BUILD) $(CONTACT_BENCH_SRC) $(AVR_LDFLAGS) -o $@
+
+$(BUILD)/contact_bench_bare.elf: $(CONTACT_BENCH_SRC) src/core/contact.h $(BUILD)/contact_stream.h
+	$(AVR_CC) $(AVR_CFLAGS) -DBENCH_NO_DETECTOR -I$(BUILD) $(CONTACT_BENCH_SRC) $(AVR_LDFLAGS) -o $@
+
+$(BUILD)/contact-bench-emu: bench/contact_bench_emu.c | $(BUILD)
+	gcc $(SIMAVR_CFLAGS) $< -o $@ $(SIMAVR_LIBS)
 
 # The Mega 2560's stk500v2 bootloader: avrdude -c wiring, 115200 baud, no chip erase (-D).
 flash: $(BUILD)/octoboard$(if $(filter proportional,$(OUTPUT)),-proportional).hex

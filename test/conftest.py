@@ -92,6 +92,7 @@ FIRMWARE_BUILDS = {
 FIRMWARE_MODULES = {
     "test_firmware_core": "host",
     "test_firmware_safety": "host",
+    "test_contact_c": "host",
     "test_firmware_board": "all",
     "test_driver_on_firmware": "all",
 }
@@ -156,18 +157,25 @@ def pytest_pycollect_makemodule(module_path, parent):
     return module
 
 
+# A test parametrized over boards or ports names what its firmware half needs by the value.
+FIRMWARE_PARAMS = {"firmware": "all", "firmware_core": "host"}
+
+
 def _skip_firmware_params(items: list[pytest.Item]) -> None:
-    """Tests parametrized over both boards (test_board_conformance): the firmware half skips
-    when the emulator cannot be built, the simulated board's half runs."""
+    """Tests parametrized over both boards (test_board_conformance: "firmware") or both ports of
+    the contact detector (test_contact_table: "firmware_core"): the firmware half skips when its
+    build cannot be made, the Python half runs."""
     from octogripper_ros.emulated.paths import firmware_dir
 
-    outputs = FIRMWARE_BUILDS["all"]
-    if firmware_required() or all((firmware_dir() / "build" / n).exists() for n in outputs):
+    if firmware_required():
         return
-    reason = _firmware_missing.get("all") or (
-        f"firmware tests skipped: they need {FIRMWARE_DEBS} and `make firmware-emulator`"
-    )
-    for item in items:
-        callspec = getattr(item, "callspec", None)
-        if callspec is not None and "firmware" in callspec.params.values():
-            item.add_marker(pytest.mark.skip(reason=reason))
+    for value, target in FIRMWARE_PARAMS.items():
+        if all((firmware_dir() / "build" / n).exists() for n in FIRMWARE_BUILDS[target]):
+            continue
+        reason = _firmware_missing.get(target) or (
+            f"firmware tests skipped: they need {FIRMWARE_DEBS} and `make firmware-emulator`"
+        )
+        for item in items:
+            callspec = getattr(item, "callspec", None)
+            if callspec is not None and value in callspec.params.values():
+                item.add_marker(pytest.mark.skip(reason=reason))

@@ -3,9 +3,9 @@ detector made of one, and the checks, for every port of the detector alike.
 
 A case's stream is built here once, as ms-stamped samples and detector starts and stops (the
 board's clock is whole milliseconds), and every port consumes the same stream: task/contact.py
-(`python`) and the firmware's firmware/src/core/contact.c through the host build (`c`). What
-a port decided is an `Outcome`; `check_expected` holds it to the table and `check_agree` holds
-two ports to each other within the case's `agree` tolerance.
+(`python`) and the firmware's firmware/src/core/contact.c through the host build
+(`firmware_core`). What a port decided is an `Outcome`; `check_expected` holds it to the table
+and `check_agree` holds two ports to each other within the case's `agree` tolerance.
 """
 
 from __future__ import annotations
@@ -129,9 +129,12 @@ def _part(part: Mapping[str, Any], where: str) -> tuple[list[tuple[int, int, flo
     marks = {name: t for _, name, t, _, _ in steps}
     if len(marks) != len(steps):
         raise ValueError(f"{where}: two steps share a name; give one a `name:`")
-    if "samples" in part:
-        t_ms = np.array([_ms(t) for t, _ in part["samples"]], dtype=np.int64)
-        kpa = np.array([float(v) for _, v in part["samples"]])
+    if "samples" in part:  # explicit: [t_s, kpa], or [t_s, start|stop] for an op in place
+        listed = [(_ms(t), v) for t, v in part["samples"]]
+        if "steps" not in part:
+            return [_listed_op(t, v, where) for t, v in listed], marks
+        t_ms = np.array([t for t, _ in listed], dtype=np.int64)
+        kpa = np.array([float(v) for _, v in listed])
     else:
         rate = float(part.get("rate_hz", 1000.0))
         if 1000.0 % rate:
@@ -174,6 +177,14 @@ def _part(part: Mapping[str, Any], where: str) -> tuple[list[tuple[int, int, flo
         ops += [(SAMPLE, ti + int(d), vi) for r in hit for d in r.get("after_dt_ms", [])]
     ops += [(action, ms, 0.0) for ms, action in actions]
     return ops, marks
+
+
+def _listed_op(t_ms: int, value: Any, where: str) -> tuple[int, int, float]:
+    if value in ("start", "stop"):
+        return (START if value == "start" else STOP, t_ms, 0.0)
+    if isinstance(value, str):
+        raise ValueError(f"{where}: {value!r} is neither a level nor start/stop")
+    return (SAMPLE, t_ms, float(value))
 
 
 def build_stream(parts: Sequence[Mapping[str, Any]], where: str) -> Stream:

@@ -33,7 +33,7 @@ from enum import StrEnum
 from typing import Any
 
 from octogripper_ros.task.contact_config import ContactConfig
-from octogripper_ros.task.contact_evidence import EvidenceRun, FitWindow
+from octogripper_ros.task.contact_evidence import EvidenceRun, FitWindow, at_least, longer_than
 
 __all__ = [
     "ContactConfig",
@@ -106,7 +106,7 @@ class DetectorStats:
 class ContactDetector:
     """Feed `update(t, kpa)` with every vacuum sample between `start(t)` and `stop()`."""
 
-    _HISTORY = 256  # recent samples kept for the onset estimate
+    HISTORY = 256  # recent samples kept for the onset estimate (contact.h: CONTACT_HISTORY)
 
     # Set by _reset() (and start()): the detector's whole state between start() and stop().
     _state: ContactState
@@ -185,7 +185,7 @@ class ContactDetector:
         if (self._last_t is not None and t <= self._last_t) or t < self._t_start:
             self.stats.rejected_time += 1  # stale, repeated or out-of-order timestamp
             return None
-        if self._last_t is not None and t - self._last_t > cfg.max_gap_s:
+        if self._last_t is not None and longer_than(t - self._last_t, cfg.max_gap_s):
             self._run.clear()  # evidence across a hole in the data is no evidence
         self._last_t = t
         self.stats.accepted += 1
@@ -207,7 +207,7 @@ class ContactDetector:
         self._window = None
         self._closed = deque(maxlen=3)  # last closed learning windows
         self._run = EvidenceRun()  # samples currently meeting the condition
-        self._history = deque(maxlen=self._HISTORY)
+        self._history = deque(maxlen=self.HISTORY)
 
     def _learn(self, t: float, v: float) -> ContactEvent | None:
         cfg = self.config
@@ -219,7 +219,7 @@ class ContactDetector:
             self._window = FitWindow(t)
         w = self._window
         w.add(t, v)
-        if w.t_last - w.t0 < cfg.settle_window_s or w.n < 3:
+        if not at_least(w.t_last - w.t0, cfg.settle_window_s) or w.n < 3:
             return None
         self._window = None
         self._closed.append(w)
@@ -233,8 +233,10 @@ class ContactDetector:
         # can end where it began: each step must be flat too, within the same noise margin.
         step = max(abs(_slope(first, middle)), abs(_slope(middle, w)))
         steady = step <= 2 * cfg.settle_slope_kpa_s
-        settled = abs(slope) <= cfg.settle_slope_kpa_s and steady and elapsed >= cfg.min_learn_s
-        timed_out = elapsed >= cfg.learn_timeout_s
+        settled = (
+            abs(slope) <= cfg.settle_slope_kpa_s and steady and at_least(elapsed, cfg.min_learn_s)
+        )
+        timed_out = at_least(elapsed, cfg.learn_timeout_s)
         if not (settled or timed_out):
             return None
         noise = math.sqrt(sum(x.residual_sigma() ** 2 for x in self._closed) / 3)

@@ -4,6 +4,21 @@ from __future__ import annotations
 
 import math
 
+# Spans of time are compared to the microsecond: a board stamps its samples in whole ms, a host
+# in float seconds, where k/1000 - (k-1)/1000 often rounds just below 0.001. Both then make the
+# same decision at a limit (firmware/src/core/contact.c compares whole ms the same way).
+TIME_SLACK_S = 1e-6
+
+
+def at_least(span_s: float, limit_s: float) -> bool:
+    """`span_s` has reached `limit_s`, to the microsecond."""
+    return span_s >= limit_s - TIME_SLACK_S
+
+
+def longer_than(span_s: float, limit_s: float) -> bool:
+    """`span_s` exceeds `limit_s` by more than a microsecond."""
+    return span_s > limit_s + TIME_SLACK_S
+
 
 class FitWindow:
     """Running sums for a straight-line fit of level against time; O(1) per sample."""
@@ -62,8 +77,7 @@ class EvidenceRun:
             self._samples.clear()
             return False
         self._samples.append((t, v))
-        # Slack of 1 us: at 1 kHz, k/1000 - (k-1)/1000 often rounds just below 0.001.
-        return len(self._samples) >= samples and t - self._samples[0][0] >= span_s - 1e-6
+        return len(self._samples) >= samples and at_least(t - self._samples[0][0], span_s)
 
     @property
     def count(self) -> int:

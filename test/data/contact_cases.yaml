@@ -7,7 +7,8 @@
 #   config           ContactConfig fields that differ from the defaults
 #   stream           one part, or a list of parts played one after the other. A part is either
 #                    generated or an explicit `samples: [[t_s, kpa], ...]` list (`.nan`, `.inf`
-#                    allowed). Generated: `rate_hz` (1000; it divides the board's 1 ms), samples
+#                    allowed; `[t_s, start]` / `[t_s, stop]` in a list without `steps` start and
+#                    stop the detector right there, whatever the times around). Generated: `rate_hz` (1000; it divides the board's 1 ms), samples
 #                    from `t0_s` (0) to `end_s`, the line's level from `start_kpa` (0) moved by
 #                    `steps`, plus `offset_kpa` (0), Gaussian `noise_kpa` (0.3) drawn with `seed`
 #                    (0), `drift_kpa_s` (0) from the first vacuum_on, no samples in `holes_s`
@@ -50,6 +51,23 @@ cases:
            baseline_kpa: [-61.0, -59.0], delta_kpa: [-20.0, -4.0], samples: [2, 20]}
       state: sealed
 
+  - name: the_onset_is_where_the_fall_passed_a_quarter_of_the_threshold
+    why: >-
+      a slow touch (tau 50 ms) on a quiet line: the onset is the first sample 0.625 kPa (a quarter
+      of the 2.5 kPa seal drop, above 3 sigma) below the open level, the decision the second
+      sample 2.5 kPa below
+    stream:
+      end_s: 5.0
+      noise_kpa: 0.05
+      seed: 14
+      steps:
+        - {vacuum_on: 0.5}
+        - {touch: 4.0, tau_s: 0.05}
+    expect:
+      events:
+        - {kind: ready, rule: settled}
+        - {kind: sealed, rule: drop, after: touch, within_ms: [7, 9], onset_ms: [2, 2]}
+
   - name: one_period_debounce_decides_on_the_second_sample
     why: >-
       2 samples over 1 ms at 1 kHz is met by the second sample below, whatever the float
@@ -82,6 +100,40 @@ cases:
       events:
         - {kind: ready, rule: settled}
         - {kind: sealed, rule: drop, after: touch, within_ms: [320, 320], samples: 3}
+
+  - name: a_gap_of_max_gap_s_is_no_hole
+    why: >-
+      the gap rule at its limit, either side, to the millisecond (times are compared to the
+      microsecond, so float seconds and whole ms agree): 250 ms between two samples keeps the
+      run, 251 ms restarts it
+    config: {seal_debounce_samples: 3, seal_debounce_s: 0.002}
+    stream:
+      end_s: 5.0
+      noise_kpa: 0.1
+      holes_s: [[4.002, 4.251]]
+      steps:
+        - {vacuum_on: 2.0}
+        - {touch: 4.0, tau_s: 0}
+    expect:
+      events:
+        - {kind: ready, rule: settled}
+        - {kind: sealed, rule: drop, after: touch, within_ms: [251, 251], samples: 3}
+
+  - name: a_gap_1_ms_over_max_gap_s_is_a_hole
+    why: >-
+      the other side of the limit: 251 ms between two samples, and the run starts over
+    config: {seal_debounce_samples: 3, seal_debounce_s: 0.002}
+    stream:
+      end_s: 5.0
+      noise_kpa: 0.1
+      holes_s: [[4.002, 4.252]]
+      steps:
+        - {vacuum_on: 2.0}
+        - {touch: 4.0, tau_s: 0}
+    expect:
+      events:
+        - {kind: ready, rule: settled}
+        - {kind: sealed, rule: drop, after: touch, within_ms: [254, 254], samples: 3}
 
   # ---- false alarms -----------------------------------------------------------------------------
   - name: no_false_seal_on_noise
@@ -167,6 +219,23 @@ cases:
         - {kind: ready}
         - {kind: sealed, rule: drop, after: deep, within_ms: [1, 20]}
       state: sealed
+
+  - name: rate_changes_are_followed_by_the_baseline
+    why: >-
+      the drift tracking takes each sample's own interval: after a 0.5 s hole in the data, in
+      which the open level moved 1.5 kPa, the baseline moves 40 % of the way at once
+    stream:
+      end_s: 3.05
+      noise_kpa: 0.05
+      holes_s: [[2.5, 3.0]]
+      steps:
+        - {vacuum_on: 0.0}
+        - {level: 2.7, to_kpa: -61.5, tau_s: 0}
+    expect:
+      events:
+        - {kind: ready, rule: settled}
+      state: open
+      baseline_kpa: [-60.8, -60.4]
 
   # ---- lost -------------------------------------------------------------------------------------
   - name: slip_is_lost_and_the_open_level_relearned
@@ -261,20 +330,43 @@ cases:
 
   - name: partial_rise_is_not_lost
     why: >-
-      a rise of 3 kPa, half the lost threshold, for 5 s keeps the seal
+      a rise of 4 kPa, short of the lost threshold (6) but over half of it, for 5 s keeps the
+      seal, and the sealed level is not tracked up toward it (it would soon call a rise lost)
     stream:
       end_s: 10.0
       seed: 24
       steps:
-        - {vacuum_on: 2.0}
-        - {touch: 4.0}
-        - {level: 5.0, to_kpa: -77.0, tau_s: 0, name: partial}
+        - {vacuum_on: 1.0}
+        - {touch: 3.0}
+        - {level: 5.0, to_kpa: -76.0, tau_s: 0, name: partial}
     expect:
       events:
         - {kind: ready}
         - {kind: sealed}
       state: sealed
-      sealed_level_kpa: [-81.0, -76.0]
+      sealed_level_kpa: [-80.5, -79.5]
+
+  - name: caught_again_straight_after_a_slip
+    why: >-
+      the object slips off and is caught again 20 ms later: after the rise lost the detector
+      learns afresh, and a direct seal needs a closed window of the new learning for its noise
+      (the first holds the catch itself, too scattered: the second, 200 ms after the lost)
+    stream:
+      end_s: 6.0
+      seed: 15
+      steps:
+        - {vacuum_on: 2.0}
+        - {touch: 4.0}
+        - {slip: 5.0, tau_s: 0.002}
+        - {touch: 5.02, tau_s: 0.002, name: caught}
+    expect:
+      events:
+        - {kind: ready}
+        - {kind: sealed}
+        - {kind: lost, rule: rise, after: slip, within_ms: [1, 15]}
+        - {kind: sealed, rule: pull_down, after: caught, within_ms: [150, 230],
+           baseline_kpa: null}
+      state: sealed
 
   - name: vent_stops_the_detector
     why: >-
@@ -338,9 +430,9 @@ cases:
 
   - name: direct_seal_on_a_noisy_line_waits_for_the_settled_level
     why: >-
-      on a 2 kPa line the fall is not clearly below; decided once the level settles
-    stream: {<<: *direct, offset_kpa: 0.0, noise_kpa: 2.0,
-             steps: [{vacuum_on: 1.0, to_kpa: -74.0}]}
+      on a 2 kPa line the shallowest sealed level (-72 + 1) is not clearly below the direct-seal
+      level less 4 sigma while it falls; decided once the level settles
+    stream: {<<: *direct, noise_kpa: 2.0}
     expect:
       events:
         - {kind: sealed, rule: vacuum_on, baseline_kpa: null}
@@ -365,6 +457,53 @@ cases:
         - {kind: ready, rule: settled, baseline_kpa: [-50.0, -47.0]}
       state: open
       baseline_kpa: [-49.5, -48.5]
+
+  - name: three_windows_are_needed_even_without_a_minimum_learning_time
+    why: >-
+      with min_learn_s 0 a line already at its open level is learned at the third closed window
+      (the slope is taken across three), not before
+    config: {min_learn_s: 0.0}
+    stream:
+      end_s: 1.0
+      seed: 16
+      steps:
+        - {start: 0.0}
+        - {level: 0.0, to_kpa: -60.0, tau_s: 0}
+    expect:
+      events:
+        - {kind: ready, rule: settled, within_ms: [302, 302], samples: 101}
+
+  - name: settled_wins_over_the_learn_timeout
+    why: >-
+      a window that closes both settled and at the learn timeout is reported settled (windows
+      close 101 ms apart at 1 kHz: the first at or after 1.111 s is at 1.211 s, the timeout)
+    config: {min_learn_s: 1.111, learn_timeout_s: 1.211}
+    stream:
+      end_s: 2.0
+      seed: 17
+      steps:
+        - {start: 0.0}
+        - {level: 0.0, to_kpa: -60.0, tau_s: 0}
+    expect:
+      events:
+        - {kind: ready, rule: settled, within_ms: [1211, 1211]}
+
+  - name: a_line_that_dipped_is_not_settled
+    why: >-
+      three windows that end where they began (-50, -51.2, -50 kPa) are flat across, but each
+      step is 12 kPa/s, over twice the settle slope: not settled until three flat windows
+    stream:
+      end_s: 1.0
+      noise_kpa: 0.05
+      seed: 18
+      steps:
+        - {start: 0.0}
+        - {level: 0.0, to_kpa: -50.0, tau_s: 0}
+        - {level: 0.101, to_kpa: -51.2, tau_s: 0, name: dip}
+        - {level: 0.202, to_kpa: -50.0, tau_s: 0, name: back}
+    expect:
+      events:
+        - {kind: ready, rule: settled, within_ms: [504, 504], baseline_kpa: [-50.1, -49.9]}
 
   - name: direct_seal_switched_off
     why: >-
@@ -446,6 +585,16 @@ cases:
       state: "off"
       baseline_kpa: null
       stats: {ignored_off: 2, accepted: 0}
+
+  - name: a_sample_from_before_the_start_is_refused
+    why: >-
+      the first sample after start(t) stamped before t is a stale one: refused and counted
+    stream:
+      samples: [[1.0, start], [0.5, -60.0], [1.0, -60.0], [1.001, -60.0], [1.001, -60.0]]
+    expect:
+      events: []
+      state: learning
+      stats: {rejected_time: 2, accepted: 2}
 
   - name: start_resets_after_the_clock_jumps_back
     why: >-
