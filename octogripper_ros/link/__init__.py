@@ -4,6 +4,7 @@ Layers, each a module named by its job (docs/PROTOCOL.md describes the wire):
 
     wire       frames, CRC-16, the stream decoder, typed Telemetry and Identity (no I/O)
     checks     what the engine judges without state of its own: telemetry order, identity
+    contact_report  the CON frame: a board's own contact decision, and its order (no I/O)
     events     the words the engine speaks: Request in; Write, Open, Close, ... Resolve out
     handshake  ID, VENT, LIM, CLR, RATE on every (re)connect, without I/O (the engine drives it)
     engine     LinkEngine: the host side of the protocol as a state machine without I/O
@@ -17,7 +18,8 @@ The names below are the package's public surface; the rest is internal to it.
 """
 
 from . import wire
-from .client import LinkClient, StateCallback, TelemetryCallback
+from .client import ContactCallback, LinkClient, StateCallback, TelemetryCallback
+from .contact_report import ContactReport
 from .engine import LinkEngine
 from .errors import (
     LinkDown,
@@ -30,6 +32,7 @@ from .errors import (
 )
 from .events import (
     Close,
+    ContactReceived,
     Event,
     Open,
     Request,
@@ -56,6 +59,9 @@ __all__ = [
     "LOCK_SUFFIX",
     "BoardLimits",
     "Close",
+    "ContactCallback",
+    "ContactReceived",
+    "ContactReport",
     "Event",
     "LinkClient",
     "LinkDown",

@@ -21,10 +21,12 @@ from errno import ENOENT
 from ..futures import then
 from . import wire as p
 from .checks import parse_cleared
+from .contact_report import ContactReport
 from .engine import LinkEngine
 from .errors import LinkDown, LinkError, describe_open_error
 from .events import (
     Close,
+    ContactReceived,
     Event,
     Open,
     Request,
@@ -38,6 +40,7 @@ from .status import LinkState, LinkStats
 from .transport import Transport, TransportError, present_ports
 
 TelemetryCallback = Callable[[p.Telemetry, float], None]
+ContactCallback = Callable[[ContactReport, float], None]
 StateCallback = Callable[[LinkState, str], None]
 Clock = Callable[[], float]
 MAX_SLEEP_S = 0.5  # the loop looks at its stop flag at least this often
@@ -53,11 +56,13 @@ class LinkClient:
         on_telemetry: TelemetryCallback | None = None,
         on_state: StateCallback | None = None,
         clock: Clock = time.monotonic,
+        on_contact: ContactCallback | None = None,
     ) -> None:
         self.transport = transport
         self.settings = settings
         self.on_telemetry = on_telemetry
         self.on_state = on_state
+        self.on_contact = on_contact  # a board's own contact decisions (feature CON)
         self.clock = clock
         self.engine = LinkEngine(transport.name, settings, limits, required_lines, clock())
         # From callers' threads to the I/O thread: requests, and limits for the engine to keep.
@@ -241,6 +246,9 @@ class LinkClient:
                 case TelemetryReceived(telemetry=tel, host_time=host_time):
                     if self.on_telemetry is not None:
                         self._call("telemetry", self.on_telemetry, tel, host_time)
+                case ContactReceived(report=report, host_time=host_time):
+                    if self.on_contact is not None:
+                        self._call("contact", self.on_contact, report, host_time)
                 case StateChanged(state=state, message=message):
                     if state is not LinkState.CONNECTED:
                         self._connected.clear()

@@ -27,9 +27,11 @@ from collections import deque
 
 from . import wire as p
 from .checks import TelemetryOrder, Verdict
+from .contact_report import FEATURE, ContactOrder, ContactReport
 from .errors import LinkDown, LinkError, NoAnswer, RequestRefused, Superseded
 from .events import (
     Close,
+    ContactReceived,
     Event,
     Open,
     Request,
@@ -75,6 +77,7 @@ class LinkEngine:
         self._last_sent: float  # set by every _send; read only once the link is up
         self._handshake = Handshake(port, settings, required_lines)
         self._telemetry = TelemetryOrder()
+        self._contact = ContactOrder()
 
     @property
     def identity(self) -> p.Identity | None:
@@ -94,6 +97,7 @@ class LinkEngine:
         self.generation += 1
         self.decoder.reset()
         self._telemetry.reset()
+        self._contact.reset()
         self._queue.append(self._handshake.start())
         self._set_state(LinkState.CONNECTING, f"identifying the board on {self.port}", events)
         self._pump(now, events)
@@ -180,6 +184,8 @@ class LinkEngine:
                 break  # the rest was read from a link now closed
             if frame.kind == p.Kind.TELEMETRY:
                 self._on_telemetry(frame, now, events)
+            elif frame.kind == p.Kind.CONTACT:
+                self._on_contact(frame, now, events)
             else:
                 self._on_answer(frame, now, events)
         self._pump(now, events)
@@ -342,3 +348,27 @@ class LinkEngine:
         # Readings before the handshake is done would let users act on a link not ready yet.
         if self.state is LinkState.CONNECTED:
             events.append(TelemetryReceived(tel, now))
+
+    def _on_contact(self, frame: p.Frame, now: float, events: list[Event]) -> None:
+        try:
+            report = ContactReport.from_frame(frame)
+        except p.ProtocolError:
+            self.decoder.stats.rejected_malformed += 1
+            return
+        identity = self._handshake.identity
+        # As telemetry: nothing acted on before the handshake is done, and only from a board
+        # that said it decides contact (a decision is a claim about the gripper's hold).
+        if (
+            self.state is not LinkState.CONNECTED
+            or identity is None
+            or (FEATURE not in identity.features)
+        ):
+            self.stats.contact_ignored += 1
+            return
+        lost = self._contact.judge(report)
+        if lost is None:
+            self.stats.contact_ignored += 1
+            return
+        self.stats.contact_lost += lost
+        self.stats.contact_frames += 1
+        events.append(ContactReceived(report, now))

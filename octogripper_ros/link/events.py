@@ -2,7 +2,8 @@
 
 A user's or the engine's own `Request` goes in; what the engine decides comes out as events for
 the shell (client.py) to carry out, in order: `Write(data)`, `Open()`, `Close(reason)`,
-`TelemetryReceived(telemetry, host_time)`, `StateChanged(state, message)` and `Resolve(future,
+`TelemetryReceived(telemetry, host_time)`, `ContactReceived(report, host_time)`,
+`StateChanged(state, message)` and `Resolve(future,
 answer, error)`. The engine never completes a Future itself: completing one runs its caller's
 callbacks, so the shell that carries out the events does it (`Resolve.apply()`), after the
 engine's call has returned and its state is consistent.
@@ -16,6 +17,7 @@ from dataclasses import dataclass, field
 from enum import StrEnum
 
 from . import wire as p
+from .contact_report import ContactReport
 from .errors import LinkError
 from .status import LinkState
 
@@ -76,6 +78,14 @@ class TelemetryReceived:
 
 
 @dataclass(frozen=True)
+class ContactReceived:
+    """A contact decision the board made (CON, section 15), once the link is connected."""
+
+    report: ContactReport
+    host_time: float
+
+
+@dataclass(frozen=True)
 class StateChanged:
     state: LinkState
     message: str
@@ -101,4 +111,4 @@ class Resolve:
             self.future.set_result(self.answer)
 
 
-Event = Write | Open | Close | TelemetryReceived | StateChanged | Resolve
+Event = Write | Open | Close | TelemetryReceived | ContactReceived | StateChanged | Resolve

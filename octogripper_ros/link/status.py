@@ -16,6 +16,10 @@ class LinkState(StrEnum):
 class LinkStats:
     telemetry_frames: int = 0
     telemetry_dropped: int = 0  # gaps in the board's telemetry sequence
+    contact_frames: int = 0  # the board's contact decisions passed on (CON, section 15)
+    contact_lost: int = 0  # gaps in the board's CON sequence
+    contact_ignored: int = 0  # CON before the handshake ended, from a board without the feature,
+    # or a repeat
     stale_frames: int = 0  # answers to no outstanding request, replayed telemetry
     timeouts: int = 0
     retries: int = 0

@@ -51,6 +51,7 @@ class Kind(StrEnum):
     OK = "OK"
     ERROR = "ERR"
     TELEMETRY = "TEL"
+    CONTACT = "CON"  # a contact decision of a board with the CON feature (section 15)
 
 
 class ErrorCode(StrEnum):
@@ -70,6 +71,7 @@ class Status(IntFlag):
     VACUUM_ON = 0x02
     VENTED = 0x04  # both lines commanded to zero
     WATCHDOG_ARMED = 0x08  # a valid host frame has been seen since start or the last trip
+    SEALED = 0x10  # the board's contact detector holds a seal (feature CON, section 15)
 
 
 class Fault(IntFlag):
@@ -298,30 +300,34 @@ class Telemetry:
 
 @dataclass(frozen=True)
 class Identity:
-    """The board's answer to ID: model, firmware version, protocol version and its lines."""
+    """The board's answer to ID: model, firmware version, protocol version, its lines and the
+    features it offers (a sixth field, absent on boards before them: section 8)."""
 
     model: str
     firmware: str
     protocol: str
     lines: frozenset[str]  # subset of {"INF", "VAC"}
+    features: frozenset[str] = frozenset()  # e.g. {"CON"}; a host ignores the ones it lacks
 
     def to_fields(self) -> tuple[str, ...]:
-        return (
-            Kind.IDENTIFY,
-            self.model,
-            self.firmware,
-            self.protocol,
-            "+".join(sorted(self.lines)),
-        )
+        fields = (Kind.IDENTIFY, self.model, self.firmware, self.protocol, _joined(self.lines))
+        return (*fields, _joined(self.features)) if self.features else fields
 
     @classmethod
     def from_fields(cls, fields: tuple[str, ...]) -> Identity:
-        if len(fields) != 5 or fields[0] != Kind.IDENTIFY:
-            raise ProtocolError("identify answer needs: ID, model, firmware, protocol, lines")
+        if len(fields) not in (5, 6) or fields[0] != Kind.IDENTIFY:
+            raise ProtocolError(
+                "identify answer needs: ID, model, firmware, protocol, lines[, features]"
+            )
         lines = frozenset(fields[4].split("+")) if fields[4] else frozenset()
         if not lines <= {"INF", "VAC"}:
             raise ProtocolError(f"unknown lines {fields[4]!r}")
-        return cls(fields[1], fields[2], fields[3], lines)
+        features = frozenset(fields[5].split("+")) - {""} if len(fields) == 6 else frozenset()
+        return cls(fields[1], fields[2], fields[3], lines, features)
+
+
+def _joined(names: frozenset[str]) -> str:
+    return "+".join(sorted(names))
 
 
 def next_seq(seq: int) -> int:

@@ -1,0 +1,95 @@
+"""The board's contact decisions on the wire: the CON frame (docs/PROTOCOL.md section 15).
+
+A board that names the feature `CON` in its ID runs the contact detector itself and sends one
+CON frame per decision, on a counter of its own; `ContactOrder` follows one connection's
+counter as `checks.TelemetryOrder` follows TEL's. No I/O.
+"""
+
+from __future__ import annotations
+
+from dataclasses import dataclass
+
+from . import wire as p
+
+FEATURE = "CON"  # the ID feature of a board that sends CON frames
+DECISIONS = ("READY", "SEALED", "LOST")  # task/contact.py's ContactEventKind, upper-case
+RULES = (  # its ContactRule, upper-case
+    "SETTLED", "LEARN_TIMEOUT", "DROP", "PULL_DOWN", "VACUUM_ON", "BACK_OPEN", "RISE",
+)  # fmt: skip
+
+
+def _count(text: str, what: str) -> int:
+    if not text.isdigit() or len(text) > 10:
+        raise p.ProtocolError(f"{what} {text!r} is not a non-negative integer")
+    return int(text)
+
+
+@dataclass(frozen=True)
+class ContactReport:
+    """One decision of the board's detector, stamped with the board's clock."""
+
+    seq: int
+    board_time_ms: int
+    decision: str  # one of DECISIONS
+    rule: str  # one of RULES
+    onset_ms: int
+    baseline_kpa: float | None  # None: no open level was learned (sealed at vacuum-on)
+    level_kpa: float
+    delta_kpa: float
+    samples: int
+
+    def to_frame(self) -> p.Frame:
+        return p.Frame(
+            self.seq,
+            p.Kind.CONTACT,
+            (
+                str(self.board_time_ms), self.decision, self.rule, str(self.onset_ms),
+                "" if self.baseline_kpa is None else p.format_kpa(self.baseline_kpa),
+                p.format_kpa(self.level_kpa), p.format_kpa(self.delta_kpa), str(self.samples),
+            ),
+        )  # fmt: skip
+
+    @classmethod
+    def from_frame(cls, frame: p.Frame) -> ContactReport:
+        if frame.kind != p.Kind.CONTACT or len(frame.fields) != 8:
+            raise p.ProtocolError(
+                "contact needs 8 fields: time, decision, rule, onset, baseline, level, delta, "
+                "samples"
+            )
+        time_text, decision, rule, onset_text, base, level, delta, samples = frame.fields
+        if decision not in DECISIONS:
+            raise p.ProtocolError(f"contact decision {decision!r} is none of {DECISIONS}")
+        if rule not in RULES:
+            raise p.ProtocolError(f"contact rule {rule!r} is none of {RULES}")
+        return cls(
+            frame.seq,
+            _count(time_text, "board time"),
+            decision,
+            rule,
+            _count(onset_text, "onset time"),
+            p.parse_optional_kpa(base, "baseline"),
+            p.parse_number(level, "level"),
+            p.parse_number(delta, "delta"),
+            _count(samples, "samples"),
+        )
+
+
+class ContactOrder:
+    """One connection's CON counter: a fresh report (with how many were lost before it), or a
+    repeat or an older one (None)."""
+
+    def __init__(self) -> None:
+        self.reset()
+
+    def reset(self) -> None:
+        self._last_seq: int | None = None
+
+    def judge(self, report: ContactReport) -> int | None:
+        lost = 0
+        if self._last_seq is not None:
+            gap = p.seq_distance(report.seq, self._last_seq)
+            if gap == 0 or gap > p.SEQ_MODULO // 2:
+                return None
+            lost = gap - 1
+        self._last_seq = report.seq
+        return lost
