@@ -14,7 +14,7 @@ endif
 
 CORE_SRC := src/core/crc16.c src/core/frame.c src/core/bignum.c src/core/number_parse.c \
 	src/core/number_print.c src/core/err_text.c src/core/requests.c src/core/board.c \
-	src/core/control.c src/core/tx_share.c src/core/contact.c
+	src/core/control.c src/core/tx_share.c src/core/contact.c src/core/board_contact.c
 AVR_SRC := src/avr/main.c src/avr/clock.c src/avr/sensors.c src/avr/uart.c src/avr/outputs.c
 HEADERS := $(wildcard include/*.h src/core/*.h src/avr/*.h)
 INCLUDES := -Iinclude -Isrc/core -Isrc/avr

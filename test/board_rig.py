@@ -35,14 +35,15 @@ class BootedSimBoard:
     """A SimBoard whose board time counts from its own boot; `reboot` starts a fresh one (and
     a fresh rig: the simulated board cannot keep its pneumatics over a restart)."""
 
-    def __init__(self) -> None:
+    def __init__(self, scene: str = SCENE) -> None:
         self._lock = threading.Lock()
+        self.scene = scene
         self.reboot()
 
     def reboot(self) -> None:
         world = SimWorld(
             gripper_params(GRIPPER),
-            load_scene(SCENE),
+            load_scene(self.scene),
             inflation_sensor=SensorParams(noise_kpa=NOISE_KPA, seed=1),
             vacuum_sensor=SensorParams(noise_kpa=NOISE_KPA, seed=2),
         )
@@ -80,8 +81,8 @@ class BoardUnderTest:
 class SimUnderTest(BoardUnderTest):
     name = "sim"
 
-    def __init__(self) -> None:
-        self.board = BootedSimBoard()
+    def __init__(self, scene: str = SCENE) -> None:
+        self.board = BootedSimBoard(scene)
         self.runner = PtyBoardRunner(self.board).start()  # type: ignore[arg-type]
         self.link_path = str(self.runner.link_path)
 
@@ -98,9 +99,9 @@ class SimUnderTest(BoardUnderTest):
 class FirmwareUnderTest(BoardUnderTest):
     name = "firmware"
 
-    def __init__(self, output: str = "valves") -> None:
+    def __init__(self, output: str = "valves", scene: str = SCENE) -> None:
         self.board = EmulatedBoard(
-            scene=SCENE, gripper=GRIPPER, noise_kpa=NOISE_KPA, seed=1, output=output
+            scene=scene, gripper=GRIPPER, noise_kpa=NOISE_KPA, seed=1, output=output
         ).start()
         self.link_path = str(self.board.link_path)
 

@@ -59,6 +59,7 @@ def pytest_report_header() -> str:
 # domain: a node it starts (test_bad_config's) never meets the ROS tests' nodes.
 REAL_TIME_BOARD_MODULES = {
     "test_board_conformance",
+    "test_board_contact_wire",
     "test_firmware_board",
     "test_driver_on_firmware",
     "test_device",

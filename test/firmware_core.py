@@ -49,6 +49,8 @@ def library(name: str = "libocto_core.so") -> ctypes.CDLL:
         ctypes.c_size_t,
     ]
     lib.octo_board_telemetry.restype = ctypes.c_size_t
+    lib.octo_board_contact.argtypes = [ctypes.c_void_p, ctypes.c_char_p, ctypes.c_size_t]
+    lib.octo_board_contact.restype = ctypes.c_size_t
     lib.octo_board_sensor_fault.argtypes = [ctypes.c_void_p]
     lib.octo_board_target.argtypes = [ctypes.c_void_p]
     for name in ("octo_board_faults", "octo_board_status"):
@@ -112,6 +114,12 @@ class CBoard:
         out = ctypes.create_string_buffer(OUT_CAP)
         n = self.lib.octo_board_telemetry(self.handle, now_ms, out, OUT_CAP)
         return [p.Telemetry.from_frame(f) for f in p.FrameDecoder().feed(out.raw[:n])]
+
+    def contact(self) -> list[p.Frame]:
+        """The CON frames waiting (PROTOCOL.md section 15), as the firmware's loop sends them."""
+        out = ctypes.create_string_buffer(OUT_CAP)
+        n = self.lib.octo_board_contact(self.handle, out, OUT_CAP)
+        return p.FrameDecoder().feed(out.raw[:n])
 
     def sensor_fault(self) -> None:
         """From now on the inflation sensor reads outside its range."""

@@ -29,6 +29,12 @@ LAYER_OF = {
     f"{PKG}.driver_report": "driver",
     f"{PKG}.driver_settings": "driver",
     f"{PKG}.task": "task",
+    # The contact detector is a layer of its own under task/ and sim/: the simulated board
+    # runs it as the firmware runs its port (PROTOCOL.md section 15).
+    f"{PKG}.task.contact": "detector",
+    f"{PKG}.task.contact_config": "detector",
+    f"{PKG}.task.contact_evidence": "detector",
+    f"{PKG}.task.params": "detector",
     f"{PKG}.sim": "sim",
     f"{PKG}.emulated": "emulated",
     f"{PKG}.nodes": "nodes",
@@ -41,11 +47,12 @@ MAY_IMPORT = {
     "link": {"base", "link"},
     "model": {"base", "model"},
     "driver": {"base", "link", "driver"},
-    "task": {"base", "link", "model", "task", f"{PKG}.driver_report"},  # the driver's report
-    "sim": {"base", "link", "model", "sim"},
-    "emulated": {"base", "link", "model", "sim", "emulated"},
-    "nodes": {"base", "link", "model", "driver", "task", "nodes"},
-    "edge": {"base", "link", "model", "driver", "task", "nodes", "sim", "emulated"},
+    "detector": {"base", "detector"},
+    "task": {"base", "link", "model", "detector", "task", f"{PKG}.driver_report"},
+    "sim": {"base", "link", "model", "detector", "sim"},
+    "emulated": {"base", "link", "model", "detector", "sim", "emulated"},
+    "nodes": {"base", "link", "model", "driver", "detector", "task", "nodes"},
+    "edge": {"base", "link", "model", "driver", "detector", "task", "nodes", "sim", "emulated"},
 }
 # The link's face: outside link/, nothing else of it is imported (engine, client, events, ...).
 LINK_FACE = {f"{PKG}.link", f"{PKG}.link.wire", f"{PKG}.link.ports"}

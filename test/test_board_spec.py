@@ -12,6 +12,7 @@ import pytest
 
 from octogripper_ros.emulated.paths import firmware_dir
 from octogripper_ros.link import wire as p
+from octogripper_ros.link.contact_report import DECISIONS, FEATURE, RULES
 from octogripper_ros.sim import board_spec as spec
 from octogripper_ros.sim import float32
 
@@ -32,12 +33,14 @@ BOARD_H = {
     "MAX_TELEMETRY_HZ": spec.MAX_TELEMETRY_HZ,
     "FIRMWARE_VERSION": spec.FIRMWARE_VERSION,
     "PROTOCOL_VERSION": p.PROTOCOL_VERSION,
+    "CONTACT_FEATURE": FEATURE,
 }
 C_ONLY = {  # build switches and names that are the firmware's own
     "OCTO_BOARD_H",
     "BOARD_HAS_INFLATION",
     "BOARD_HAS_VACUUM",
     "BOARD_MODEL",
+    "CONTACT_QUEUE",  # decisions waiting for TX room: the simulated board has no TX ring
 }
 
 
@@ -78,7 +81,7 @@ def test_status_and_fault_bits_are_protocol_py_s(prefix: str, flags: type[IntFla
 def test_the_requests_and_their_fields_are_the_simulated_board_s() -> None:
     table = re.findall(r'\{"([A-Z]+)", (\d+), \w+\}', source("requests.c"))
     assert {kind: int(n) for kind, n in table} == dict(spec.REQUEST_FIELDS)
-    answers = {p.Kind.OK, p.Kind.ERROR, p.Kind.TELEMETRY}
+    answers = {p.Kind.OK, p.Kind.ERROR, p.Kind.TELEMETRY, p.Kind.CONTACT}  # board -> host
     assert set(spec.REQUEST_FIELDS) == {str(k) for k in p.Kind} - answers
 
 
@@ -108,3 +111,11 @@ def test_the_core_files_these_tests_read_are_the_ones_built() -> None:
     for name in ("requests.c", "err_text.c", "board.c"):
         assert f"src/core/{name}" in makefile
     assert all((CORE / f).exists() for f in ("board.h", "frame.h", "number.h", "tx_share.h"))
+
+
+def test_the_contact_frames_words_are_the_links() -> None:
+    text = source("board_contact.c")
+    for name, words in (("DECISION_WORDS", DECISIONS), ("RULE_WORDS", RULES)):
+        table = re.search(name + r"\[\] = \{([^}]*)\}", text)
+        assert table is not None, name
+        assert tuple(re.findall(r'"([A-Z_]+)"', table.group(1))) == words

@@ -109,6 +109,21 @@ void octo_board_control(void *hp, uint32_t now_ms, float inflation_kpa, float va
     h->measured.inflation_kpa = inflation_kpa;
     h->measured.vacuum_kpa = vacuum_kpa;
     board_control(&h->board, now_ms, &h->measured);
+    board_contact(&h->board, now_ms, &h->measured); /* as main.c's control cycle */
+}
+
+/* The CON frames waiting, oldest first, as the firmware's loop would send them. */
+size_t octo_board_contact(void *hp, char *out, size_t cap)
+{
+    host_board_t *h = hp;
+    size_t at = 0;
+    char frame[FRAME_MAX_LEN + 8];
+    while (board_contact_frame(&h->board, frame, sizeof(frame))) {
+        at = append(out, at, cap, frame);
+        board_contact_sent(&h->board);
+    }
+    out[at] = '\0';
+    return at;
 }
 
 /* The TEL frames due up to now_ms, as the firmware's loop would send them. */

@@ -19,6 +19,7 @@ The names below are the package's public surface; the rest is internal to it.
 
 from . import wire
 from .client import ContactCallback, LinkClient, StateCallback, TelemetryCallback
+from .contact_report import FEATURE as CONTACT_FEATURE
 from .contact_report import ContactReport
 from .engine import LinkEngine
 from .errors import (
@@ -56,6 +57,7 @@ from .transport import (
 )
 
 __all__ = [
+    "CONTACT_FEATURE",
     "LOCK_SUFFIX",
     "BoardLimits",
     "Close",

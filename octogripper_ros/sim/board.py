@@ -17,6 +17,7 @@ from ..link import wire as p
 from ..safety import DwellMonitor, RampLimiter, SafetyEnvelope
 from . import board_spec as spec
 from . import float32
+from .board_contact import FEATURE, BoardContact
 from .board_spec import MAX_ERROR_TEXT
 from .float32 import format_g, format_tenths
 from .world import SimWorld
@@ -40,6 +41,9 @@ class BoardConfig:
     )
     watchdog_timeout_ms: float = spec.DEFAULT_WATCHDOG_MS
     publish_rate_hz: float = spec.DEFAULT_TELEMETRY_HZ  # TEL rate from boot, until RATE
+    # The board decides contact itself (feature CON, a vacuum line needed); False: a board from
+    # before the feature (an ID of five fields, no CON frames, no SEALED bit).
+    contact: bool = True
 
 
 @dataclass
@@ -79,12 +83,15 @@ class SimBoard:
         self._next_telemetry = 0.0
         self._outbox: list[tuple[float, bytes]] = []  # (release time, bytes)
         self._frames_out = 0
+        decides = self.config.contact and "VAC" in self.config.lines
+        self.contact = BoardContact() if decides else None  # its own contact detector
 
     # --- inputs -----------------------------------------------------------------------------
 
     def receive(self, data: bytes, now: float) -> None:
         if self.faults_injected.frozen:
             return
+        self._contact_to(now, before=True)  # the samples before the request, on the old setpoints
         self.world.advance_to(now)
         for frame in self.decoder.feed(data):
             self.last_host_frame = now
@@ -116,6 +123,7 @@ class SimBoard:
                     spec.FIRMWARE_VERSION,
                     p.PROTOCOL_VERSION,
                     self.config.lines,
+                    frozenset({FEATURE}) if self.contact else frozenset(),
                 )
                 return identity.to_fields()
             case p.Kind.HEARTBEAT:
@@ -246,6 +254,7 @@ class SimBoard:
     def tick(self, now: float) -> bytes:
         """Run the firmware's periodic work up to now; return the bytes due on the wire."""
         if not self.faults_injected.frozen:
+            self._contact_to(now)
             self._control(now)
             if self.publish_rate_hz > 0:
                 # Firmware samples on a timer: a loop that woke late still owes each period
@@ -265,6 +274,12 @@ class SimBoard:
         if self._outbox:
             deadline = min(deadline, self._outbox[0][0])
         return deadline
+
+    def _contact_to(self, now: float, before: bool = False) -> None:
+        if self.contact is not None:
+            vacuum_on = self.vacuum_setpoint_kpa < 0
+            for frame in self.contact.run_to(now, self.world, vacuum_on, before):
+                self._queue(frame, now)
 
     def _control(self, now: float) -> None:
         world = self.world
@@ -289,8 +304,8 @@ class SimBoard:
             self.faults |= p.Fault.DWELL
         world.inflation.target_kpa = self.ramp.step(self.inflation_setpoint_kpa, now)
 
-    def _telemetry(self, now: float) -> p.Frame:
-        world = self.world
+    def status(self) -> p.Status:
+        """TEL's status bits now (PROTOCOL.md section 7)."""
         status = p.Status(0)
         if self.inflation_setpoint_kpa > 0:
             status |= p.Status.INFLATING
@@ -300,6 +315,13 @@ class SimBoard:
             status |= p.Status.VENTED
         if self.watchdog_armed:
             status |= p.Status.WATCHDOG_ARMED
+        if self.contact is not None and self.contact.sealed:
+            status |= p.Status.SEALED
+        return status
+
+    def _telemetry(self, now: float) -> p.Frame:
+        world = self.world
+        status = self.status()
         lines = self.config.lines
         tel = p.Telemetry(
             seq=self._tel_seq,
@@ -324,7 +346,8 @@ class SimBoard:
             flipped = bytearray(data)
             flipped[len(flipped) // 2] ^= 0x04
             data = bytes(flipped)
-        release = now + (self.faults_injected.response_delay_s if frame.kind != "TEL" else 0.0)
+        late = frame.kind not in (p.Kind.TELEMETRY, p.Kind.CONTACT)  # an answer's delay
+        release = now + (self.faults_injected.response_delay_s if late else 0.0)
         bisect.insort(self._outbox, (release, data), key=lambda item: item[0])  # after equals
 
     def _release(self, now: float) -> bytes:

@@ -12,7 +12,7 @@ from types import MappingProxyType
 
 from ..safety import HARD_CAP_INFLATION_KPA
 
-FIRMWARE_VERSION = "1.0.0"
+FIRMWARE_VERSION = "1.1.0"
 
 # Each request kind and how many fields it takes (every field is a number).
 REQUEST_FIELDS = MappingProxyType(

@@ -50,6 +50,7 @@ static void control_cycle(void)
                  board.vacuum_setpoint_kpa, measured.vacuum_kpa, &out);
     outputs_apply(&out);
     fault_led(board.faults != 0);
+    board_contact(&board, clock_ms(), &measured); /* after the outputs: they never wait for it */
     probe(false);
 }
 
@@ -76,6 +77,17 @@ static void handle_input(void)
     }
 }
 
+/* The board's contact decisions, the oldest first, while the TX ring has room (section 15). */
+static void send_contact(void)
+{
+    uint8_t len;
+    while ((len = board_contact_frame(&board, telemetry, sizeof(telemetry))) &&
+           tx_share_contact(&tx_share, uart_tx_free(), len)) {
+        uart_write(telemetry, len);
+        board_contact_sent(&board);
+    }
+}
+
 static void send_telemetry(void)
 {
     uint32_t now_us = clock_us();
@@ -95,6 +107,7 @@ static void run_cycle(void)
         return;
     running = true;
     control_cycle();
+    send_contact();
     send_telemetry(); /* checked once a cycle: the schedule keeps microseconds */
     running = false;
 }

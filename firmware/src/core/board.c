@@ -16,6 +16,9 @@ void board_init(board_t *b, uint32_t now_us)
     b->telemetry_hz = DEFAULT_TELEMETRY_HZ;
     b->telemetry_period_us = (uint32_t)(1e6f / DEFAULT_TELEMETRY_HZ);
     b->next_telemetry_us = now_us; /* streaming from boot, before any host */
+    contact_config_t defaults;
+    contact_config_default(&defaults);
+    contact_init(&b->contact, &defaults);
 }
 
 void board_vent(board_t *b)
@@ -35,6 +38,8 @@ uint8_t board_status(const board_t *b)
         s |= STATUS_VENTED;
     if (b->watchdog_armed)
         s |= STATUS_WATCHDOG_ARMED;
+    if (b->contact_running && b->contact.state == CONTACT_STATE_SEALED)
+        s |= STATUS_SEALED;
     return s;
 }
 

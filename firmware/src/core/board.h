@@ -10,10 +10,11 @@
 #include <stdbool.h>
 #include <stdint.h>
 
+#include "contact.h"
 #include "frame.h"
 
 #define BOARD_MODEL "octoboard-mega2560"
-#define FIRMWARE_VERSION "1.0.0"
+#define FIRMWARE_VERSION "1.1.0"
 #define PROTOCOL_VERSION "1"
 
 /* Which lines this build drives (a split rig has a regulator board and a vacuum board). */
@@ -42,7 +43,12 @@ enum {
     STATUS_VACUUM_ON = 0x02,
     STATUS_VENTED = 0x04,
     STATUS_WATCHDOG_ARMED = 0x08,
+    STATUS_SEALED = 0x10,
 };
+
+/* The board's own contact detector (PROTOCOL.md section 15): a vacuum line's feature. */
+#define CONTACT_FEATURE "CON"
+#define CONTACT_QUEUE 4 /* decisions waiting for TX room; one more is dropped and counted */
 
 enum {
     FAULT_OVERPRESSURE = 0x01,
@@ -58,6 +64,12 @@ typedef struct {
     bool inflation_sensor_ok; /* reading inside the sensor's physical range */
     bool vacuum_sensor_ok;
 } measurement_t;
+
+/* A decision waiting to go out, with the number its CON frame carries. */
+typedef struct {
+    contact_event_t event;
+    uint16_t seq;
+} board_decision_t;
 
 typedef struct {
     /* commanded */
@@ -84,6 +96,13 @@ typedef struct {
     uint32_t telemetry_period_us;
     uint32_t next_telemetry_us;
     uint16_t telemetry_seq;
+    /* contact (board_contact.c) */
+    contact_t contact;
+    bool contact_running;
+    board_decision_t contact_queue[CONTACT_QUEUE]; /* oldest at contact_head */
+    uint8_t contact_head, contact_queued;
+    uint16_t contact_seq;     /* the next decision's number (mod 65536): 0 at boot */
+    uint16_t contact_dropped; /* decisions that found the queue full: gaps in the numbers */
 } board_t;
 
 void board_init(board_t *b, uint32_t now_us);
@@ -106,5 +125,15 @@ uint8_t board_status(const board_t *b);
 
 /* Both setpoints to 0: VENT, and the watchdog's, overpressure's and a sensor fault's action. */
 void board_vent(board_t *b);
+
+/* The contact detector on this cycle's vacuum sample (after board_control): started when the
+ * vacuum setpoint leaves 0, stopped when it returns; decisions queue for board_contact_frame.
+ * (board_contact.c) */
+void board_contact(board_t *b, uint32_t now_ms, const measurement_t *m);
+
+/* Writes the oldest queued decision as a CON frame; returns its length, 0 when none waits.
+ * board_contact_sent forgets it once it went out (it stays queued while the TX ring is full). */
+uint8_t board_contact_frame(const board_t *b, char *out, uint8_t cap);
+void board_contact_sent(board_t *b);
 
 #endif

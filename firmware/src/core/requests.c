@@ -191,6 +191,8 @@ static void identify(board_t *b, answer_t *a, const request_t *r)
         frame_field_raw(&a->w, BOARD_HAS_VACUUM ? "INF+VAC" : "INF");
     else if (BOARD_HAS_VACUUM)
         frame_field_raw(&a->w, "VAC");
+    if (BOARD_HAS_VACUUM)
+        frame_field(&a->w, CONTACT_FEATURE); /* the features (section 8): it decides contact */
 }
 
 static void heartbeat(board_t *b, answer_t *a, const request_t *r)

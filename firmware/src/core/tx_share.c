@@ -26,3 +26,11 @@ bool tx_share_telemetry(tx_share_t *s, uint16_t room)
     s->flooded = false;
     return true;
 }
+
+bool tx_share_contact(const tx_share_t *s, uint16_t room, uint8_t len)
+{
+    uint16_t need = len;
+    if (!s->flooded)
+        need += FRAME_MAX_LEN;
+    return room >= need;
+}

@@ -33,4 +33,8 @@ bool tx_share_answer(tx_share_t *s, uint16_t room, uint8_t len, bool telemetry_d
 /* A due TEL: true if it is to be built and written now; false if it waits for a later cycle. */
 bool tx_share_telemetry(tx_share_t *s, uint16_t room);
 
+/* A CON frame of len bytes (PROTOCOL.md section 15): as a TEL, it leaves room for the answer
+ * of a host that waits for it; true if it is to be written now, else it waits in its queue. */
+bool tx_share_contact(const tx_share_t *s, uint16_t room, uint8_t len);
+
 #endif
