@@ -123,3 +123,14 @@ def test_an_answer_that_just_fits_is_sent_and_one_byte_more_is_dropped() -> None
     assert LIB.tx_share_telemetry(ctypes.byref(share), 48) and not share.flooded
     assert not LIB.tx_share_telemetry(ctypes.byref(share), 48 + 119)  # room for an answer again
     assert LIB.tx_share_telemetry(ctypes.byref(share), 48 + 120)
+
+
+def test_a_contact_frame_leaves_room_for_an_answer_as_a_tel_does() -> None:
+    LIB.tx_share_contact.argtypes = [ctypes.c_void_p, ctypes.c_uint16, ctypes.c_uint8]
+    LIB.tx_share_contact.restype = ctypes.c_bool
+    share = TxShare()
+    assert not LIB.tx_share_contact(ctypes.byref(share), 53 + 119, 53)  # PROTOCOL.md section 15
+    assert LIB.tx_share_contact(ctypes.byref(share), 53 + 120, 53)
+    share.flooded = True  # answers crowd the ring: it takes the next room, as a due TEL
+    assert not LIB.tx_share_contact(ctypes.byref(share), 52, 53)
+    assert LIB.tx_share_contact(ctypes.byref(share), 53, 53) and share.flooded  # it is no TEL
