@@ -17,6 +17,7 @@ import tempfile
 import time
 from pathlib import Path
 
+from ..link import link_path_problem
 from .paths import FirmwareNotBuilt, elf, harness
 
 START_TIMEOUT_S = 15.0
@@ -53,6 +54,9 @@ class EmulatedBoard:
         self._pending = b""  # what the process printed past the last line read
 
     def start(self) -> EmulatedBoard:
+        """Start the emulator; ValueError if `link_path` is someone else's file."""
+        if why := link_path_problem(self.link_path):
+            raise ValueError(why)
         harness(), elf(self.output)  # fail here, with the command that builds them
         package_root = str(Path(__file__).resolve().parents[2])
         env = dict(os.environ)

@@ -24,6 +24,7 @@ import threading
 import time
 from pathlib import Path
 
+from ..link import link_path_problem
 from ..sim.factory import make_world
 from ..sim.grippers import FILL_TIME_S, gripper_params
 from ..sim.scene import SceneError, load_scene
@@ -130,6 +131,8 @@ def main(argv: list[str] | None = None) -> int:
         )
         plant = BoardPlant(world, load_calibration(), args.output)
         link = Path(args.link)
+        if why := link_path_problem(link):
+            raise ValueError(why)
         link.parent.mkdir(parents=True, exist_ok=True)
         harness, sock = _start_harness(args)
     except (SceneError, paths.FirmwareNotBuilt, ValueError) as exc:

@@ -52,6 +52,7 @@ from .transport import (
     Transport,
     TransportError,
     TransportFactory,
+    link_path_problem,
     not_a_serial_port,
     present_ports,
 )
@@ -91,6 +92,7 @@ __all__ = [
     "Write",
     "WrongDevice",
     "describe_open_error",
+    "link_path_problem",
     "not_a_serial_port",
     "present_ports",
     "wire",

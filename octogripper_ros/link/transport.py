@@ -26,6 +26,30 @@ READ_CHUNK = 4096
 LOCK_SUFFIX = ".lock"  # beside a published pty link: held by the process that serves it
 
 
+def link_path_problem(path: str | os.PathLike[str]) -> str:
+    """Why a board this process starts may not publish its pty link at `path` ('' if it may).
+
+    Publishing replaces `path` with a symlink (through `<path>.new`) and stopping removes it and
+    `<path>.lock`: each may be absent or a symlink a board left, the lock an empty file. Any
+    other file there is someone's, and would be lost."""
+    link = os.fspath(path)
+    for name, may_be_file in ((link, False), (link + ".new", False), (link + LOCK_SUFFIX, True)):
+        try:
+            st = os.lstat(name)
+        except FileNotFoundError:
+            continue
+        except OSError as exc:
+            return f"{name} cannot be checked: {exc.strerror}"
+        empty_file = stat.S_ISREG(st.st_mode) and not st.st_size
+        if stat.S_ISLNK(st.st_mode) or (may_be_file and empty_file):
+            continue
+        return (
+            f"{name} exists and is not a link a board left: it would be replaced and removed; "
+            "name a path that does not exist"
+        )
+    return ""
+
+
 class TransportError(OSError):
     """A port that must not or cannot be opened; the message says why and what to do."""
 

@@ -33,19 +33,21 @@ def main(argv: list[str] | None = None) -> int:
         args.scene, args.gripper, args.noise_kpa, args.link, args.seed, args.leak_per_s
     )
     try:
-        runner = board_runner(settings, LINE_CHOICES[args.lines])
+        runner = board_runner(settings, LINE_CHOICES[args.lines]).start()
     except (SceneError, ValueError) as exc:
         parser.exit(2, f"error: {exc}\n")
     done = threading.Event()
     signal.signal(signal.SIGTERM, lambda *_: done.set())
     signal.signal(signal.SIGINT, lambda *_: done.set())
-    with runner:
+    try:
         print(
             f"simulated board ({args.gripper}, scene {args.scene}) at {runner.link_path}\n"
             f"{runner.board.world.contact.describe()}",
             flush=True,
         )
         done.wait()
+    finally:
+        runner.stop()
     return 0
 
 

@@ -11,7 +11,7 @@ from collections.abc import Mapping
 from dataclasses import dataclass
 from typing import Any
 
-from ..link import PortRouter, SerialTransport, Transport, TransportFactory
+from ..link import PortRouter, SerialTransport, Transport, TransportFactory, link_path_problem
 from ..link.ports import BoardPlugin
 from ..parameters import Change, Param
 from ..settings import SettingsError, from_mapping
@@ -163,6 +163,8 @@ def sim_settings_from(values: Mapping[str, Any]) -> SimSettings:
     """SimSettings from the driver's `sim_*` parameters (those not given keep their defaults),
     checked: SettingsError names the parameter whose scene or gripper does not exist."""
     settings = from_mapping(SimSettings, values, prefix=SIM_PREFIX, shared=True)
+    if settings.link_path and (why := link_path_problem(settings.link_path)):
+        raise SettingsError(f"parameter 'sim_link_path': {why}")
     try:
         settings.load()
     except SceneError as exc:

@@ -25,7 +25,7 @@ import weakref
 from pathlib import Path
 from typing import IO
 
-from ..link import LOCK_SUFFIX
+from ..link import LOCK_SUFFIX, link_path_problem
 from .board import SimBoard
 
 # Read at most this much before the board's periodic work runs again: a flood of requests costs
@@ -43,6 +43,8 @@ class PtyBoardRunner:
             self._made_dirs.append(Path(tempfile.mkdtemp(prefix="octogripper_sim_")))
             link_path = self._made_dirs[0] / "board"
         self.link_path = Path(link_path)
+        if why := link_path_problem(self.link_path):
+            raise ValueError(why)
         self._owner: IO[bytes] | None = None
         # Even if stop() is never called, the files go when the interpreter exits.
         self._cleanup = weakref.finalize(self, _remove, self.link_path, self._made_dirs)
@@ -78,6 +80,9 @@ class PtyBoardRunner:
             return None
 
     def start(self) -> PtyBoardRunner:
+        """Publish the link and serve it; ValueError if `link_path` is someone else's file."""
+        if why := link_path_problem(self.link_path):
+            raise ValueError(why)
         directory = self.link_path.parent
         while not directory.exists():  # deepest first, as they are to be removed
             self._made_dirs.append(directory)
@@ -141,8 +146,9 @@ class PtyBoardRunner:
             master, slave = self._master, self._slave
             self._master = self._slave = None
             self._unsent = b""  # a new pty starts at a frame's start
-        with contextlib.suppress(FileNotFoundError):
-            self.link_path.unlink()
+        if self.link_path.is_symlink():  # a file that took its place since is someone's
+            with contextlib.suppress(FileNotFoundError):
+                self.link_path.unlink()
         for fd in (master, slave):
             if fd is not None:
                 with contextlib.suppress(OSError):
@@ -208,9 +214,19 @@ class PtyBoardRunner:
 
 
 def _remove(link_path: Path, made_dirs: list[Path]) -> None:
-    for path in (link_path, Path(str(link_path) + LOCK_SUFFIX)):
-        with contextlib.suppress(FileNotFoundError):
-            path.unlink()
+    # Only what a board makes, a link and an empty lock: a file that appeared since is someone's.
+    lock = Path(str(link_path) + LOCK_SUFFIX)
+    for path, ours in ((link_path, link_path.is_symlink()), (lock, _empty_file(lock))):
+        if ours:
+            with contextlib.suppress(FileNotFoundError):
+                path.unlink()
     for directory in made_dirs:
         with contextlib.suppress(OSError):  # not empty: another board's files are in it
             directory.rmdir()
+
+
+def _empty_file(path: Path) -> bool:
+    try:
+        return path.is_file() and not path.is_symlink() and path.stat().st_size == 0
+    except OSError:
+        return False
