@@ -29,7 +29,8 @@ def built(name: str) -> Path:
     if not path.exists():
         raise FirmwareNotBuilt(
             f"{path} is missing: run `make firmware-emulator` in the repository root "
-            "(it installs gcc-avr and simavr when it can)"
+            "(it installs gcc-avr and simavr when it can); an installed package (colcon) "
+            "finds them through OCTOGRIPPER_FIRMWARE_DIR=<repository>/firmware"
         )
     return path
 
