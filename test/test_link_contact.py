@@ -127,3 +127,26 @@ def test_the_sealed_bit_reads_as_a_status_bit() -> None:
     tel = p.Telemetry(1, 10, 0.0, -75.0, p.Status.VACUUM_ON | p.Status.SEALED, p.Fault(0))
     assert p.Telemetry.from_frame(tel.to_frame()).status & p.Status.SEALED
     assert tel.to_frame().fields[3] == "12"
+
+
+def test_a_counter_that_jumps_costs_no_real_decision_after_it() -> None:
+    # Red team: one CON with seq 30 000 made the next ~30 000 real ones look old, dropped
+    # silently, and counted 29 999 lost.
+    wire = identified(frozenset({"CON"}))
+
+    def at(seq: int, ms: int) -> ContactReport:
+        return ContactReport(seq, ms, "SEALED", "DROP", ms - 5, -60.0, -64.3, -4.3, 2)
+
+    real = [at(s, 2000 + 100 * s) for s in range(1, 6)]
+    feed(wire, at(0, 1000).to_frame(), at(30000, 1001).to_frame(), *(r.to_frame() for r in real))
+    assert reports(wire)[2:] == real
+    assert wire.engine.stats.contact_lost == 0
+
+
+def test_a_decision_from_before_the_last_on_the_board_clock_is_a_replay() -> None:
+    wire = identified(frozenset({"CON"}))
+    later = ContactReport(5, 9000, "LOST", "RISE", 8990, -60.0, -71.5, 8.4, 3)
+    replay = ContactReport(6, 4007, "SEALED", "DROP", 4001, -60.0, -64.3, -4.3, 2)
+    feed(wire, later.to_frame(), replay.to_frame())
+    assert reports(wire) == [later]
+    assert wire.engine.stats.contact_ignored == 1

@@ -75,21 +75,31 @@ class ContactReport:
 
 
 class ContactOrder:
-    """One connection's CON counter: a fresh report (with how many were lost before it), or a
-    repeat or an older one (None)."""
+    """One connection's CON frames in the board's order: a fresh report (with how many were
+    lost before it), or a repeat or an older one (None).
+
+    Board time orders them, the counter only counts what was lost: a counter that jumps (a
+    buggy or hostile frame) must not make every real decision after it look old, and a board
+    clock that runs back is a replay (a reboot resets the connection, and this with it)."""
 
     def __init__(self) -> None:
         self.reset()
 
     def reset(self) -> None:
-        self._last_seq: int | None = None
+        self._last: ContactReport | None = None
 
     def judge(self, report: ContactReport) -> int | None:
-        lost = 0
-        if self._last_seq is not None:
-            gap = p.seq_distance(report.seq, self._last_seq)
-            if gap == 0 or gap > p.SEQ_MODULO // 2:
-                return None
-            lost = gap - 1
-        self._last_seq = report.seq
-        return lost
+        last = self._last
+        if last is None:
+            self._last = report
+            return 0
+        gap = p.seq_distance(report.seq, last.seq)
+        if report.board_time_ms < last.board_time_ms or gap == 0:
+            return None
+        if report.board_time_ms == last.board_time_ms and gap > p.SEQ_MODULO // 2:
+            return None  # one millisecond, two decisions: the counter says which came first
+        self._last = report
+        # More lost than the board could have decided in the time between (one a millisecond)
+        # is a counter that jumped, not decisions lost.
+        plausible = gap - 1 <= report.board_time_ms - last.board_time_ms
+        return gap - 1 if plausible else 0
